@@ -1,0 +1,152 @@
+"""Frozen configurations. Every default is the paper's value, or an assumption whose reason is given here
+and in paper.md ("Assumptions")."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+# The two readings of the student's reward (paper.md, "Two readings of the student's reward").
+READINGS: dict[str, float] = {"literal": 0.0, "goal-reward": 10.0}
+
+
+def _check_unit_interval(name: str, value: float) -> None:
+    if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
+        raise ValueError(f"{name} = {value!r} is not allowed: it must lie in [0, 1]")
+
+
+def _check_positive_int(name: str, value: int) -> None:
+    if not (isinstance(value, int) and not isinstance(value, bool) and value > 0):
+        raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive integer")
+
+
+@dataclass(frozen=True)
+class StudentConfig:
+    """The tabular Sarsa(lambda) student (paper, section 4, "Gridworld Navigation")."""
+
+    epsilon: float = 0.1
+    """Exploration rate of the epsilon-greedy policy (paper)."""
+    alpha: float = 0.1
+    """Learning rate (paper)."""
+    gamma: float = 1.0
+    """Discount factor (paper)."""
+    lam: float = 0.7
+    """Eligibility-trace decay rate lambda (paper); replacing traces (assumption: the paper does not say)."""
+    goal_reward: float = 0.0
+    """Reward R added on reaching a task's goal, on top of -1 per step. Assumption: the paper never states the
+    student's reward; 0 is the literal reading of "the reward given is the negative of the steps taken"."""
+    max_steps: int = 200_000
+    """Safety cap on student steps per task; a task stopped by it is recorded as capped (assumption)."""
+    window: int = 5
+    """Episodes averaged by the convergence test, Eq. 2 (paper: "averaged over the last 5 episodes")."""
+    delta: tuple[int, int, int] = (0, 5, 10)
+    """Slack of Eq. 2 for same, adjacent and diagonal rooms (paper)."""
+    trace_horizon: int = 64
+    """Eligibility traces older than this many steps (weight lam**64 = 1e-10 at lam = 0.7) are dropped.
+    Assumption for speed: the per-step update then touches at most 64 entries instead of all 400;
+    tests/test_student.py shows the costs do not change measurably against a horizon of 2048."""
+
+    def __post_init__(self) -> None:
+        _check_unit_interval("epsilon", self.epsilon)
+        _check_unit_interval("gamma", self.gamma)
+        _check_unit_interval("lam", self.lam)
+        if not (isinstance(self.alpha, int | float) and 0.0 < self.alpha <= 1.0):
+            raise ValueError(f"alpha = {self.alpha!r} is not allowed: it must lie in (0, 1]")
+        if not (isinstance(self.goal_reward, int | float) and math.isfinite(self.goal_reward)):
+            raise ValueError(f"goal_reward = {self.goal_reward!r} is not allowed: it must be a finite number")
+        _check_positive_int("max_steps", self.max_steps)
+        _check_positive_int("window", self.window)
+        _check_positive_int("trace_horizon", self.trace_horizon)
+        if len(self.delta) != 3 or any(not isinstance(d, int) or d < 0 for d in self.delta):
+            raise ValueError(f"delta = {self.delta!r} is not allowed: it must be three non-negative integers")
+
+
+@dataclass(frozen=True)
+class TeacherConfig:
+    """The two-stream DQN teacher (paper, section 4, "Architecture and Learning Parameters"). The paper's
+    parameter names are those of OpenAI Baselines' `deepq.learn`; what the paper does not list follows that
+    function's defaults unless said otherwise."""
+
+    hidden: int = 128
+    """Units of every hidden layer (paper)."""
+    lr: float = 5e-4
+    """Adam learning rate (paper)."""
+    buffer_size: int = 5000
+    """Replay buffer capacity in transitions (paper)."""
+    batch_size: int = 64
+    """Minibatch size (paper)."""
+    exploration_fraction: float = 0.05
+    """Fraction of the planned steps over which epsilon decays linearly (paper)."""
+    exploration_initial_eps: float = 1.0
+    """Epsilon at step 0 (Baselines' deepq default)."""
+    exploration_final_eps: float = 0.02
+    """Epsilon after the decay (Baselines' deepq default)."""
+    exploration_steps: int | None = None
+    """If set, the decay lasts this many steps instead of exploration_fraction x planned steps (ablation)."""
+    target_network_update_freq: int = 50
+    """Steps between target-network syncs (paper)."""
+    gamma: float = 1.0
+    """Teacher discount (Baselines' deepq default): the CMDP cost is undiscounted."""
+    learning_starts: int = 64
+    """Steps before learning and syncs begin. Deviation: Baselines' default is 1000, but the extrapolation
+    result comes after 200 episodes of at most 6 steps, so 1000 would leave the teacher almost untrained;
+    64 is one batch."""
+    train_freq: int = 1
+    """Environment steps per gradient step (Baselines' deepq default)."""
+    grad_norm_clipping: float = 10.0
+    """Each parameter tensor's gradient is clipped to this norm (Baselines' deepq default)."""
+    double_q: bool = True
+    """Double Q-learning targets (Baselines' deepq default)."""
+    mask_forced: bool = False
+    """Act and bootstrap only over the allowed actions of a state (off: the paper does not mention it)."""
+    time_aware: bool = False
+    """Feed the number of sources used so far, divided by 5, to the task stream (off: not in the paper)."""
+    goal_blind: bool = False
+    """Zero the task stream's input (a baseline: a teacher that cannot see the target)."""
+
+    def __post_init__(self) -> None:
+        _check_positive_int("hidden", self.hidden)
+        _check_positive_int("buffer_size", self.buffer_size)
+        _check_positive_int("batch_size", self.batch_size)
+        _check_positive_int("target_network_update_freq", self.target_network_update_freq)
+        _check_positive_int("train_freq", self.train_freq)
+        _check_unit_interval("exploration_fraction", self.exploration_fraction)
+        _check_unit_interval("exploration_initial_eps", self.exploration_initial_eps)
+        _check_unit_interval("exploration_final_eps", self.exploration_final_eps)
+        _check_unit_interval("gamma", self.gamma)
+        if self.exploration_steps is not None:
+            _check_positive_int("exploration_steps", self.exploration_steps)
+        if not (isinstance(self.learning_starts, int) and self.learning_starts >= 0):
+            raise ValueError(f"learning_starts = {self.learning_starts!r} is not allowed: it must be >= 0")
+        for name in ("lr", "grad_norm_clipping"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and value > 0 and math.isfinite(value)):
+                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
+
+
+@dataclass(frozen=True)
+class CMDPConfig:
+    """The curriculum MDP (paper, section 4, "Action Space" and "Reward Function")."""
+
+    max_sources: int = 5
+    """Source tasks per curriculum before the target is forced (paper: "capped the number of actions the CMDP
+    could take to 5, and trained on the target task thereafter")."""
+    reward_scale: float = 1000.0
+    """The teacher's reward is minus the student steps divided by this (assumption: keeps DQN's targets near
+    unit scale; the paper gives the reward as "the negative of the steps taken")."""
+    q_scale: float = 10.0
+    """The student's Q-table is divided by this in the observation (assumption: fixed scale)."""
+    coord_scale: float = 9.0
+    """Task coordinates are divided by this in the observation (assumption: maps 0..9 to [0, 1])."""
+
+    def __post_init__(self) -> None:
+        _check_positive_int("max_sources", self.max_sources)
+        for name in ("reward_scale", "q_scale", "coord_scale"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and value > 0 and math.isfinite(value)):
+                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
+
+
+def as_dict(config) -> dict:
+    """The fields of a config as a plain dict (for manifests and cache keys)."""
+    return {f.name: getattr(config, f.name) for f in fields(config)}

@@ -1,0 +1,239 @@
+"""The four-room gridworld of the paper's section 4 as arrays: layout, target tasks, source tasks, splits.
+
+Coordinates are (x, y) with x the column (0..9, left to right) and y the row (0..9, top to bottom); a cell's
+index is ``y * 10 + x``. The rooms are the 5x5 quadrants: 0 top-left (TL), 1 top-right (TR), 2 bottom-left
+(BL), 3 bottom-right (BR). Walls are thin: a wall lies between two cells, so all 100 cells are positions.
+Each pair of adjacent rooms shares one door, in the middle of their shared edge (cell offset 2 of 0..4).
+
+A task, whatever its kind, is the same five arrays (`Task`), which is all the student's kernel sees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+SIZE = 10
+ROOM = 5
+N_CELLS = SIZE * SIZE
+N_ACTIONS = 4
+ACTIONS = ("up", "down", "left", "right")
+# (dx, dy) of each action; y grows downwards.
+MOVES = ((0, -1), (0, 1), (-1, 0), (1, 0))
+ROOM_NAMES = ("TL", "TR", "BL", "BR")
+RELATIONS = ("same", "adjacent", "diagonal")
+DOOR_OFFSET = 2
+
+# Each door as (room a, room b, cell in a, cell in b): a horizontal neighbour pair for rooms side by side,
+# a vertical one for rooms one above the other.
+DOORS: tuple[tuple[int, int, tuple[int, int], tuple[int, int]], ...] = (
+    (0, 1, (ROOM - 1, DOOR_OFFSET), (ROOM, DOOR_OFFSET)),
+    (2, 3, (ROOM - 1, ROOM + DOOR_OFFSET), (ROOM, ROOM + DOOR_OFFSET)),
+    (0, 2, (DOOR_OFFSET, ROOM - 1), (DOOR_OFFSET, ROOM)),
+    (1, 3, (ROOM + DOOR_OFFSET, ROOM - 1), (ROOM + DOOR_OFFSET, ROOM)),
+)
+ADJACENT = frozenset(frozenset((a, b)) for a, b, _, _ in DOORS)
+
+# The eight static sources, one per (room, adjacent room), in a fixed order that is also the order of the
+# teacher's first eight actions.
+STATIC_SOURCES: tuple[tuple[int, int], ...] = tuple(
+    (room, other) for room in range(4) for other in range(4) if frozenset((room, other)) in ADJACENT
+)
+
+
+def cell(x: int, y: int) -> int:
+    """Index of the cell at column x, row y."""
+    _check_coord(x, y)
+    return y * SIZE + x
+
+
+def coords(c: int) -> tuple[int, int]:
+    """(x, y) of cell index c."""
+    _check_cell(c)
+    return c % SIZE, c // SIZE
+
+
+def room_of(c: int) -> int:
+    """Room (0 TL, 1 TR, 2 BL, 3 BR) that cell c lies in."""
+    x, y = coords(c)
+    return 2 * (y >= ROOM) + (x >= ROOM)
+
+
+def room_cells(room: int) -> np.ndarray:
+    """The 25 cells of a room, ascending, int64 (25,)."""
+    return np.flatnonzero(ROOM_OF == room)
+
+
+def manhattan(a: int, b: int) -> int:
+    """||a - b||_1 between two cells, in steps."""
+    (ax, ay), (bx, by) = coords(a), coords(b)
+    return abs(ax - bx) + abs(ay - by)
+
+
+def relation(start: int, goal: int) -> str:
+    """Room relation of a task: 'same', 'adjacent' or 'diagonal' (the cases of Eq. 2's delta)."""
+    ra, rb = room_of(start), room_of(goal)
+    if ra == rb:
+        return "same"
+    return "adjacent" if frozenset((ra, rb)) in ADJACENT else "diagonal"
+
+
+def _check_coord(x: int, y: int) -> None:
+    if not (0 <= x < SIZE and 0 <= y < SIZE):
+        raise ValueError(f"cell ({x}, {y}) is out of range: x and y must lie in 0..{SIZE - 1}")
+
+
+def _check_cell(c: int) -> None:
+    if not (isinstance(c, int | np.integer) and 0 <= c < N_CELLS):
+        raise ValueError(f"cell {c!r} is out of range: a cell index must lie in 0..{N_CELLS - 1}")
+
+
+def _successors(open_doors: frozenset[frozenset[int]]) -> np.ndarray:
+    """Next cell of every (cell, action), int64 (100, 4). A move across the border, across a wall, or through
+    a door not in ``open_doors`` leaves the agent where it is."""
+    succ = np.empty((N_CELLS, N_ACTIONS), dtype=np.int64)
+    for c in range(N_CELLS):
+        x, y = c % SIZE, c // SIZE
+        for a, (dx, dy) in enumerate(MOVES):
+            nx, ny = x + dx, y + dy
+            succ[c, a] = c
+            if not (0 <= nx < SIZE and 0 <= ny < SIZE):
+                continue
+            n = ny * SIZE + nx
+            ra, rb = ROOM_OF[c], ROOM_OF[n]
+            if ra != rb and not _is_open_door(c, n, open_doors):
+                continue
+            succ[c, a] = n
+    return succ
+
+
+def _is_open_door(a: int, b: int, open_doors: frozenset[frozenset[int]]) -> bool:
+    for ra, rb, ca, cb in DOORS:
+        door = {ca[1] * SIZE + ca[0], cb[1] * SIZE + cb[0]}
+        if {a, b} == door:
+            return frozenset((ra, rb)) in open_doors
+    return False
+
+
+ROOM_OF = np.array([2 * ((c // SIZE) >= ROOM) + ((c % SIZE) >= ROOM) for c in range(N_CELLS)], dtype=np.int64)
+SUCCESSORS = _successors(ADJACENT)
+"""Dynamics of every target task: all four doors open, int64 (100, 4)."""
+
+
+def door_cell(room: int, other: int) -> int:
+    """The cell on ``other``'s side of the door between two adjacent rooms."""
+    for ra, rb, ca, cb in DOORS:
+        if (ra, rb) == (room, other):
+            return cell(*cb)
+        if (rb, ra) == (room, other):
+            return cell(*ca)
+    raise ValueError(f"rooms {room} and {other} are not adjacent: adjacent pairs are {sorted(map(sorted, ADJACENT))}")
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """One task as the student's kernel sees it.
+
+    successors: int64 (100, 4), next cell of each (cell, action) under this task's open doors.
+    terminal: bool (100,), cells that end an episode on entry (the goal; for a static source, the adjacent room).
+    starts: int64 (n,), cells an episode starts on, drawn uniformly.
+    reference: int64 (100,), reference length of Eq. 2 for an episode that starts on each cell, in steps.
+    delta: the slack of Eq. 2, in steps.
+    name: readable label, e.g. 'T', 'D', 'S(TL>TR)'.
+    """
+
+    successors: np.ndarray
+    terminal: np.ndarray
+    starts: np.ndarray
+    reference: np.ndarray
+    delta: int
+    name: str
+
+    def __post_init__(self) -> None:
+        # Tasks are cached and shared; read-only arrays also give the kernel a single specialisation.
+        for array in (self.successors, self.terminal, self.starts, self.reference):
+            array.flags.writeable = False
+
+
+def delta_of(rel: str, deltas: tuple[int, int, int] = (0, 5, 10)) -> int:
+    """Slack of Eq. 2 for a room relation (paper: 0 same, 5 adjacent, 10 diagonal)."""
+    return deltas[RELATIONS.index(rel)]
+
+
+def target_task(start: int, goal: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task:
+    """The navigation task from ``start`` to ``goal`` with every door open; reference ||start - goal||_1."""
+    _check_cell(start)
+    _check_cell(goal)
+    if start == goal:
+        raise ValueError(f"start == goal == {start}: a target task must start and end on different cells")
+    return Task(SUCCESSORS, _goal_mask(goal), np.array([start], dtype=np.int64), _distances_to(goal),
+                delta_of(relation(start, goal), deltas), "T")
+
+
+@cache
+def _goal_mask(goal: int) -> np.ndarray:
+    terminal = np.zeros(N_CELLS, dtype=np.bool_)
+    terminal[goal] = True
+    terminal.flags.writeable = False
+    return terminal
+
+
+@cache
+def _distances_to(goal: int) -> np.ndarray:
+    distances = np.array([manhattan(c, goal) for c in range(N_CELLS)], dtype=np.int64)
+    distances.flags.writeable = False
+    return distances
+
+
+@cache
+def static_source(index: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task:
+    """Static source ``index`` (0..7, see STATIC_SOURCES): start anywhere in a room, end on entering one
+    adjacent room; every other corridor blocked. Reference: distance to the door cell on the far side."""
+    if not (isinstance(index, int) and 0 <= index < len(STATIC_SOURCES)):
+        raise ValueError(f"static source {index!r} is out of range: it must lie in 0..{len(STATIC_SOURCES) - 1}")
+    room, other = STATIC_SOURCES[index]
+    far = door_cell(room, other)
+    return Task(_successors(frozenset({frozenset((room, other))})), ROOM_OF == other, room_cells(room),
+                _distances_to(far), delta_of("adjacent", deltas), f"S({ROOM_NAMES[room]}>{ROOM_NAMES[other]})")
+
+
+@cache
+def dynamic_source(goal: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task:
+    """The dynamic source of a target whose goal is ``goal``: start anywhere in the goal's room but the goal,
+    end on the goal, every corridor out of the room blocked; delta of the same room."""
+    _check_cell(goal)
+    starts = room_cells(ROOM_OF[goal])
+    return Task(_successors(frozenset()), _goal_mask(goal), starts[starts != goal], _distances_to(goal),
+                delta_of("same", deltas), "D")
+
+
+def all_tasks() -> np.ndarray:
+    """Every target task as (start, goal) cells, start-major, start != goal: int64 (9900, 2). A task's id is
+    its row."""
+    pairs = [(s, g) for s in range(N_CELLS) for g in range(N_CELLS) if s != g]
+    return np.array(pairs, dtype=np.int64)
+
+
+TASKS = all_tasks()
+
+
+def task_id(start: int, goal: int) -> int:
+    """Row of (start, goal) in all_tasks()."""
+    _check_cell(start)
+    _check_cell(goal)
+    if start == goal:
+        raise ValueError(f"start == goal == {start}: a target task must start and end on different cells")
+    return start * (N_CELLS - 1) + (goal if goal < start else goal - 1)
+
+
+def is_test_task(start: int, goal: int) -> bool:
+    """The extrapolation test set: start in the top-left room, goal in the bottom-right room (paper)."""
+    return room_of(start) == 0 and room_of(goal) == 3
+
+
+def split() -> tuple[np.ndarray, np.ndarray]:
+    """Task ids of the extrapolation split: (train (9275,), test (625,)), each ascending int64."""
+    test = (ROOM_OF[TASKS[:, 0]] == 0) & (ROOM_OF[TASKS[:, 1]] == 3)
+    return np.flatnonzero(~test), np.flatnonzero(test)

@@ -1,0 +1,519 @@
+"""The teacher: a DQN over the paper's two-stream universal value function, acting in the curriculum MDP.
+
+Paper, section 4, "Architecture and Learning Parameters": the task/goal features pass through one hidden
+layer, the agent-knowledge features (the student's Q-table) through three; every hidden layer has 128 tanh
+units; the streams are merged by element-wise product and pass through a final hidden layer to the
+action-values (Figure 2). The learning parameters (`TeacherConfig`) are named after OpenAI Baselines'
+`deepq.learn`, and what the paper leaves open follows that code: Huber loss, double-Q targets, Adam with TF's
+epsilon, per-tensor gradient clipping, a linear epsilon schedule, uniform replay.
+
+The module has four layers, so each can be tested alone:
+
+- the network `TwoStreamQNetwork` and the input builder `features`;
+- pure functions `epsilon_at`, `double_q_target`, `huber_loss`, `clip_grad_per_tensor`;
+- the stateful `ReplayBuffer` and `DQNTeacher`;
+- the loops `run_episode` and `train`, which talk to the curriculum MDP only through Gymnasium's API.
+
+The curriculum MDP's interface: an observation is float32 (404,), the student's scaled Q-table (400 values)
+then the target task's 4 scaled coordinates; the action space is Discrete(10); every `info` holds
+``"action_mask"`` (bool (10,), the actions allowed in the returned state) and ``"n_sources"`` (int, source
+tasks used so far this episode, 0..5); the reward is minus the (scaled) student steps.
+
+Step convention (`DQNTeacher.observe`). Let t = 0, 1, 2, ... index the transitions observed. After storing
+transition t, and only while ``learning`` is on:
+
+- a gradient step is taken iff ``t >= learning_starts and t % train_freq == 0``;
+- then the target network is synced iff ``t >= learning_starts and t % target_network_update_freq == 0``.
+
+With the defaults (learning_starts 64, train_freq 1, target_network_update_freq 50): gradient steps at
+t = 64, 65, ...; syncs at t = 100, 150, 200, ..., each after that step's gradient step. Baselines' loop is
+the same except that it tests ``t > learning_starts``; the two differ only at t = learning_starts. The target
+network is also a copy of the online one at construction, as Baselines' initial `update_target()`.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Iterable
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from curgen.config import TeacherConfig
+
+Q_DIM = 400
+"""Q-table features in an observation: 100 cells x 4 student actions."""
+TASK_DIM = 4
+"""Target-task features in an observation: start (x, y) and goal (x, y)."""
+OBS_DIM = Q_DIM + TASK_DIM
+N_ACTIONS = 10
+"""The curriculum MDP's actions: 8 static sources, 1 dynamic source, the target (cmdp.py)."""
+MAX_SOURCES = 5
+"""Divisor of n_sources in the time-aware task features; the paper's cap of 5 sources per curriculum."""
+
+
+# --------------------------------------------------------------------------------------------------------
+# Network and its inputs
+
+
+class TwoStreamQNetwork(nn.Module):
+    """The paper's Figure 2: a universal value function Q(student knowledge, target task, action).
+
+    Attributes ``task_stream`` (one tanh hidden layer), ``q_stream`` (three tanh hidden layers) and ``head``
+    (one tanh hidden layer, then a linear layer to the action-values) are `nn.Sequential`s; the streams'
+    outputs are multiplied element-wise (`merge`).
+
+    Initialisation: Glorot-uniform weights and zero biases, the defaults of the TF layers Baselines builds
+    its networks from (`tf.contrib.layers.fully_connected`). Assumption: the paper does not say. Construct it
+    inside `torch.random.fork_rng` (as `DQNTeacher` does) or pass ``generator`` to keep the global stream
+    untouched.
+    """
+
+    def __init__(
+        self,
+        task_dim: int = TASK_DIM,
+        hidden: int = 128,
+        q_dim: int = Q_DIM,
+        n_actions: int = N_ACTIONS,
+        generator: torch.Generator | None = None,
+    ) -> None:
+        super().__init__()
+        self.task_dim, self.q_dim, self.n_actions = task_dim, q_dim, n_actions
+        self.task_stream = nn.Sequential(nn.Linear(task_dim, hidden), nn.Tanh())
+        self.q_stream = nn.Sequential(
+            nn.Linear(q_dim, hidden), nn.Tanh(),
+            nn.Linear(hidden, hidden), nn.Tanh(),
+            nn.Linear(hidden, hidden), nn.Tanh(),
+        )  # fmt: skip
+        self.head = nn.Sequential(nn.Linear(hidden, hidden), nn.Tanh(), nn.Linear(hidden, n_actions))
+        with torch.no_grad():
+            for module in self.modules():
+                if isinstance(module, nn.Linear):
+                    nn.init.xavier_uniform_(module.weight, generator=generator)
+                    nn.init.zeros_(module.bias)
+
+    def merge(self, q_features: torch.Tensor, task_features: torch.Tensor) -> torch.Tensor:
+        """Merged representation float32 (B, hidden): q_stream(q_features) * task_stream(task_features)."""
+        return self.q_stream(q_features) * self.task_stream(task_features)
+
+    def forward(self, q_features: torch.Tensor, task_features: torch.Tensor) -> torch.Tensor:
+        """Action-values float32 (B, 10) from q_features float32 (B, 400) and task_features (B, task_dim)."""
+        return self.head(self.merge(q_features, task_features))
+
+
+def task_dim(config: TeacherConfig) -> int:
+    """Width of the task stream's input: 4 coordinates, plus n_sources / 5 when time-aware."""
+    return TASK_DIM + 1 if config.time_aware else TASK_DIM
+
+
+def features(
+    obs: np.ndarray, n_sources: int | np.ndarray, config: TeacherConfig
+) -> tuple[np.ndarray, np.ndarray]:
+    """The network's inputs from observations.
+
+    obs: float (..., 404), one observation or a batch; n_sources: int or int array (...,), the sources used
+    before the observation. Returns contiguous float32 arrays q_feat (..., 400) and task_feat
+    (..., task_dim(config)). Time-aware appends n_sources / 5 to the task features; goal-blind zeros the
+    whole task-stream input (the config's definition), the time feature included.
+    """
+    obs = np.asarray(obs, dtype=np.float32)
+    if obs.shape[-1] != OBS_DIM:
+        raise ValueError(f"an observation has {obs.shape[-1]} features; the teacher expects {OBS_DIM}")
+    q_feat = np.ascontiguousarray(obs[..., :Q_DIM])
+    if config.goal_blind:
+        return q_feat, np.zeros((*obs.shape[:-1], task_dim(config)), dtype=np.float32)
+    task_feat = obs[..., Q_DIM:]
+    if config.time_aware:
+        time = np.asarray(n_sources, dtype=np.float32)[..., None] / np.float32(MAX_SOURCES)
+        task_feat = np.concatenate([task_feat, np.broadcast_to(time, (*obs.shape[:-1], 1))], axis=-1)
+    return q_feat, np.ascontiguousarray(task_feat)
+
+
+# --------------------------------------------------------------------------------------------------------
+# Pure functions of the update
+
+
+def epsilon_at(t: int, planned_steps: int, config: TeacherConfig) -> float:
+    """Exploration rate at step t (0-based), Baselines' `LinearSchedule`: from exploration_initial_eps to
+    exploration_final_eps linearly over `exploration_steps` steps if set, else over
+    int(exploration_fraction x planned_steps) (at least 1), then constant."""
+    if config.exploration_steps is not None:
+        schedule_steps = config.exploration_steps
+    else:
+        schedule_steps = max(1, int(config.exploration_fraction * planned_steps))
+    fraction = min(float(t) / schedule_steps, 1.0)
+    initial, final = config.exploration_initial_eps, config.exploration_final_eps
+    return initial + fraction * (final - initial)
+
+
+@torch.no_grad()
+def double_q_target(
+    reward: torch.Tensor,
+    done: torch.Tensor,
+    q_next_online: torch.Tensor | None,
+    q_next_target: torch.Tensor,
+    gamma: float,
+    next_mask: torch.Tensor | None = None,
+    double_q: bool = True,
+) -> torch.Tensor:
+    """Bootstrapped targets float32 (B,), without gradient (Baselines' `build_train`).
+
+    reward, done: float (B,), done 1 for terminal next states; q_next_online, q_next_target: float (B, 10),
+    the online and target networks' values of the next states (q_next_online may be None without
+    double_q); next_mask: optional bool (B, 10), the actions allowed in the next states.
+
+    target = reward + gamma (1 - done) q_next_target[a*], with a* = argmax of q_next_online (double Q,
+    van Hasselt et al. 2016) or of q_next_target (plain DQN), over the allowed actions when next_mask is
+    given. A row whose mask allows nothing is treated as allowing everything, so the target stays finite.
+    """
+    mask = None
+    if next_mask is not None:
+        mask = next_mask | ~next_mask.any(dim=1, keepdim=True)
+    scores = q_next_online if double_q else q_next_target
+    if scores is None:
+        raise ValueError("double_q needs q_next_online")
+    if mask is not None:
+        scores = scores.masked_fill(~mask, -torch.inf)
+    best = scores.argmax(dim=1, keepdim=True)
+    q_best = q_next_target.gather(1, best).squeeze(1)
+    return reward + gamma * (1.0 - done) * q_best
+
+
+def huber_loss(q_taken: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Mean over the batch of the Huber loss with delta 1 of q_taken - target, both float (B,) (Baselines'
+    `U.huber_loss` then `tf.reduce_mean`); no gradient flows into target."""
+    return F.huber_loss(q_taken, target.detach(), reduction="mean", delta=1.0)
+
+
+@torch.no_grad()
+def clip_grad_per_tensor(parameters: Iterable[torch.Tensor], max_norm: float) -> None:
+    """Clip each parameter's gradient to L2 norm max_norm on its own, in place, as Baselines'
+    `minimize_and_clip` does with `tf.clip_by_norm` per variable: g <- g * max_norm / max(|g|, max_norm).
+    Parameters without a gradient are skipped. A few fused `_foreach` kernels, no host syncs."""
+    grads = [p.grad for p in parameters if p.grad is not None]
+    if not grads:
+        return
+    norms = torch.stack(torch._foreach_norm(grads))
+    scales = max_norm / norms.clamp_min(max_norm)
+    torch._foreach_mul_(grads, scales.unbind(0))
+
+
+# --------------------------------------------------------------------------------------------------------
+# Replay
+
+
+class Batch(NamedTuple):
+    """A minibatch of B transitions as NumPy arrays (views of nothing: fresh copies)."""
+
+    obs: np.ndarray  # float32 (B, 404)
+    n_sources: np.ndarray  # int64 (B,)
+    action: np.ndarray  # int64 (B,)
+    reward: np.ndarray  # float32 (B,)
+    next_obs: np.ndarray  # float32 (B, 404)
+    next_n_sources: np.ndarray  # int64 (B,)
+    done: np.ndarray  # float32 (B,), 1.0 if the next state is terminal
+    next_mask: np.ndarray  # bool (B, 10), actions allowed in the next state
+
+
+class ReplayBuffer:
+    """Circular replay memory of the last `capacity` transitions in preallocated arrays (Baselines'
+    `ReplayBuffer`), sampled uniformly with replacement by its own generator.
+
+    seed: anything `numpy.random.default_rng` takes (int, SeedSequence, Generator).
+    """
+
+    def __init__(self, capacity: int, seed: Any, obs_dim: int = OBS_DIM, n_actions: int = N_ACTIONS) -> None:
+        if not (isinstance(capacity, int) and capacity > 0):
+            raise ValueError(f"capacity = {capacity!r} is not allowed: it must be a positive integer")
+        self.capacity = capacity
+        self.rng = np.random.default_rng(seed)
+        self.obs = np.zeros((capacity, obs_dim), dtype=np.float32)
+        self.n_sources = np.zeros(capacity, dtype=np.int64)
+        self.action = np.zeros(capacity, dtype=np.int64)
+        self.reward = np.zeros(capacity, dtype=np.float32)
+        self.next_obs = np.zeros((capacity, obs_dim), dtype=np.float32)
+        self.next_n_sources = np.zeros(capacity, dtype=np.int64)
+        self.done = np.zeros(capacity, dtype=np.float32)
+        self.next_mask = np.zeros((capacity, n_actions), dtype=bool)
+        self.pos = 0
+        """Slot the next transition is written to."""
+        self.size = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(
+        self,
+        obs: np.ndarray,
+        n_sources: int,
+        action: int,
+        reward: float,
+        next_obs: np.ndarray,
+        next_n_sources: int,
+        done: bool,
+        next_mask: np.ndarray,
+    ) -> None:
+        """Store one transition, overwriting the oldest once full."""
+        i = self.pos
+        self.obs[i] = obs
+        self.n_sources[i] = n_sources
+        self.action[i] = action
+        self.reward[i] = reward
+        self.next_obs[i] = next_obs
+        self.next_n_sources[i] = next_n_sources
+        self.done[i] = float(done)
+        self.next_mask[i] = next_mask
+        self.pos = (i + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, batch_size: int) -> Batch:
+        """batch_size transitions drawn uniformly with replacement from the stored ones (Baselines draws
+        indices in [0, len) the same way)."""
+        if self.size == 0:
+            raise ValueError("cannot sample from an empty replay buffer")
+        idx = self.rng.integers(0, self.size, size=batch_size)
+        return Batch(
+            self.obs[idx], self.n_sources[idx], self.action[idx], self.reward[idx],
+            self.next_obs[idx], self.next_n_sources[idx], self.done[idx], self.next_mask[idx],
+        )  # fmt: skip
+
+    _ARRAYS = ("obs", "n_sources", "action", "reward", "next_obs", "next_n_sources", "done", "next_mask")
+
+    def state_dict(self) -> dict:
+        state = {name: getattr(self, name).copy() for name in self._ARRAYS}
+        state.update(pos=self.pos, size=self.size, rng=copy.deepcopy(self.rng.bit_generator.state))
+        return state
+
+    def load_state_dict(self, state: dict) -> None:
+        for name in self._ARRAYS:
+            getattr(self, name)[...] = state[name]
+        self.pos, self.size = int(state["pos"]), int(state["size"])
+        self.rng.bit_generator.state = copy.deepcopy(state["rng"])
+
+
+# --------------------------------------------------------------------------------------------------------
+# The agent
+
+
+def _make_adam(params: Iterable[torch.Tensor], lr: float) -> tuple[torch.optim.Adam, bool]:
+    """Adam with TF's epsilon 1e-8 (Baselines uses `tf.train.AdamOptimizer(lr)`); the fused CPU kernel
+    when this torch build has it (it is the faster one here), else the multi-tensor one."""
+    params = list(params)
+    try:
+        return torch.optim.Adam(params, lr=lr, eps=1e-8, fused=True), True
+    except (RuntimeError, ValueError, TypeError):
+        return torch.optim.Adam(params, lr=lr, eps=1e-8, foreach=True), False
+
+
+class DQNTeacher:
+    """The teacher agent: epsilon-greedy DQN with replay and a target network (see the module docstring for
+    the step convention).
+
+    config: TeacherConfig; planned_steps: the CMDP steps the run plans (sets the epsilon schedule's length
+    through exploration_fraction); seed: the root of all the teacher's randomness, split by
+    `numpy.random.SeedSequence(seed).spawn(3)` into network init, exploration and replay sampling. Neither
+    the global torch nor NumPy generator is read or advanced.
+
+    Public state: ``t`` (transitions observed), ``n_updates`` (gradient steps), ``n_syncs`` (target syncs
+    after construction), ``learning`` (False: `observe` still stores and counts, but neither trains nor
+    syncs). Torch's thread count is the caller's business (one thread is fastest for these sizes).
+    """
+
+    def __init__(self, config: TeacherConfig, planned_steps: int, seed: int) -> None:
+        if not (isinstance(planned_steps, int) and planned_steps > 0):
+            raise ValueError(f"planned_steps = {planned_steps!r} is not allowed: it must be a positive int")
+        self.config = config
+        self.planned_steps = planned_steps
+        self.seed = seed
+        init_seq, explore_seq, buffer_seq = np.random.SeedSequence(seed).spawn(3)
+        generator = torch.Generator().manual_seed(int(init_seq.generate_state(1, np.uint64)[0]))
+        # fork_rng: nn.Linear's own reset draws from the global generator before our re-initialisation.
+        with torch.random.fork_rng(devices=[]):
+            self.online = TwoStreamQNetwork(task_dim(config), config.hidden, generator=generator)
+        self.target = copy.deepcopy(self.online)
+        self.target.requires_grad_(False)
+        self.optimizer, self.fused = _make_adam(self.online.parameters(), config.lr)
+        self.rng = np.random.default_rng(explore_seq)
+        self.buffer = ReplayBuffer(config.buffer_size, buffer_seq)
+        self.t = 0
+        self.n_updates = 0
+        self.n_syncs = 0
+        self.learning = True
+
+    @property
+    def epsilon(self) -> float:
+        """Exploration rate of the next action, at step t (transitions observed so far)."""
+        return epsilon_at(self.t, self.planned_steps, self.config)
+
+    @torch.no_grad()
+    def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        """The online network's action-values, float32 (10,), of one observation float32 (404,)."""
+        q_feat, task_feat = features(obs, info["n_sources"], self.config)
+        q = self.online(torch.from_numpy(q_feat)[None], torch.from_numpy(task_feat)[None])
+        return q[0].numpy()
+
+    def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
+        """Action in 0..9 for observation obs float32 (404,) with its info dict.
+
+        explore: one uniform draw u from the exploration generator; if u < epsilon, a uniform action (among
+        the allowed ones when mask_forced, else among all 10), else greedy. Without explore: greedy and no
+        draw. Greedy is the argmax of the online network's values, over the allowed actions when
+        mask_forced; ties go to the lowest index.
+        """
+        mask = np.asarray(info["action_mask"], dtype=bool) if self.config.mask_forced else None
+        if mask is not None and not mask.any():
+            mask = None
+        if explore and self.rng.random() < self.epsilon:
+            if mask is None:
+                return int(self.rng.integers(N_ACTIONS))
+            allowed = np.flatnonzero(mask)
+            return int(allowed[self.rng.integers(allowed.size)])
+        q = self.q_values(obs, info)
+        if mask is not None:
+            q = np.where(mask, q, -np.inf)
+        return int(np.argmax(q))
+
+    def observe(
+        self,
+        obs: np.ndarray,
+        info: dict,
+        action: int,
+        reward: float,
+        next_obs: np.ndarray,
+        next_info: dict,
+        done: bool,
+    ) -> float | None:
+        """Store transition t, then train and sync per the module's step convention, then t += 1.
+
+        done: the CMDP's ``terminated`` (a truncated episode would still bootstrap; the CMDP never
+        truncates). Returns the minibatch loss of the gradient step taken, or None.
+        """
+        cfg = self.config
+        self.buffer.add(
+            obs, info["n_sources"], action, reward, next_obs, next_info["n_sources"], done,
+            next_info["action_mask"],
+        )  # fmt: skip
+        t = self.t
+        loss = None
+        if self.learning and t >= cfg.learning_starts:
+            if t % cfg.train_freq == 0:
+                loss = self.learn_step(self.buffer.sample(cfg.batch_size))
+            if t % cfg.target_network_update_freq == 0:
+                self.sync_target()
+        self.t = t + 1
+        return loss
+
+    def sync_target(self) -> None:
+        """Copy the online network's parameters into the target network."""
+        with torch.no_grad():
+            torch._foreach_copy_(list(self.target.parameters()), list(self.online.parameters()))
+        self.n_syncs += 1
+
+    def learn_step(self, batch: Batch) -> float:
+        """One Adam step on the mean Huber loss of batch's TD errors; returns the loss before the step."""
+        cfg = self.config
+        q_feat, task_feat = (torch.from_numpy(a) for a in features(batch.obs, batch.n_sources, cfg))
+        next_q_feat, next_task_feat = (
+            torch.from_numpy(a) for a in features(batch.next_obs, batch.next_n_sources, cfg)
+        )
+        with torch.no_grad():
+            q_next_target = self.target(next_q_feat, next_task_feat)
+            q_next_online = self.online(next_q_feat, next_task_feat) if cfg.double_q else None
+        next_mask = torch.from_numpy(batch.next_mask) if cfg.mask_forced else None
+        target = double_q_target(
+            torch.from_numpy(batch.reward), torch.from_numpy(batch.done), q_next_online, q_next_target,
+            cfg.gamma, next_mask, cfg.double_q,
+        )  # fmt: skip
+        action = torch.from_numpy(batch.action)
+        q_taken = self.online(q_feat, task_feat).gather(1, action[:, None]).squeeze(1)
+        loss = huber_loss(q_taken, target)
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        clip_grad_per_tensor(self.online.parameters(), cfg.grad_norm_clipping)
+        self.optimizer.step()
+        self.n_updates += 1
+        return loss.item()
+
+    def state_dict(self) -> dict:
+        """Everything needed to continue a run identically: networks, optimizer, counters, generators and
+        the replay buffer."""
+        return {
+            "online": copy.deepcopy(self.online.state_dict()),
+            "target": copy.deepcopy(self.target.state_dict()),
+            "optimizer": copy.deepcopy(self.optimizer.state_dict()),
+            "rng": copy.deepcopy(self.rng.bit_generator.state),
+            "buffer": self.buffer.state_dict(),
+            "t": self.t,
+            "n_updates": self.n_updates,
+            "n_syncs": self.n_syncs,
+            "learning": self.learning,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.online.load_state_dict(state["online"])
+        self.target.load_state_dict(state["target"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.rng.bit_generator.state = copy.deepcopy(state["rng"])
+        self.buffer.load_state_dict(state["buffer"])
+        self.t, self.n_updates, self.n_syncs = int(state["t"]), int(state["n_updates"]), int(state["n_syncs"])
+        self.learning = bool(state["learning"])
+
+
+# --------------------------------------------------------------------------------------------------------
+# Loops over a Gymnasium environment
+
+
+def _copy_info(info: dict) -> dict:
+    return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
+
+
+def run_episode(
+    env,
+    teacher: DQNTeacher,
+    options: dict | None = None,
+    learn: bool = True,
+    explore: bool = True,
+    seed: int | None = None,
+) -> list[dict]:
+    """One CMDP episode (one curriculum), through the Gymnasium API only: ``reset(seed, options)``, then
+    act, step and (if learn) observe until terminated or truncated.
+
+    learn=False does not call `observe`: the teacher, its step count and its epsilon stay untouched (frozen
+    zero-shot evaluation; pair it with explore=False). Returns one record per step: ``action`` (int),
+    ``reward`` (float, the CMDP's reward), ``epsilon`` (the rate act used; 0.0 without explore), ``loss``
+    (float or None), ``terminated``, ``truncated`` and ``info`` (a copy of the step's info dict).
+    """
+    obs, info = env.reset(seed=seed, options=options)
+    records = []
+    while True:
+        epsilon = teacher.epsilon if explore else 0.0
+        action = teacher.act(obs, info, explore=explore)
+        next_obs, reward, terminated, truncated, next_info = env.step(action)
+        loss = teacher.observe(obs, info, action, reward, next_obs, next_info, terminated) if learn else None
+        records.append({
+            "action": action, "reward": float(reward), "epsilon": epsilon, "loss": loss,
+            "terminated": bool(terminated), "truncated": bool(truncated), "info": _copy_info(next_info),
+        })  # fmt: skip
+        if terminated or truncated:
+            return records
+        obs, info = next_obs, next_info
+
+
+def train(
+    env,
+    teacher: DQNTeacher,
+    n_episodes: int,
+    options: dict | Callable[[int], dict | None] | None = None,
+    learn: bool = True,
+    explore: bool = True,
+) -> list[list[dict]]:
+    """n_episodes calls of `run_episode`; options is one dict for all episodes or a function of the episode
+    index (e.g. the episode's target task). Returns each episode's records."""
+    episodes = []
+    for i in range(n_episodes):
+        episode_options = options(i) if callable(options) else options
+        episodes.append(run_episode(env, teacher, episode_options, learn=learn, explore=explore))
+    return episodes
