@@ -4,7 +4,7 @@ and in paper.md ("Assumptions")."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 # The two readings of the student's reward (paper.md, "Two readings of the student's reward").
 READINGS: dict[str, float] = {"literal": 0.0, "goal-reward": 10.0}
@@ -150,3 +150,50 @@ class CMDPConfig:
 def as_dict(config) -> dict:
     """The fields of a config as a plain dict (for manifests and cache keys)."""
     return {f.name: getattr(config, f.name) for f in fields(config)}
+
+
+EXPERIMENTS = ("baseline",)
+"""Experiments of the default `python replicate.py`, in the order they run."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """What one `python replicate.py` computes. Defaults are the paper's budget where it gives one."""
+
+    seeds: int = 10
+    """Seeds 0..seeds-1 of every experiment (assumption: the paper does not say how many it ran)."""
+    readings: tuple[str, ...] = tuple(READINGS)
+    """Readings of the student's reward to run (see READINGS)."""
+    baseline_stride: int = 1
+    """The baseline runs every stride-th of the 9900 target tasks (1: all of them)."""
+    interpolation_episodes: int = 2000
+    """CMDP episodes of interpolation, one new target each (assumption: Figure 1(b)'s x-axis reaches 2000)."""
+    extrapolation_train_episodes: int = 200
+    """CMDP episodes on the train set before the test phase (paper: "the first 200 CMDP episodes")."""
+    extrapolation_test_episodes: int = 800
+    """CMDP episodes on the test set (assumption: Figure 1(c)'s x-axis reaches 1000)."""
+    student: StudentConfig = StudentConfig()
+    """The student; its goal_reward is replaced by each reading's."""
+    teacher: TeacherConfig = TeacherConfig()
+    """The teacher."""
+    cmdp: CMDPConfig = CMDPConfig()
+    """The curriculum MDP."""
+
+    def __post_init__(self) -> None:
+        for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
+                     "extrapolation_test_episodes"):
+            _check_positive_int(name, getattr(self, name))
+        unknown = [r for r in self.readings if r not in READINGS]
+        if unknown or not self.readings:
+            raise ValueError(f"readings {list(self.readings)!r} are not allowed: choose from {list(READINGS)}")
+
+    def student_for(self, reading: str) -> StudentConfig:
+        """The student under ``reading``."""
+        if reading not in READINGS:
+            raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)}")
+        return replace(self.student, goal_reward=READINGS[reading])
+
+
+QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
+                  extrapolation_test_episodes=6)
+"""A tiny budget for a smoke run (`--quick`)."""

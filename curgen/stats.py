@@ -1,0 +1,36 @@
+"""Confidence intervals over seeds: the percentile bootstrap, resampling whole seeds (never pooled episodes).
+
+A seed is the unit of replication: episodes within a seed share one teacher and are not independent, so
+every interval here resamples per-seed values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+N_RESAMPLES = 10_000
+CI_SEED = 20200101  # fixed, so a report's intervals are reproducible to the last digit
+
+
+def bootstrap_ci(values, level: float = 0.95, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
+                 statistic=np.mean) -> tuple[float, float, float]:
+    """(estimate, low, high): ``statistic`` of per-seed ``values`` (shape (n_seeds,) or (n_seeds, k) for a
+    statistic over axis 0 returning one number per column, e.g. a ratio of two means) and its percentile
+    bootstrap interval over seeds."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape[0] < 1:
+        raise ValueError("bootstrap_ci needs at least one seed")
+    estimate = float(statistic(values))
+    if values.shape[0] == 1:
+        return estimate, float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(0, values.shape[0], size=(n_resamples, values.shape[0]))
+    resampled = np.array([statistic(values[p]) for p in picks])
+    alpha = (1.0 - level) / 2.0
+    low, high = np.quantile(resampled, [alpha, 1.0 - alpha])
+    return estimate, float(low), float(high)
+
+
+def ratio_of_means(pairs: np.ndarray) -> float:
+    """mean(column 0) / mean(column 1) of an (n_seeds, 2) array: a ratio whose interval resamples seeds."""
+    return float(pairs[:, 0].mean() / pairs[:, 1].mean())

@@ -1,0 +1,53 @@
+"""Cost of the target-only baseline by room relation: one box per (reading, relation), from baseline.csv."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from curgen.gridworld import RELATIONS
+from curgen.results import SCHEMAS, read_csv
+from figures.style import READING_TITLES, RELATION_COLORS, plt, save
+
+
+def plot(df: pd.DataFrame, ax=None):
+    """Box plot of student steps to convergence by relation, one panel per reading; returns the Axes."""
+    readings = list(dict.fromkeys(df["reading"]))
+    if ax is None:
+        _, axes = plt.subplots(1, len(readings), figsize=(5 * len(readings), 4), sharey=True, squeeze=False)
+        axes = axes[0]
+    else:
+        axes = [ax] * len(readings)
+    for axis, reading in zip(axes, readings, strict=True):
+        part = df[df["reading"] == reading]
+        data = [part.loc[part["relation"] == r, "steps"].to_numpy() for r in RELATIONS]
+        labels = [f"{r}\nmean {v.mean():.0f}" for r, v in zip(RELATIONS, data, strict=True)]
+        boxes = axis.boxplot(data, tick_labels=labels, patch_artist=True, showfliers=False, showmeans=True,
+                             meanprops={"marker": "D", "markerfacecolor": "white", "markeredgecolor": "black"})
+        for patch, rel in zip(boxes["boxes"], RELATIONS, strict=True):
+            patch.set_facecolor(RELATION_COLORS[rel])
+        n_seeds, n_tasks = part["seed"].nunique(), part["task"].nunique()
+        axis.set_title(f"{READING_TITLES.get(reading, reading)}\n{n_tasks} tasks x {n_seeds} seeds", fontsize=10)
+        axis.set_xlabel("room relation of start and goal")
+        axis.set_yscale("log")
+    axes[0].set_ylabel("student steps to convergence (Eq. 2)")
+    return axes[0]
+
+
+def main(csv_path: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/baseline.png from baseline.csv."""
+    df = read_csv(csv_path, SCHEMAS["baseline"])
+    ax = plot(df)
+    ax.figure.suptitle("Target-only baseline: a fresh Sarsa(lambda) student on each target alone", fontsize=11,
+                       y=1.04)
+    ax.figure.text(0.5, -0.1, "box: quartiles; whiskers: 1.5 IQR; diamond: mean; log scale", ha="center",
+                   fontsize=9)
+    path = Path(figures_dir) / "baseline.png"
+    save(ax.figure, path)
+    return [path]
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]), Path(sys.argv[2]))

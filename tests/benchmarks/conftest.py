@@ -1,0 +1,25 @@
+"""Benchmarks run single-threaded, after a JIT warm-up, and report student env steps per second."""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def report_rate(benchmark, steps: int) -> None:
+    """Record steps per second in the benchmark's extra info (only when timing is enabled)."""
+    benchmark.extra_info["env_steps"] = steps
+    stats = getattr(benchmark, "stats", None)
+    if stats is not None and getattr(stats, "stats", None) is not None:
+        rate = steps / stats.stats.mean
+        benchmark.extra_info["env_steps_per_second"] = round(rate)
+        print(f"\n{benchmark.name}: {steps} env steps, {rate / 1e6:.2f} M steps/s")

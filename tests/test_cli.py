@@ -1,0 +1,71 @@
+"""replicate.py as a user runs it: bad flags get one line and exit code 2; a quick run writes CSVs and
+figures into --out; the bytes do not depend on the number of workers."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from curgen.results import SCHEMAS, read_csv
+
+
+def replicate(repo, *args, timeout=300):
+    return subprocess.run([sys.executable, str(repo / "replicate.py"), *args], capture_output=True, text=True,
+                          cwd=repo, timeout=timeout)
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--only", "nope"], "unknown experiment"),
+    (["--only", "baseline,"], "unknown experiment"),
+    (["--seeds", "0"], "positive integer"),
+    (["--seeds", "-3"], "positive integer"),
+    (["--seeds", "two"], "not an integer"),
+    (["--workers", "0"], "positive integer"),
+    (["--frobnicate"], "unrecognized arguments"),
+])
+def test_bad_flags_one_line_exit_2(repo, args, message):
+    run = replicate(repo, *args)
+    assert run.returncode == 2
+    assert run.stdout == ""
+    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr
+    assert "Traceback" not in run.stderr
+
+
+def test_out_is_a_file(repo, tmp_path):
+    path = tmp_path / "file"
+    path.write_text("x")
+    run = replicate(repo, "--out", str(path), "--quick")
+    assert run.returncode == 2 and "is a file" in run.stderr and len(run.stderr.splitlines()) == 1
+
+
+def test_help(repo):
+    run = replicate(repo, "--help")
+    assert run.returncode == 0 and "--figures-only" in run.stdout
+
+
+def test_quick_baseline_end_to_end(repo, tmp_path):
+    run = replicate(repo, "--only", "baseline", "--quick", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    df = read_csv(tmp_path / "results" / "baseline.csv", SCHEMAS["baseline"])
+    assert len(df) == 2 * 2 * 100  # readings x seeds x every 99th task
+    assert (tmp_path / "figures" / "baseline.png").stat().st_size > 10_000
+    assert "wrote" in run.stderr and str(tmp_path) in run.stderr
+    redraw = replicate(repo, "--figures-only", "--out", str(tmp_path))
+    assert redraw.returncode == 0, redraw.stderr
+
+
+def test_workers_do_not_change_bytes(repo, tmp_path):
+    outs = []
+    for workers in ("1", "2"):
+        out = tmp_path / workers
+        run = replicate(repo, "--only", "baseline", "--quick", "--workers", workers, "--out", str(out))
+        assert run.returncode == 0, run.stderr
+        outs.append((out / "results" / "baseline.csv").read_bytes())
+    assert outs[0] == outs[1]
+
+
+def test_figures_only_on_missing_csv(repo, tmp_path):
+    run = replicate(repo, "--figures-only", "--out", str(tmp_path))
+    assert run.returncode == 2 and "file not found" in run.stderr and len(run.stderr.splitlines()) == 1
