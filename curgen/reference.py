@@ -26,9 +26,22 @@ def epsilon_greedy(q: np.ndarray, s: int, epsilon: float, rng: np.random.RandomS
     return tied[min(int(rng.random_sample() * len(tied)), len(tied) - 1)]
 
 
-def train(q: np.ndarray, task: Task, config: StudentConfig, seed: int) -> TrainResult:
-    """Train q (float64 (100, 4), updated in place) on ``task`` exactly as `Student.train` does."""
+def train(q: np.ndarray, task: Task, config: StudentConfig, seed: int, env=None, env_options=None) -> TrainResult:
+    """Train q (float64 (100, 4), updated in place) on ``task`` exactly as `Student.train` does.
+
+    With ``env`` (a `curgen.fourrooms.FourRoomsEnv`) every transition and reward comes from the Gymnasium env,
+    reset with ``env_options`` and the episode's start, instead of from the task's arrays.
+    """
     rng = np.random.RandomState(seed)
+
+    def transition(s: int, a: int) -> tuple[int, float, bool]:
+        if env is not None:
+            s2, r, terminated, _, _ = env.step(a)
+            return int(s2), float(r), bool(terminated)
+        s2 = int(task.successors[s, a])
+        done = bool(task.terminal[s2])
+        return s2, (-1.0 + config.goal_reward if done else -1.0), done
+
     gamma_lam = config.gamma * config.lam
     steps = episodes = 0
     gaps: list[int] = []
@@ -36,13 +49,13 @@ def train(q: np.ndarray, task: Task, config: StudentConfig, seed: int) -> TrainR
         n = len(task.starts)
         start = int(task.starts[min(int(rng.random_sample() * n), n - 1)]) if n > 1 else int(task.starts[0])
         s = start
+        if env is not None:
+            env.reset(options={**(env_options or {}), "start": start})
         a = epsilon_greedy(q, s, config.epsilon, rng)
         traces: dict[tuple[int, int], list] = {}  # (cell, action) -> [trace, age in steps]
         length = 0
         while True:
-            s2 = int(task.successors[s, a])
-            done = bool(task.terminal[s2])
-            r = -1.0 + config.goal_reward if done else -1.0
+            s2, r, done = transition(s, a)
             if done:
                 td = r - q[s, a]
             else:

@@ -1,0 +1,145 @@
+"""The curriculum MDP (paper, section 2.2 and section 4) as a Gymnasium environment.
+
+A CMDP state is the student's knowledge, its Q-table, together with the target task it must finally solve
+(the universal value function's goal). An action is a task to train the student on next, until convergence;
+the cost is the student steps that took.
+
+Observation: float32 (404,): the Q-table (100 cells x 4 actions, cell-major) divided by ``q_scale``, then the
+target's (start x, start y, goal x, goal y) divided by ``coord_scale``.
+Actions, Discrete(10): 0..7 the static sources (`gridworld.STATIC_SOURCES`), 8 the dynamic source of the
+current target, 9 the target. Training the target ends the episode. After ``max_sources`` source actions the
+next step trains the target whatever the action (the step is marked ``forced`` in info).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import gymnasium as gym
+import numpy as np
+
+from curgen import gridworld as gw
+from curgen.config import READINGS, CMDPConfig, StudentConfig
+from curgen.seeding import student_seed, task_rng
+from curgen.student import Student
+
+N_STATIC = len(gw.STATIC_SOURCES)
+DYNAMIC = N_STATIC
+TARGET = N_STATIC + 1
+N_ACTIONS = N_STATIC + 2
+OBS_SIZE = gw.N_CELLS * gw.N_ACTIONS + 4
+ACTION_NAMES = tuple(gw.static_source(i).name for i in range(N_STATIC)) + ("D", "T")
+"""Readable label of each CMDP action, e.g. 'S(TL>TR)', 'D', 'T'."""
+
+
+def resolve_task(task) -> int:
+    """A target task id from an id or a (start, goal) pair of cells."""
+    if isinstance(task, int | np.integer) and not isinstance(task, bool):
+        if not 0 <= task < len(gw.TASKS):
+            raise ValueError(f"task {task!r} is out of range: a task id must lie in 0..{len(gw.TASKS) - 1}")
+        return int(task)
+    if isinstance(task, Sequence | np.ndarray) and len(task) == 2:
+        return gw.task_id(int(task[0]), int(task[1]))
+    raise ValueError(f"task {task!r} is not allowed: give a task id or a (start, goal) pair of cells")
+
+
+class CurriculumEnv(gym.Env):
+    """The CMDP over one student per episode.
+
+    Keyword arguments: ``reading`` (a key of READINGS) or an explicit ``student`` config; ``tasks``, the
+    sequence of target task ids that episodes without ``options={"task": ...}`` take in turn (cycled; default:
+    a shuffle of all 9900 derived from ``seed``); ``seed``, the run seed that every student seed derives from.
+
+    Each episode starts a fresh student (Q = 0). The student's training at step k of episode e is seeded with
+    ``student_seed(seed, e, k)``; the target-only baseline of episode e uses step 0's seed, so a curriculum
+    that trains the target first costs exactly that baseline.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, reading: str = "literal", tasks: Sequence[int] | None = None, seed: int = 0,
+                 student: StudentConfig | None = None, cmdp: CMDPConfig | None = None):
+        if reading not in READINGS:
+            raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)}")
+        self.student_config = student if student is not None else StudentConfig(goal_reward=READINGS[reading])
+        self.config = cmdp if cmdp is not None else CMDPConfig()
+        self._explicit_tasks = None if tasks is None else np.array([resolve_task(t) for t in tasks], dtype=np.int64)
+        if self._explicit_tasks is not None and len(self._explicit_tasks) == 0:
+            raise ValueError("tasks is empty: give at least one target task")
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        self.action_space = gym.spaces.Discrete(N_ACTIONS)
+        self._set_run_seed(seed)
+        self.student: Student | None = None
+        self.target: int | None = None
+
+    def _set_run_seed(self, seed: int) -> None:
+        self.run_seed = int(seed)
+        self.tasks = (self._explicit_tasks if self._explicit_tasks is not None
+                      else task_rng(self.run_seed).permutation(len(gw.TASKS)))
+        self.episode = -1  # index of the current episode; reset() advances it
+        self._next_in_sequence = 0
+
+    # --- Gymnasium API ---
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._set_run_seed(seed)
+        options = options or {}
+        unknown = set(options) - {"task"}
+        if unknown:
+            raise ValueError(f"reset options {sorted(unknown)} are unknown: the only option is 'task'")
+        if "task" in options:
+            self.target = resolve_task(options["task"])
+        else:
+            self.target = int(self.tasks[self._next_in_sequence % len(self.tasks)])
+            self._next_in_sequence += 1
+        self.episode += 1
+        self.step_index = 0
+        self.n_sources = 0
+        self.student = Student(self.student_config)
+        start, goal = (int(c) for c in gw.TASKS[self.target])
+        self._target_task = gw.target_task(start, goal, self.student_config.delta)
+        self._dynamic_task = gw.dynamic_source(goal, self.student_config.delta)
+        (sx, sy), (gx, gy) = gw.coords(start), gw.coords(goal)
+        self._target_features = np.array([sx, sy, gx, gy], dtype=np.float32) / np.float32(self.config.coord_scale)
+        return self._observation(), {"action_mask": self.action_mask(), "n_sources": 0, "target": self.target,
+                                     "episode": self.episode}
+
+    def step(self, action):
+        if self.student is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not allowed: it must be an integer in 0..{N_ACTIONS - 1}")
+        forced = self.n_sources >= self.config.max_sources and int(action) != TARGET
+        executed = TARGET if forced else int(action)
+        task = self._task(executed)
+        result = self.student.train(task, student_seed(self.run_seed, self.episode, self.step_index))
+        self.step_index += 1
+        terminated = executed == TARGET
+        if not terminated:
+            self.n_sources += 1
+        info = {"action": int(action), "executed": executed, "task": task.name, "forced": forced,
+                "steps": result.steps, "episodes": result.episodes, "capped": result.capped,
+                "n_sources": self.n_sources, "action_mask": self.action_mask()}
+        return self._observation(), -result.steps / self.config.reward_scale, terminated, False, info
+
+    # --- helpers ---
+
+    def action_mask(self) -> np.ndarray:
+        """Actions allowed in the current state, bool (10,): only the target once the sources are used up."""
+        mask = np.ones(N_ACTIONS, dtype=np.bool_)
+        if self.n_sources >= self.config.max_sources:
+            mask[:TARGET] = False
+        return mask
+
+    def _task(self, action: int) -> gw.Task:
+        if action == TARGET:
+            return self._target_task
+        if action == DYNAMIC:
+            return self._dynamic_task
+        return gw.static_source(action, self.student_config.delta)
+
+    def _observation(self) -> np.ndarray:
+        q = self.student.q.reshape(-1).astype(np.float32) / np.float32(self.config.q_scale)
+        return np.concatenate([q, self._target_features])
