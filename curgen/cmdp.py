@@ -121,7 +121,8 @@ class CurriculumEnv(gym.Env):
             self.n_sources += 1
         info = {"action": int(action), "executed": executed, "task": task.name, "forced": forced,
                 "steps": result.steps, "episodes": result.episodes, "capped": result.capped,
-                "n_sources": self.n_sources, "action_mask": self.action_mask()}
+                "n_sources": self.n_sources, "action_mask": self.action_mask(), "target": self.target,
+                "episode": self.episode}
         return self._observation(), -result.steps / self.config.reward_scale, terminated, False, info
 
     # --- helpers ---

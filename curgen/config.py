@@ -152,7 +152,7 @@ def as_dict(config) -> dict:
     return {f.name: getattr(config, f.name) for f in fields(config)}
 
 
-EXPERIMENTS = ("baseline",)
+EXPERIMENTS = ("baseline", "natural", "interpolation", "extrapolation")
 """Experiments of the default `python replicate.py`, in the order they run."""
 
 
@@ -166,6 +166,9 @@ class RunConfig:
     """Readings of the student's reward to run (see READINGS)."""
     baseline_stride: int = 1
     """The baseline runs every stride-th of the 9900 target tasks (1: all of them)."""
+    natural_stride: int = 5
+    """The hand-designed curriculum runs every stride-th target task (assumption: 1980 tasks estimate its
+    cost by relation to well within a percent)."""
     interpolation_episodes: int = 2000
     """CMDP episodes of interpolation, one new target each (assumption: Figure 1(b)'s x-axis reaches 2000)."""
     extrapolation_train_episodes: int = 200
@@ -180,7 +183,7 @@ class RunConfig:
     """The curriculum MDP."""
 
     def __post_init__(self) -> None:
-        for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
+        for name in ("seeds", "baseline_stride", "natural_stride", "interpolation_episodes", "extrapolation_train_episodes",
                      "extrapolation_test_episodes"):
             _check_positive_int(name, getattr(self, name))
         unknown = [r for r in self.readings if r not in READINGS]
@@ -194,6 +197,6 @@ class RunConfig:
         return replace(self.student, goal_reward=READINGS[reading])
 
 
-QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
+QUICK = RunConfig(seeds=2, baseline_stride=99, natural_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
                   extrapolation_test_episodes=6)
 """A tiny budget for a smoke run (`--quick`)."""

@@ -62,13 +62,15 @@ MAX_SOURCES = 5
 class TwoStreamQNetwork(nn.Module):
     """The paper's Figure 2: a universal value function Q(student knowledge, target task, action).
 
-    Attributes ``task_stream`` (one tanh hidden layer), ``q_stream`` (three tanh hidden layers) and ``head``
-    (one tanh hidden layer, then a linear layer to the action-values) are `nn.Sequential`s; the streams'
-    outputs are multiplied element-wise (`merge`).
+    ``task_stream`` (one layer), ``q_stream`` (three layers) and ``head`` (a hidden layer, then the output
+    layer to the action-values) hold the `nn.Linear` layers; every layer but the output one is followed by
+    tanh. The streams' outputs are multiplied element-wise (`merge`). `forward` applies the layers'
+    parameters with `F.linear` instead of calling the modules (so module hooks do not fire): module calls
+    cost about 10% of a batch-64 forward here and 20% of a batch-1 one.
 
     Initialisation: Glorot-uniform weights and zero biases, the defaults of the TF layers Baselines builds
     its networks from (`tf.contrib.layers.fully_connected`). Assumption: the paper does not say. Construct it
-    inside `torch.random.fork_rng` (as `DQNTeacher` does) or pass ``generator`` to keep the global stream
+    inside `torch.random.fork_rng` (as `DQNTeacher` does) and pass ``generator`` to keep the global stream
     untouched.
     """
 
@@ -82,26 +84,33 @@ class TwoStreamQNetwork(nn.Module):
     ) -> None:
         super().__init__()
         self.task_dim, self.q_dim, self.n_actions = task_dim, q_dim, n_actions
-        self.task_stream = nn.Sequential(nn.Linear(task_dim, hidden), nn.Tanh())
-        self.q_stream = nn.Sequential(
-            nn.Linear(q_dim, hidden), nn.Tanh(),
-            nn.Linear(hidden, hidden), nn.Tanh(),
-            nn.Linear(hidden, hidden), nn.Tanh(),
-        )  # fmt: skip
-        self.head = nn.Sequential(nn.Linear(hidden, hidden), nn.Tanh(), nn.Linear(hidden, n_actions))
+        self.task_stream = nn.ModuleList([nn.Linear(task_dim, hidden)])
+        self.q_stream = nn.ModuleList(
+            [nn.Linear(q_dim, hidden), nn.Linear(hidden, hidden), nn.Linear(hidden, hidden)]
+        )
+        self.head = nn.ModuleList([nn.Linear(hidden, hidden), nn.Linear(hidden, n_actions)])
         with torch.no_grad():
             for module in self.modules():
                 if isinstance(module, nn.Linear):
                     nn.init.xavier_uniform_(module.weight, generator=generator)
                     nn.init.zeros_(module.bias)
 
+    @staticmethod
+    def _tanh_layers(x: torch.Tensor, layers: nn.ModuleList) -> torch.Tensor:
+        for layer in layers:
+            x = torch.tanh(F.linear(x, layer.weight, layer.bias))
+        return x
+
     def merge(self, q_features: torch.Tensor, task_features: torch.Tensor) -> torch.Tensor:
-        """Merged representation float32 (B, hidden): q_stream(q_features) * task_stream(task_features)."""
-        return self.q_stream(q_features) * self.task_stream(task_features)
+        """Merged representation float32 (B, hidden): q stream's output times task stream's output."""
+        q_out = self._tanh_layers(q_features, self.q_stream)
+        return q_out * self._tanh_layers(task_features, self.task_stream)
 
     def forward(self, q_features: torch.Tensor, task_features: torch.Tensor) -> torch.Tensor:
         """Action-values float32 (B, 10) from q_features float32 (B, 400) and task_features (B, task_dim)."""
-        return self.head(self.merge(q_features, task_features))
+        hidden, out = self.head
+        x = torch.tanh(F.linear(self.merge(q_features, task_features), hidden.weight, hidden.bias))
+        return F.linear(x, out.weight, out.bias)
 
 
 def task_dim(config: TeacherConfig) -> int:
@@ -115,14 +124,14 @@ def features(
     """The network's inputs from observations.
 
     obs: float (..., 404), one observation or a batch; n_sources: int or int array (...,), the sources used
-    before the observation. Returns contiguous float32 arrays q_feat (..., 400) and task_feat
+    before the observation. Returns float32 arrays q_feat (..., 400), a view of obs, and task_feat
     (..., task_dim(config)). Time-aware appends n_sources / 5 to the task features; goal-blind zeros the
     whole task-stream input (the config's definition), the time feature included.
     """
     obs = np.asarray(obs, dtype=np.float32)
     if obs.shape[-1] != OBS_DIM:
         raise ValueError(f"an observation has {obs.shape[-1]} features; the teacher expects {OBS_DIM}")
-    q_feat = np.ascontiguousarray(obs[..., :Q_DIM])
+    q_feat = obs[..., :Q_DIM]  # a strided view: gemm reads it in place, a copy would cost more
     if config.goal_blind:
         return q_feat, np.zeros((*obs.shape[:-1], task_dim(config)), dtype=np.float32)
     task_feat = obs[..., Q_DIM:]
@@ -179,7 +188,7 @@ def double_q_target(
         scores = scores.masked_fill(~mask, -torch.inf)
     best = scores.argmax(dim=1, keepdim=True)
     q_best = q_next_target.gather(1, best).squeeze(1)
-    return reward + gamma * (1.0 - done) * q_best
+    return torch.addcmul(reward, 1.0 - done, q_best, value=gamma)
 
 
 def huber_loss(q_taken: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -206,7 +215,7 @@ def clip_grad_per_tensor(parameters: Iterable[torch.Tensor], max_norm: float) ->
 
 
 class Batch(NamedTuple):
-    """A minibatch of B transitions as NumPy arrays (views of nothing: fresh copies)."""
+    """A minibatch of B transitions as NumPy arrays (fresh copies, not views of the buffer)."""
 
     obs: np.ndarray  # float32 (B, 404)
     n_sources: np.ndarray  # int64 (B,)
@@ -298,14 +307,20 @@ class ReplayBuffer:
 # The agent
 
 
-def _make_adam(params: Iterable[torch.Tensor], lr: float) -> tuple[torch.optim.Adam, bool]:
-    """Adam with TF's epsilon 1e-8 (Baselines uses `tf.train.AdamOptimizer(lr)`); the fused CPU kernel
-    when this torch build has it (it is the faster one here), else the multi-tensor one."""
+def _make_adam(params: Iterable[torch.Tensor], lr: float, fused: bool = True) -> tuple[torch.optim.Adam, bool]:
+    """Adam with TF's epsilon 1e-8 (Baselines uses `tf.train.AdamOptimizer(lr)`), and whether it is fused.
+
+    The fused CPU kernel is the faster one here (about 0.2 ms of a 2 ms update); where this torch build
+    lacks it, the multi-tensor kernel. The two agree to about 1e-8 per step, not bit for bit, so
+    `DQNTeacher.fused` records which one a run used.
+    """
     params = list(params)
-    try:
-        return torch.optim.Adam(params, lr=lr, eps=1e-8, fused=True), True
-    except (RuntimeError, ValueError, TypeError):
-        return torch.optim.Adam(params, lr=lr, eps=1e-8, foreach=True), False
+    if fused:
+        try:
+            return torch.optim.Adam(params, lr=lr, eps=1e-8, fused=True), True
+        except (RuntimeError, ValueError, TypeError):
+            pass
+    return torch.optim.Adam(params, lr=lr, eps=1e-8, foreach=True), False
 
 
 class DQNTeacher:
@@ -314,8 +329,8 @@ class DQNTeacher:
 
     config: TeacherConfig; planned_steps: the CMDP steps the run plans (sets the epsilon schedule's length
     through exploration_fraction); seed: the root of all the teacher's randomness, split by
-    `numpy.random.SeedSequence(seed).spawn(3)` into network init, exploration and replay sampling. Neither
-    the global torch nor NumPy generator is read or advanced.
+    `numpy.random.SeedSequence(seed).spawn(3)` into network init, exploration and replay sampling. Nothing
+    depends on the global torch or NumPy generators, and neither is advanced.
 
     Public state: ``t`` (transitions observed), ``n_updates`` (gradient steps), ``n_syncs`` (target syncs
     after construction), ``learning`` (False: `observe` still stores and counts, but neither trains nor
@@ -323,10 +338,10 @@ class DQNTeacher:
     """
 
     def __init__(self, config: TeacherConfig, planned_steps: int, seed: int) -> None:
-        if not (isinstance(planned_steps, int) and planned_steps > 0):
+        if not (isinstance(planned_steps, int | np.integer) and planned_steps > 0):
             raise ValueError(f"planned_steps = {planned_steps!r} is not allowed: it must be a positive int")
         self.config = config
-        self.planned_steps = planned_steps
+        self.planned_steps = int(planned_steps)
         self.seed = seed
         init_seq, explore_seq, buffer_seq = np.random.SeedSequence(seed).spawn(3)
         generator = torch.Generator().manual_seed(int(init_seq.generate_state(1, np.uint64)[0]))
@@ -361,7 +376,7 @@ class DQNTeacher:
         explore: one uniform draw u from the exploration generator; if u < epsilon, a uniform action (among
         the allowed ones when mask_forced, else among all 10), else greedy. Without explore: greedy and no
         draw. Greedy is the argmax of the online network's values, over the allowed actions when
-        mask_forced; ties go to the lowest index.
+        mask_forced (a mask allowing nothing counts as allowing everything); ties go to the lowest index.
         """
         mask = np.asarray(info["action_mask"], dtype=bool) if self.config.mask_forced else None
         if mask is not None and not mask.any():

@@ -1,0 +1,64 @@
+"""Benchmarks of the teacher: one DQN update at the paper's batch size, and one action choice.
+
+Run with ``pytest tests/benchmarks/test_bench_teacher.py --benchmark-enable``; in the default run they are a
+one-round smoke test. Torch runs on one thread, as in a replication that runs one seed per core.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from curgen.config import TeacherConfig
+from curgen.teacher import N_ACTIONS, OBS_DIM, DQNTeacher, _make_adam
+
+
+@pytest.fixture
+def one_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def filled_teacher(config: TeacherConfig, n: int = 2000) -> DQNTeacher:
+    teacher = DQNTeacher(config, planned_steps=10_000, seed=0)
+    rng = np.random.default_rng(0)
+    for i in range(n):
+        teacher.buffer.add(
+            rng.random(OBS_DIM, dtype=np.float32), i % 6, int(rng.integers(N_ACTIONS)), -float(rng.random()),
+            rng.random(OBS_DIM, dtype=np.float32), i % 6 + 1, i % 6 == 5, rng.random(N_ACTIONS) < 0.8,
+        )  # fmt: skip
+    return teacher
+
+
+@pytest.mark.parametrize("fused", [True, False], ids=["fused-adam", "foreach-adam"])
+@pytest.mark.parametrize("mask_forced", [False, True], ids=["unmasked", "masked"])
+def test_bench_update(benchmark, one_thread, fused, mask_forced):
+    """Sample a batch of 64 and take one gradient step (the per-CMDP-step cost of learning)."""
+    teacher = filled_teacher(TeacherConfig(mask_forced=mask_forced))
+    if not fused:
+        teacher.optimizer, teacher.fused = _make_adam(teacher.online.parameters(), teacher.config.lr, fused=False)
+    batch_size = teacher.config.batch_size
+
+    def update():
+        return teacher.learn_step(teacher.buffer.sample(batch_size))
+
+    for _ in range(50):  # warm-up: allocator caches, Adam state, oneDNN/MKL kernel selection
+        update()
+    loss = benchmark(update)
+    assert np.isfinite(loss)
+
+
+@pytest.mark.parametrize("explore", [False, True], ids=["greedy", "epsilon-greedy"])
+def test_bench_act(benchmark, one_thread, explore):
+    """One action for one observation; greedy runs the network on a batch of one."""
+    teacher = DQNTeacher(TeacherConfig(), planned_steps=10_000, seed=0)
+    teacher.t = 10_000  # epsilon at its floor, so epsilon-greedy mostly runs the network too
+    obs = np.random.default_rng(0).random(OBS_DIM, dtype=np.float32)
+    info = {"action_mask": np.ones(N_ACTIONS, dtype=bool), "n_sources": 2}
+    for _ in range(50):
+        teacher.act(obs, info, explore=explore)
+    action = benchmark(teacher.act, obs, info, explore=explore)
+    assert 0 <= action < N_ACTIONS
