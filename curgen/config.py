@@ -183,8 +183,8 @@ class RunConfig:
     """The curriculum MDP."""
 
     def __post_init__(self) -> None:
-        for name in ("seeds", "baseline_stride", "natural_stride", "interpolation_episodes", "extrapolation_train_episodes",
-                     "extrapolation_test_episodes"):
+        for name in ("seeds", "baseline_stride", "natural_stride", "interpolation_episodes",
+                     "extrapolation_train_episodes", "extrapolation_test_episodes"):
             _check_positive_int(name, getattr(self, name))
         unknown = [r for r in self.readings if r not in READINGS]
         if unknown or not self.readings:
@@ -197,6 +197,6 @@ class RunConfig:
         return replace(self.student, goal_reward=READINGS[reading])
 
 
-QUICK = RunConfig(seeds=2, baseline_stride=99, natural_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
-                  extrapolation_test_episodes=6)
+QUICK = RunConfig(seeds=2, baseline_stride=99, natural_stride=99, interpolation_episodes=12,
+                  extrapolation_train_episodes=6, extrapolation_test_episodes=6)
 """A tiny budget for a smoke run (`--quick`)."""

@@ -13,7 +13,6 @@ reset options: ``{"task": id or (start, goal)}`` a target task (the default: tas
 from __future__ import annotations
 
 import gymnasium as gym
-import numpy as np
 
 from curgen import gridworld as gw
 
