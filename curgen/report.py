@@ -16,8 +16,11 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
+
 from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
-from curgen.stats import bootstrap_ci
+from curgen.stats import CI_SEED, N_RESAMPLES, bootstrap_ci, first_stays_below, moving_average, ratio_of_means
 
 REPO = Path(__file__).resolve().parents[1]
 RELATIONS = ("same", "adjacent", "diagonal")
@@ -42,7 +45,123 @@ def baseline_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"baseline": baseline_table}
+WINDOW = 50
+"""Episodes of the trailing moving average behind every crossing episode (and the figures' curves)."""
+LAST = 500
+"""The ratio of teacher to baseline cost is taken over the last this many episodes of a run."""
+CROSSING_LIMIT = 600
+"""A crossing by this episode counts as the paper's "after having seen 300 tasks" (twice its figure)."""
+
+
+def _curriculum(results: Path, experiment: str) -> pd.DataFrame:
+    return read_csv(results / f"{experiment}.csv", SCHEMAS["curriculum"])
+
+
+def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
+    """Per-seed series of a column, float64 (n_seeds, n_episodes)."""
+    return df.pivot(index="seed", columns="episode", values=column).to_numpy(dtype=np.float64)
+
+
+def crossing(df: pd.DataFrame, window: int = WINDOW) -> tuple[int | None, float, float, float]:
+    """Episode from which the seed-mean moving average (``window``) of the teacher's cost stays below the
+    baseline's to the end of the run, with a 95% percentile bootstrap over seeds: (episode or None, low,
+    high, share of resamples in which it never stays below). Episode numbers are the CSV's."""
+    cost, base = _matrix(df, "cost"), _matrix(df, "baseline_cost")
+    episodes = np.sort(df["episode"].unique())
+
+    def at(c: np.ndarray, b: np.ndarray) -> int | None:
+        i = first_stays_below(moving_average(c, window), moving_average(b, window))
+        return None if i is None else int(episodes[i])
+
+    point = at(cost.mean(0), base.mean(0))
+    rng = np.random.default_rng(CI_SEED)
+    picks = rng.integers(0, len(cost), size=(N_RESAMPLES // 5, len(cost)))
+    found = [at(cost[p].mean(0), base[p].mean(0)) for p in picks]
+    crossed = np.array([f for f in found if f is not None], dtype=np.float64)
+    never = 1.0 - len(crossed) / len(found)
+    low, high = (np.quantile(crossed, [0.025, 0.975]) if len(crossed) else (np.nan, np.nan))
+    return point, float(low), float(high), never
+
+
+def ratio(df: pd.DataFrame) -> tuple[float, float, float]:
+    """Teacher cost / paired baseline cost (ratio of per-seed means), 95% bootstrap CI over seeds."""
+    per_seed = df.groupby("seed")[["cost", "baseline_cost"]].mean().to_numpy()
+    return bootstrap_ci(per_seed, statistic=ratio_of_means)
+
+
+def verdict(r: tuple[float, float, float], cross: int | None, limit: int | None) -> str:
+    """holds: the ratio's CI lies below 1 (and, with a limit, the crossing comes by it); does not hold: the
+    CI lies at or above 1; partly: anything between."""
+    _, low, high = r
+    if high < 1 and (limit is None or (cross is not None and cross <= limit)):
+        return "holds"
+    if low >= 1:
+        return "does not hold"
+    return "partly"
+
+
+def _crossing_text(c: tuple[int | None, float, float, float]) -> str:
+    point, low, high, never = c
+    text = "never" if point is None else f"{point}"
+    if not np.isnan(low):
+        text += f" [{low:.0f}, {high:.0f}]"
+    if never > 0:
+        text += f" (no crossing in {never:.0%} of resamples)"
+    return text
+
+
+def claims_table(results: Path) -> str:
+    """The paper's two claims, per reading: crossing episode, ratio to target-only, verdict."""
+    lines = ["| claim | reading | seeds | episodes | crossing episode [95% CI] | teacher / target-only, "
+             "last 500 episodes [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
+    for experiment, limit in (("interpolation", CROSSING_LIMIT), ("extrapolation", None)):
+        df = _curriculum(results, experiment)
+        for reading in dict.fromkeys(df["reading"]):
+            part = df[df["reading"] == reading]
+            last = part[part["episode"] > part["episode"].max() - LAST]
+            if experiment == "extrapolation":
+                last = last[last["phase"] == "test"]
+            c, r = crossing(part), ratio(last)
+            lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
+                         f"{_crossing_text(c)} | {_ci(*r, digits=3)} | {verdict(r, c[0], limit)} |")
+    return "\n".join(lines)
+
+
+def natural_table(results: Path) -> str:
+    """The hand-designed curriculum against target-only on the same tasks and paired seeds."""
+    df = read_csv(results / "natural.csv", SCHEMAS["curriculum"])
+    lines = ["| reading | relation | tasks | target-only steps [95% CI] | natural curriculum steps [95% CI] | "
+             "natural / target-only [95% CI] |", "|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        for rel in (*RELATIONS, "all"):
+            part = df[df["reading"] == reading]
+            part = part if rel == "all" else part[part["relation"] == rel]
+            per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
+            lines.append(f"| {reading} | {rel} | {part['task'].nunique()} | "
+                         f"{_ci(*bootstrap_ci(per_seed['baseline_cost'].to_numpy()))} | "
+                         f"{_ci(*bootstrap_ci(per_seed['cost'].to_numpy()))} | "
+                         f"{_ci(*ratio(part), digits=3)} |")
+    return "\n".join(lines)
+
+
+def curricula_table(results: Path, top: int = 3) -> str:
+    """The most frequent learned curricula by room relation over the last 500 episodes of interpolation."""
+    df = _curriculum(results, "interpolation")
+    lines = ["| reading | relation | most frequent curricula, last 500 episodes (share) | mean sources |",
+             "|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        part = df[df["reading"] == reading]
+        part = part[part["episode"] > part["episode"].max() - LAST]
+        for rel in RELATIONS:
+            sub = part[part["relation"] == rel]
+            shares = sub["curriculum"].value_counts(normalize=True).head(top)
+            listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.items())
+            lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} |")
+    return "\n".join(lines)
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"baseline": baseline_table, "natural": natural_table,
+                                             "claims": claims_table, "curricula": curricula_table}
 """Block name -> function of the results folder giving the block's markdown."""
 
 

@@ -34,3 +34,24 @@ def bootstrap_ci(values, level: float = 0.95, n_resamples: int = N_RESAMPLES, se
 def ratio_of_means(pairs: np.ndarray) -> float:
     """mean(column 0) / mean(column 1) of an (n_seeds, 2) array: a ratio whose interval resamples seeds."""
     return float(pairs[:, 0].mean() / pairs[:, 1].mean())
+
+
+def moving_average(values, window: int) -> np.ndarray:
+    """Trailing moving average, float64 (n,): point i is the mean of values[max(0, i - window + 1) : i + 1]
+    (shorter at the start: the mean of what exists)."""
+    values = np.asarray(values, dtype=np.float64)
+    if window < 1:
+        raise ValueError(f"window = {window!r} is not allowed: it must be a positive integer")
+    sums = np.cumsum(np.concatenate([[0.0], values]))
+    upper = np.arange(1, len(values) + 1)
+    lower = np.maximum(upper - window, 0)
+    return (sums[upper] - sums[lower]) / (upper - lower)
+
+
+def first_stays_below(a: np.ndarray, b: np.ndarray) -> int | None:
+    """Index of the first point from which a < b holds at every later point; None if a >= b at the end."""
+    below = np.asarray(a) < np.asarray(b)
+    if not below[-1]:
+        return None
+    not_below = np.flatnonzero(~below)
+    return int(not_below[-1] + 1) if len(not_below) else 0
