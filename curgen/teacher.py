@@ -307,20 +307,42 @@ class ReplayBuffer:
 # The agent
 
 
-def _make_adam(params: Iterable[torch.Tensor], lr: float, fused: bool = True) -> tuple[torch.optim.Adam, bool]:
-    """Adam with TF's epsilon 1e-8 (Baselines uses `tf.train.AdamOptimizer(lr)`), and whether it is fused.
+class FusedAdam:
+    """Adam (TF's epsilon 1e-8, as Baselines' `tf.train.AdamOptimizer(lr)`) as one call of torch's fused CPU
+    kernel per step: the arithmetic of ``torch.optim.Adam(params, lr, eps=1e-8, fused=True)``, bit for bit
+    (tests/test_teacher.py), without its per-step Python bookkeeping, which costs about 0.25 ms here, an
+    eighth of a batch-64 update.
 
-    The fused CPU kernel is the faster one here (about 0.2 ms of a 2 ms update); where this torch build
-    lacks it, the multi-tensor kernel. The two agree to about 1e-8 per step, not bit for bit, so
-    `DQNTeacher.fused` records which one a run used.
+    params: the tensors to optimise (all with gradients after each backward pass).
     """
-    params = list(params)
-    if fused:
-        try:
-            return torch.optim.Adam(params, lr=lr, eps=1e-8, fused=True), True
-        except (RuntimeError, ValueError, TypeError):
-            pass
-    return torch.optim.Adam(params, lr=lr, eps=1e-8, foreach=True), False
+
+    def __init__(self, params: Iterable[torch.Tensor], lr: float, betas: tuple[float, float] = (0.9, 0.999),
+                 eps: float = 1e-8) -> None:
+        self.params = list(params)
+        self.lr, self.betas, self.eps = float(lr), betas, float(eps)
+        self.exp_avg = [torch.zeros_like(p) for p in self.params]
+        self.exp_avg_sq = [torch.zeros_like(p) for p in self.params]
+        self.steps = [torch.zeros((), dtype=torch.float32) for _ in self.params]
+
+    def zero_grad(self) -> None:
+        for p in self.params:
+            p.grad = None
+
+    @torch.no_grad()
+    def step(self) -> None:
+        grads = [p.grad for p in self.params]
+        torch._foreach_add_(self.steps, 1.0)
+        torch._fused_adam_(self.params, grads, self.exp_avg, self.exp_avg_sq, [], self.steps, lr=self.lr,
+                           beta1=self.betas[0], beta2=self.betas[1], weight_decay=0.0, eps=self.eps,
+                           amsgrad=False, maximize=False, grad_scale=None, found_inf=None)
+
+    def state_dict(self) -> dict:
+        return {"exp_avg": [t.clone() for t in self.exp_avg], "exp_avg_sq": [t.clone() for t in self.exp_avg_sq],
+                "steps": [t.clone() for t in self.steps]}
+
+    def load_state_dict(self, state: dict) -> None:
+        for name in ("exp_avg", "exp_avg_sq", "steps"):
+            torch._foreach_copy_(getattr(self, name), state[name])
 
 
 class DQNTeacher:
@@ -350,7 +372,7 @@ class DQNTeacher:
             self.online = TwoStreamQNetwork(task_dim(config), config.hidden, generator=generator)
         self.target = copy.deepcopy(self.online)
         self.target.requires_grad_(False)
-        self.optimizer, self.fused = _make_adam(self.online.parameters(), config.lr)
+        self.optimizer = FusedAdam(self.online.parameters(), config.lr)
         self.rng = np.random.default_rng(explore_seq)
         self.buffer = ReplayBuffer(config.buffer_size, buffer_seq)
         self.t = 0
@@ -445,7 +467,7 @@ class DQNTeacher:
         action = torch.from_numpy(batch.action)
         q_taken = self.online(q_feat, task_feat).gather(1, action[:, None]).squeeze(1)
         loss = huber_loss(q_taken, target)
-        self.optimizer.zero_grad(set_to_none=True)
+        self.optimizer.zero_grad()
         loss.backward()
         clip_grad_per_tensor(self.online.parameters(), cfg.grad_norm_clipping)
         self.optimizer.step()

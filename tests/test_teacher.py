@@ -433,3 +433,22 @@ def test_run_episode_is_deterministic():
     actions2, weights2 = run(0)
     assert actions == actions2 and same(weights, weights2)
     assert not same(weights, run(1)[1])
+
+
+def test_fused_adam_equals_torch_adam_bit_for_bit():
+    from curgen.teacher import FusedAdam
+
+    torch.manual_seed(0)
+    ours = [torch.randn(5, 3, requires_grad=True), torch.randn(7, requires_grad=True)]
+    theirs = [p.detach().clone().requires_grad_(True) for p in ours]
+    mine, reference = FusedAdam(ours, lr=5e-4), torch.optim.Adam(theirs, lr=5e-4, eps=1e-8, fused=True)
+    for step in range(20):
+        for a, b in zip(ours, theirs, strict=True):
+            g = torch.randn_like(a) * (step + 1)
+            a.grad, b.grad = g.clone(), g.clone()
+        mine.step()
+        reference.step()
+        mine.zero_grad()
+        reference.zero_grad()
+    for a, b in zip(ours, theirs, strict=True):
+        assert torch.equal(a, b)

@@ -11,7 +11,15 @@ import pytest
 import torch
 
 from curgen.config import TeacherConfig
-from curgen.teacher import N_ACTIONS, OBS_DIM, DQNTeacher, _make_adam
+from curgen.teacher import N_ACTIONS, OBS_DIM, DQNTeacher
+
+
+class _TorchAdam(torch.optim.Adam):
+    def __init__(self, params, lr, fused):
+        super().__init__(list(params), lr=lr, eps=1e-8, fused=fused, foreach=not fused)
+
+    def zero_grad(self):
+        super().zero_grad(set_to_none=True)
 
 
 @pytest.fixture
@@ -33,13 +41,15 @@ def filled_teacher(config: TeacherConfig, n: int = 2000) -> DQNTeacher:
     return teacher
 
 
-@pytest.mark.parametrize("fused", [True, False], ids=["fused-adam", "foreach-adam"])
+@pytest.mark.parametrize("optimizer", ["fused-call", "torch-adam-fused", "torch-adam-foreach"])
 @pytest.mark.parametrize("mask_forced", [False, True], ids=["unmasked", "masked"])
-def test_bench_update(benchmark, one_thread, fused, mask_forced):
-    """Sample a batch of 64 and take one gradient step (the per-CMDP-step cost of learning)."""
+def test_bench_update(benchmark, one_thread, optimizer, mask_forced):
+    """Sample a batch of 64 and take one gradient step (the per-CMDP-step cost of learning); against
+    torch.optim.Adam, to show what the direct fused call saves."""
     teacher = filled_teacher(TeacherConfig(mask_forced=mask_forced))
-    if not fused:
-        teacher.optimizer, teacher.fused = _make_adam(teacher.online.parameters(), teacher.config.lr, fused=False)
+    if optimizer != "fused-call":
+        teacher.optimizer = _TorchAdam(teacher.online.parameters(), teacher.config.lr,
+                                       fused=optimizer == "torch-adam-fused")
     batch_size = teacher.config.batch_size
 
     def update():
