@@ -20,7 +20,15 @@ import numpy as np
 import pandas as pd
 
 from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
-from curgen.stats import CI_SEED, N_RESAMPLES, bootstrap_ci, first_stays_below, moving_average, ratio_of_means
+from curgen.stats import (
+    CI_SEED,
+    N_RESAMPLES,
+    WINDOW,
+    bootstrap_ci,
+    first_stays_below,
+    moving_average,
+    ratio_of_means,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 RELATIONS = ("same", "adjacent", "diagonal")
@@ -45,8 +53,6 @@ def baseline_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-WINDOW = 50
-"""Episodes of the trailing moving average behind every crossing episode (and the figures' curves)."""
 LAST = 500
 """The ratio of teacher to baseline cost is taken over the last this many episodes of a run."""
 CROSSING_LIMIT = 600
@@ -121,7 +127,9 @@ def claims_table(results: Path) -> str:
             last = part[part["episode"] > part["episode"].max() - LAST]
             if experiment == "extrapolation":
                 last = last[last["phase"] == "test"]
-            c, r = crossing(part), ratio(last)
+            # Figure 1(c)'s averages restart where the test tasks begin; so does the crossing.
+            c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
+            r = ratio(last)
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
                          f"{_crossing_text(c)} | {_ci(*r, digits=3)} | {verdict(r, c[0], limit)} |")
     return "\n".join(lines)

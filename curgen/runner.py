@@ -1,24 +1,47 @@
-"""Runs units of work, one per (experiment, reading, seed), over local worker processes.
+"""Runs units of work, one per (experiment, reading, seed), locally over worker processes or on a Dask cluster,
+and resumes where an interrupted run stopped.
 
-Each unit's CSV is written atomically on its own; an experiment's CSV is then assembled from its units in a
-fixed order (reading, then seed), so the bytes never depend on the number of workers or the order in which
-units finish.
+- A unit's CSV is written atomically (temp file, fsync, rename) under ``results/units/``, named by a key that
+  hashes everything that determines it: experiment, reading, seed, the config fields the experiment reads, and
+  the code version (a hash of curgen's source). A rerun skips a unit whose file is there and valid, so a run
+  with other settings or other code never reuses stale results; ``fresh`` ignores what is there.
+- A unit file that is damaged (not the schema, or not the row count its config implies) is reported in one
+  line and recomputed, never read as data.
+- An experiment's CSV is assembled from its units in a fixed order (reading, then seed), so its bytes never
+  depend on the number of workers, the backend, or which units were resumed.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import multiprocessing
 import os
+import platform
+import signal
+import subprocess
 import sys
+import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from datetime import UTC, datetime
+from functools import cache
 from pathlib import Path
 
-import pandas as pd
-
 from curgen.config import RunConfig
-from curgen.results import read_csv, schema_of, to_csv_bytes, write_atomic
+from curgen.results import ResultsError, read_csv, schema_of, to_csv_bytes, write_atomic
+
+PACKAGE = Path(__file__).resolve().parent
+REPO = PACKAGE.parent
+
+# The RunConfig fields each experiment reads, beside the student, teacher and CMDP configs (cache keys).
+_EXPERIMENT_FIELDS = {
+    "baseline": ("baseline_stride",),
+    "natural": ("natural_stride",),
+    "interpolation": ("interpolation_episodes",),
+    "extrapolation": ("extrapolation_train_episodes", "extrapolation_test_episodes"),
+}
 
 
 @dataclass(frozen=True, order=True)
@@ -39,13 +62,57 @@ def plan(config: RunConfig, experiments: Iterable[str]) -> list[Unit]:
     return [Unit(e, r, s) for e in experiments for r in config.readings for s in range(config.seeds)]
 
 
-def unit_path(results_dir: Path, unit: Unit) -> Path:
-    """Where a unit's CSV lives."""
-    return Path(results_dir) / "units" / unit.experiment / f"{unit.reading}-seed{unit.seed}.csv"
+@cache
+def code_version() -> str:
+    """Hash of curgen's source files (path and bytes), 12 hex digits: results depend on nothing else."""
+    digest = hashlib.sha256()
+    for path in sorted(PACKAGE.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:12]
 
 
-def compute(unit: Unit, config: RunConfig) -> bytes:
-    """CSV bytes of one unit (runs in a worker process)."""
+def unit_settings(unit: Unit, config: RunConfig) -> dict:
+    """Everything that determines a unit's CSV, as plain JSON-able data."""
+    return {"experiment": unit.experiment, "reading": unit.reading, "seed": unit.seed,
+            "student": asdict(config.student_for(unit.reading)), "teacher": asdict(config.teacher),
+            "cmdp": asdict(config.cmdp), **{f: getattr(config, f) for f in _EXPERIMENT_FIELDS[unit.experiment]},
+            "code": code_version()}
+
+
+def unit_key(unit: Unit, config: RunConfig) -> str:
+    """16 hex digits hashing `unit_settings`."""
+    text = json.dumps(unit_settings(unit, config), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def unit_path(results_dir: Path, unit: Unit, config: RunConfig) -> Path:
+    """Where a unit's CSV lives: results_dir/units/<experiment>/<reading>-seed<seed>-<key>.csv."""
+    return (Path(results_dir) / "units" / unit.experiment
+            / f"{unit.reading}-seed{unit.seed}-{unit_key(unit, config)}.csv")
+
+
+def expected_rows(unit: Unit, config: RunConfig) -> int:
+    """Rows a complete CSV of ``unit`` has."""
+    from curgen.gridworld import TASKS
+
+    n_tasks = len(TASKS)
+    return {"baseline": -(-n_tasks // config.baseline_stride), "natural": -(-n_tasks // config.natural_stride),
+            "interpolation": config.interpolation_episodes,
+            "extrapolation": config.extrapolation_train_episodes + config.extrapolation_test_episodes,
+            }[unit.experiment]
+
+
+def check_unit(path: Path, unit: Unit, config: RunConfig) -> str | None:
+    """None if ``path`` holds a complete, valid CSV of ``unit``; else the problem, in one line."""
+    try:
+        read_csv(path, schema_of(unit.experiment), rows=expected_rows(unit, config))
+    except ResultsError as error:
+        return str(error)
+    return None
+
+
+def compute(unit: Unit, config: RunConfig) -> tuple[Unit, bytes]:
+    """CSV bytes of one unit (runs in a worker process, local or on a cluster)."""
     # One thread per worker: the workers are the parallelism, and torch's own threads would fight them.
     import torch
 
@@ -54,50 +121,138 @@ def compute(unit: Unit, config: RunConfig) -> bytes:
 
     torch.set_num_threads(1)
     df = RUNNERS[unit.experiment](config, unit.reading, unit.seed)
-    return to_csv_bytes(conform(df, schema_of(unit.experiment)))
+    return unit, to_csv_bytes(conform(df, schema_of(unit.experiment)))
 
 
-def _run_and_write(unit: Unit, config: RunConfig, path: Path) -> Unit:
-    write_atomic(path, compute(unit, config))
-    return unit
+def _ignore_sigint() -> None:
+    # Ctrl-C goes to the whole process group; the parent alone decides how to stop.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: int,
-              report: Callable[[Unit, int, int], None] | None = None) -> None:
-    """Compute every unit into its own CSV under ``results_dir``/units, ``workers`` at a time."""
-    done = 0
-    if workers == 1:
-        for unit in units:
-            _run_and_write(unit, config, unit_path(results_dir, unit))
-            done += 1
-            if report:
-                report(unit, done, len(units))
-        return
-    # spawn, not fork: the parent may hold torch's or numba's threads, which a forked child would inherit
-    # in an undefined state.
+@dataclass
+class RunSummary:
+    """What a run did: units computed, reused from a previous run, or recomputed because damaged."""
+
+    computed: list[Unit]
+    reused: list[Unit]
+    damaged: list[Unit]
+    started: str
+    finished: str = ""
+
+
+def _utc_now() -> str:
+    return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: int, fresh: bool = False,
+              cluster: str | None = None, report: Callable[[str], None] | None = None) -> RunSummary:
+    """Compute every unit not already complete into its own CSV under ``results_dir``/units.
+
+    workers: local worker processes (ignored with ``cluster``, a Dask scheduler address). report: receives
+    one progress line per event.
+    """
+    say = report or (lambda line: None)
+    summary = RunSummary([], [], [], _utc_now())
+    _remove_stale_temporaries(results_dir)
+    todo = []
+    for unit in units:
+        path = unit_path(results_dir, unit, config)
+        if not fresh and path.exists():
+            problem = check_unit(path, unit, config)
+            if problem is None:
+                summary.reused.append(unit)
+                continue
+            summary.damaged.append(unit)
+            say(f"damaged unit file, recomputing: {problem}")
+        todo.append(unit)
+    if summary.reused:
+        say(f"{len(summary.reused)} of {len(units)} units already complete in {Path(results_dir) / 'units'}")
+    done = len(summary.reused)
+
+    def finish(unit: Unit, data: bytes) -> None:
+        nonlocal done
+        write_atomic(unit_path(results_dir, unit, config), data)
+        summary.computed.append(unit)
+        done += 1
+        say(f"[{done}/{len(units)}] {unit.label} done")
+
+    if not todo:
+        pass
+    elif cluster is not None:
+        _run_on_cluster(todo, config, cluster, finish)
+    elif workers == 1:
+        for unit in todo:
+            finish(*compute(unit, config))
+    else:
+        _run_on_pool(todo, config, workers, finish)
+    summary.finished = _utc_now()
+    return summary
+
+
+def _run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish) -> None:
+    # spawn, not fork: the parent may hold torch's or numba's threads, which a forked child would inherit in
+    # an undefined state.
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        pending: set[Future] = {pool.submit(_run_and_write, u, config, unit_path(results_dir, u)) for u in units}
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context, initializer=_ignore_sigint)
+    try:
+        pending: set[Future] = {pool.submit(compute, unit, config) for unit in todo}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in finished:
-                unit = future.result()
-                done += 1
-                if report:
-                    report(unit, done, len(units))
+                finish(*future.result())
+    except BaseException:
+        # Interrupted (Ctrl-C) or a unit failed: end the workers now rather than after their current unit.
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
-def assemble(units: list[Unit], results_dir: Path) -> dict[str, Path]:
-    """Concatenate each experiment's unit CSVs, in plan order, into ``results_dir``/<experiment>.csv."""
+def _run_on_cluster(todo: list[Unit], config: RunConfig, address: str, finish) -> None:
+    """Run units on a Dask distributed cluster; results come back to this process, which writes them."""
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise ResultsError("--cluster needs the cluster extra: pip install -e '.[cluster]'") from None
+    try:
+        client = Client(address, timeout="10s")
+    except OSError as error:
+        raise ResultsError(f"--cluster {address!r}: cannot reach a Dask scheduler there ({error})") from None
+    with client:
+        # pure=False: two units are never the same task, and Dask must not cache a result by its arguments.
+        futures = [client.submit(compute, unit, config, pure=False, key=f"curgen-{unit.experiment}-"
+                                 f"{unit.reading}-{unit.seed}-{unit_key(unit, config)}") for unit in todo]
+        try:
+            for future in as_completed(futures):
+                finish(*future.result())
+        except BaseException:
+            client.cancel(futures)
+            raise
+
+
+def _remove_stale_temporaries(results_dir: Path) -> None:
+    """Delete temp files a killed run left behind (write_atomic names them .<name>.*.tmp)."""
+    units = Path(results_dir) / "units"
+    if units.is_dir():
+        for tmp in units.glob("*/.*.tmp"):
+            tmp.unlink(missing_ok=True)
+
+
+def assemble(units: list[Unit], config: RunConfig, results_dir: Path) -> dict[str, Path]:
+    """Concatenate each experiment's unit CSVs, in plan order, into ``results_dir``/<experiment>.csv. Each
+    unit file was written by the same `to_csv_bytes`, so the bodies are joined under one header."""
     by_experiment: dict[str, list[Unit]] = {}
     for unit in units:
         by_experiment.setdefault(unit.experiment, []).append(unit)
     written = {}
     for experiment, members in by_experiment.items():
-        schema = schema_of(experiment)
-        parts = [read_csv(unit_path(results_dir, u), schema) for u in members]
+        parts = [unit_path(results_dir, u, config).read_bytes() for u in members]
+        header = parts[0].split(b"\n", 1)[0] + b"\n"
+        if any(not p.startswith(header) for p in parts):
+            raise ResultsError(f"{experiment}: unit files disagree on the header; rerun with --fresh")
         path = Path(results_dir) / f"{experiment}.csv"
-        write_atomic(path, to_csv_bytes(pd.concat(parts, ignore_index=True)))
+        write_atomic(path, header + b"".join(p[len(header):] for p in parts))
         written[experiment] = path
     return written
 
@@ -107,6 +262,65 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
-def print_progress(unit: Unit, done: int, total: int) -> None:
-    """One line per finished unit, on stderr."""
-    print(f"[{done}/{total}] {unit.label} done", file=sys.stderr, flush=True)
+# --- provenance ---
+
+def _git(*args: str) -> str | None:
+    try:
+        run = subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return run.stdout.strip() if run.returncode == 0 else None
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = {"python": platform.python_version()}
+    for name in ("curgen", "torch", "numba", "numpy", "pandas", "matplotlib", "gymnasium", "distributed"):
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            continue
+    return found
+
+
+def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summary: RunSummary,
+                   argv: list[str], workers: int, cluster: str | None) -> Path:
+    """Record a run's provenance in results_dir/manifest.json, one entry per experiment it ran (entries of
+    experiments this run did not touch are kept)."""
+    path = Path(results_dir) / "manifest.json"
+    try:
+        manifest = json.loads(path.read_text()) if path.exists() else {}
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        manifest = {}
+    experiments = manifest.get("experiments", {}) if isinstance(manifest, dict) else {}
+    commit = _git("rev-parse", "HEAD")
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    run = {
+        "command": " ".join(["python", "replicate.py", *argv]),
+        "git_commit": commit, "git_dirty": None if status is None else bool(status),
+        "code_version": code_version(), "versions": _versions(),
+        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform()},
+        "backend": f"dask {cluster}" if cluster else f"local, {workers} worker(s)",
+        "started": summary.started, "finished": summary.finished,
+        "config": json.loads(json.dumps(asdict(config))),
+    }
+    reused = set(summary.reused)
+    for experiment in dict.fromkeys(u.experiment for u in units):
+        members = [u for u in units if u.experiment == experiment]
+        experiments[experiment] = {
+            **run, "readings": list(config.readings), "seeds": sorted({u.seed for u in members}),
+            "units": [{"reading": u.reading, "seed": u.seed, "key": unit_key(u, config), "reused": u in reused}
+                      for u in members],
+        }
+    write_atomic(path, (json.dumps({"experiments": experiments}, indent=1, sort_keys=True) + "\n").encode())
+    return path
+
+
+def print_line(line: str) -> None:
+    """Progress on stderr, flushed."""
+    print(line, file=sys.stderr, flush=True)
+
+
+def elapsed(began: float) -> str:
+    return f"{time.perf_counter() - began:.1f} s"

@@ -10,6 +10,8 @@ import numpy as np
 
 N_RESAMPLES = 10_000
 CI_SEED = 20200101  # fixed, so a report's intervals are reproducible to the last digit
+WINDOW = 50
+"""Episodes of the trailing moving average behind the learning curves and every crossing episode."""
 
 
 def bootstrap_ci(values, level: float = 0.95, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
@@ -37,15 +39,19 @@ def ratio_of_means(pairs: np.ndarray) -> float:
 
 
 def moving_average(values, window: int) -> np.ndarray:
-    """Trailing moving average, float64 (n,): point i is the mean of values[max(0, i - window + 1) : i + 1]
-    (shorter at the start: the mean of what exists)."""
+    """Trailing moving average, float64 (n,), of ``values`` (n,): entry i is the mean of
+    ``values[max(0, i - window + 1) : i + 1]``, the last ``window`` points up to and including i. The first
+    ``window - 1`` entries average what exists so far (entry 0 is values[0] itself), so the output has the
+    input's length and never looks ahead."""
     values = np.asarray(values, dtype=np.float64)
+    if values.ndim != 1:
+        raise ValueError(f"moving_average takes a 1-D array, got shape {values.shape}")
     if window < 1:
-        raise ValueError(f"window = {window!r} is not allowed: it must be a positive integer")
-    sums = np.cumsum(np.concatenate([[0.0], values]))
-    upper = np.arange(1, len(values) + 1)
-    lower = np.maximum(upper - window, 0)
-    return (sums[upper] - sums[lower]) / (upper - lower)
+        raise ValueError(f"window {window} must be at least 1")
+    sums = np.cumsum(np.concatenate(([0.0], values)))
+    ends = np.arange(1, len(values) + 1)
+    starts = np.maximum(0, ends - window)
+    return (sums[ends] - sums[starts]) / (ends - starts)
 
 
 def first_stays_below(a: np.ndarray, b: np.ndarray) -> int | None:

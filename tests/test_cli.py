@@ -17,8 +17,8 @@ def replicate(repo, *args, timeout=300):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["--only", "nope"], "unknown experiment"),
-    (["--only", "baseline,"], "unknown experiment"),
+    (["--only", "nope"], "unknown name"),
+    (["--only", "baseline,"], "unknown name"),
     (["--seeds", "0"], "positive integer"),
     (["--seeds", "-3"], "positive integer"),
     (["--seeds", "two"], "not an integer"),
@@ -52,7 +52,7 @@ def test_quick_baseline_end_to_end(repo, tmp_path):
     assert len(df) == 2 * 2 * 100  # readings x seeds x every 99th task
     assert (tmp_path / "figures" / "baseline.png").stat().st_size > 10_000
     assert "wrote" in run.stderr and str(tmp_path) in run.stderr
-    redraw = replicate(repo, "--figures-only", "--out", str(tmp_path))
+    redraw = replicate(repo, "--figures-only", "--only", "baseline", "--out", str(tmp_path))
     assert redraw.returncode == 0, redraw.stderr
 
 

@@ -1,0 +1,54 @@
+"""Figure 1(b): CMDP learning curves of the interpolation experiment, one PNG per reading, from
+interpolation.csv.
+
+Every CMDP episode is one new target task drawn from the shuffled 9900; the teacher's curriculum cost is drawn
+against the target-only baseline of the same task and student seed (paper: the teacher passes it after about
+300 tasks).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from curgen.results import SCHEMAS, read_csv
+from figures.curves import WINDOW, plot_learning_curves
+from figures.style import READING_TITLES, plt, save
+
+TITLE = "Figure 1(b), interpolation"
+
+
+def only_reading(df: pd.DataFrame) -> str:
+    """The one reading of ``df``; raises ValueError if it holds none or several."""
+    readings = list(dict.fromkeys(df["reading"]))
+    if len(readings) != 1:
+        raise ValueError(f"expected the rows of one reading, got {readings}: select one with df[df.reading == ...]")
+    return readings[0]
+
+
+def plot(df: pd.DataFrame, ax=None, window: int = WINDOW):
+    """Learning curves of the rows of one reading of interpolation.csv; returns the Axes."""
+    reading = only_reading(df)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 4.5))
+    plot_learning_curves(ax, df, window)
+    ax.set_title(f"{TITLE} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=11)
+    return ax
+
+
+def main(csv_path: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/fig1b_<reading>.png for each reading in interpolation.csv."""
+    df = read_csv(csv_path, SCHEMAS["curriculum"])
+    paths = []
+    for reading in dict.fromkeys(df["reading"]):
+        ax = plot(df[df["reading"] == reading])
+        path = Path(figures_dir) / f"fig1b_{reading}.png"
+        save(ax.figure, path)
+        paths.append(path)
+    return paths
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]), Path(sys.argv[2]))

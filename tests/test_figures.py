@@ -1,0 +1,194 @@
+"""Figure 1 modules: the curve arithmetic by hand, PNGs drawn from small synthetic CSVs, damaged CSVs reported,
+and no figure module importing the experiments."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from curgen.results import SCHEMAS, ResultsError, write_csv
+from figures import fig1a, fig1b, fig1c
+from figures.curves import WINDOW, band, effective_window, moving_average, seed_matrix, smoothed_band
+
+MODULES = ("curves", "fig1a", "fig1b", "fig1c")
+# Modules that run (or build) experiments: a figure must be redrawable from committed CSVs alone.
+RUNNING = ("curgen.experiments", "curgen.cmdp", "curgen.teacher", "curgen.student", "curgen.runner", "torch")
+
+
+def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_train: int | None = None):
+    """A synthetic curriculum CSV frame: both readings, ``n_seeds`` seeds, ``n_episodes`` episodes each; with
+    ``n_train``, episodes from n_train on are the test phase."""
+    rng = np.random.default_rng(0)
+    rows = []
+    for reading, goal_reward in (("literal", 0.0), ("goal-reward", 10.0)):
+        for seed in range(n_seeds):
+            for episode in range(n_episodes):
+                phase = "online" if n_train is None else ("train" if episode < n_train else "test")
+                baseline = int(rng.integers(2000, 6000))
+                cost = int(baseline * (1.5 - episode / n_episodes) + rng.integers(0, 500))
+                rows.append({"experiment": experiment, "reading": reading, "goal_reward": goal_reward, "seed": seed,
+                             "episode": episode, "phase": phase, "task": episode * 7, "start_x": 1, "start_y": 1,
+                             "goal_x": 8, "goal_y": 7, "relation": "diagonal", "curriculum": "S(TL>TR) D T",
+                             "n_sources": 2, "source_steps": cost // 3, "target_steps": cost - cost // 3,
+                             "cost": cost, "baseline_cost": baseline, "capped": False, "epsilon": 0.02})
+    return pd.DataFrame(rows)
+
+
+@pytest.fixture
+def interpolation_csv(tmp_path) -> Path:
+    path = tmp_path / "results" / "interpolation.csv"
+    write_csv(curriculum_frame("interpolation"), path, SCHEMAS["curriculum"])
+    return path
+
+
+@pytest.fixture
+def extrapolation_csv(tmp_path) -> Path:
+    path = tmp_path / "results" / "extrapolation.csv"
+    write_csv(curriculum_frame("extrapolation", n_train=12), path, SCHEMAS["curriculum"])
+    return path
+
+
+def test_moving_average_by_hand():
+    np.testing.assert_allclose(moving_average([1, 2, 3, 4], 2), [1, 1.5, 2.5, 3.5])
+    np.testing.assert_allclose(moving_average([3, 6, 9, 0, 6], 3), [3, 4.5, 6, 5, 5])
+    np.testing.assert_allclose(moving_average([5, 7], 1), [5, 7])
+    np.testing.assert_allclose(moving_average([2, 4, 6], 10), [2, 3, 4])  # window longer than the data
+    with pytest.raises(ValueError, match="at least 1"):
+        moving_average([1, 2], 0)
+
+
+def test_effective_window_shrinks_only_for_short_runs():
+    assert effective_window(2000) == WINDOW == 50
+    assert effective_window(5 * WINDOW) == WINDOW
+    assert effective_window(5 * WINDOW - 1) == (5 * WINDOW - 1) // 5
+    assert effective_window(12) == 2 and effective_window(3) == 1
+
+
+def test_seed_matrix_pivots_and_sorts():
+    df = pd.DataFrame({"seed": [1, 0, 1, 0], "episode": [1, 1, 0, 0], "cost": [4, 2, 3, 1]})
+    seeds, episodes, matrix = seed_matrix(df, "cost")
+    assert seeds.tolist() == [0, 1] and episodes.tolist() == [0, 1]
+    np.testing.assert_array_equal(matrix, [[1, 2], [3, 4]])
+    with pytest.raises(ValueError, match="lacks some episodes"):
+        seed_matrix(df.iloc[:3], "cost")
+    with pytest.raises(ValueError, match="more than once"):
+        seed_matrix(pd.concat([df, df]), "cost")
+
+
+def test_band_mean_bounds_single_seed_and_reproducible():
+    matrix = np.random.default_rng(1).normal(100, 20, size=(5, 40))
+    mean, low, high = band(matrix)
+    np.testing.assert_allclose(mean, matrix.mean(axis=0))
+    assert (low <= mean + 1e-9).all() and (mean <= high + 1e-9).all() and (low < high).all()
+    again = band(matrix)
+    for a, b in zip((mean, low, high), again, strict=True):
+        np.testing.assert_array_equal(a, b)
+    other_seed = band(matrix, seed=7)
+    assert not np.array_equal(low, other_seed[1])
+    narrower = band(matrix, level=0.5)
+    assert (narrower[1] >= low - 1e-9).all() and (narrower[2] <= high + 1e-9).all()
+    one = band(matrix[:1])
+    np.testing.assert_array_equal(one[0], matrix[0])
+    np.testing.assert_array_equal(one[1], matrix[0])
+    np.testing.assert_array_equal(one[2], matrix[0])
+
+
+def test_band_matches_a_loop_over_resamples():
+    matrix = np.arange(12.0).reshape(3, 4) ** 1.5
+    rng = np.random.default_rng(3)
+    picks = rng.integers(0, 3, size=(200, 3))
+    means = np.array([matrix[p].mean(axis=0) for p in picks])
+    _, low, high = band(matrix, n_resamples=200, seed=3)
+    np.testing.assert_allclose(low, np.quantile(means, 0.025, axis=0))
+    np.testing.assert_allclose(high, np.quantile(means, 0.975, axis=0))
+
+
+def test_smoothing_restarts_at_the_boundary():
+    df = pd.DataFrame({"seed": 0, "episode": range(6), "cost": [10, 10, 10, 100, 100, 100]})
+    _, mean, _, _ = smoothed_band(df, "cost", window=3, boundary=3)
+    np.testing.assert_allclose(mean, [10, 10, 10, 100, 100, 100])
+    _, across, _, _ = smoothed_band(df, "cost", window=3)
+    np.testing.assert_allclose(across, [10, 10, 10, 40, 70, 100])
+
+
+def test_fig1c_boundary_is_the_first_test_episode():
+    df = curriculum_frame("extrapolation", n_seeds=2, n_episodes=20, n_train=7)
+    assert fig1c.phase_boundary(df) == 7
+    assert fig1c.phase_boundary(df[df["phase"] == "train"]) is None
+    shuffled = df.sample(frac=1.0, random_state=0)
+    assert fig1c.phase_boundary(shuffled) == 7
+
+
+def _assert_pngs(paths, expected):
+    assert [p.name for p in paths] == expected
+    for path in paths:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert path.stat().st_size > 10_000
+
+
+def test_fig1b_main_draws_one_png_per_reading(interpolation_csv, tmp_path):
+    paths = fig1b.main(interpolation_csv, tmp_path / "figures")
+    _assert_pngs(paths, ["fig1b_literal.png", "fig1b_goal-reward.png"])
+
+
+def test_fig1c_main_draws_one_png_per_reading(extrapolation_csv, tmp_path):
+    paths = fig1c.main(extrapolation_csv, tmp_path / "figures")
+    _assert_pngs(paths, ["fig1c_literal.png", "fig1c_goal-reward.png"])
+
+
+def test_fig1a_main_ignores_the_csv(tmp_path):
+    paths = fig1a.main(tmp_path / "does-not-exist.csv", tmp_path / "figures")
+    _assert_pngs(paths, ["fig1a.png"])
+
+
+def test_figures_redraw_to_identical_bytes(extrapolation_csv, tmp_path):
+    first = [p.read_bytes() for p in fig1c.main(extrapolation_csv, tmp_path / "a")]
+    second = [p.read_bytes() for p in fig1c.main(extrapolation_csv, tmp_path / "b")]
+    assert first == second
+
+
+def test_fig1a_walls_leave_one_gap_per_door():
+    segments = fig1a.wall_segments()
+    # Two inner lines of length 10, each cut by two one-cell doors: 2 * (10 - 2) cells of wall.
+    assert sum(abs(x1 - x0) + abs(y1 - y0) for (x0, y0), (x1, y1) in segments) == 16
+    assert len(segments) == 6
+
+
+def test_plot_wants_one_reading():
+    df = curriculum_frame("interpolation", n_seeds=2, n_episodes=10)
+    with pytest.raises(ValueError, match="one reading"):
+        fig1b.plot(df)
+
+
+@pytest.mark.parametrize("module", [fig1b, fig1c])
+def test_damaged_csv_raises_results_error(module, interpolation_csv, tmp_path):
+    lines = interpolation_csv.read_text().splitlines()
+    damaged = tmp_path / "damaged.csv"
+    damaged.write_text("\n".join([lines[0], lines[1].replace(",False,", ",maybe,"), *lines[2:]]) + "\n")
+    with pytest.raises(ResultsError, match="column 'capped'"):
+        module.main(damaged, tmp_path / "figures")
+    truncated = tmp_path / "truncated.csv"
+    truncated.write_text(lines[0].rsplit(",", 1)[0] + "\n" + "\n".join(lines[1:3]) + "\n")
+    with pytest.raises(ResultsError, match="do not match the schema"):
+        module.main(truncated, tmp_path / "figures")
+    with pytest.raises(ResultsError, match="file not found"):
+        module.main(tmp_path / "missing.csv", tmp_path / "figures")
+
+
+def test_figure_modules_import_no_experiment_code(repo):
+    for name in MODULES:
+        tree = ast.parse((repo / "figures" / f"{name}.py").read_text())
+        imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+        imported |= {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module}
+        assert not [m for m in imported if m.startswith(RUNNING)], (name, imported)
+    code = (f"import sys; sys.path.insert(0, {str(repo)!r}); "
+            + "; ".join(f"import figures.{name}" for name in MODULES)
+            + f"; print([m for m in sys.modules if m.startswith({RUNNING!r})])")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=repo, check=True)
+    assert run.stdout.strip() == "[]", run.stdout + run.stderr

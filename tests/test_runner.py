@@ -1,0 +1,238 @@
+"""The runner as a user meets it: resume after SIGKILL with identical bytes, damaged units recomputed, changed
+settings never served from cache, Ctrl-C, strict input, the manifest, and the Dask backend."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from curgen.config import QUICK
+from curgen.runner import Unit, check_unit, plan, unit_key, unit_path
+
+QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
+
+
+def replicate(repo, *args, timeout=300):
+    return subprocess.run([sys.executable, str(repo / "replicate.py"), *args], capture_output=True, text=True,
+                          cwd=repo, timeout=timeout)
+
+
+def csv_bytes(out):
+    return {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv"))}
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(repo, tmp_path_factory):
+    out = tmp_path_factory.mktemp("uninterrupted")
+    run = replicate(repo, *QUICK_ARGS, "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    return out
+
+
+def test_sigkill_then_rerun_gives_identical_bytes(repo, tmp_path, uninterrupted):
+    out = tmp_path / "killed"
+    process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), *QUICK_ARGS, "--workers", "1",
+                                "--out", str(out)], cwd=repo, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    units = out / "results" / "units"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(units.glob("*/*.csv"))) < 2:
+        time.sleep(0.02)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    done_before = len(list(units.glob("*/*.csv")))
+    assert 2 <= done_before < 8, "the kill should land mid-run"
+    assert not (out / "results" / "interpolation.csv").exists()
+    rerun = replicate(repo, *QUICK_ARGS, "--out", str(out))
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{done_before} of 8 units already complete" in rerun.stderr
+    assert csv_bytes(out) == csv_bytes(uninterrupted)
+
+
+def test_truncated_unit_is_recomputed(repo, tmp_path, uninterrupted):
+    out = tmp_path / "damaged"
+    shutil.copytree(uninterrupted, out)
+    victim = unit_path(out / "results", Unit("interpolation", "literal", 1), QUICK)
+    text = victim.read_bytes()
+    victim.write_bytes(text[: len(text) // 2])
+    rerun = replicate(repo, *QUICK_ARGS, "--out", str(out))
+    assert rerun.returncode == 0, rerun.stderr
+    assert "damaged unit file, recomputing" in rerun.stderr and victim.name in rerun.stderr
+    assert "(1 units computed, 7 reused)" in rerun.stderr
+    assert victim.read_bytes() == text
+    assert csv_bytes(out) == csv_bytes(uninterrupted)
+
+
+def test_changed_setting_is_not_served_from_cache(repo, tmp_path, uninterrupted):
+    out = tmp_path / "changed"
+    shutil.copytree(uninterrupted, out)
+    rerun = replicate(repo, *QUICK_ARGS, "--interpolation-episodes", "13", "--out", str(out))
+    assert rerun.returncode == 0, rerun.stderr
+    assert "(4 units computed, 4 reused)" in rerun.stderr  # the baseline does not read that setting
+    assert (out / "results" / "interpolation.csv").read_text().count("\n") == 1 + 2 * 2 * 13
+
+
+def test_fresh_recomputes_everything(repo, tmp_path, uninterrupted):
+    out = tmp_path / "fresh"
+    shutil.copytree(uninterrupted, out)
+    rerun = replicate(repo, *QUICK_ARGS, "--fresh", "--out", str(out))
+    assert rerun.returncode == 0 and "(8 units computed, 0 reused)" in rerun.stderr
+    assert csv_bytes(out) == csv_bytes(uninterrupted)
+
+
+def test_keys_change_with_what_determines_a_unit():
+    from dataclasses import replace
+
+    unit = Unit("interpolation", "literal", 0)
+    key = unit_key(unit, QUICK)
+    assert unit_key(unit, QUICK) == key
+    assert unit_key(Unit("interpolation", "literal", 1), QUICK) != key
+    assert unit_key(Unit("interpolation", "goal-reward", 0), QUICK) != key
+    assert unit_key(unit, replace(QUICK, teacher=replace(QUICK.teacher, lr=1e-3))) != key
+    assert unit_key(unit, replace(QUICK, seeds=7)) == key  # the seed count is not part of one seed's unit
+
+
+def test_check_unit(tmp_path, uninterrupted):
+    unit = plan(QUICK, ["baseline"])[0]
+    path = unit_path(uninterrupted / "results", unit, QUICK)
+    assert check_unit(path, unit, QUICK) is None
+    assert "rows, expected" in check_unit(path, Unit("baseline", "literal", 0),
+                                          __import__("dataclasses").replace(QUICK, baseline_stride=98))
+    assert "file not found" in check_unit(tmp_path / "nope.csv", unit, QUICK)
+
+
+def test_ctrl_c_stops_cleanly(repo, tmp_path):
+    out = tmp_path / "interrupted"
+    process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), "--quick", "--only", "interpolation",
+                                "--interpolation-episodes", "400", "--out", str(out)], cwd=repo,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (out / "results").exists():
+        time.sleep(0.05)
+    time.sleep(2.0)  # the workers are running
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "interrupted" in stderr and "run the same command again to resume" in stderr
+    assert "Traceback" not in stderr
+    assert not list((out / "results").glob("units/*/.*.tmp"))
+
+
+def test_manifest(uninterrupted):
+    manifest = json.loads((uninterrupted / "results" / "manifest.json").read_text())
+    entry = manifest["experiments"]["interpolation"]
+    assert entry["seeds"] == [0, 1] and entry["readings"] == ["literal", "goal-reward"]
+    assert {"torch", "numba", "numpy", "pandas", "matplotlib", "python"} <= set(entry["versions"])
+    assert entry["config"]["interpolation_episodes"] == QUICK.interpolation_episodes
+    assert entry["machine"]["cpu_count"] == os.cpu_count()
+    assert entry["started"] <= entry["finished"] and "git_commit" in entry and "git_dirty" in entry
+    assert len(entry["units"]) == 4
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--only", "nope"], "unknown name"),
+    (["--only", ""], "unknown name"),
+    (["--only", "baseline,,natural"], "unknown name"),
+    (["--readings", "strict"], "unknown name"),
+    (["--readings", "literal,"], "unknown name"),
+    (["--seeds", "0"], "positive integer"),
+    (["--seeds", "-2"], "positive integer"),
+    (["--seeds", "2.5"], "not an integer"),
+    (["--seeds", "ten"], "not an integer"),
+    (["--workers", "0"], "positive integer"),
+    (["--workers", "-1"], "positive integer"),
+    (["--interpolation-episodes", "0"], "positive integer"),
+    (["--train-episodes", "x"], "not an integer"),
+    (["--test-episodes", "-5"], "positive integer"),
+    (["--cluster", ""], "scheduler address"),
+    (["--figures-only", "--fresh"], "cannot be combined"),
+    (["--quick", "--bogus"], "unrecognized arguments"),
+    (["--seeds"], "expected one argument"),
+])
+def test_bad_input_one_line_exit_2_nothing_touched(repo, tmp_path, args, message):
+    out = tmp_path / "out"
+    (out / "results").mkdir(parents=True)
+    sentinel = out / "results" / "baseline.csv"
+    sentinel.write_text("keep me")
+    run = replicate(repo, *args, "--out", str(out))
+    assert run.returncode == 2, run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr, run.stderr
+    assert "Traceback" not in run.stderr
+    assert sentinel.read_text() == "keep me" and sorted(p.name for p in out.rglob("*")) == ["baseline.csv",
+                                                                                            "results"]
+
+
+def test_out_not_writable(repo, tmp_path):
+    if os.geteuid() == 0:
+        # root writes anywhere; a folder under a file stands in for an unwritable place
+        blocker = tmp_path / "file"
+        blocker.write_text("x")
+        run = replicate(repo, "--quick", "--out", str(blocker / "sub"))
+        assert run.returncode == 2 and "not writable" in run.stderr and len(run.stderr.splitlines()) == 1
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        run = replicate(repo, "--quick", "--out", str(locked / "sub"))
+        assert run.returncode == 2 and "not writable" in run.stderr
+
+
+def test_figures_only_on_damaged_csv(repo, tmp_path, uninterrupted):
+    out = tmp_path / "figs"
+    shutil.copytree(uninterrupted, out)
+    (out / "results" / "interpolation.csv").write_text("experiment,reading\ninterpolation,literal\n")
+    run = replicate(repo, "--figures-only", "--out", str(out))
+    assert run.returncode == 2 and "interpolation.csv" in run.stderr and "schema" in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
+    pytest.importorskip("distributed", reason="the cluster extra is not installed: pip install -e '.[cluster]'")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    # The scheduler unpickles the task graph and the workers run it: both must import curgen from this checkout.
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")])}
+    bindir = os.path.dirname(sys.executable)
+    processes = [subprocess.Popen([os.path.join(bindir, "dask"), "scheduler", "--host", "127.0.0.1", "--port",
+                                   str(port), "--no-dashboard"], env=env, cwd=repo, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(2):
+            processes.append(subprocess.Popen([os.path.join(bindir, "dask"), "worker", address, "--nworkers", "1",
+                                               "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1"],
+                                              env=env, cwd=repo, stdout=subprocess.DEVNULL,
+                                              stderr=subprocess.DEVNULL))
+        from distributed import Client
+
+        with Client(address, timeout="60s") as client:
+            client.wait_for_workers(2, timeout=120)
+        out = tmp_path / "cluster"
+        run = replicate(repo, *QUICK_ARGS, "--cluster", address, "--out", str(out))
+        assert run.returncode == 0, run.stderr
+        assert f"Dask scheduler {address}" in run.stderr
+        assert csv_bytes(out) == csv_bytes(uninterrupted)
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+        for process in processes:
+            process.wait(timeout=30)
+
+
+def test_unreachable_cluster(repo, tmp_path):
+    pytest.importorskip("distributed", reason="the cluster extra is not installed: pip install -e '.[cluster]'")
+    run = replicate(repo, "--quick", "--only", "baseline", "--cluster", f"tcp://127.0.0.1:{_free_port()}",
+                    "--out", str(tmp_path), timeout=120)
+    assert run.returncode == 2 and "cannot reach a Dask scheduler" in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 2  # the "running ..." line, then the error
