@@ -11,6 +11,7 @@ report cannot drift from the results.
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
 from collections.abc import Callable
@@ -155,8 +156,8 @@ def natural_table(results: Path) -> str:
 def curricula_table(results: Path, top: int = 3) -> str:
     """The most frequent learned curricula by room relation over the last 500 episodes of interpolation."""
     df = _curriculum(results, "interpolation")
-    lines = ["| reading | relation | most frequent curricula, last 500 episodes (share) | mean sources |",
-             "|---|---|---|---|"]
+    lines = ["| reading | relation | most frequent curricula, last 500 episodes (share) | mean sources | "
+             "teacher / target-only [95% CI] |", "|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         part = df[df["reading"] == reading]
         part = part[part["episode"] > part["episode"].max() - LAST]
@@ -164,7 +165,8 @@ def curricula_table(results: Path, top: int = 3) -> str:
             sub = part[part["relation"] == rel]
             shares = sub["curriculum"].value_counts(normalize=True).head(top)
             listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.items())
-            lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} |")
+            lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} | "
+                         f"{_ci(*ratio(sub), digits=3)} |")
     return "\n".join(lines)
 
 
@@ -173,11 +175,36 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"baseline": baseline_table, "natural
 """Block name -> function of the results folder giving the block's markdown."""
 
 
+SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("natural",),
+                                       "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",)}
+"""Block name -> the experiments whose CSVs it reads."""
+
+
+def provenance(results: Path, experiments: tuple[str, ...]) -> str:
+    """Where a block's CSVs come from, per results/manifest.json: the run's commit, code version and date."""
+    path = Path(results) / "manifest.json"
+    try:
+        entries = json.loads(path.read_text())["experiments"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return "no manifest.json beside the CSVs"
+    parts = []
+    for experiment in experiments:
+        entry = entries.get(experiment)
+        if entry is None:
+            parts.append(f"{experiment}: not in manifest.json")
+            continue
+        commit = (entry.get("git_commit") or "unknown")[:10] + ("+dirty" if entry.get("git_dirty") else "")
+        parts.append(f"{experiment}: commit {commit}, code {entry.get('code_version')}, "
+                     f"{str(entry.get('finished', ''))[:10]}")
+    return f"results/manifest.json ({'; '.join(parts)})"
+
+
 def render(name: str, results: Path = REPO / "results") -> str:
-    """The markdown of block ``name``, with the command that regenerates it."""
+    """The markdown of block ``name``, with the command that regenerates it and the manifest it comes from."""
     if name not in BLOCKS:
         raise ValueError(f"report block {name!r} is unknown: choose from {sorted(BLOCKS)}")
-    return f"{BLOCKS[name](Path(results))}\n\n<sub>`python -m curgen.report {name}`</sub>\n"
+    return (f"{BLOCKS[name](Path(results))}\n\n<sub>`python -m curgen.report {name}` from "
+            f"{provenance(Path(results), SOURCES[name])}</sub>\n")
 
 
 def update(text: str, results: Path = REPO / "results") -> str:

@@ -5,8 +5,8 @@ and resumes where an interrupted run stopped.
   hashes everything that determines it: experiment, reading, seed, the config fields the experiment reads, and
   the code version (a hash of curgen's source). A rerun skips a unit whose file is there and valid, so a run
   with other settings or other code never reuses stale results; ``fresh`` ignores what is there.
-- A unit file that is damaged (not the schema, or not the row count its config implies) is reported in one
-  line and recomputed, never read as data.
+- A unit file that is damaged (not the schema's header, not the row count its config implies, or not the
+  checksum recorded when it was written) is reported in one line and recomputed, never read as data.
 - An experiment's CSV is assembled from its units in a fixed order (reading, then seed), so its bytes never
   depend on the number of workers, the backend, or which units were resumed.
 """
@@ -30,7 +30,7 @@ from functools import cache
 from pathlib import Path
 
 from curgen.config import RunConfig
-from curgen.results import ResultsError, read_csv, schema_of, to_csv_bytes, write_atomic
+from curgen.results import ResultsError, schema_of, to_csv_bytes, write_atomic
 
 PACKAGE = Path(__file__).resolve().parent
 REPO = PACKAGE.parent
@@ -102,13 +102,38 @@ def expected_rows(unit: Unit, config: RunConfig) -> int:
             }[unit.experiment]
 
 
+def _checksum_path(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
 def check_unit(path: Path, unit: Unit, config: RunConfig) -> str | None:
-    """None if ``path`` holds a complete, valid CSV of ``unit``; else the problem, in one line."""
+    """None if ``path`` holds a complete, undamaged CSV of ``unit``; else the problem, in one line.
+
+    Complete: the schema's header, one line per expected row, and the SHA-256 recorded beside it when it was
+    written (so any damaged byte is caught, not only truncation), all checked on the bytes, without parsing.
+    """
     try:
-        read_csv(path, schema_of(unit.experiment), rows=expected_rows(unit, config))
-    except ResultsError as error:
-        return str(error)
+        data = path.read_bytes()
+        recorded = _checksum_path(path).read_text().strip()
+    except FileNotFoundError as error:
+        return f"{error.filename}: file not found"
+    header = ",".join(schema_of(unit.experiment)).encode() + b"\n"
+    if not data.startswith(header):
+        return f"{path}: the header does not match the schema of {unit.experiment}"
+    rows = data.count(b"\n") - 1
+    if rows != expected_rows(unit, config) or not data.endswith(b"\n"):
+        return f"{path}: {rows} complete rows, expected {expected_rows(unit, config)}"
+    if hashlib.sha256(data).hexdigest() != recorded:
+        return f"{path}: the content does not match its recorded checksum"
     return None
+
+
+def write_unit(path: Path, data: bytes) -> None:
+    """Write a unit's CSV and then its checksum, each atomically: a unit is complete only when both are. The
+    checksum needs no fsync of its own: losing it in a crash only makes the unit be recomputed."""
+    _checksum_path(path).unlink(missing_ok=True)
+    write_atomic(path, data)
+    write_atomic(_checksum_path(path), (hashlib.sha256(data).hexdigest() + "\n").encode(), durable=False)
 
 
 def compute(unit: Unit, config: RunConfig) -> tuple[Unit, bytes]:
@@ -171,7 +196,7 @@ def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: 
 
     def finish(unit: Unit, data: bytes) -> None:
         nonlocal done
-        write_atomic(unit_path(results_dir, unit, config), data)
+        write_unit(unit_path(results_dir, unit, config), data)
         summary.computed.append(unit)
         done += 1
         say(f"[{done}/{len(units)}] {unit.label} done")

@@ -529,7 +529,10 @@ def run_episode(
         epsilon = teacher.epsilon if explore else 0.0
         action = teacher.act(obs, info, explore=explore)
         next_obs, reward, terminated, truncated, next_info = env.step(action)
-        loss = teacher.observe(obs, info, action, reward, next_obs, next_info, terminated) if learn else None
+        # A step the environment overrode (the forced target after the source cap) is learned as the action
+        # it executed, so the replay buffer holds what happened, not what was asked.
+        executed = int(next_info.get("executed", action))
+        loss = teacher.observe(obs, info, executed, reward, next_obs, next_info, terminated) if learn else None
         records.append({
             "action": action, "reward": float(reward), "epsilon": epsilon, "loss": loss,
             "terminated": bool(terminated), "truncated": bool(truncated), "info": _copy_info(next_info),

@@ -56,14 +56,28 @@ def test_quick_baseline_end_to_end(repo, tmp_path):
     assert redraw.returncode == 0, redraw.stderr
 
 
-def test_workers_do_not_change_bytes(repo, tmp_path):
-    outs = []
-    for workers in ("1", "2"):
+def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
+    """`--quick` runs every experiment under a minute into --out; then every CSV has its schema and every
+    figure exists; `--workers 1` gives the same bytes as `--workers 2`."""
+    from curgen.config import EXPERIMENTS
+    from curgen.results import schema_of
+    from figures import FIGURES
+
+    outs = {}
+    for workers in ("2", "1"):
         out = tmp_path / workers
-        run = replicate(repo, "--only", "baseline", "--quick", "--workers", workers, "--out", str(out))
+        run = replicate(repo, "--quick", "--workers", workers, "--out", str(out))
         assert run.returncode == 0, run.stderr
-        outs.append((out / "results" / "baseline.csv").read_bytes())
-    assert outs[0] == outs[1]
+        outs[workers] = {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv"))}
+    out = tmp_path / "2"
+    for experiment in EXPERIMENTS:
+        df = read_csv(out / "results" / f"{experiment}.csv", schema_of(experiment))
+        assert set(df["reading"]) == {"literal", "goal-reward"} and set(df["seed"]) == {0, 1}
+    pngs = {p.name for p in (out / "figures").glob("*.png")}
+    assert pngs == {"baseline.png", "fig1a.png", "fig1b_literal.png", "fig1b_goal-reward.png",
+                    "fig1c_literal.png", "fig1c_goal-reward.png"}
+    assert set(FIGURES) <= set(EXPERIMENTS)
+    assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS)
 
 
 def test_figures_only_on_missing_csv(repo, tmp_path):

@@ -164,3 +164,18 @@ def test_fourrooms_walls():
     assert env.step(gw.ACTIONS.index("right"))[0] == gw.cell(4, 0)  # the wall between TL and TR
     env.reset(options={"task": (gw.cell(4, 2), gw.cell(9, 9))})
     assert env.step(gw.ACTIONS.index("right"))[0] == gw.cell(5, 2)  # the door
+
+
+def test_forced_step_is_stored_with_the_executed_action():
+    """The teacher learns the forced step as the target it trained, not the source it asked for."""
+    from curgen.config import TeacherConfig
+    from curgen.teacher import DQNTeacher, run_episode
+
+    class AlwaysSource(DQNTeacher):
+        def act(self, obs, info, explore=True):
+            return 0
+
+    teacher = AlwaysSource(TeacherConfig(), planned_steps=60, seed=0)
+    records = run_episode(CurriculumEnv(seed=0), teacher, options={"task": TASK})
+    assert [r["action"] for r in records] == [0] * 6 and records[-1]["info"]["forced"]
+    assert teacher.buffer.action[: teacher.buffer.size].tolist() == [0] * 5 + [TARGET]

@@ -18,21 +18,32 @@ from curgen.results import SCHEMAS, conform
 from curgen.seeding import student_seed, task_rng
 from curgen.student import Student
 
-SMALL = replace(RunConfig(), interpolation_episodes=8, extrapolation_train_episodes=4,
-                extrapolation_test_episodes=4, natural_stride=990)
+SMALL = replace(RunConfig(), interpolation_episodes=20, extrapolation_train_episodes=10,
+                extrapolation_test_episodes=10, natural_stride=990)
 
-# Produced by this code (torch 2.13.0 CPU, one thread) at the commit that added them. The teacher's float32
-# arithmetic is part of what they pin: a change of torch or of its CPU kernels may move them.
+# Produced by this code (torch 2.13.0 CPU, one thread) at the commit that added them; 20 episodes take the
+# teacher past learning_starts (64 steps), so they pin its updates too. The teacher's float32 arithmetic is
+# part of what they pin: a change of torch or of its CPU kernels may move them.
 GOLDEN = {
-    ("interpolation", "literal"): [4186, 6829, 8879, 4334, 5328, 11502, 13330, 12122],
-    ("extrapolation", "literal"): [7347, 8896, 3700, 5097, 10553, 7821, 8960, 9265],
-    ("interpolation", "goal-reward"): [2269, 888, 3555, 4722, 2439, 2988, 3395, 5510],
-    ("extrapolation", "goal-reward"): [3007, 6725, 2157, 2432, 4294, 4417, 846, 4637],
+    ("interpolation", "literal"): [4937, 6829, 8879, 4334, 5328, 11502, 13330, 12122, 3366, 5287, 9990, 4092,
+                                   6605, 8418, 5258, 6657, 9095, 6921, 7132, 4988],
+    ("extrapolation", "literal"): [7414, 8896, 3700, 5097, 4020, 7333, 4455, 4164, 6093, 3463, 10180, 7909,
+                                   8258, 10902, 9668, 8701, 11963, 9610, 9543, 8151],
+    ("interpolation", "goal-reward"): [3005, 888, 3555, 4722, 2439, 2988, 3395, 5270, 2657, 1779, 3768, 21622,
+                                       1313, 1133, 1313, 751, 4433, 1979, 2474, 1087],
+    ("extrapolation", "goal-reward"): [3207, 6725, 2157, 2432, 1220, 2411, 707, 520, 1381, 995, 3222, 2762, 931,
+                                       1959, 3796, 1899, 4913, 3591, 4166, 2381],
 }
+# The last two curricula of each run, after the teacher has learned for a few episodes.
 GOLDEN_CURRICULA = {
-    ("interpolation", "goal-reward"): ["S(TL>TR) S(BR>BL) S(TR>TL) S(TR>TL) S(TR>TL) T", "S(TL>TR) T"],
-    ("extrapolation", "goal-reward"): ["S(TL>TR) S(BR>BL) S(TR>TL) S(TR>TL) S(TR>TL) T",
-                                       "S(TL>TR) S(BL>TL) S(TR>BR) S(TR>TL) S(TR>BR) T"],
+    ("interpolation", "literal"): ["S(BR>BL) S(TR>TL) S(TL>BL) S(TL>BL) S(TL>BL) T",
+                                   "S(BR>BL) S(TR>BR) S(TR>BR) S(TR>BR) S(TR>BR) T"],
+    ("extrapolation", "literal"): ["S(BL>BR) S(BL>TL) S(BL>TL) S(BL>TL) S(BL>TL) T",
+                                   "S(TR>BR) S(TR>BR) S(TR>BR) S(TR>BR) S(TR>BR) T"],
+    ("interpolation", "goal-reward"): ["S(BR>BL) S(BR>BL) S(TL>TR) S(BR>BL) S(BR>BL) T",
+                                       "S(BL>TL) S(BL>TL) S(BL>TL) S(BL>TL) S(BL>TL) T"],
+    ("extrapolation", "goal-reward"): ["S(BL>BR) S(BL>BR) S(BL>BR) S(BL>BR) S(BL>BR) T",
+                                       "S(BL>BR) S(BL>BR) S(BL>BR) S(BL>BR) S(BL>BR) T"],
 }
 
 
@@ -50,8 +61,7 @@ def one_thread():
 def test_golden_costs_and_curricula(experiment, reading):
     df = ex.RUNNERS[experiment](SMALL, reading, 1)
     assert df["cost"].tolist() == GOLDEN[(experiment, reading)]
-    if (experiment, reading) in GOLDEN_CURRICULA:
-        assert df["curriculum"].tolist()[:2] == GOLDEN_CURRICULA[(experiment, reading)]
+    assert df["curriculum"].tolist()[-2:] == GOLDEN_CURRICULA[(experiment, reading)]
     assert list(conform(df, SCHEMAS["curriculum"]).columns) == list(SCHEMAS["curriculum"])
     assert (df["cost"] == df["source_steps"] + df["target_steps"]).all()
     assert (df["curriculum"].str.split().str.len() == df["n_sources"] + 1).all()
@@ -87,7 +97,7 @@ def test_extrapolation_phases_and_split():
     df = ex.run_extrapolation(SMALL, "literal", 0)
     train, _ = gw.split()
     assert set(df.loc[df["phase"] == "train", "task"]) <= set(train)
-    assert df["phase"].tolist() == ["train"] * 4 + ["test"] * 4
+    assert df["phase"].tolist() == ["train"] * 10 + ["test"] * 10
     test_rows = df[df["phase"] == "test"]
     assert ((test_rows["start_x"] < 5) & (test_rows["start_y"] < 5)).all()
     assert ((test_rows["goal_x"] >= 5) & (test_rows["goal_y"] >= 5)).all()

@@ -11,6 +11,7 @@ import socket
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import pytest
 
@@ -88,8 +89,6 @@ def test_fresh_recomputes_everything(repo, tmp_path, uninterrupted):
 
 
 def test_keys_change_with_what_determines_a_unit():
-    from dataclasses import replace
-
     unit = Unit("interpolation", "literal", 0)
     key = unit_key(unit, QUICK)
     assert unit_key(unit, QUICK) == key
@@ -103,9 +102,16 @@ def test_check_unit(tmp_path, uninterrupted):
     unit = plan(QUICK, ["baseline"])[0]
     path = unit_path(uninterrupted / "results", unit, QUICK)
     assert check_unit(path, unit, QUICK) is None
-    assert "rows, expected" in check_unit(path, Unit("baseline", "literal", 0),
-                                          __import__("dataclasses").replace(QUICK, baseline_stride=98))
+    assert "rows, expected" in check_unit(path, Unit("baseline", "literal", 0), replace(QUICK, baseline_stride=98))
     assert "file not found" in check_unit(tmp_path / "nope.csv", unit, QUICK)
+    copy = tmp_path / path.name
+    data = bytearray(path.read_bytes())
+    data[-5] = ord("7") if data[-5] != ord("7") else ord("8")  # one digit changed, same shape
+    copy.write_bytes(bytes(data))
+    shutil.copy(str(path) + ".sha256", str(copy) + ".sha256")
+    assert "checksum" in check_unit(copy, unit, QUICK)
+    (tmp_path / (path.name + ".sha256")).unlink()
+    assert "file not found" in check_unit(copy, unit, QUICK)
 
 
 def test_ctrl_c_stops_cleanly(repo, tmp_path):

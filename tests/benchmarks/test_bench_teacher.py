@@ -72,3 +72,58 @@ def test_bench_act(benchmark, one_thread, explore):
         teacher.act(obs, info, explore=explore)
     action = benchmark(teacher.act, obs, info, explore=explore)
     assert 0 <= action < N_ACTIONS
+
+
+class _Timed:
+    """Wraps an env's step to add up the time spent in it: the student's share of a CMDP run."""
+
+    def __init__(self, env):
+        self.env, self.seconds = env, 0.0
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def step(self, action):
+        import time
+
+        began = time.perf_counter()
+        try:
+            return self.env.step(action)
+        finally:
+            self.seconds += time.perf_counter() - began
+
+
+def _cmdp_training(n_episodes: int):
+    from curgen.cmdp import CurriculumEnv
+    from curgen.teacher import train
+
+    env = _Timed(CurriculumEnv(reading="literal", seed=0))
+    teacher = DQNTeacher(TeacherConfig(), planned_steps=n_episodes * 6, seed=0)
+    episodes = train(env, teacher, n_episodes)
+    return env, sum(len(e) for e in episodes)
+
+
+def test_bench_one_cmdp_episode(benchmark, one_thread):
+    """One curriculum from a fresh student, the teacher acting (and, past learning_starts, learning)."""
+    from curgen.cmdp import CurriculumEnv
+    from curgen.teacher import run_episode
+
+    env = CurriculumEnv(reading="literal", seed=0)
+    teacher = filled_teacher(TeacherConfig())
+    run_episode(env, teacher)
+    records = benchmark(run_episode, env, teacher)
+    assert records[-1]["terminated"]
+
+
+def test_bench_100_cmdp_episodes_of_training(benchmark, one_thread):
+    """100 CMDP episodes of training from scratch, and how the time splits between student and teacher."""
+    import time
+
+    _cmdp_training(2)  # warm-up: numba's and torch's first calls
+    began = time.perf_counter()
+    env, steps = benchmark.pedantic(_cmdp_training, args=(100,), rounds=1, iterations=1)
+    total = time.perf_counter() - began
+    benchmark.extra_info.update(cmdp_steps=steps, student_seconds=round(env.seconds, 3),
+                                teacher_and_loop_seconds=round(total - env.seconds, 3))
+    print(f"\n100 CMDP episodes ({steps} steps): {total:.2f} s, student {env.seconds:.2f} s, "
+          f"teacher and loop {total - env.seconds:.2f} s")
