@@ -53,13 +53,16 @@ def _check_out(parser: argparse.ArgumentParser, out: Path) -> None:
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    from curgen.config import EXPERIMENTS, READINGS
+    from curgen.config import EXPERIMENTS, READINGS, STUDIES
 
     parser = _Parser(
         description="Replicate Narvekar & Stone (2020): run the seeded experiments, write CSVs, draw figures. "
                     "Rerunning an interrupted command resumes it.")
-    parser.add_argument("--only", metavar="NAME[,NAME...]", default=",".join(EXPERIMENTS),
-                        help=f"experiments to run, comma-separated, from: {', '.join(EXPERIMENTS)} (default: all)")
+    parser.add_argument("--only", metavar="NAME[,NAME...]", default=None,
+                        help=f"experiments to run, comma-separated, from: {', '.join(EXPERIMENTS + STUDIES)} "
+                             f"(default: {', '.join(EXPERIMENTS)})")
+    parser.add_argument("--all", action="store_true",
+                        help=f"run the studies beyond the paper too ({', '.join(STUDIES)})")
     parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(READINGS),
                         help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: both)")
     parser.add_argument("--seeds", type=_positive_int, default=None, metavar="N",
@@ -83,7 +86,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help="redraw the figures of the --only experiments from the CSVs already in DIR/results; "
                              "run nothing")
     args = parser.parse_args(argv)
-    args.only = _names(parser, "--only", args.only, EXPERIMENTS)
+    if args.all and args.only is not None:
+        parser.error("--all and --only cannot be combined: --all runs everything")
+    everything = EXPERIMENTS + STUDIES
+    args.only = (list(everything) if args.all else list(EXPERIMENTS) if args.only is None
+                 else _names(parser, "--only", args.only, everything))
     args.readings = _names(parser, "--readings", args.readings, tuple(READINGS))
     if args.cluster is not None and not args.cluster.strip():
         parser.error("--cluster '': give a scheduler address such as tcp://127.0.0.1:8786")

@@ -154,6 +154,8 @@ def as_dict(config) -> dict:
 
 EXPERIMENTS = ("baseline", "natural", "interpolation", "extrapolation")
 """Experiments of the default `python replicate.py`, in the order they run."""
+STUDIES = ("zero-shot", "ablation")
+"""Studies beyond the paper's figures: `python replicate.py --all` runs them after the experiments."""
 
 
 @dataclass(frozen=True)
@@ -166,15 +168,17 @@ class RunConfig:
     """Readings of the student's reward to run (see READINGS)."""
     baseline_stride: int = 1
     """The baseline runs every stride-th of the 9900 target tasks (1: all of them)."""
-    natural_stride: int = 5
-    """The hand-designed curriculum runs every stride-th target task (assumption: 1980 tasks estimate its
-    cost by relation to well within a percent)."""
     interpolation_episodes: int = 2000
-    """CMDP episodes of interpolation, one new target each (assumption: Figure 1(b)'s x-axis reaches 2000)."""
+    """CMDP episodes of interpolation, one new target each (assumption: Figure 1(b)'s x-axis reaches 2000);
+    the natural curriculum runs the same targets."""
     extrapolation_train_episodes: int = 200
     """CMDP episodes on the train set before the test phase (paper: "the first 200 CMDP episodes")."""
     extrapolation_test_episodes: int = 800
     """CMDP episodes on the test set (assumption: Figure 1(c)'s x-axis reaches 1000)."""
+    zero_shot_tasks: int = 625
+    """Test tasks (in id order) on which the frozen teacher builds zero-shot curricula (all 625)."""
+    ablation_seeds: int = 5
+    """Seeds 0..ablation_seeds-1 of the teacher ablation (fewer than the main runs: five variants)."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()
@@ -183,9 +187,11 @@ class RunConfig:
     """The curriculum MDP."""
 
     def __post_init__(self) -> None:
-        for name in ("seeds", "baseline_stride", "natural_stride", "interpolation_episodes",
-                     "extrapolation_train_episodes", "extrapolation_test_episodes"):
+        for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
+                     "extrapolation_test_episodes", "zero_shot_tasks", "ablation_seeds"):
             _check_positive_int(name, getattr(self, name))
+        if self.zero_shot_tasks > 625:
+            raise ValueError(f"zero_shot_tasks = {self.zero_shot_tasks} is not allowed: there are 625 test tasks")
         unknown = [r for r in self.readings if r not in READINGS]
         if unknown or not self.readings:
             raise ValueError(f"readings {list(self.readings)!r} are not allowed: choose from {list(READINGS)}")
@@ -197,6 +203,6 @@ class RunConfig:
         return replace(self.student, goal_reward=READINGS[reading])
 
 
-QUICK = RunConfig(seeds=2, baseline_stride=99, natural_stride=99, interpolation_episodes=12,
-                  extrapolation_train_episodes=6, extrapolation_test_episodes=6)
+QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
+                  extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1)
 """A tiny budget for a smoke run (`--quick`)."""

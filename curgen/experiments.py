@@ -3,15 +3,17 @@ columns are the experiment's schema in curgen.results."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
 from curgen import gridworld as gw
 from curgen.cmdp import TARGET, CurriculumEnv
-from curgen.config import RunConfig
+from curgen.config import RunConfig, StudentConfig
 from curgen.curricula import NaturalCurriculum
-from curgen.seeding import student_seed, task_rng, teacher_seed
-from curgen.student import Student
+from curgen.seeding import curriculum_seed, student_seed, task_rng, teacher_seed
+from curgen.student import Student, TrainResult
 
 
 def task_columns(task_id: int) -> dict:
@@ -27,6 +29,14 @@ def baseline_tasks(config: RunConfig) -> np.ndarray:
     return np.arange(0, len(gw.TASKS), config.baseline_stride)
 
 
+def target_only(student_config: StudentConfig, task_id: int, run_seed: int, episode: int) -> TrainResult:
+    """A fresh student (Q = 0) trained on target ``task_id`` alone, with the student seed of CMDP step 0 of
+    ``episode``: the paired baseline of that episode."""
+    start, goal = (int(c) for c in gw.TASKS[task_id])
+    return Student(student_config).train(gw.target_task(start, goal, student_config.delta),
+                                         student_seed(run_seed, episode, 0))
+
+
 def run_baseline(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """Target-only baseline: a fresh student (Q = 0) trained on each target alone until convergence.
 
@@ -36,9 +46,7 @@ def run_baseline(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     student_config = config.student_for(reading)
     rows = []
     for task_id in baseline_tasks(config):
-        start, goal = (int(c) for c in gw.TASKS[task_id])
-        result = Student(student_config).train(gw.target_task(start, goal, student_config.delta),
-                                               student_seed(seed, int(task_id), 0))
+        result = target_only(student_config, int(task_id), seed, int(task_id))
         rows.append({"reading": reading, "goal_reward": student_config.goal_reward, "seed": seed,
                      **task_columns(int(task_id)), "steps": result.steps, "episodes": result.episodes,
                      "capped": result.capped})
@@ -55,28 +63,27 @@ def task_sequence(pool: np.ndarray, n: int, rng: np.random.Generator) -> np.ndar
 
 
 def run_curricula(experiment: str, config: RunConfig, reading: str, seed: int, tasks: np.ndarray,
-                  phases: list[str], policy, learn: bool = True) -> pd.DataFrame:
+                  phases: list[str], policy, learn: bool = True, teacher: str = "paper",
+                  explore: bool = True) -> pd.DataFrame:
     """One CMDP episode per target in ``tasks`` with ``policy`` choosing the curriculum (a DQNTeacher, or
-    one of curgen.curricula), through the Gymnasium API. One row per episode; ``baseline_cost`` is the
-    paired target-only cost (the student seed of step 0 of the same episode)."""
+    one of curgen.curricula), through the Gymnasium API. One row per episode, labelled ``teacher``;
+    ``baseline_cost`` is the paired target-only cost (the student seed of step 0 of the same episode)."""
     from curgen.teacher import run_episode
 
     student_config = config.student_for(reading)
     env = CurriculumEnv(reading, tasks=tasks, seed=seed, student=student_config, cmdp=config.cmdp)
     rows = []
     for episode, (task_id, phase) in enumerate(zip(tasks, phases, strict=True)):
-        records = run_episode(env, policy, options={"task": int(task_id)}, learn=learn)
+        records = run_episode(env, policy, options={"task": int(task_id)}, learn=learn, explore=explore)
         infos = [r["info"] for r in records]
         source_steps = sum(i["steps"] for i in infos[:-1])
         target_steps = infos[-1]["steps"]
         if infos[0]["executed"] == TARGET:
             baseline_cost = target_steps  # the target trained first, on the baseline's own seed
         else:
-            start, goal = (int(c) for c in gw.TASKS[task_id])
-            baseline_cost = Student(student_config).train(gw.target_task(start, goal, student_config.delta),
-                                                          student_seed(seed, episode, 0)).steps
+            baseline_cost = target_only(student_config, int(task_id), seed, episode).steps
         rows.append({
-            "experiment": experiment, "reading": reading, "goal_reward": student_config.goal_reward,
+            "experiment": experiment, "teacher": teacher, "reading": reading, "goal_reward": student_config.goal_reward,
             "seed": seed, "episode": episode, "phase": phase, **task_columns(int(task_id)),
             "curriculum": " ".join(i["task"] for i in infos), "n_sources": len(infos) - 1,
             "source_steps": source_steps, "target_steps": target_steps, "cost": source_steps + target_steps,
@@ -94,35 +101,107 @@ def make_teacher(config: RunConfig, episodes: int, seed: int):
                       seed=teacher_seed(seed))
 
 
-def run_interpolation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
-    """Interpolation (Figure 1(b)): a seeded shuffle of all 9900 tasks, one new target per CMDP episode, the
-    teacher learning online throughout."""
+def interpolation_tasks(config: RunConfig, seed: int) -> np.ndarray:
+    """The targets of interpolation: a seeded shuffle of all 9900 tasks (reshuffled if the run is longer)."""
+    return task_sequence(np.arange(len(gw.TASKS)), config.interpolation_episodes, task_rng(seed))
+
+
+def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper") -> pd.DataFrame:
+    """Interpolation (Figure 1(b)): one new target per CMDP episode, the teacher learning online throughout."""
     n = config.interpolation_episodes
-    tasks = task_sequence(np.arange(len(gw.TASKS)), n, task_rng(seed))
-    return run_curricula("interpolation", config, reading, seed, tasks, ["online"] * n,
-                         make_teacher(config, n, seed))
+    return run_curricula("interpolation", config, reading, seed, interpolation_tasks(config, seed), ["online"] * n,
+                         make_teacher(config, n, seed), teacher=teacher)
 
 
-def run_extrapolation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
-    """Extrapolation (Figure 1(c)): train-set targets for the first episodes, then test-set targets (start in
-    the top-left room, goal in the bottom-right room), reshuffled when exhausted; the teacher keeps
-    learning."""
-    n_train, n_test = config.extrapolation_train_episodes, config.extrapolation_test_episodes
+def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The targets of extrapolation: (train phase (n_train,), test phase (n_test,)), each a seeded shuffle of
+    its split, reshuffled when exhausted."""
     train, test = gw.split()
     rng = task_rng(seed)
-    tasks = np.concatenate([task_sequence(train, n_train, rng), task_sequence(test, n_test, rng)])
-    return run_curricula("extrapolation", config, reading, seed, tasks, ["train"] * n_train + ["test"] * n_test,
-                         make_teacher(config, n_train + n_test, seed))
+    return (task_sequence(train, config.extrapolation_train_episodes, rng),
+            task_sequence(test, config.extrapolation_test_episodes, rng))
+
+
+def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper") -> pd.DataFrame:
+    """Extrapolation (Figure 1(c)): train-set targets for the first episodes, then test-set targets (start in
+    the top-left room, goal in the bottom-right room); the teacher keeps learning."""
+    train, test = extrapolation_tasks(config, seed)
+    return run_curricula("extrapolation", config, reading, seed, np.concatenate([train, test]),
+                         ["train"] * len(train) + ["test"] * len(test),
+                         make_teacher(config, len(train) + len(test), seed), teacher=teacher)
+
+
+ABLATION: dict[str, dict] = {
+    "mask-forced": {"mask_forced": True},
+    "time-aware": {"time_aware": True},
+    "mask-forced+time-aware": {"mask_forced": True, "time_aware": True},
+    "slow-exploration": {"exploration_steps": 3000},
+    "learning-starts-1000": {"learning_starts": 1000},
+}
+"""Teacher variants of the ablation, as TeacherConfig overrides (the paper's teacher is the main run)."""
+
+
+def with_teacher(config: RunConfig, overrides: dict) -> RunConfig:
+    """``config`` with its teacher's fields overridden."""
+    return replace(config, teacher=replace(config.teacher, **overrides))
+
+
+def run_ablation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """Interpolation and extrapolation for every teacher variant of ABLATION, on the main runs' targets and
+    student seeds; the ``teacher`` column names the variant."""
+    frames = []
+    for name, overrides in ABLATION.items():
+        variant = with_teacher(config, overrides)
+        frames.append(run_interpolation(variant, reading, seed, teacher=name))
+        frames.append(run_extrapolation(variant, reading, seed, teacher=name))
+    return pd.concat(frames, ignore_index=True)
+
+
+ZERO_SHOT_TEACHERS: dict[str, dict] = {"paper": {}, "mask-forced": {"mask_forced": True}}
+"""Teachers frozen for the zero-shot test, as TeacherConfig overrides."""
+
+
+def zero_shot_tasks(config: RunConfig) -> np.ndarray:
+    """The test tasks of the zero-shot test: the first ``zero_shot_tasks`` of the 625, in id order."""
+    return gw.split()[1][: config.zero_shot_tasks]
+
+
+def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """The paper's zero-shot claim tested directly. Each teacher of ZERO_SHOT_TEACHERS trains on the train
+    phase of extrapolation (the same targets and seeds), is then frozen (greedy, no learning) and builds one
+    curriculum for each test task; the random and natural curricula run the same test tasks with the same
+    paired student seeds. Rows: the training episodes (phase 'train') and the test episodes ('zero-shot')."""
+    from curgen.curricula import RandomCurriculum
+
+    train, _ = extrapolation_tasks(config, seed)
+    planned = config.extrapolation_train_episodes + config.extrapolation_test_episodes
+    test = zero_shot_tasks(config)
+    frames = []
+    for name, overrides in ZERO_SHOT_TEACHERS.items():
+        variant = with_teacher(config, overrides)
+        teacher = make_teacher(variant, planned, seed)
+        frames.append(run_curricula("zero-shot", variant, reading, seed, train, ["train"] * len(train), teacher,
+                                    teacher=name))
+        teacher.learning = False
+        frames.append(run_curricula("zero-shot", variant, reading, seed, test, ["zero-shot"] * len(test), teacher,
+                                    learn=False, explore=False, teacher=name))
+    frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
+                                RandomCurriculum(curriculum_seed(seed)), learn=False, teacher="random"))
+    frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
+                                NaturalCurriculum(), learn=False, teacher="natural"))
+    return pd.concat(frames, ignore_index=True)
 
 
 def run_natural(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """The hand-designed curriculum (static sources along the room path, the dynamic source, the target) on
-    every ``natural_stride``-th task, against the paired target-only baseline."""
-    tasks = np.arange(0, len(gw.TASKS), config.natural_stride)
-    return run_curricula("natural", config, reading, seed, tasks, ["all"] * len(tasks), NaturalCurriculum(),
-                         learn=False)
+    the targets of interpolation, episode for episode: same tasks, same student seeds, so its rows pair with
+    interpolation's and with the same paired target-only cost."""
+    n = config.interpolation_episodes
+    tasks = interpolation_tasks(config, seed)
+    return run_curricula("natural", config, reading, seed, tasks, ["online"] * n, NaturalCurriculum(), learn=False,
+                         teacher="natural")
 
 
 RUNNERS = {"baseline": run_baseline, "interpolation": run_interpolation, "extrapolation": run_extrapolation,
-           "natural": run_natural}
+           "natural": run_natural, "zero-shot": run_zero_shot, "ablation": run_ablation}
 """Experiment name -> function computing one (reading, seed) unit."""

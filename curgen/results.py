@@ -22,7 +22,8 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "steps": "i", "episodes": "i", "capped": "b",
     },
     "curriculum": {
-        "experiment": "s", "reading": "s", "goal_reward": "f", "seed": "i", "episode": "i", "phase": "s",
+        "experiment": "s", "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "episode": "i",
+        "phase": "s",
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },

@@ -38,9 +38,11 @@ REPO = PACKAGE.parent
 # The RunConfig fields each experiment reads, beside the student, teacher and CMDP configs (cache keys).
 _EXPERIMENT_FIELDS = {
     "baseline": ("baseline_stride",),
-    "natural": ("natural_stride",),
+    "natural": ("interpolation_episodes",),
     "interpolation": ("interpolation_episodes",),
     "extrapolation": ("extrapolation_train_episodes", "extrapolation_test_episodes"),
+    "zero-shot": ("extrapolation_train_episodes", "extrapolation_test_episodes", "zero_shot_tasks"),
+    "ablation": ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes"),
 }
 
 
@@ -57,16 +59,27 @@ class Unit:
         return f"{self.experiment} {self.reading} seed {self.seed}"
 
 
+def seeds_of(config: RunConfig, experiment: str) -> range:
+    """The seeds an experiment runs: 0..seeds-1, or fewer for the ablation."""
+    return range(min(config.ablation_seeds, config.seeds) if experiment == "ablation" else config.seeds)
+
+
 def plan(config: RunConfig, experiments: Iterable[str]) -> list[Unit]:
     """Every unit of ``experiments`` under ``config``, in assembly order."""
-    return [Unit(e, r, s) for e in experiments for r in config.readings for s in range(config.seeds)]
+    return [Unit(e, r, s) for e in experiments for r in config.readings for s in seeds_of(config, e)]
+
+
+RESULT_MODULES = ("config", "gridworld", "student", "seeding", "cmdp", "curricula", "teacher", "experiments",
+                  "results")
+"""The modules of curgen whose source determines a unit's bytes (the report, statistics, runner, oracle and
+Gymnasium wrapper of one task do not)."""
 
 
 @cache
 def code_version() -> str:
-    """Hash of curgen's source files (path and bytes), 12 hex digits: results depend on nothing else."""
+    """Hash of the source of RESULT_MODULES (name and bytes), 12 hex digits: a unit depends on nothing else."""
     digest = hashlib.sha256()
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in (PACKAGE / f"{name}.py" for name in RESULT_MODULES):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()[:12]
 
@@ -93,12 +106,16 @@ def unit_path(results_dir: Path, unit: Unit, config: RunConfig) -> Path:
 
 def expected_rows(unit: Unit, config: RunConfig) -> int:
     """Rows a complete CSV of ``unit`` has."""
+    from curgen.experiments import ABLATION, ZERO_SHOT_TEACHERS
     from curgen.gridworld import TASKS
 
     n_tasks = len(TASKS)
-    return {"baseline": -(-n_tasks // config.baseline_stride), "natural": -(-n_tasks // config.natural_stride),
-            "interpolation": config.interpolation_episodes,
-            "extrapolation": config.extrapolation_train_episodes + config.extrapolation_test_episodes,
+    extrapolation = config.extrapolation_train_episodes + config.extrapolation_test_episodes
+    zero_shot = (len(ZERO_SHOT_TEACHERS) * (config.extrapolation_train_episodes + config.zero_shot_tasks)
+                 + 2 * config.zero_shot_tasks)
+    return {"baseline": -(-n_tasks // config.baseline_stride), "natural": config.interpolation_episodes,
+            "interpolation": config.interpolation_episodes, "extrapolation": extrapolation,
+            "zero-shot": zero_shot, "ablation": len(ABLATION) * (config.interpolation_episodes + extrapolation),
             }[unit.experiment]
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 # Distinct spawn keys keep the streams of a run's parts apart even when their integer keys coincide.
-STUDENT, TEACHER, TASK_ORDER = 0, 1, 2
+STUDENT, TEACHER, TASK_ORDER, CURRICULUM = 0, 1, 2, 3
 
 
 def _check_seed(seed: int) -> None:
@@ -35,3 +35,9 @@ def task_rng(run_seed: int) -> np.random.Generator:
     """Generator that orders a run's target tasks (shuffles)."""
     _check_seed(run_seed)
     return np.random.default_rng(np.random.SeedSequence(run_seed, spawn_key=(TASK_ORDER,)))
+
+
+def curriculum_seed(run_seed: int) -> int:
+    """Seed of a random curriculum's action draws in a run: a uint32 as Python int."""
+    _check_seed(run_seed)
+    return int(np.random.SeedSequence(run_seed, spawn_key=(CURRICULUM,)).generate_state(1, np.uint32)[0])

@@ -8,6 +8,8 @@ are not independent, so the seed is the unit of replication.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
@@ -128,3 +130,19 @@ def plot_learning_curves(ax, df: pd.DataFrame, window: int = WINDOW, phase_bound
     ax.annotate(caption, xy=(0, 0), xycoords="axes fraction", xytext=(0, -34), textcoords="offset points",
                 ha="left", va="top", fontsize=8, color="0.25")
     return ax
+
+
+def draw_per_reading(csv_path: Path, figures_dir: Path, prefix: str, plot) -> list[Path]:
+    """For each reading in a curriculum CSV, ``plot(rows of that reading)`` saved as
+    figures_dir/<prefix>_<reading>.png; returns the paths."""
+    from curgen.results import SCHEMAS, read_csv
+    from figures.style import save
+
+    df = read_csv(csv_path, SCHEMAS["curriculum"])
+    paths = []
+    for reading in dict.fromkeys(df["reading"]):
+        ax = plot(df[df["reading"] == reading])
+        path = Path(figures_dir) / f"{prefix}_{reading}.png"
+        save(ax.figure, path)
+        paths.append(path)
+    return paths

@@ -13,9 +13,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.results import SCHEMAS, read_csv
-from figures.curves import WINDOW, plot_learning_curves
-from figures.style import READING_TITLES, plt, save
+from figures.curves import WINDOW, draw_per_reading, plot_learning_curves
+from figures.style import READING_TITLES, plt
 
 TITLE = "Figure 1(b), interpolation"
 
@@ -40,14 +39,7 @@ def plot(df: pd.DataFrame, ax=None, window: int = WINDOW):
 
 def main(csv_path: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/fig1b_<reading>.png for each reading in interpolation.csv."""
-    df = read_csv(csv_path, SCHEMAS["curriculum"])
-    paths = []
-    for reading in dict.fromkeys(df["reading"]):
-        ax = plot(df[df["reading"] == reading])
-        path = Path(figures_dir) / f"fig1b_{reading}.png"
-        save(ax.figure, path)
-        paths.append(path)
-    return paths
+    return draw_per_reading(csv_path, figures_dir, "fig1b", plot)
 
 
 if __name__ == "__main__":

@@ -14,10 +14,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.results import SCHEMAS, read_csv
-from figures.curves import WINDOW, plot_learning_curves
+from figures.curves import WINDOW, draw_per_reading, plot_learning_curves
 from figures.fig1b import only_reading
-from figures.style import READING_TITLES, plt, save
+from figures.style import READING_TITLES, plt
 
 TITLE = "Figure 1(c), extrapolation"
 
@@ -41,14 +40,7 @@ def plot(df: pd.DataFrame, ax=None, window: int = WINDOW):
 
 def main(csv_path: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/fig1c_<reading>.png for each reading in extrapolation.csv."""
-    df = read_csv(csv_path, SCHEMAS["curriculum"])
-    paths = []
-    for reading in dict.fromkeys(df["reading"]):
-        ax = plot(df[df["reading"] == reading])
-        path = Path(figures_dir) / f"fig1c_{reading}.png"
-        save(ax.figure, path)
-        paths.append(path)
-    return paths
+    return draw_per_reading(csv_path, figures_dir, "fig1c", plot)
 
 
 if __name__ == "__main__":

@@ -3,17 +3,10 @@ figures into --out; the bytes do not depend on the number of workers."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 
 from curgen.results import SCHEMAS, read_csv
-
-
-def replicate(repo, *args, timeout=300):
-    return subprocess.run([sys.executable, str(repo / "replicate.py"), *args], capture_output=True, text=True,
-                          cwd=repo, timeout=timeout)
+from tests.conftest import replicate
 
 
 @pytest.mark.parametrize(("args", "message"), [

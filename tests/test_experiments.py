@@ -19,7 +19,7 @@ from curgen.seeding import student_seed, task_rng
 from curgen.student import Student
 
 SMALL = replace(RunConfig(), interpolation_episodes=20, extrapolation_train_episodes=10,
-                extrapolation_test_episodes=10, natural_stride=990)
+                extrapolation_test_episodes=10)
 
 # Produced by this code (torch 2.13.0 CPU, one thread) at the commit that added them; 20 episodes take the
 # teacher past learning_starts (64 steps), so they pin its updates too. The teacher's float32 arithmetic is
@@ -47,14 +47,7 @@ GOLDEN_CURRICULA = {
 }
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    import torch
-
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.mark.parametrize(("experiment", "reading"), sorted(GOLDEN))
@@ -116,7 +109,9 @@ def test_room_path_and_natural_curriculum():
 
 def test_natural_experiment():
     df = ex.run_natural(SMALL, "literal", 0)
-    assert df["task"].tolist() == list(range(0, 9900, 990))
+    paired = ex.run_interpolation(SMALL, "literal", 0)
+    assert df["task"].tolist() == paired["task"].tolist()
+    assert df["baseline_cost"].tolist() == paired["baseline_cost"].tolist()  # same targets, same seeds
     for row in df.itertuples():
         assert row.curriculum == " ".join(ACTION_NAMES[a] for a in natural_actions(row.task))
     assert (df["epsilon"] == 0.0).all()

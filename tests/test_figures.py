@@ -32,7 +32,7 @@ def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_
                 phase = "online" if n_train is None else ("train" if episode < n_train else "test")
                 baseline = int(rng.integers(2000, 6000))
                 cost = int(baseline * (1.5 - episode / n_episodes) + rng.integers(0, 500))
-                rows.append({"experiment": experiment, "reading": reading, "goal_reward": goal_reward, "seed": seed,
+                rows.append({"experiment": experiment, "teacher": "paper", "reading": reading, "goal_reward": goal_reward, "seed": seed,
                              "episode": episode, "phase": phase, "task": episode * 7, "start_x": 1, "start_y": 1,
                              "goal_x": 8, "goal_y": 7, "relation": "diagonal", "curriculum": "S(TL>TR) D T",
                              "n_sources": 2, "source_steps": cost // 3, "target_steps": cost - cost // 3,

@@ -17,13 +17,9 @@ import pytest
 
 from curgen.config import QUICK
 from curgen.runner import Unit, check_unit, plan, unit_key, unit_path
+from tests.conftest import replicate
 
 QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
-
-
-def replicate(repo, *args, timeout=300):
-    return subprocess.run([sys.executable, str(repo / "replicate.py"), *args], capture_output=True, text=True,
-                          cwd=repo, timeout=timeout)
 
 
 def csv_bytes(out):

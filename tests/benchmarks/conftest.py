@@ -6,13 +6,8 @@ import pytest
 
 
 @pytest.fixture(autouse=True)
-def one_thread():
-    import torch
-
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
+def _benchmarks_on_one_thread(one_thread):
     yield
-    torch.set_num_threads(threads)
 
 
 def report_rate(benchmark, steps: int) -> None:

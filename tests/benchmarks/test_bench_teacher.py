@@ -22,14 +22,6 @@ class _TorchAdam(torch.optim.Adam):
         super().zero_grad(set_to_none=True)
 
 
-@pytest.fixture
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
 def filled_teacher(config: TeacherConfig, n: int = 2000) -> DQNTeacher:
     teacher = DQNTeacher(config, planned_steps=10_000, seed=0)
     rng = np.random.default_rng(0)
