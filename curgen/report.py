@@ -125,12 +125,9 @@ def claims_table(results: Path) -> str:
         df = _curriculum(results, experiment)
         for reading in dict.fromkeys(df["reading"]):
             part = df[df["reading"] == reading]
-            last = part[part["episode"] > part["episode"].max() - LAST]
-            if experiment == "extrapolation":
-                last = last[last["phase"] == "test"]
             # Figure 1(c)'s averages restart where the test tasks begin; so does the crossing.
             c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-            r = ratio(last)
+            r = ratio(_last(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
                          f"{_crossing_text(c)} | {_ci(*r, digits=3)} | {verdict(r, c[0], limit)} |")
     return "\n".join(lines)
@@ -170,13 +167,62 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
+def _last(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
+    """The episodes a ratio is taken over: the last 500 (of the test phase, for extrapolation)."""
+    last = part[part["episode"] > part["episode"].max() - LAST]
+    return last[last["phase"] == "test"] if experiment == "extrapolation" else last
+
+
+def ablation_table(results: Path) -> str:
+    """Every teacher variant against target-only, on the ablation's seeds; the paper's teacher is the main
+    runs restricted to the same seeds."""
+    ablation = _curriculum(results, "ablation")
+    seeds = sorted(ablation["seed"].unique())
+    lines = ["| experiment | reading | teacher | seeds | crossing episode [95% CI] | teacher / target-only, "
+             "last 500 episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+    for experiment in ("interpolation", "extrapolation"):
+        main_runs = _curriculum(results, experiment)
+        both = pd.concat([main_runs[main_runs["seed"].isin(seeds)],
+                          ablation[ablation["experiment"] == experiment]], ignore_index=True)
+        for reading in dict.fromkeys(both["reading"]):
+            for teacher in dict.fromkeys(both["teacher"]):
+                part = both[(both["reading"] == reading) & (both["teacher"] == teacher)]
+                c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
+                last = _last(part, experiment)
+                lines.append(f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | "
+                             f"{_crossing_text(c)} | {_ci(*ratio(last), digits=3)} | "
+                             f"{last['n_sources'].mean():.2f} |")
+    return "\n".join(lines)
+
+
+def zero_shot_table(results: Path) -> str:
+    """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
+    and paired student seeds."""
+    df = _curriculum(results, "zero-shot")
+    df = df[df["phase"] == "zero-shot"]
+    lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
+             "curriculum / target-only [95% CI] | mean sources |", "|---|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        for teacher in dict.fromkeys(df["teacher"]):
+            part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
+            per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
+            lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {len(per_seed)} | "
+                         f"{_ci(*bootstrap_ci(per_seed['cost'].to_numpy()))} | "
+                         f"{_ci(*bootstrap_ci(per_seed['baseline_cost'].to_numpy()))} | "
+                         f"{_ci(*ratio(part), digits=3)} | {part['n_sources'].mean():.2f} |")
+    return "\n".join(lines)
+
+
 BLOCKS: dict[str, Callable[[Path], str]] = {"baseline": baseline_table, "natural": natural_table,
-                                             "claims": claims_table, "curricula": curricula_table}
+                                             "claims": claims_table, "curricula": curricula_table,
+                                             "zero-shot": zero_shot_table, "ablation": ablation_table}
 """Block name -> function of the results folder giving the block's markdown."""
 
 
 SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("natural",),
-                                       "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",)}
+                                       "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",),
+                                       "zero-shot": ("zero-shot",),
+                                       "ablation": ("ablation", "interpolation", "extrapolation")}
 """Block name -> the experiments whose CSVs it reads."""
 
 

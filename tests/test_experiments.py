@@ -11,7 +11,7 @@ import pytest
 
 from curgen import experiments as ex
 from curgen import gridworld as gw
-from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET
+from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET, CurriculumEnv
 from curgen.config import RunConfig
 from curgen.curricula import natural_actions, room_path
 from curgen.results import SCHEMAS, conform
@@ -115,3 +115,61 @@ def test_natural_experiment():
     for row in df.itertuples():
         assert row.curriculum == " ".join(ACTION_NAMES[a] for a in natural_actions(row.task))
     assert (df["epsilon"] == 0.0).all()
+
+
+ZERO_SHOT = replace(SMALL, zero_shot_tasks=5)
+
+
+def test_zero_shot_trains_as_extrapolation_then_freezes():
+    df = ex.run_zero_shot(ZERO_SHOT, "goal-reward", 1)
+    extrapolation = ex.run_extrapolation(ZERO_SHOT, "goal-reward", 1)
+    paper = df[df["teacher"] == "paper"]
+    train = paper[paper["phase"] == "train"]
+    assert train["cost"].tolist() == extrapolation["cost"].tolist()[:10]  # the same train phase
+    test = df[df["phase"] == "zero-shot"]
+    assert set(test["teacher"]) == {"paper", "mask-forced", "random", "natural"}
+    first_five = ex.zero_shot_tasks(ZERO_SHOT).tolist()
+    for teacher in ("paper", "mask-forced", "random", "natural"):
+        rows = test[test["teacher"] == teacher]
+        assert rows["task"].tolist() == first_five
+        assert rows["baseline_cost"].tolist() == test[test["teacher"] == "natural"]["baseline_cost"].tolist()
+    assert (test.loc[test["teacher"].isin(["paper", "mask-forced"]), "epsilon"] == 0.0).all()
+    assert (test.loc[test["teacher"] == "random", "epsilon"] == 1.0).all()
+    _, tl = gw.split()
+    assert set(first_five) <= set(tl)
+
+
+def test_frozen_teacher_does_not_learn():
+    from curgen.teacher import run_episode
+
+    teacher = ex.make_teacher(SMALL, 20, 0)
+    env = CurriculumEnv(seed=0)
+    for _ in range(12):
+        run_episode(env, teacher)
+    state = [p.detach().clone() for p in teacher.online.parameters()]
+    t, updates = teacher.t, teacher.n_updates
+    run_episode(env, teacher, learn=False, explore=False)
+    assert teacher.t == t and teacher.n_updates == updates
+    assert all(torch_equal(a, b) for a, b in zip(state, teacher.online.parameters(), strict=True))
+
+
+def torch_equal(a, b) -> bool:
+    import torch
+
+    return bool(torch.equal(a, b))
+
+
+def test_ablation_runs_every_variant_on_the_main_targets():
+    config = replace(SMALL, interpolation_episodes=6, extrapolation_train_episodes=3, extrapolation_test_episodes=3)
+    df = ex.run_ablation(config, "literal", 0)
+    assert list(dict.fromkeys(df["teacher"])) == list(ex.ABLATION)
+    main_tasks = ex.run_interpolation(config, "literal", 0)["task"].tolist()
+    for variant in ex.ABLATION:
+        rows = df[(df["teacher"] == variant) & (df["experiment"] == "interpolation")]
+        assert rows["task"].tolist() == main_tasks
+        assert len(df[(df["teacher"] == variant) & (df["experiment"] == "extrapolation")]) == 6
+
+
+def test_with_teacher_overrides():
+    variant = ex.with_teacher(SMALL, ex.ABLATION["mask-forced+time-aware"])
+    assert variant.teacher.mask_forced and variant.teacher.time_aware and not SMALL.teacher.mask_forced

@@ -16,7 +16,7 @@ from curgen.results import SCHEMAS, ResultsError, write_csv
 from figures import fig1a, fig1b, fig1c
 from figures.curves import WINDOW, band, effective_window, moving_average, seed_matrix, smoothed_band
 
-MODULES = ("curves", "fig1a", "fig1b", "fig1c")
+MODULES = ("curves", "fig1a", "fig1b", "fig1c", "ablation", "zero_shot", "baseline")
 # Modules that run (or build) experiments: a figure must be redrawable from committed CSVs alone.
 RUNNING = ("curgen.experiments", "curgen.cmdp", "curgen.teacher", "curgen.student", "curgen.runner", "torch")
 
@@ -32,7 +32,8 @@ def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_
                 phase = "online" if n_train is None else ("train" if episode < n_train else "test")
                 baseline = int(rng.integers(2000, 6000))
                 cost = int(baseline * (1.5 - episode / n_episodes) + rng.integers(0, 500))
-                rows.append({"experiment": experiment, "teacher": "paper", "reading": reading, "goal_reward": goal_reward, "seed": seed,
+                rows.append({"experiment": experiment, "teacher": "paper", "reading": reading,
+                             "goal_reward": goal_reward, "seed": seed,
                              "episode": episode, "phase": phase, "task": episode * 7, "start_x": 1, "start_y": 1,
                              "goal_x": 8, "goal_y": 7, "relation": "diagonal", "curriculum": "S(TL>TR) D T",
                              "n_sources": 2, "source_steps": cost // 3, "target_steps": cost - cost // 3,
@@ -192,3 +193,34 @@ def test_figure_modules_import_no_experiment_code(repo):
             + f"; print([m for m in sys.modules if m.startswith({RUNNING!r})])")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=repo, check=True)
     assert run.stdout.strip() == "[]", run.stdout + run.stderr
+
+
+def _relabel(frame, experiment, teacher, phase=None):
+    frame = frame.assign(experiment=experiment, teacher=teacher)
+    return frame if phase is None else frame.assign(phase=phase)
+
+
+def test_ablation_main_draws_one_png_per_reading(interpolation_csv, extrapolation_csv, tmp_path):
+    from figures import ablation
+
+    results = interpolation_csv.parent
+    frames = [_relabel(curriculum_frame("interpolation", n_seeds=2), "interpolation", "mask-forced"),
+              _relabel(curriculum_frame("extrapolation", n_train=12, n_seeds=2), "extrapolation", "mask-forced")]
+    write_csv(pd.concat(frames, ignore_index=True), results / "ablation.csv", SCHEMAS["curriculum"])
+    paths = ablation.main(results / "ablation.csv", tmp_path / "figures")
+    _assert_pngs(paths, ["ablation_literal.png", "ablation_goal-reward.png"])
+
+
+def test_zero_shot_main_and_ratios(tmp_path):
+    from figures import zero_shot
+
+    frames = [_relabel(curriculum_frame("zero-shot"), "zero-shot", t, "zero-shot") for t in ("paper", "natural")]
+    df = pd.concat(frames, ignore_index=True)
+    write_csv(df, tmp_path / "zero-shot.csv", SCHEMAS["curriculum"])
+    _assert_pngs(zero_shot.main(tmp_path / "zero-shot.csv", tmp_path / "figures"), ["zero_shot.png"])
+    table = zero_shot.ratios(df[df["reading"] == "literal"])
+    part = df[(df["reading"] == "literal") & (df["teacher"] == "paper")]
+    by_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
+    expected = by_seed["cost"].mean() / by_seed["baseline_cost"].mean()
+    assert table.loc[table["teacher"] == "paper", "ratio"].item() == pytest.approx(expected)
+    assert (table["low"] <= table["ratio"]).all() and (table["ratio"] <= table["high"]).all()
