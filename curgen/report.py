@@ -96,6 +96,13 @@ def ratio(df: pd.DataFrame) -> tuple[float, float, float]:
     return bootstrap_ci(per_seed, statistic=ratio_of_means)
 
 
+def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
+    """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds, as text."""
+    per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
+    return (_ci(*bootstrap_ci(per_seed["cost"].to_numpy())), _ci(*bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
+            _ci(*ratio(part), digits=3))
+
+
 def verdict(r: tuple[float, float, float], cross: int | None, limit: int | None) -> str:
     """holds: the ratio's CI lies below 1 (and, with a limit, the crossing comes by it); does not hold: the
     CI lies at or above 1; partly: anything between."""
@@ -142,11 +149,8 @@ def natural_table(results: Path) -> str:
         for rel in (*RELATIONS, "all"):
             part = df[df["reading"] == reading]
             part = part if rel == "all" else part[part["relation"] == rel]
-            per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
-            lines.append(f"| {reading} | {rel} | {part['task'].nunique()} | "
-                         f"{_ci(*bootstrap_ci(per_seed['baseline_cost'].to_numpy()))} | "
-                         f"{_ci(*bootstrap_ci(per_seed['cost'].to_numpy()))} | "
-                         f"{_ci(*ratio(part), digits=3)} |")
+            cost, baseline, r = _paired(part)
+            lines.append(f"| {reading} | {rel} | {part['task'].nunique()} | {baseline} | {cost} | {r} |")
     return "\n".join(lines)
 
 
@@ -205,11 +209,9 @@ def zero_shot_table(results: Path) -> str:
     for reading in dict.fromkeys(df["reading"]):
         for teacher in dict.fromkeys(df["teacher"]):
             part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
-            per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
-            lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {len(per_seed)} | "
-                         f"{_ci(*bootstrap_ci(per_seed['cost'].to_numpy()))} | "
-                         f"{_ci(*bootstrap_ci(per_seed['baseline_cost'].to_numpy()))} | "
-                         f"{_ci(*ratio(part), digits=3)} | {part['n_sources'].mean():.2f} |")
+            cost, baseline, r = _paired(part)
+            lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
+                         f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} |")
     return "\n".join(lines)
 
 

@@ -84,20 +84,27 @@ def smoothed_band(df: pd.DataFrame, column: str, window: int, boundary: int | No
     return (episodes, *band(smooth))
 
 
-def plot_learning_curves(ax, df: pd.DataFrame, window: int = WINDOW, phase_boundary: int | None = None):
+NATURAL_COLOR = "#55a868"
+
+
+def plot_learning_curves(ax, df: pd.DataFrame, window: int = WINDOW, phase_boundary: int | None = None,
+                         natural: pd.DataFrame | None = None):
     """Draw the teacher's curve (column ``cost``) and the paired target-only baseline (``baseline_cost``) of
     the rows of one reading: per-seed trailing moving averages over ``window`` episodes (shrunk by
     `effective_window` for short runs), their mean over seeds and a 95% bootstrap band. With a
     ``phase_boundary`` (first test episode) the averages restart there, the train part is drawn lighter and a
-    dashed line marks the boundary. Returns the Axes."""
+    dashed line marks the boundary. ``natural``: rows of the natural curriculum on the same episodes (same
+    targets and student seeds), drawn as a third curve. Returns the Axes."""
     n_seeds = df["seed"].nunique()
     n_episodes = df["episode"].nunique()
     used = effective_window(n_episodes, window)
-    curves = (("cost", TEACHER_COLOR, "teacher's curriculum"),
-              ("baseline_cost", BASELINE_COLOR, "target-only baseline (same task, same student seed)"))
+    curves = [(df, "cost", TEACHER_COLOR, "teacher's curriculum"),
+              (df, "baseline_cost", BASELINE_COLOR, "target-only baseline (same task, same student seed)")]
+    if natural is not None:
+        curves.append((natural, "cost", NATURAL_COLOR, "natural curriculum (same task, same student seeds)"))
     top = 0.0
-    for column, color, label in curves:
-        episodes, mean, low, high = smoothed_band(df, column, used, phase_boundary)
+    for rows, column, color, label in curves:
+        episodes, mean, low, high = smoothed_band(rows, column, used, phase_boundary)
         top = max(top, float(high.max()))
         if phase_boundary is None:
             segments = [(slice(None), 1.0, label)]
