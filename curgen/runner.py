@@ -337,7 +337,9 @@ def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summ
         manifest = {}
     experiments = manifest.get("experiments", {}) if isinstance(manifest, dict) else {}
     commit = _git("rev-parse", "HEAD")
-    status = _git("status", "--porcelain", "--untracked-files=no")
+    # Dirty means changed code or config; the run's own outputs (results/, figures/) do not count.
+    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)results",
+                  ":(exclude)figures")
     run = {
         "command": " ".join(["python", "replicate.py", *argv]),
         "git_commit": commit, "git_dirty": None if status is None else bool(status),

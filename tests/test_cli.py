@@ -52,7 +52,7 @@ def test_quick_baseline_end_to_end(repo, tmp_path):
 def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
     """`--quick` runs every experiment under a minute into --out; then every CSV has its schema and every
     figure exists; `--workers 1` gives the same bytes as `--workers 2`."""
-    from curgen.config import EXPERIMENTS
+    from curgen.config import EXPERIMENTS, STUDIES
     from curgen.results import schema_of
     from figures import FIGURES
 
@@ -69,10 +69,22 @@ def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert pngs == {"baseline.png", "fig1a.png", "fig1b_literal.png", "fig1b_goal-reward.png",
                     "fig1c_literal.png", "fig1c_goal-reward.png"}
-    assert set(FIGURES) <= set(EXPERIMENTS)
+    assert set(FIGURES) <= set(EXPERIMENTS) | set(STUDIES)
     assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS)
 
 
 def test_figures_only_on_missing_csv(repo, tmp_path):
     run = replicate(repo, "--figures-only", "--out", str(tmp_path))
     assert run.returncode == 2 and "file not found" in run.stderr and len(run.stderr.splitlines()) == 1
+
+
+def test_quick_all_runs_the_studies_too(repo, tmp_path):
+    run = replicate(repo, "--quick", "--all", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    from curgen.config import EXPERIMENTS, STUDIES
+    from curgen.results import schema_of
+
+    for experiment in EXPERIMENTS + STUDIES:
+        read_csv(tmp_path / "results" / f"{experiment}.csv", schema_of(experiment))
+    pngs = {p.name for p in (tmp_path / "figures").glob("*.png")}
+    assert {"zero_shot.png", "ablation_literal.png", "ablation_goal-reward.png"} <= pngs
