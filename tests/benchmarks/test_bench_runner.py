@@ -1,5 +1,5 @@
-"""Overhead of the runner (resume checks, assembly, manifest, atomic writes) against the compute of the
-`--quick` run it manages.
+"""Overhead of the runner (resume checks, assembly, manifest, atomic writes) against the time of the
+`python replicate.py --quick` run it manages.
 
     pytest tests/benchmarks/test_bench_runner.py --benchmark-enable -s
 """
@@ -10,27 +10,29 @@ import time
 
 from curgen.config import EXPERIMENTS, QUICK
 from curgen.runner import assemble, plan, run_units, unit_path, write_manifest, write_unit
+from tests.conftest import replicate
 
 
-def test_runner_overhead(benchmark, tmp_path):
-    units = plan(QUICK, EXPERIMENTS)
+def test_runner_overhead(benchmark, repo, tmp_path):
     began = time.perf_counter()
-    first = run_units(units, QUICK, tmp_path, workers=1)
-    compute = time.perf_counter() - began
-    assert len(first.computed) == len(units)
+    run = replicate(repo, "--quick", "--out", str(tmp_path))
+    quick = time.perf_counter() - began
+    assert run.returncode == 0, run.stderr
+    results, units = tmp_path / "results", plan(QUICK, EXPERIMENTS)
 
     def overhead():
-        summary = run_units(units, QUICK, tmp_path, workers=1)  # every unit validated and reused
+        summary = run_units(units, QUICK, results, workers=1)  # every unit validated and reused
         assert len(summary.reused) == len(units)
-        assemble(units, QUICK, tmp_path)
-        write_manifest(tmp_path, QUICK, units, summary, ["--quick"], 1, None)
+        assemble(units, QUICK, results)
+        write_manifest(results, QUICK, units, summary, ["--quick"], 1, None)
         for unit in units:  # the atomic writes (temp file, fsync, rename) a computing run makes
-            path = unit_path(tmp_path, unit, QUICK)
+            path = unit_path(results, unit, QUICK)
             write_unit(path, path.read_bytes())
 
-    benchmark.pedantic(overhead, rounds=3, iterations=1)
+    benchmark.pedantic(overhead, rounds=5, iterations=1)
     stats = getattr(benchmark.stats, "stats", None)
     if stats is not None:
-        share = stats.mean / compute
+        share = stats.median / quick  # the median: one round may wait on a cold disk flush
         benchmark.extra_info["overhead_share_of_quick_run"] = round(share, 4)
-        print(f"\nrunner overhead {stats.mean * 1e3:.0f} ms = {share:.2%} of the quick run's {compute:.1f} s compute")
+        print(f"\nrunner overhead (median) {stats.median * 1e3:.0f} ms = {share:.2%} of "
+              f"`replicate.py --quick` ({quick:.1f} s)")
