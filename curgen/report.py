@@ -215,7 +215,24 @@ def zero_shot_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"baseline": baseline_table, "natural": natural_table,
+def runs_table(results: Path) -> str:
+    """The runs behind results/, from manifest.json: command, backend, code, start, end and duration."""
+    from datetime import datetime
+
+    entries = json.loads((Path(results) / "manifest.json").read_text())["experiments"]
+    runs: dict[tuple, list[str]] = {}
+    for experiment, entry in entries.items():
+        key = (entry["command"], entry["backend"], entry["code_version"], entry["started"], entry["finished"])
+        runs.setdefault(key, []).append(experiment)
+    lines = ["| experiments | command | backend | code | started (UTC) | took |", "|---|---|---|---|---|---|"]
+    for (command, backend, code, started, finished), experiments in runs.items():
+        took = datetime.fromisoformat(finished) - datetime.fromisoformat(started)
+        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {started} | "
+                     f"{took.total_seconds() / 60:.1f} min |")
+    return "\n".join(lines)
+
+
+BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": baseline_table, "natural": natural_table,
                                              "claims": claims_table, "curricula": curricula_table,
                                              "zero-shot": zero_shot_table, "ablation": ablation_table}
 """Block name -> function of the results folder giving the block's markdown."""
@@ -224,7 +241,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"baseline": baseline_table, "natural
 SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("natural",),
                                        "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",),
                                        "zero-shot": ("zero-shot",),
-                                       "ablation": ("ablation", "interpolation", "extrapolation")}
+                                       "ablation": ("ablation", "interpolation", "extrapolation"),
+                                       "runs": ()}
 """Block name -> the experiments whose CSVs it reads."""
 
 
@@ -244,7 +262,7 @@ def provenance(results: Path, experiments: tuple[str, ...]) -> str:
         commit = (entry.get("git_commit") or "unknown")[:10] + ("+dirty" if entry.get("git_dirty") else "")
         parts.append(f"{experiment}: commit {commit}, code {entry.get('code_version')}, "
                      f"{str(entry.get('finished', ''))[:10]}")
-    return f"results/manifest.json ({'; '.join(parts)})"
+    return f"results/manifest.json ({'; '.join(parts)})" if parts else "results/manifest.json"
 
 
 def render(name: str, results: Path = REPO / "results") -> str:
