@@ -154,7 +154,7 @@ def as_dict(config) -> dict:
 
 EXPERIMENTS = ("baseline", "natural", "interpolation", "extrapolation")
 """Experiments of the default `python replicate.py`, in the order they run."""
-STUDIES = ("zero-shot", "ablation")
+STUDIES = ("random", "zero-shot", "ablation")
 """Studies beyond the paper's figures: `python replicate.py --all` runs them after the experiments."""
 
 

@@ -106,11 +106,13 @@ def interpolation_tasks(config: RunConfig, seed: int) -> np.ndarray:
     return task_sequence(np.arange(len(gw.TASKS)), config.interpolation_episodes, task_rng(seed))
 
 
-def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper") -> pd.DataFrame:
-    """Interpolation (Figure 1(b)): one new target per CMDP episode, the teacher learning online throughout."""
+def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper",
+                      policy=None) -> pd.DataFrame:
+    """Interpolation (Figure 1(b)): one new target per CMDP episode, the teacher learning online throughout.
+    ``policy``: a curriculum that is not learned (curgen.curricula) instead of a fresh DQN teacher."""
     n = config.interpolation_episodes
     return run_curricula("interpolation", config, reading, seed, interpolation_tasks(config, seed), ["online"] * n,
-                         make_teacher(config, n, seed), teacher=teacher)
+                         policy or make_teacher(config, n, seed), learn=policy is None, teacher=teacher)
 
 
 def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -122,13 +124,16 @@ def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.nd
             task_sequence(test, config.extrapolation_test_episodes, rng))
 
 
-def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper") -> pd.DataFrame:
+def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper",
+                      policy=None) -> pd.DataFrame:
     """Extrapolation (Figure 1(c)): train-set targets for the first episodes, then test-set targets (start in
-    the top-left room, goal in the bottom-right room); the teacher keeps learning."""
+    the top-left room, goal in the bottom-right room); the teacher keeps learning. ``policy``: as for
+    `run_interpolation`."""
     train, test = extrapolation_tasks(config, seed)
     return run_curricula("extrapolation", config, reading, seed, np.concatenate([train, test]),
                          ["train"] * len(train) + ["test"] * len(test),
-                         make_teacher(config, len(train) + len(test), seed), teacher=teacher)
+                         policy or make_teacher(config, len(train) + len(test), seed), learn=policy is None,
+                         teacher=teacher)
 
 
 ABLATION: dict[str, dict] = {
@@ -137,8 +142,10 @@ ABLATION: dict[str, dict] = {
     "mask-forced+time-aware": {"mask_forced": True, "time_aware": True},
     "slow-exploration": {"exploration_steps": 3000},
     "learning-starts-1000": {"learning_starts": 1000},
+    "goal-blind": {"goal_blind": True},
 }
-"""Teacher variants of the ablation, as TeacherConfig overrides (the paper's teacher is the main run)."""
+"""Teacher variants of the ablation, as TeacherConfig overrides (the paper's teacher is the main run).
+``goal-blind`` zeroes the task stream's input: if it does as well, the goal encoding is not what generalises."""
 
 
 def with_teacher(config: RunConfig, overrides: dict) -> RunConfig:
@@ -194,14 +201,23 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 
 def run_natural(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """The hand-designed curriculum (static sources along the room path, the dynamic source, the target) on
-    the targets of interpolation, episode for episode: same tasks, same student seeds, so its rows pair with
-    interpolation's and with the same paired target-only cost."""
-    n = config.interpolation_episodes
-    tasks = interpolation_tasks(config, seed)
-    return run_curricula("natural", config, reading, seed, tasks, ["online"] * n, NaturalCurriculum(), learn=False,
-                         teacher="natural")
+    the targets of interpolation and of extrapolation, episode for episode: same tasks, same student seeds, so
+    its rows pair with the teacher's and share its paired target-only cost. ``experiment`` says which run's
+    targets a row follows."""
+    return pd.concat([run_interpolation(config, reading, seed, "natural", NaturalCurriculum()),
+                      run_extrapolation(config, reading, seed, "natural", NaturalCurriculum())], ignore_index=True)
+
+
+def run_random(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """A uniformly random curriculum (under the same 5-source cap) on the targets of interpolation and of
+    extrapolation, paired as `run_natural`."""
+    from curgen.curricula import RandomCurriculum
+
+    return pd.concat([run_interpolation(config, reading, seed, "random", RandomCurriculum(curriculum_seed(seed))),
+                      run_extrapolation(config, reading, seed, "random", RandomCurriculum(curriculum_seed(seed)))],
+                     ignore_index=True)
 
 
 RUNNERS = {"baseline": run_baseline, "interpolation": run_interpolation, "extrapolation": run_extrapolation,
-           "natural": run_natural, "zero-shot": run_zero_shot, "ablation": run_ablation}
+           "natural": run_natural, "random": run_random, "zero-shot": run_zero_shot, "ablation": run_ablation}
 """Experiment name -> function computing one (reading, seed) unit."""

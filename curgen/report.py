@@ -143,6 +143,7 @@ def claims_table(results: Path) -> str:
 def natural_table(results: Path) -> str:
     """The hand-designed curriculum against target-only on the same tasks and paired seeds."""
     df = read_csv(results / "natural.csv", SCHEMAS["curriculum"])
+    df = df[df["experiment"] == "interpolation"]
     lines = ["| reading | relation | tasks | target-only steps [95% CI] | natural curriculum steps [95% CI] | "
              "natural / target-only [95% CI] |", "|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
@@ -199,6 +200,31 @@ def ablation_table(results: Path) -> str:
     return "\n".join(lines)
 
 
+def baselines_table(results: Path) -> str:
+    """The paper's teacher beside the natural, random and goal-blind curricula on the same targets and paired
+    student seeds (goal-blind from the ablation's seeds)."""
+    frames = [_curriculum(results, e) for e in ("interpolation", "extrapolation")]
+    for name in ("natural", "random"):
+        frames.append(_curriculum(results, name))
+    ablation = _curriculum(results, "ablation")
+    frames.append(ablation[ablation["teacher"] == "goal-blind"])
+    df = pd.concat(frames, ignore_index=True)
+    lines = ["| experiment | reading | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only, "
+             "last 500 episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+    for experiment in ("interpolation", "extrapolation"):
+        for reading in dict.fromkeys(df["reading"]):
+            for teacher in ("paper", "goal-blind", "random", "natural"):
+                part = df[(df["experiment"] == experiment) & (df["reading"] == reading) & (df["teacher"] == teacher)]
+                if part.empty:
+                    continue
+                c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
+                last = _last(part, experiment)
+                lines.append(f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | "
+                             f"{_crossing_text(c)} | {_ci(*ratio(last), digits=3)} | "
+                             f"{last['n_sources'].mean():.2f} |")
+    return "\n".join(lines)
+
+
 def zero_shot_table(results: Path) -> str:
     """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
     and paired student seeds."""
@@ -234,7 +260,8 @@ def runs_table(results: Path) -> str:
 
 BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": baseline_table, "natural": natural_table,
                                              "claims": claims_table, "curricula": curricula_table,
-                                             "zero-shot": zero_shot_table, "ablation": ablation_table}
+                                             "zero-shot": zero_shot_table, "ablation": ablation_table,
+                                             "baselines": baselines_table}
 """Block name -> function of the results folder giving the block's markdown."""
 
 
@@ -242,7 +269,9 @@ SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("n
                                        "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",),
                                        "zero-shot": ("zero-shot",),
                                        "ablation": ("ablation", "interpolation", "extrapolation"),
-                                       "runs": ()}
+                                       "runs": (),
+                                       "baselines": ("interpolation", "extrapolation", "natural", "random",
+                                                     "ablation")}
 """Block name -> the experiments whose CSVs it reads."""
 
 

@@ -38,7 +38,8 @@ REPO = PACKAGE.parent
 # The RunConfig fields each experiment reads, beside the student, teacher and CMDP configs (cache keys).
 _EXPERIMENT_FIELDS = {
     "baseline": ("baseline_stride",),
-    "natural": ("interpolation_episodes",),
+    "natural": ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes"),
+    "random": ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes"),
     "interpolation": ("interpolation_episodes",),
     "extrapolation": ("extrapolation_train_episodes", "extrapolation_test_episodes"),
     "zero-shot": ("extrapolation_train_episodes", "extrapolation_test_episodes", "zero_shot_tasks"),
@@ -113,9 +114,10 @@ def expected_rows(unit: Unit, config: RunConfig) -> int:
     extrapolation = config.extrapolation_train_episodes + config.extrapolation_test_episodes
     zero_shot = (len(ZERO_SHOT_TEACHERS) * (config.extrapolation_train_episodes + config.zero_shot_tasks)
                  + 2 * config.zero_shot_tasks)
-    return {"baseline": -(-n_tasks // config.baseline_stride), "natural": config.interpolation_episodes,
+    both = config.interpolation_episodes + extrapolation
+    return {"baseline": -(-n_tasks // config.baseline_stride), "natural": both, "random": both,
             "interpolation": config.interpolation_episodes, "extrapolation": extrapolation,
-            "zero-shot": zero_shot, "ablation": len(ABLATION) * (config.interpolation_episodes + extrapolation),
+            "zero-shot": zero_shot, "ablation": len(ABLATION) * both,
             }[unit.experiment]
 
 

@@ -84,24 +84,41 @@ def smoothed_band(df: pd.DataFrame, column: str, window: int, boundary: int | No
     return (episodes, *band(smooth))
 
 
-NATURAL_COLOR = "#55a868"
+COMPANION_STYLE = {"natural": ("#55a868", "natural curriculum (same tasks, same student seeds)"),
+                   "random": ("#8c8c8c", "random curriculum (same tasks, same student seeds)")}
+
+
+def companions(csv_path: Path, experiment: str) -> dict[str, pd.DataFrame]:
+    """The curricula that are not learned (natural.csv, random.csv beside ``csv_path``) on ``experiment``'s
+    targets, for the CSVs that exist: name -> rows."""
+    from curgen.results import SCHEMAS, read_csv
+
+    found = {}
+    for name in COMPANION_STYLE:
+        path = Path(csv_path).with_name(f"{name}.csv")
+        if path.exists():
+            df = read_csv(path, SCHEMAS["curriculum"])
+            found[name] = df[df["experiment"] == experiment]
+    return found
 
 
 def plot_learning_curves(ax, df: pd.DataFrame, window: int = WINDOW, phase_boundary: int | None = None,
-                         natural: pd.DataFrame | None = None):
+                         others: dict[str, pd.DataFrame] | None = None):
     """Draw the teacher's curve (column ``cost``) and the paired target-only baseline (``baseline_cost``) of
     the rows of one reading: per-seed trailing moving averages over ``window`` episodes (shrunk by
     `effective_window` for short runs), their mean over seeds and a 95% bootstrap band. With a
     ``phase_boundary`` (first test episode) the averages restart there, the train part is drawn lighter and a
-    dashed line marks the boundary. ``natural``: rows of the natural curriculum on the same episodes (same
-    targets and student seeds), drawn as a third curve. Returns the Axes."""
+    dashed line marks the boundary. ``others``: rows of curricula that are not learned (keys of
+    COMPANION_STYLE) on the same episodes (same targets and student seeds), drawn as further curves. Returns
+    the Axes."""
     n_seeds = df["seed"].nunique()
     n_episodes = df["episode"].nunique()
     used = effective_window(n_episodes, window)
     curves = [(df, "cost", TEACHER_COLOR, "teacher's curriculum"),
               (df, "baseline_cost", BASELINE_COLOR, "target-only baseline (same task, same student seed)")]
-    if natural is not None:
-        curves.append((natural, "cost", NATURAL_COLOR, "natural curriculum (same task, same student seeds)"))
+    for name, rows in (others or {}).items():
+        if len(rows):
+            curves.append((rows, "cost", *COMPANION_STYLE[name]))
     top = 0.0
     for rows, column, color, label in curves:
         episodes, mean, low, high = smoothed_band(rows, column, used, phase_boundary)
@@ -139,16 +156,19 @@ def plot_learning_curves(ax, df: pd.DataFrame, window: int = WINDOW, phase_bound
     return ax
 
 
-def draw_per_reading(csv_path: Path, figures_dir: Path, prefix: str, plot) -> list[Path]:
-    """For each reading in a curriculum CSV, ``plot(rows of that reading)`` saved as
-    figures_dir/<prefix>_<reading>.png; returns the paths."""
+def draw_per_reading(csv_path: Path, figures_dir: Path, prefix: str, plot, experiment: str | None = None):
+    """For each reading in a curriculum CSV, ``plot(rows of that reading, others=...)`` saved as
+    figures_dir/<prefix>_<reading>.png, ``others`` being that reading's `companions` of ``experiment`` (when
+    given); returns the paths."""
     from curgen.results import SCHEMAS, read_csv
     from figures.style import save
 
     df = read_csv(csv_path, SCHEMAS["curriculum"])
     paths = []
+    extra = companions(csv_path, experiment) if experiment else {}
     for reading in dict.fromkeys(df["reading"]):
-        ax = plot(df[df["reading"] == reading])
+        others = {name: rows[rows["reading"] == reading] for name, rows in extra.items()}
+        ax = plot(df[df["reading"] == reading], others=others) if experiment else plot(df[df["reading"] == reading])
         path = Path(figures_dir) / f"{prefix}_{reading}.png"
         save(ax.figure, path)
         paths.append(path)

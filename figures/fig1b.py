@@ -13,7 +13,6 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.results import SCHEMAS, read_csv
 from figures.curves import WINDOW, draw_per_reading, plot_learning_curves
 from figures.style import READING_TITLES, plt
 
@@ -28,29 +27,21 @@ def only_reading(df: pd.DataFrame) -> str:
     return readings[0]
 
 
-def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, natural: pd.DataFrame | None = None):
-    """Learning curves of the rows of one reading of interpolation.csv (and, if given, of natural.csv's rows
-    of the same reading: the natural curriculum on the same targets); returns the Axes."""
+def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, others: dict[str, pd.DataFrame] | None = None):
+    """Learning curves of the rows of one reading of interpolation.csv (and of ``others``: the natural and
+    random curricula on the same targets, same reading); returns the Axes."""
     reading = only_reading(df)
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 4.5))
-    plot_learning_curves(ax, df, window, natural=natural)
+    plot_learning_curves(ax, df, window, others=others)
     ax.set_title(f"{TITLE} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=11)
     return ax
 
 
 def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/fig1b_<reading>.png for each reading in interpolation.csv, with the natural curriculum
-    from natural.csv beside it when that file exists."""
-    natural_path = Path(csv_path).with_name("natural.csv")
-    natural = read_csv(natural_path, SCHEMAS["curriculum"]) if natural_path.exists() else None
-
-    def draw(rows: pd.DataFrame):
-        reading = only_reading(rows)
-        same = None if natural is None else natural[natural["reading"] == reading]
-        return plot(rows, natural=same if same is not None and len(same) else None)
-
-    return draw_per_reading(csv_path, figures_dir, "fig1b", draw)
+    """Draw figures_dir/fig1b_<reading>.png for each reading in interpolation.csv, with the natural and random
+    curricula from natural.csv and random.csv beside it when those files exist."""
+    return draw_per_reading(csv_path, figures_dir, "fig1b", plot, experiment="interpolation")
 
 
 if __name__ == "__main__":

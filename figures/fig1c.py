@@ -27,20 +27,20 @@ def phase_boundary(df: pd.DataFrame) -> int | None:
     return None if test.empty else int(test.min())
 
 
-def plot(df: pd.DataFrame, ax=None, window: int = WINDOW):
+def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, others: dict[str, pd.DataFrame] | None = None):
     """Learning curves of the rows of one reading of extrapolation.csv, train and test phases; returns the
     Axes."""
     reading = only_reading(df)
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 4.5))
-    plot_learning_curves(ax, df, window, phase_boundary(df))
+    plot_learning_curves(ax, df, window, phase_boundary(df), others=others)
     ax.set_title(f"{TITLE} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=11, pad=16)
     return ax
 
 
 def main(csv_path: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/fig1c_<reading>.png for each reading in extrapolation.csv."""
-    return draw_per_reading(csv_path, figures_dir, "fig1c", plot)
+    return draw_per_reading(csv_path, figures_dir, "fig1c", plot, experiment="extrapolation")
 
 
 if __name__ == "__main__":

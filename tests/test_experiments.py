@@ -107,14 +107,24 @@ def test_room_path_and_natural_curriculum():
     assert natural_actions(gw.task_id(gw.cell(1, 1), gw.cell(3, 3))) == [DYNAMIC, TARGET]
 
 
-def test_natural_experiment():
-    df = ex.run_natural(SMALL, "literal", 0)
-    paired = ex.run_interpolation(SMALL, "literal", 0)
-    assert df["task"].tolist() == paired["task"].tolist()
-    assert df["baseline_cost"].tolist() == paired["baseline_cost"].tolist()  # same targets, same seeds
-    for row in df.itertuples():
+def test_natural_and_random_follow_the_main_runs_targets():
+    interpolation = ex.run_interpolation(SMALL, "literal", 0)
+    extrapolation = ex.run_extrapolation(SMALL, "literal", 0)
+    for run, name in ((ex.run_natural, "natural"), (ex.run_random, "random")):
+        df = run(SMALL, "literal", 0)
+        assert set(df["teacher"]) == {name}
+        for experiment, main in (("interpolation", interpolation), ("extrapolation", extrapolation)):
+            rows = df[df["experiment"] == experiment]
+            assert rows["task"].tolist() == main["task"].tolist()
+            assert rows["phase"].tolist() == main["phase"].tolist()
+            assert rows["baseline_cost"].tolist() == main["baseline_cost"].tolist()  # same targets, same seeds
+    natural = ex.run_natural(SMALL, "literal", 0)
+    for row in natural.itertuples():
         assert row.curriculum == " ".join(ACTION_NAMES[a] for a in natural_actions(row.task))
-    assert (df["epsilon"] == 0.0).all()
+    assert (natural["epsilon"] == 0.0).all()
+    random = ex.run_random(SMALL, "literal", 0)
+    assert (random["epsilon"] == 1.0).all() and random["curriculum"].nunique() > 1
+    assert random.equals(ex.run_random(SMALL, "literal", 0))
 
 
 ZERO_SHOT = replace(SMALL, zero_shot_tasks=5)

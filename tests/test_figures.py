@@ -227,12 +227,17 @@ def test_zero_shot_main_and_ratios(tmp_path):
 
 
 def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_csv, tmp_path):
-    natural = _relabel(curriculum_frame("natural"), "natural", "natural")
+    natural = _relabel(curriculum_frame("interpolation"), "interpolation", "natural")
     write_csv(natural, interpolation_csv.with_name("natural.csv"), SCHEMAS["curriculum"])
     _assert_pngs(fig1b.main(interpolation_csv, tmp_path / "figures"), ["fig1b_literal.png", "fig1b_goal-reward.png"])
+    from figures import curves
+
+    found = curves.companions(interpolation_csv, "interpolation")
+    assert set(found) == {"natural"} and len(found["natural"]) == len(natural)
+    assert curves.companions(interpolation_csv, "extrapolation")["natural"].empty  # other run's targets only
     rows = curriculum_frame("interpolation")
     literal = rows[rows["reading"] == "literal"]
-    with_natural = fig1b.plot(literal, natural=natural[natural["reading"] == "literal"])
+    with_natural = fig1b.plot(literal, others={"natural": natural[natural["reading"] == "literal"]})
     without = fig1b.plot(literal)
     assert len(with_natural.get_lines()) == len(without.get_lines()) + 1
     labels = [t.get_text() for t in with_natural.get_legend().get_texts()]
