@@ -178,6 +178,15 @@ def _last(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
     return last[last["phase"] == "test"] if experiment == "extrapolation" else last
 
 
+def _comparison_row(experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
+    """One row of a comparison table: seeds, crossing episode and ratio over the last 500 episodes (of the test
+    phase, for extrapolation), and the mean number of sources there."""
+    c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
+    last = _last(part, experiment)
+    return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {_crossing_text(c)} | "
+            f"{_ci(*ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+
+
 def ablation_table(results: Path) -> str:
     """Every teacher variant against target-only, on the ablation's seeds; the paper's teacher is the main
     runs restricted to the same seeds."""
@@ -192,11 +201,7 @@ def ablation_table(results: Path) -> str:
         for reading in dict.fromkeys(both["reading"]):
             for teacher in dict.fromkeys(both["teacher"]):
                 part = both[(both["reading"] == reading) & (both["teacher"] == teacher)]
-                c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-                last = _last(part, experiment)
-                lines.append(f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | "
-                             f"{_crossing_text(c)} | {_ci(*ratio(last), digits=3)} | "
-                             f"{last['n_sources'].mean():.2f} |")
+                lines.append(_comparison_row(experiment, reading, teacher, part))
     return "\n".join(lines)
 
 
@@ -217,11 +222,7 @@ def baselines_table(results: Path) -> str:
                 part = df[(df["experiment"] == experiment) & (df["reading"] == reading) & (df["teacher"] == teacher)]
                 if part.empty:
                     continue
-                c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-                last = _last(part, experiment)
-                lines.append(f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | "
-                             f"{_crossing_text(c)} | {_ci(*ratio(last), digits=3)} | "
-                             f"{last['n_sources'].mean():.2f} |")
+                lines.append(_comparison_row(experiment, reading, teacher, part))
     return "\n".join(lines)
 
 
