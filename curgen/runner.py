@@ -21,7 +21,6 @@ import platform
 import signal
 import subprocess
 import sys
-import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass
@@ -367,6 +366,3 @@ def print_line(line: str) -> None:
     """Progress on stderr, flushed."""
     print(line, file=sys.stderr, flush=True)
 
-
-def elapsed(began: float) -> str:
-    return f"{time.perf_counter() - began:.1f} s"
