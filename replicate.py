@@ -64,7 +64,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--all", action="store_true",
                         help=f"run the studies beyond the paper too ({', '.join(STUDIES)})")
     parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(READINGS),
-                        help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: both)")
+                        help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: both; the "
+                             "sensitivity study sweeps the goal reward instead)")
     parser.add_argument("--seeds", type=_positive_int, default=None, metavar="N",
                         help="run seeds 0..N-1 (default 10; 2 with --quick)")
     parser.add_argument("--interpolation-episodes", type=_positive_int, default=None, metavar="N",

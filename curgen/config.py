@@ -154,8 +154,13 @@ def as_dict(config) -> dict:
 
 EXPERIMENTS = ("baseline", "natural", "interpolation", "extrapolation")
 """Experiments of the default `python replicate.py`, in the order they run."""
-STUDIES = ("random", "zero-shot", "ablation")
+STUDIES = ("random", "zero-shot", "ablation", "long-run", "sensitivity")
 """Studies beyond the paper's figures: `python replicate.py --all` runs them after the experiments."""
+
+
+def sweep_reading(goal_reward: float) -> str:
+    """Name of the reading with goal reward ``goal_reward`` in the reward-sensitivity sweep, e.g. 'R=5'."""
+    return f"R={goal_reward:g}"
 
 
 @dataclass(frozen=True)
@@ -178,7 +183,16 @@ class RunConfig:
     zero_shot_tasks: int = 625
     """Test tasks (in id order) on which the frozen teacher builds zero-shot curricula (all 625)."""
     ablation_seeds: int = 5
-    """Seeds 0..ablation_seeds-1 of the teacher ablation (fewer than the main runs: five variants)."""
+    """Seeds 0..ablation_seeds-1 of the teacher ablation and its longer run (fewer than the main runs: six
+    variants)."""
+    long_episodes: int = 5000
+    """CMDP episodes of the ablation's longer interpolation run of its best variant."""
+    sensitivity_rewards: tuple[float, ...] = (0, 1, 2, 3, 5, 7, 10, 15, 20, 30)
+    """Goal rewards R of the reward-sensitivity sweep of the natural and random curricula (every baseline task)."""
+    sensitivity_teacher_rewards: tuple[float, ...] = (0, 5, 10, 20)
+    """Goal rewards at which the sweep also runs the best teacher variant on interpolation."""
+    sensitivity_seeds: int = 3
+    """Seeds 0..sensitivity_seeds-1 of the reward-sensitivity sweep."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()
@@ -188,21 +202,38 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
-                     "extrapolation_test_episodes", "zero_shot_tasks", "ablation_seeds"):
+                     "extrapolation_test_episodes", "zero_shot_tasks", "ablation_seeds", "long_episodes",
+                     "sensitivity_seeds"):
             _check_positive_int(name, getattr(self, name))
+        rewards = self.sensitivity_rewards
+        if (not rewards or len(set(rewards)) != len(rewards)
+                or not all(isinstance(r, int | float) and math.isfinite(r) for r in rewards)):
+            raise ValueError(f"sensitivity_rewards = {rewards!r} is not allowed: it must be distinct finite numbers")
+        stray = [r for r in self.sensitivity_teacher_rewards if r not in rewards]
+        if stray:
+            raise ValueError(f"sensitivity_teacher_rewards {stray!r} are not allowed: each must be one of "
+                             f"sensitivity_rewards {list(rewards)!r}")
         if self.zero_shot_tasks > 625:
             raise ValueError(f"zero_shot_tasks = {self.zero_shot_tasks} is not allowed: there are 625 test tasks")
         unknown = [r for r in self.readings if r not in READINGS]
         if unknown or not self.readings:
             raise ValueError(f"readings {list(self.readings)!r} are not allowed: choose from {list(READINGS)}")
 
+    @property
+    def sweep_readings(self) -> dict[str, float]:
+        """Reading name -> goal reward of every point of the reward-sensitivity sweep."""
+        return {sweep_reading(r): float(r) for r in self.sensitivity_rewards}
+
     def student_for(self, reading: str) -> StudentConfig:
-        """The student under ``reading``."""
-        if reading not in READINGS:
-            raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)}")
-        return replace(self.student, goal_reward=READINGS[reading])
+        """The student under ``reading``: a key of READINGS or of `sweep_readings`."""
+        goal_reward = READINGS.get(reading, self.sweep_readings.get(reading))
+        if goal_reward is None:
+            raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)} or the sweep's "
+                             f"{list(self.sweep_readings)}")
+        return replace(self.student, goal_reward=goal_reward)
 
 
 QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
-                  extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1)
+                  extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1, long_episodes=15,
+                  sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1)
 """A tiny budget for a smoke run (`--quick`)."""

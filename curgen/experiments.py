@@ -64,21 +64,24 @@ def task_sequence(pool: np.ndarray, n: int, rng: np.random.Generator) -> np.ndar
 
 def run_curricula(experiment: str, config: RunConfig, reading: str, seed: int, tasks: np.ndarray,
                   phases: list[str], policy, learn: bool = True, teacher: str = "paper",
-                  explore: bool = True) -> pd.DataFrame:
+                  explore: bool = True, baseline_costs: np.ndarray | None = None) -> pd.DataFrame:
     """One CMDP episode per target in ``tasks`` with ``policy`` choosing the curriculum (a DQNTeacher, or
     one of curgen.curricula), through the Gymnasium API. One row per episode, labelled ``teacher``;
-    ``baseline_cost`` is the paired target-only cost (the student seed of step 0 of the same episode)."""
+    ``baseline_cost`` is the paired target-only cost (the student seed of step 0 of the same episode), taken
+    from ``baseline_costs`` (int (len(tasks),)) when another run on the same tasks and seed computed it."""
     from curgen.teacher import run_episode
 
     student_config = config.student_for(reading)
-    env = CurriculumEnv(reading, tasks=tasks, seed=seed, student=student_config, cmdp=config.cmdp)
+    env = CurriculumEnv(tasks=tasks, seed=seed, student=student_config, cmdp=config.cmdp)
     rows = []
     for episode, (task_id, phase) in enumerate(zip(tasks, phases, strict=True)):
         records = run_episode(env, policy, options={"task": int(task_id)}, learn=learn, explore=explore)
         infos = [r["info"] for r in records]
         source_steps = sum(i["steps"] for i in infos[:-1])
         target_steps = infos[-1]["steps"]
-        if infos[0]["executed"] == TARGET:
+        if baseline_costs is not None:
+            baseline_cost = int(baseline_costs[episode])
+        elif infos[0]["executed"] == TARGET:
             baseline_cost = target_steps  # the target trained first, on the baseline's own seed
         else:
             baseline_cost = target_only(student_config, int(task_id), seed, episode).steps
@@ -164,6 +167,42 @@ def run_ablation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+LONG_RUN_TEACHER = "mask-forced+time-aware"
+"""The ablation's best variant, run longer (`run_long`) and across goal rewards (`run_sensitivity`): in the
+canonical 2000-episode ablation it has the lowest ratio to target-only averaged over the four (run, reading)
+cells, and the lowest of all on extrapolation under the goal-reward reading (paper.md, "Teacher ablation")."""
+
+
+def run_long(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """Interpolation with LONG_RUN_TEACHER for ``long_episodes`` CMDP episodes instead of
+    ``interpolation_episodes``: does the teacher that fails within 2000 episodes cross later? Its first 2000
+    targets and student seeds are those of the 2000-episode run; its exploration schedule, a fraction of the
+    planned steps, is 2.5 times as long."""
+    variant = with_teacher(replace(config, interpolation_episodes=config.long_episodes), ABLATION[LONG_RUN_TEACHER])
+    return run_interpolation(variant, reading, seed, teacher=LONG_RUN_TEACHER)
+
+
+def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """One point of the reward-sensitivity sweep: ``reading`` is a `RunConfig.sweep_readings` name (goal reward
+    R). The natural and random curricula run every baseline task in id order (phase 'sweep'; episode i trains
+    task i, so the paired target-only cost is the baseline experiment's at the same R); at the
+    ``sensitivity_teacher_rewards``, LONG_RUN_TEACHER also runs interpolation, as in the ablation."""
+    from curgen.curricula import RandomCurriculum
+
+    tasks = baseline_tasks(config)
+    phases = ["sweep"] * len(tasks)
+    natural = run_curricula("sensitivity", config, reading, seed, tasks, phases, NaturalCurriculum(), learn=False,
+                            teacher="natural")
+    # Same tasks, same seeds: the paired target-only costs are natural's, so compute them once.
+    frames = [natural, run_curricula("sensitivity", config, reading, seed, tasks, phases,
+                                     RandomCurriculum(curriculum_seed(seed)), learn=False, teacher="random",
+                                     baseline_costs=natural["baseline_cost"].to_numpy())]
+    if config.student_for(reading).goal_reward in config.sensitivity_teacher_rewards:
+        frames.append(run_interpolation(with_teacher(config, ABLATION[LONG_RUN_TEACHER]), reading, seed,
+                                        teacher=LONG_RUN_TEACHER))
+    return pd.concat(frames, ignore_index=True)
+
+
 ZERO_SHOT_TEACHERS: dict[str, dict] = {"paper": {}, "mask-forced": {"mask_forced": True}}
 """Teachers frozen for the zero-shot test, as TeacherConfig overrides."""
 
@@ -219,5 +258,6 @@ def run_random(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 
 
 RUNNERS = {"baseline": run_baseline, "interpolation": run_interpolation, "extrapolation": run_extrapolation,
-           "natural": run_natural, "random": run_random, "zero-shot": run_zero_shot, "ablation": run_ablation}
+           "natural": run_natural, "random": run_random, "zero-shot": run_zero_shot, "ablation": run_ablation,
+           "long-run": run_long, "sensitivity": run_sensitivity}
 """Experiment name -> function computing one (reading, seed) unit."""

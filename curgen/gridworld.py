@@ -228,12 +228,8 @@ def task_id(start: int, goal: int) -> int:
     return start * (N_CELLS - 1) + (goal if goal < start else goal - 1)
 
 
-def is_test_task(start: int, goal: int) -> bool:
-    """The extrapolation test set: start in the top-left room, goal in the bottom-right room (paper)."""
-    return room_of(start) == 0 and room_of(goal) == 3
-
-
 def split() -> tuple[np.ndarray, np.ndarray]:
-    """Task ids of the extrapolation split: (train (9275,), test (625,)), each ascending int64."""
+    """Task ids of the extrapolation split: (train (9275,), test (625,)), each ascending int64. The test set
+    is every task that starts in the top-left room and ends in the bottom-right room (paper)."""
     test = (ROOM_OF[TASKS[:, 0]] == 0) & (ROOM_OF[TASKS[:, 1]] == 3)
     return np.flatnonzero(~test), np.flatnonzero(test)

@@ -23,12 +23,13 @@ import pandas as pd
 from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
 from curgen.stats import (
     CI_SEED,
+    LAST,
     N_RESAMPLES,
     WINDOW,
     bootstrap_ci,
     first_stays_below,
     moving_average,
-    ratio_of_means,
+    paired_ratio,
 )
 
 REPO = Path(__file__).resolve().parents[1]
@@ -54,8 +55,6 @@ def baseline_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-LAST = 500
-"""The ratio of teacher to baseline cost is taken over the last this many episodes of a run."""
 CROSSING_LIMIT = 600
 """A crossing by this episode counts as the paper's "after having seen 300 tasks" (twice its figure)."""
 
@@ -90,17 +89,11 @@ def crossing(df: pd.DataFrame, window: int = WINDOW) -> tuple[int | None, float,
     return point, float(low), float(high), never
 
 
-def ratio(df: pd.DataFrame) -> tuple[float, float, float]:
-    """Teacher cost / paired baseline cost (ratio of per-seed means), 95% bootstrap CI over seeds."""
-    per_seed = df.groupby("seed")[["cost", "baseline_cost"]].mean().to_numpy()
-    return bootstrap_ci(per_seed, statistic=ratio_of_means)
-
-
 def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
     """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds, as text."""
     per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
     return (_ci(*bootstrap_ci(per_seed["cost"].to_numpy())), _ci(*bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
-            _ci(*ratio(part), digits=3))
+            _ci(*paired_ratio(part), digits=3))
 
 
 def verdict(r: tuple[float, float, float], cross: int | None, limit: int | None) -> str:
@@ -134,7 +127,7 @@ def claims_table(results: Path) -> str:
             part = df[df["reading"] == reading]
             # Figure 1(c)'s averages restart where the test tasks begin; so does the crossing.
             c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-            r = ratio(_last(part, experiment))
+            r = paired_ratio(_last(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
                          f"{_crossing_text(c)} | {_ci(*r, digits=3)} | {verdict(r, c[0], limit)} |")
     return "\n".join(lines)
@@ -168,7 +161,7 @@ def curricula_table(results: Path, top: int = 3) -> str:
             shares = sub["curriculum"].value_counts(normalize=True).head(top)
             listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.items())
             lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} | "
-                         f"{_ci(*ratio(sub), digits=3)} |")
+                         f"{_ci(*paired_ratio(sub), digits=3)} |")
     return "\n".join(lines)
 
 
@@ -184,7 +177,7 @@ def _comparison_row(experiment: str, reading: str, teacher: str, part: pd.DataFr
     c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
     last = _last(part, experiment)
     return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {_crossing_text(c)} | "
-            f"{_ci(*ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+            f"{_ci(*paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
 
 
 def ablation_table(results: Path) -> str:
@@ -226,6 +219,42 @@ def baselines_table(results: Path) -> str:
     return "\n".join(lines)
 
 
+def long_run_table(results: Path) -> str:
+    """The best ablation variant on interpolation: its longer run beside its 2000-episode run (same seeds)."""
+    long = _curriculum(results, "long-run")
+    ablation = _curriculum(results, "ablation")
+    short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
+    lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
+             "episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(long["reading"]):
+        for part in (short[short["reading"] == reading], long[long["reading"] == reading]):
+            if part.empty:
+                continue
+            last = _last(part, "interpolation")
+            lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
+                         f"{part['seed'].nunique()} | {_crossing_text(crossing(part))} | "
+                         f"{_ci(*paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+    return "\n".join(lines)
+
+
+def sensitivity_table(results: Path) -> str:
+    """Curriculum cost / paired target-only cost against the goal reward R: the natural and random curricula on
+    every task of the sweep, the best teacher variant over the last 500 episodes of interpolation."""
+    df = _curriculum(results, "sensitivity")
+    lines = ["| R | curriculum | seeds | all tasks [95% CI] | same rooms | adjacent rooms | diagonal rooms |",
+             "|---|---|---|---|---|---|---|"]
+    for reward in sorted(df["goal_reward"].unique()):
+        at = df[df["goal_reward"] == reward]
+        for teacher in dict.fromkeys(at["teacher"]):
+            part = at[at["teacher"] == teacher]
+            if (part["phase"] == "online").all():
+                part = _last(part, "interpolation")
+            cells = [_ci(*paired_ratio(part), digits=3)]
+            cells += [f"{paired_ratio(part[part['relation'] == rel])[0]:.3f}" for rel in RELATIONS]
+            lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
+    return "\n".join(lines)
+
+
 def zero_shot_table(results: Path) -> str:
     """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
     and paired student seeds."""
@@ -262,7 +291,8 @@ def runs_table(results: Path) -> str:
 BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": baseline_table, "natural": natural_table,
                                              "claims": claims_table, "curricula": curricula_table,
                                              "zero-shot": zero_shot_table, "ablation": ablation_table,
-                                             "baselines": baselines_table}
+                                             "baselines": baselines_table, "long-run": long_run_table,
+                                             "sensitivity": sensitivity_table}
 """Block name -> function of the results folder giving the block's markdown."""
 
 
@@ -270,7 +300,8 @@ SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("n
                                        "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",),
                                        "zero-shot": ("zero-shot",),
                                        "ablation": ("ablation", "interpolation", "extrapolation"),
-                                       "runs": (),
+                                       "runs": (), "long-run": ("long-run", "ablation"),
+                                       "sensitivity": ("sensitivity",),
                                        "baselines": ("interpolation", "extrapolation", "natural", "random",
                                                      "ablation")}
 """Block name -> the experiments whose CSVs it reads."""

@@ -43,12 +43,15 @@ _EXPERIMENT_FIELDS = {
     "extrapolation": ("extrapolation_train_episodes", "extrapolation_test_episodes"),
     "zero-shot": ("extrapolation_train_episodes", "extrapolation_test_episodes", "zero_shot_tasks"),
     "ablation": ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes"),
+    "long-run": ("long_episodes",),
+    "sensitivity": ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
 }
 
 
 @dataclass(frozen=True, order=True)
 class Unit:
-    """One unit of work: an experiment under one reading and seed."""
+    """One unit of work: an experiment under one reading (for the sensitivity sweep, one goal reward) and
+    seed."""
 
     experiment: str
     reading: str
@@ -60,13 +63,20 @@ class Unit:
 
 
 def seeds_of(config: RunConfig, experiment: str) -> range:
-    """The seeds an experiment runs: 0..seeds-1, or fewer for the ablation."""
-    return range(min(config.ablation_seeds, config.seeds) if experiment == "ablation" else config.seeds)
+    """The seeds an experiment runs: 0..seeds-1, or fewer for the ablation, its long run and the sweep."""
+    fewer = {"ablation": config.ablation_seeds, "long-run": config.ablation_seeds,
+             "sensitivity": config.sensitivity_seeds}
+    return range(min(fewer.get(experiment, config.seeds), config.seeds))
+
+
+def readings_of(config: RunConfig, experiment: str) -> tuple[str, ...]:
+    """The readings an experiment runs: the config's, or every goal reward of the sweep."""
+    return tuple(config.sweep_readings) if experiment == "sensitivity" else config.readings
 
 
 def plan(config: RunConfig, experiments: Iterable[str]) -> list[Unit]:
     """Every unit of ``experiments`` under ``config``, in assembly order."""
-    return [Unit(e, r, s) for e in experiments for r in config.readings for s in seeds_of(config, e)]
+    return [Unit(e, r, s) for e in experiments for r in readings_of(config, e) for s in seeds_of(config, e)]
 
 
 RESULT_MODULES = ("config", "gridworld", "student", "seeding", "cmdp", "curricula", "teacher", "experiments",
@@ -114,9 +124,13 @@ def expected_rows(unit: Unit, config: RunConfig) -> int:
     zero_shot = (len(ZERO_SHOT_TEACHERS) * (config.extrapolation_train_episodes + config.zero_shot_tasks)
                  + 2 * config.zero_shot_tasks)
     both = config.interpolation_episodes + extrapolation
-    return {"baseline": -(-n_tasks // config.baseline_stride), "natural": both, "random": both,
+    baseline = -(-n_tasks // config.baseline_stride)
+    if unit.experiment == "sensitivity":
+        teacher = config.student_for(unit.reading).goal_reward in config.sensitivity_teacher_rewards
+        return 2 * baseline + (config.interpolation_episodes if teacher else 0)
+    return {"baseline": baseline, "natural": both, "random": both,
             "interpolation": config.interpolation_episodes, "extrapolation": extrapolation,
-            "zero-shot": zero_shot, "ablation": len(ABLATION) * both,
+            "zero-shot": zero_shot, "ablation": len(ABLATION) * both, "long-run": config.long_episodes,
             }[unit.experiment]
 
 
@@ -354,7 +368,8 @@ def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summ
     for experiment in dict.fromkeys(u.experiment for u in units):
         members = [u for u in units if u.experiment == experiment]
         experiments[experiment] = {
-            **run, "readings": list(config.readings), "seeds": sorted({u.seed for u in members}),
+            **run, "readings": list(dict.fromkeys(u.reading for u in members)),
+            "seeds": sorted({u.seed for u in members}),
             "units": [{"reading": u.reading, "seed": u.seed, "key": unit_key(u, config), "reused": u in reused}
                       for u in members],
         }

@@ -12,6 +12,9 @@ N_RESAMPLES = 10_000
 CI_SEED = 20200101  # fixed, so a report's intervals are reproducible to the last digit
 WINDOW = 50
 """Episodes of the trailing moving average behind the learning curves and every crossing episode."""
+LAST = 500
+"""The ratio of a curriculum's cost to the paired baseline's is taken over the last this many episodes of a run
+that learns."""
 
 
 def bootstrap_ci(values, level: float = 0.95, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
@@ -36,6 +39,13 @@ def bootstrap_ci(values, level: float = 0.95, n_resamples: int = N_RESAMPLES, se
 def ratio_of_means(pairs: np.ndarray) -> float:
     """mean(column 0) / mean(column 1) of an (n_seeds, 2) array: a ratio whose interval resamples seeds."""
     return float(pairs[:, 0].mean() / pairs[:, 1].mean())
+
+
+def paired_ratio(df) -> tuple[float, float, float]:
+    """(ratio, low, high): mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column,
+    the ratio of per-seed means, and its percentile bootstrap interval resampling seeds."""
+    per_seed = df.groupby("seed")[["cost", "baseline_cost"]].mean().to_numpy()
+    return bootstrap_ci(per_seed, statistic=ratio_of_means)
 
 
 def moving_average(values, window: int) -> np.ndarray:

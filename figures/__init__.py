@@ -9,7 +9,8 @@ from pathlib import Path
 # Experiment -> plotting modules drawn from its CSV (imported lazily: matplotlib is slow to import).
 FIGURES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "interpolation": ("fig1a", "fig1b"),
                                        "extrapolation": ("fig1c",), "zero-shot": ("zero_shot",),
-                                       "ablation": ("ablation",)}
+                                       "ablation": ("ablation",), "long-run": ("long_run",),
+                                       "sensitivity": ("sensitivity",)}
 
 
 def draw_all(results_dir: Path, figures_dir: Path, experiments: Iterable[str] | None = None) -> list[Path]:

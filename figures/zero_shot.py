@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from curgen.results import SCHEMAS, read_csv
-from curgen.stats import bootstrap_ci, ratio_of_means
+from curgen.stats import paired_ratio
 from figures.style import READING_TITLES, plt, save
 
 
@@ -19,8 +19,7 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
     over seeds, of the zero-shot episodes of one reading."""
     rows = []
     for teacher in dict.fromkeys(df["teacher"]):
-        per_seed = df[df["teacher"] == teacher].groupby("seed")[["cost", "baseline_cost"]].mean().to_numpy()
-        estimate, low, high = bootstrap_ci(per_seed, statistic=ratio_of_means)
+        estimate, low, high = paired_ratio(df[df["teacher"] == teacher])
         rows.append({"teacher": teacher, "ratio": estimate, "low": low, "high": high})
     return pd.DataFrame(rows)
 

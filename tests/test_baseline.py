@@ -39,3 +39,24 @@ def test_readings_differ_only_in_reward():
 def test_unknown_reading():
     with pytest.raises(ValueError, match="reading 'nope' is unknown"):
         run_baseline(CONFIG, "nope", 0)
+
+
+def test_sweep_readings_name_goal_rewards():
+    config = RunConfig()
+    assert list(config.sweep_readings) == ["R=0", "R=1", "R=2", "R=3", "R=5", "R=7", "R=10", "R=15", "R=20", "R=30"]
+    assert config.student_for("R=7").goal_reward == 7.0 and config.student_for("goal-reward").goal_reward == 10.0
+    with pytest.raises(ValueError, match="reading 'R=4' is unknown"):
+        config.student_for("R=4")
+
+
+@pytest.mark.parametrize(("overrides", "message"), [
+    ({"sensitivity_rewards": ()}, "distinct finite numbers"),
+    ({"sensitivity_rewards": (0, 0)}, "distinct finite numbers"),
+    ({"sensitivity_rewards": (0, float("nan"))}, "distinct finite numbers"),
+    ({"sensitivity_teacher_rewards": (4,)}, r"sensitivity_teacher_rewards \[4\] are not allowed"),
+    ({"sensitivity_seeds": 0}, "sensitivity_seeds = 0 is not allowed"),
+    ({"long_episodes": -1}, "long_episodes = -1 is not allowed"),
+])
+def test_bad_study_settings(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        RunConfig(**overrides)

@@ -87,4 +87,5 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path):
     for experiment in EXPERIMENTS + STUDIES:
         read_csv(tmp_path / "results" / f"{experiment}.csv", schema_of(experiment))
     pngs = {p.name for p in (tmp_path / "figures").glob("*.png")}
-    assert {"zero_shot.png", "ablation_literal.png", "ablation_goal-reward.png"} <= pngs
+    assert {"zero_shot.png", "ablation_literal.png", "ablation_goal-reward.png", "long_run.png",
+            "sensitivity.png"} <= pngs

@@ -13,7 +13,7 @@ from curgen import experiments as ex
 from curgen import gridworld as gw
 from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET, CurriculumEnv
 from curgen.config import RunConfig
-from curgen.curricula import natural_actions, room_path
+from curgen.curricula import RandomCurriculum, natural_actions, room_path
 from curgen.results import SCHEMAS, conform
 from curgen.seeding import student_seed, task_rng
 from curgen.student import Student
@@ -183,3 +183,39 @@ def test_ablation_runs_every_variant_on_the_main_targets():
 def test_with_teacher_overrides():
     variant = ex.with_teacher(SMALL, ex.ABLATION["mask-forced+time-aware"])
     assert variant.teacher.mask_forced and variant.teacher.time_aware and not SMALL.teacher.mask_forced
+
+
+def test_long_run_extends_the_variants_interpolation():
+    short = ex.with_teacher(SMALL, ex.ABLATION[ex.LONG_RUN_TEACHER])
+    long = ex.run_long(replace(SMALL, long_episodes=60), "literal", 0)
+    assert len(long) == 60 and set(long["teacher"]) == {ex.LONG_RUN_TEACHER}
+    first = ex.run_interpolation(short, "literal", 0, teacher=ex.LONG_RUN_TEACHER)
+    # Same targets and paired baselines for the episodes both runs have; a longer exploration schedule.
+    assert long["task"].tolist()[:20] == first["task"].tolist()
+    assert long["baseline_cost"].tolist()[:20] == first["baseline_cost"].tolist()
+    assert long["epsilon"].iloc[1] > first["epsilon"].iloc[1]
+
+
+def test_sensitivity_sweeps_the_goal_reward():
+    config = replace(SMALL, baseline_stride=330, sensitivity_rewards=(0, 5), sensitivity_teacher_rewards=(0,))
+    tasks = ex.baseline_tasks(config).tolist()
+    at_zero, at_five = ex.run_sensitivity(config, "R=0", 0), ex.run_sensitivity(config, "R=5", 0)
+    assert set(at_five["goal_reward"]) == {5.0} and set(at_five["reading"]) == {"R=5"}
+    assert list(dict.fromkeys(at_five["teacher"])) == ["natural", "random"]  # no teacher at R = 5
+    for df in (at_zero, at_five):
+        natural, random = (df[df["teacher"] == t] for t in ("natural", "random"))
+        assert natural["task"].tolist() == tasks == random["task"].tolist()
+        assert (natural["phase"] == "sweep").all()
+        # The shared paired baseline is exactly what the random run would have computed itself.
+        alone = ex.run_curricula("x", config, df["reading"].iloc[0], 0, np.array(tasks), ["sweep"] * len(tasks),
+                                 RandomCurriculum(ex.curriculum_seed(0)),
+                                 learn=False)
+        assert random["baseline_cost"].tolist() == alone["baseline_cost"].tolist()
+        assert random["cost"].tolist() == alone["cost"].tolist()
+    assert at_zero["baseline_cost"].tolist() != at_five["baseline_cost"].tolist()
+    # R = 0 is the literal reading: the sweep's teacher rows are the ablation variant's own.
+    teacher = at_zero[at_zero["teacher"] == ex.LONG_RUN_TEACHER]
+    variant = ex.run_interpolation(ex.with_teacher(config, ex.ABLATION[ex.LONG_RUN_TEACHER]), "literal", 0,
+                                   teacher=ex.LONG_RUN_TEACHER)
+    columns = [c for c in SCHEMAS["curriculum"] if c != "reading"]
+    pd.testing.assert_frame_equal(teacher[columns].reset_index(drop=True), variant[columns])

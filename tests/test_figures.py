@@ -242,3 +242,42 @@ def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_
     assert len(with_natural.get_lines()) == len(without.get_lines()) + 1
     labels = [t.get_text() for t in with_natural.get_legend().get_texts()]
     assert any("natural" in label for label in labels)
+
+
+def test_sensitivity_main_and_ratios(tmp_path):
+    from figures import sensitivity
+
+    frames = []
+    for reward in (0.0, 10.0):
+        base = curriculum_frame("sensitivity").query("reading == 'literal'").assign(reading=f"R={reward:g}",
+                                                                                   goal_reward=reward)
+        frames += [_relabel(base, "sensitivity", t, "sweep") for t in ("natural", "random")]
+    teacher = _relabel(curriculum_frame("interpolation", n_episodes=600).query("reading == 'literal'"),
+                       "interpolation", "mask-forced+time-aware").assign(reading="R=0")
+    df = pd.concat([*frames, teacher], ignore_index=True)
+    write_csv(df, tmp_path / "sensitivity.csv", SCHEMAS["curriculum"])
+    _assert_pngs(sensitivity.main(tmp_path / "sensitivity.csv", tmp_path / "figures"), ["sensitivity.png"])
+    table = sensitivity.ratios(df)
+    assert len(table) == (2 * 2 + 1) * len(sensitivity.RELATIONS)
+    # A learning teacher's ratio is over its last LAST episodes; a fixed curriculum's over every task.
+    last = teacher[teacher["episode"] >= 100].groupby("seed")[["cost", "baseline_cost"]].mean()
+    row = table[(table["teacher"] == "mask-forced+time-aware") & (table["relation"] == "all")]
+    assert row["ratio"].item() == pytest.approx(last["cost"].mean() / last["baseline_cost"].mean())
+    natural = df[(df["teacher"] == "natural") & (df["goal_reward"] == 10.0)].groupby("seed")[["cost", "baseline_cost"]]
+    row = table[(table["teacher"] == "natural") & (table["relation"] == "diagonal") & (table["goal_reward"] == 10.0)]
+    assert row["ratio"].item() == pytest.approx(natural.mean()["cost"].mean() / natural.mean()["baseline_cost"].mean())
+    assert table.loc[table["relation"] == "same", "ratio"].isna().all()  # the synthetic tasks are all diagonal
+
+
+def test_long_run_main_draws_beside_the_ablation_run(tmp_path):
+    from figures import long_run
+
+    teacher = "mask-forced+time-aware"
+    long = _relabel(curriculum_frame("interpolation", n_episodes=60), "interpolation", teacher)
+    ablation = _relabel(curriculum_frame("interpolation", n_episodes=20), "interpolation", teacher)
+    write_csv(long, tmp_path / "long-run.csv", SCHEMAS["curriculum"])
+    _assert_pngs(long_run.main(tmp_path / "long-run.csv", tmp_path / "figures"), ["long_run.png"])
+    axes = long_run.plot(long, ablation)
+    assert [len(ax.get_lines()) for ax in axes] == [3, 3]  # two runs and the line at 1
+    write_csv(ablation, tmp_path / "ablation.csv", SCHEMAS["curriculum"])
+    _assert_pngs(long_run.main(tmp_path / "long-run.csv", tmp_path / "figures"), ["long_run.png"])

@@ -15,8 +15,8 @@ from dataclasses import replace
 
 import pytest
 
-from curgen.config import QUICK
-from curgen.runner import Unit, check_unit, plan, unit_key, unit_path
+from curgen.config import QUICK, RunConfig
+from curgen.runner import Unit, check_unit, expected_rows, plan, seeds_of, unit_key, unit_path
 from tests.conftest import replicate
 
 QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
@@ -116,9 +116,11 @@ def test_ctrl_c_stops_cleanly(repo, tmp_path):
                                 "--interpolation-episodes", "400", "--out", str(out)], cwd=repo,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not (out / "results").exists():
+    # The first unit written means the others are running (four units, two workers); a fixed delay instead
+    # would race the run on a loaded machine.
+    while time.monotonic() < deadline and not list((out / "results").glob("units/*/*.csv")):
         time.sleep(0.05)
-    time.sleep(2.0)  # the workers are running
+    time.sleep(0.5)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130, stderr
@@ -238,3 +240,19 @@ def test_unreachable_cluster(repo, tmp_path):
                     "--out", str(tmp_path), timeout=120)
     assert run.returncode == 2 and "cannot reach a Dask scheduler" in run.stderr
     assert len(run.stderr.strip().splitlines()) == 2  # the "running ..." line, then the error
+
+
+def test_plan_of_the_studies():
+    units = plan(QUICK, ["long-run", "sensitivity"])
+    assert [u.reading for u in units if u.experiment == "long-run"] == list(QUICK.readings)
+    sweep = [u for u in units if u.experiment == "sensitivity"]
+    assert [(u.reading, u.seed) for u in sweep] == [("R=0", 0), ("R=10", 0)]
+    assert len({unit_key(u, QUICK) for u in sweep}) == 2
+    n = len(range(0, 9900, QUICK.baseline_stride))
+    assert expected_rows(sweep[0], QUICK) == 2 * n + QUICK.interpolation_episodes  # the teacher runs at R = 0
+    assert expected_rows(sweep[1], QUICK) == 2 * n
+    assert expected_rows(Unit("long-run", "literal", 0), QUICK) == QUICK.long_episodes
+    assert seeds_of(RunConfig(), "sensitivity") == range(3) and seeds_of(RunConfig(), "long-run") == range(5)
+    assert seeds_of(replace(RunConfig(), seeds=2), "long-run") == range(2)
+    assert unit_key(Unit("sensitivity", "R=0", 0), replace(QUICK, sensitivity_teacher_rewards=())) != \
+        unit_key(sweep[0], QUICK)
