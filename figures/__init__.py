@@ -9,7 +9,7 @@ from pathlib import Path
 # Experiment -> plotting modules drawn from its CSV (imported lazily: matplotlib is slow to import).
 FIGURES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "interpolation": ("fig1a", "fig1b"),
                                        "extrapolation": ("fig1c",), "zero-shot": ("zero_shot",),
-                                       "ablation": ("ablation",), "long-run": ("long_run",),
+                                       "ablation": ("ablation", "curriculum_map"), "long-run": ("long_run",),
                                        "sensitivity": ("sensitivity",)}
 
 

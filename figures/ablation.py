@@ -13,7 +13,7 @@ import pandas as pd
 from curgen.results import SCHEMAS, read_csv
 from curgen.stats import moving_average
 from figures.curves import WINDOW, effective_window, seed_matrix
-from figures.style import READING_TITLES, plt, save
+from figures.style import READING_TITLES, plt, save_per_reading
 
 COLORS = ("#c44e52", "#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#937860")
 
@@ -55,19 +55,16 @@ def main(csv_path: Path, figures_dir: Path) -> list[Path]:
     main_runs = [read_csv(csv_path.with_name(f"{e}.csv"), SCHEMAS["curriculum"])
                  for e in ("interpolation", "extrapolation")]
     df = pd.concat([*(m[m["seed"].isin(seeds)] for m in main_runs), ablation], ignore_index=True)
-    paths = []
-    for reading in dict.fromkeys(df["reading"]):
-        axes = plot(df[df["reading"] == reading])
-        fig = axes[0].figure
-        used = effective_window(df["episode"].nunique())
+    used = effective_window(df["episode"].nunique())
+
+    def draw(part: pd.DataFrame, reading: str):
+        fig = plot(part)[0].figure
         fig.suptitle(f"Teacher ablation \u2014 {READING_TITLES.get(reading, reading)}; seeds "
                      f"{', '.join(map(str, sorted(seeds)))}; trailing {used}-episode averages "
                      "(below 1: cheaper than target-only)", fontsize=11, y=1.02)
-        path = Path(figures_dir) / f"ablation_{reading}.png"
-        save(fig, path)
-        paths.append(path)
-    return paths
+        return fig
 
+    return save_per_reading(df, figures_dir, "ablation", draw)
 
 if __name__ == "__main__":
     main(Path(sys.argv[1]), Path(sys.argv[2]))

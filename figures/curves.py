@@ -161,15 +161,13 @@ def draw_per_reading(csv_path: Path, figures_dir: Path, prefix: str, plot, exper
     figures_dir/<prefix>_<reading>.png, ``others`` being that reading's `companions` of ``experiment`` (when
     given); returns the paths."""
     from curgen.results import SCHEMAS, read_csv
-    from figures.style import save
+    from figures.style import save_per_reading
 
-    df = read_csv(csv_path, SCHEMAS["curriculum"])
-    paths = []
     extra = companions(csv_path, experiment) if experiment else {}
-    for reading in dict.fromkeys(df["reading"]):
-        others = {name: rows[rows["reading"] == reading] for name, rows in extra.items()}
-        ax = plot(df[df["reading"] == reading], others=others) if experiment else plot(df[df["reading"] == reading])
-        path = Path(figures_dir) / f"{prefix}_{reading}.png"
-        save(ax.figure, path)
-        paths.append(path)
-    return paths
+
+    def draw(part: pd.DataFrame, reading: str):
+        if not experiment:
+            return plot(part).figure
+        return plot(part, others={name: rows[rows["reading"] == reading] for name, rows in extra.items()}).figure
+
+    return save_per_reading(read_csv(csv_path, SCHEMAS["curriculum"]), figures_dir, prefix, draw)

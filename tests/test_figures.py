@@ -16,7 +16,10 @@ from curgen.results import SCHEMAS, ResultsError, write_csv
 from figures import fig1a, fig1b, fig1c
 from figures.curves import WINDOW, band, effective_window, moving_average, seed_matrix, smoothed_band
 
-MODULES = ("curves", "fig1a", "fig1b", "fig1c", "ablation", "zero_shot", "baseline")
+MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").glob("*.py") if p.stem != "__init__"))
+"""Every module of figures/."""
+HELPERS = ("curves", "style")
+"""Modules of figures/ that draw no figure of their own."""
 # Modules that run (or build) experiments: a figure must be redrawable from committed CSVs alone.
 RUNNING = ("curgen.experiments", "curgen.cmdp", "curgen.teacher", "curgen.student", "curgen.runner", "torch")
 
@@ -193,6 +196,13 @@ def test_figure_modules_import_no_experiment_code(repo):
             + f"; print([m for m in sys.modules if m.startswith({RUNNING!r})])")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=repo, check=True)
     assert run.stdout.strip() == "[]", run.stdout + run.stderr
+
+
+def test_every_figure_module_is_registered():
+    from figures import FIGURES
+
+    registered = [name for names in FIGURES.values() for name in names]
+    assert sorted(registered) == sorted(set(MODULES) - set(HELPERS))
 
 
 def _relabel(frame, experiment, teacher, phase=None):

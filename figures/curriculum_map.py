@@ -1,0 +1,142 @@
+"""What the teacher teaches: for each curriculum (the paper's teacher, each ablation variant, the natural
+curriculum) the share of episodes with each kind of task (curgen.composition.KINDS) at each position of the
+curriculum, by the target's room relation, early and late in training; one PNG per reading, from the
+interpolation rows of interpolation.csv, ablation.csv and natural.csv."""
+
+from __future__ import annotations
+
+import sys
+import textwrap
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.ticker import PercentFormatter
+
+from curgen import composition
+from curgen.gridworld import RELATIONS
+from figures.style import READING_TITLES, plt, save_per_reading
+
+CMAP = "YlGnBu"
+"""One sequential colormap for every panel, on the fixed range [0, 1] of a share."""
+HIDDEN = 0.005
+"""Cells whose share is below this (which would print as 0%) are left unannotated, to cut clutter."""
+DARK = 0.55
+"""Shares above this are drawn dark by CMAP, so their numbers are printed in white."""
+RELATION_TITLES = {"same": "targets within one room", "adjacent": "targets in adjacent rooms",
+                   "diagonal": "targets in diagonal rooms"}
+WINDOW_TITLES = {"early": f"early: first {composition.EARLY} episodes",
+                 "late": f"late: last {composition.LATE} episodes"}
+
+
+def _seed_text(seeds) -> str:
+    """'0–9' for a run of consecutive seeds, else the seeds listed."""
+    seeds = sorted(int(s) for s in seeds)
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}\u2013{seeds[-1]}"
+    return ", ".join(map(str, seeds))
+
+
+def seeds_caption(df: pd.DataFrame) -> str:
+    """The seeds behind each row of panels, teachers with the same seeds grouped, e.g. 'paper, natural: seeds
+    0–9; mask-forced, time-aware: seeds 0–4'."""
+    groups: dict[str, list[str]] = {}
+    for teacher in composition.teacher_order(df):
+        groups.setdefault(_seed_text(set(df.loc[df["teacher"] == teacher, "seed"])), []).append(teacher)
+    return "; ".join(f"{', '.join(teachers)}: seeds {seeds}" for seeds, teachers in groups.items())
+
+
+def _wrap(name: str, width: int = 12) -> str:
+    """A teacher's name broken after '+' and at hyphens into lines of at most ``width`` characters where it
+    can be, so a row label fits beside its own row of panels."""
+    return "\n".join(textwrap.fill(part, width) for part in name.replace("+", "+\n").splitlines())
+
+
+def _heatmap(ax, shares: np.ndarray):
+    """Draw one (len(KINDS), N_POSITIONS) share array with its percentages; returns the image."""
+    image = ax.imshow(np.ma.masked_invalid(shares), cmap=CMAP, vmin=0.0, vmax=1.0, aspect="auto")
+    if np.isnan(shares).all():
+        ax.text(0.5, 0.5, "no episodes", transform=ax.transAxes, ha="center", va="center", fontsize=7)
+    for (k, p), share in np.ndenumerate(shares):
+        if share >= HIDDEN:
+            ax.text(p, k, f"{100 * share:.0f}", ha="center", va="center", fontsize=6.5,
+                    color="white" if share > DARK else "black")
+    # No ticks on inner panels: the outer panels label them all, and tick objects are most of the drawing time.
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return image
+
+
+def plot(df: pd.DataFrame):
+    """Panels of one reading's rows: one row per teacher (`composition.teacher_order`), one column per (room
+    relation, training window); returns the Axes, an (n_teachers, len(RELATIONS) * len(WINDOWS)) array. The
+    figure also holds a colorbar and the relation headers."""
+    if df["reading"].nunique() != 1:
+        raise ValueError(f"plot wants the rows of one reading, got {sorted(df['reading'].unique())}")
+    teachers = composition.teacher_order(df)
+    windows = {window: composition.window_mask(df, window) for window in composition.WINDOWS}
+    relations = {rel: (df["relation"] == rel).to_numpy() for rel in RELATIONS}
+    n_windows = len(composition.WINDOWS)
+    # A narrow blank column between relations keeps each relation's two windows together by eye; the last
+    # column is the colorbar's.
+    ratios = []
+    for i in range(len(RELATIONS)):
+        ratios += [1.0] * n_windows + ([0.12] if i < len(RELATIONS) - 1 else [0.1, 0.07])
+    height = 1.45 * len(teachers) + 1.2
+    fig = plt.figure(figsize=(2.0 * len(ratios), height))
+    # Fixed margins in inches: room above the panels for the window titles and relation headers only.
+    grid = fig.add_gridspec(len(teachers), len(ratios), width_ratios=ratios, wspace=0.08, hspace=0.12,
+                            top=1 - 0.8 / height, bottom=0.4 / height)
+    columns = [(rel, window, i * (n_windows + 1) + j)
+               for i, rel in enumerate(RELATIONS) for j, window in enumerate(composition.WINDOWS)]
+    axes = np.empty((len(teachers), len(columns)), dtype=object)
+    for r, teacher in enumerate(teachers):
+        is_teacher = (df["teacher"] == teacher).to_numpy()
+        for c, (rel, window, g) in enumerate(columns):
+            ax = axes[r, c] = fig.add_subplot(grid[r, g])
+            mask = is_teacher & windows[window] & relations[rel]
+            image = _heatmap(ax, composition.position_shares(df[mask]))
+            if r == 0:
+                ax.set_title(WINDOW_TITLES[window], fontsize=8)
+            if r == len(teachers) - 1:
+                ax.set_xticks(range(composition.N_POSITIONS), range(1, composition.N_POSITIONS + 1), fontsize=7)
+                ax.tick_params(axis="x", length=0)
+                if c == 0:
+                    ax.set_xlabel("position in curriculum", fontsize=8)
+        axes[r, 0].set_yticks(range(len(composition.KINDS)), composition.KINDS, fontsize=7)
+        axes[r, 0].tick_params(axis="y", length=0)
+        axes[r, 0].set_ylabel(_wrap(teacher), fontsize=8.5, fontweight="bold")
+    for i, rel in enumerate(RELATIONS):
+        left, right = axes[0, i * n_windows].get_position(), axes[0, (i + 1) * n_windows - 1].get_position()
+        chance = Fraction(composition.on_path_chance(rel)).limit_denominator(8)
+        fig.text((left.x0 + right.x1) / 2, left.y1 + 0.25 / fig.get_figheight(),
+                 f"{RELATION_TITLES[rel]}\n(a random static source is on path with chance {chance})",
+                 ha="center", va="bottom", fontsize=9)
+    span = slice(1, -1) if len(teachers) > 2 else slice(None)  # the middle rows, when there are any
+    bar = fig.colorbar(image, cax=fig.add_subplot(grid[span, -1]), format=PercentFormatter(xmax=1))
+    bar.set_label("share of episodes", fontsize=8)
+    bar.ax.tick_params(labelsize=7)
+    return axes
+
+
+def main(csv_path: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/curriculum_map_<reading>.png from ablation.csv and the interpolation.csv and
+    natural.csv beside it (see `composition.load`)."""
+    df = composition.load(Path(csv_path).parent)
+
+    def draw(part: pd.DataFrame, reading: str):
+        fig = plot(part)[0, 0].figure
+        fig.suptitle(f"What each curriculum teaches \u2014 interpolation, {READING_TITLES.get(reading, reading)}\n"
+                     "number: % of episodes whose curriculum has that kind of task at that position (blank: "
+                     f"under {HIDDEN:.1%}); a column sums to the share of curricula that long\n"
+                     "on / off path: a static source whose door is / is not on a shortest room path of the "
+                     f"episode's target; windows are per run\n{seeds_caption(part)}",
+                     fontsize=10, y=1.0, va="bottom")
+        return fig
+
+    return save_per_reading(df, figures_dir, "curriculum_map", draw)
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]), Path(sys.argv[2]))
