@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.config import StudentConfig
 from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
 from curgen.stats import (
     CI_SEED,
@@ -226,6 +227,10 @@ def long_run_table(results: Path) -> str:
     short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
              "episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+    means = {teacher: np.mean([paired_ratio(_last(rows[(rows["experiment"] == e) & (rows["reading"] == r)], e))[0]
+                               for e in ("interpolation", "extrapolation") for r in dict.fromkeys(rows["reading"])])
+             for teacher, rows in ablation.groupby("teacher", sort=False)}
+    best = min(means, key=means.get)
     for reading in dict.fromkeys(long["reading"]):
         for part in (short[short["reading"] == reading], long[long["reading"] == reading]):
             if part.empty:
@@ -234,24 +239,50 @@ def long_run_table(results: Path) -> str:
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
                          f"{part['seed'].nunique()} | {_crossing_text(crossing(part))} | "
                          f"{_ci(*paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+    ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
+    lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
+                 f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")
     return "\n".join(lines)
 
 
 def sensitivity_table(results: Path) -> str:
     """Curriculum cost / paired target-only cost against the goal reward R: the natural and random curricula on
-    every task of the sweep, the best teacher variant over the last 500 episodes of interpolation."""
+    every task of the sweep, the best teacher variant over the last 500 episodes of interpolation; and the
+    episodes in which the student hit its step cap, whose costs are lower bounds."""
     df = _curriculum(results, "sensitivity")
-    lines = ["| R | curriculum | seeds | all tasks [95% CI] | same rooms | adjacent rooms | diagonal rooms |",
-             "|---|---|---|---|---|---|---|"]
+    # A capped target-only run stops at exactly max_steps (the CSV has no flag for the paired baseline).
+    cap = StudentConfig().max_steps
+    lines = ["| R | curriculum | seeds | target-only steps, mean | curriculum / target-only: all tasks [95% CI] | "
+             "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for reward in sorted(df["goal_reward"].unique()):
         at = df[df["goal_reward"] == reward]
         for teacher in dict.fromkeys(at["teacher"]):
             part = at[at["teacher"] == teacher]
             if (part["phase"] == "online").all():
                 part = _last(part, "interpolation")
-            cells = [_ci(*paired_ratio(part), digits=3)]
+            cells = [f"{part['baseline_cost'].mean():,.0f}", _ci(*paired_ratio(part), digits=3)]
             cells += [f"{paired_ratio(part[part['relation'] == rel])[0]:.3f}" for rel in RELATIONS]
+            cells.append(f"{int(part['capped'].sum())}, {int((part['baseline_cost'] >= cap).sum())}")
             lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
+    return "\n".join(lines)
+
+
+def composition_table(results: Path) -> str:
+    """What each curriculum is made of on interpolation, by reading and room relation: curriculum length and
+    target-first share early and late in training, and the late sources by kind (curgen.composition)."""
+    from curgen import composition
+
+    table = composition.summary(composition.load(results)).set_index(["reading", "teacher", "relation", "window"])
+    lines = [f"| reading | curriculum | relation | mean sources, first {composition.EARLY} \u2192 last "
+             f"{composition.LATE} episodes | target first | late sources: on path (chance) | off path | dynamic |",
+             "|---|---|---|---|---|---|---|---|"]
+    for reading, teacher, relation in dict.fromkeys(key[:3] for key in table.index):
+        early, late = (table.loc[(reading, teacher, relation, w)] for w in composition.WINDOWS)
+        lines.append(f"| {reading} | {teacher} | {relation} | {early['mean_sources']:.2f} \u2192 "
+                     f"{late['mean_sources']:.2f} | {early['target_first']:.0%} \u2192 {late['target_first']:.0%} | "
+                     f"{late['on_path']:.0%} ({composition.on_path_chance(relation):.0%}) | {late['off_path']:.0%} | "
+                     f"{late['dynamic']:.0%} |")
     return "\n".join(lines)
 
 
@@ -292,7 +323,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
                                              "claims": claims_table, "curricula": curricula_table,
                                              "zero-shot": zero_shot_table, "ablation": ablation_table,
                                              "baselines": baselines_table, "long-run": long_run_table,
-                                             "sensitivity": sensitivity_table}
+                                             "sensitivity": sensitivity_table, "composition": composition_table}
 """Block name -> function of the results folder giving the block's markdown."""
 
 
@@ -302,6 +333,7 @@ SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("n
                                        "ablation": ("ablation", "interpolation", "extrapolation"),
                                        "runs": (), "long-run": ("long-run", "ablation"),
                                        "sensitivity": ("sensitivity",),
+                                       "composition": ("interpolation", "ablation", "natural"),
                                        "baselines": ("interpolation", "extrapolation", "natural", "random",
                                                      "ablation")}
 """Block name -> the experiments whose CSVs it reads."""
