@@ -79,13 +79,19 @@ def test_figures_only_on_missing_csv(repo, tmp_path):
 
 
 def test_quick_all_runs_the_studies_too(repo, tmp_path):
-    run = replicate(repo, "--quick", "--all", "--out", str(tmp_path))
-    assert run.returncode == 0, run.stderr
+    """`--quick --all` runs every study too, and its CSVs do not depend on the number of workers either."""
     from curgen.config import EXPERIMENTS, STUDIES
     from curgen.results import schema_of
 
+    outs = {}
+    for workers in ("2", "1"):
+        run = replicate(repo, "--quick", "--all", "--workers", workers, "--out", str(tmp_path / workers))
+        assert run.returncode == 0, run.stderr
+        outs[workers] = {p.name: p.read_bytes() for p in sorted((tmp_path / workers / "results").glob("*.csv"))}
+    assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS + STUDIES)
     for experiment in EXPERIMENTS + STUDIES:
-        read_csv(tmp_path / "results" / f"{experiment}.csv", schema_of(experiment))
-    pngs = {p.name for p in (tmp_path / "figures").glob("*.png")}
-    assert {"zero_shot.png", "ablation_literal.png", "ablation_goal-reward.png", "long_run.png",
-            "sensitivity.png"} <= pngs
+        read_csv(tmp_path / "2" / "results" / f"{experiment}.csv", schema_of(experiment))
+    pngs = {p.name for p in (tmp_path / "2" / "figures").glob("*.png")}
+    expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}
+    expected |= {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}
+    assert expected <= pngs
