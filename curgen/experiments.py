@@ -185,8 +185,9 @@ def run_long(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """One point of the reward-sensitivity sweep: ``reading`` is a `RunConfig.sweep_readings` name (goal reward
     R). The natural and random curricula run every baseline task in id order (phase 'sweep'; episode i trains
-    task i, so the paired target-only cost is the baseline experiment's at the same R); at the
-    ``sensitivity_teacher_rewards``, LONG_RUN_TEACHER also runs interpolation, as in the ablation."""
+    the i-th of them, which at the default stride of 1 is task i, so that its paired target-only cost is the
+    baseline experiment's at the same R); at the ``sensitivity_teacher_rewards``, LONG_RUN_TEACHER also runs
+    interpolation, as in the ablation."""
     from curgen.curricula import RandomCurriculum
 
     tasks = baseline_tasks(config)
