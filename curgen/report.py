@@ -245,6 +245,16 @@ def long_run_table(results: Path) -> str:
     return "\n".join(lines)
 
 
+def sweep_parts(df: pd.DataFrame):
+    """(teacher, goal reward, rows) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
+    a fixed curriculum's rows on every task of the sweep, a learning teacher's last LAST episodes of its run."""
+    for reward in sorted(df["goal_reward"].unique()):
+        at = df[df["goal_reward"] == reward]
+        for teacher in dict.fromkeys(at["teacher"]):
+            part = at[at["teacher"] == teacher]
+            yield teacher, reward, _last(part, "interpolation") if (part["phase"] == "online").all() else part
+
+
 def sensitivity_table(results: Path) -> str:
     """Curriculum cost / paired target-only cost against the goal reward R: the natural and random curricula on
     every task of the sweep, the best teacher variant over the last 500 episodes of interpolation; and the
@@ -255,16 +265,11 @@ def sensitivity_table(results: Path) -> str:
     lines = ["| R | curriculum | seeds | target-only steps, mean | curriculum / target-only: all tasks [95% CI] | "
              "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for reward in sorted(df["goal_reward"].unique()):
-        at = df[df["goal_reward"] == reward]
-        for teacher in dict.fromkeys(at["teacher"]):
-            part = at[at["teacher"] == teacher]
-            if (part["phase"] == "online").all():
-                part = _last(part, "interpolation")
-            cells = [f"{part['baseline_cost'].mean():,.0f}", _ci(*paired_ratio(part), digits=3)]
-            cells += [f"{paired_ratio(part[part['relation'] == rel])[0]:.3f}" for rel in RELATIONS]
-            cells.append(f"{int(part['capped'].sum())}, {int((part['baseline_cost'] >= cap).sum())}")
-            lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
+    for teacher, reward, part in sweep_parts(df):
+        cells = [f"{part['baseline_cost'].mean():,.0f}", _ci(*paired_ratio(part), digits=3)]
+        cells += [f"{paired_ratio(part[part['relation'] == rel])[0]:.3f}" for rel in RELATIONS]
+        cells.append(f"{int(part['capped'].sum())}, {int((part['baseline_cost'] >= cap).sum())}")
+        lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
     return "\n".join(lines)
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.report import sweep_parts
 from curgen.results import SCHEMAS, read_csv
 from curgen.stats import LAST, paired_ratio
 from figures.style import plt, save
@@ -22,12 +23,10 @@ READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (teacher, relation, goal_reward): the paired ratio and its CI over seeds. The fixed curricula
-    use every task of the sweep; a learning teacher only the last LAST episodes of its run."""
+    """One row per (teacher, relation, goal_reward): the paired ratio and its CI over seeds, on the rows
+    `curgen.report.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
     rows = []
-    for (teacher, reward), part in df.groupby(["teacher", "goal_reward"], sort=False):
-        if (part["phase"] == "online").all():
-            part = part[part["episode"] > part["episode"].max() - LAST]
+    for teacher, reward, part in sweep_parts(df):
         for relation in RELATIONS:
             sub = part if relation == "all" else part[part["relation"] == relation]
             estimate, low, high = paired_ratio(sub) if len(sub) else (np.nan,) * 3
