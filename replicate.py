@@ -8,11 +8,18 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent
+
+# Upper bounds of the counts the flags take: far beyond any sensible run, small enough that a typo cannot plan
+# for hours or exhaust memory before doing anything.
+MAX_SEEDS = 1000
+MAX_EPISODES = 100_000
+MAX_WORKERS = 256
 
 
 class _Parser(argparse.ArgumentParser):
@@ -21,14 +28,21 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"replicate.py: error: {message}\n")
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer; it must be a positive integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} is not allowed; it must be a positive integer")
-    return value
+def _count(maximum: int):
+    """An argparse type: an integer in 1..maximum."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer; it must be a positive integer "
+                                             f"up to {maximum:,}") from None
+        if not 1 <= value <= maximum:
+            raise argparse.ArgumentTypeError(f"{value} is not allowed; it must be a positive integer up to "
+                                             f"{maximum:,}")
+        return value
+
+    return parse
 
 
 def _names(parser: argparse.ArgumentParser, flag: str, text: str, allowed: tuple[str, ...]) -> list[str]:
@@ -50,34 +64,50 @@ def _check_out(parser: argparse.ArgumentParser, out: Path) -> None:
     for sub in ("results", "figures"):
         if (out / sub).exists() and not (out / sub).is_dir():
             parser.error(f"--out {str(out)!r}: {str(out / sub)!r} is a file; it must be a folder")
+    try:  # the one sure test that the folders can be made: make them (nothing is written into them yet)
+        for sub in ("results", "figures"):
+            (out / sub).mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        parser.error(f"--out {str(out)!r} cannot be created ({error.strerror or error})")
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    from curgen.config import EXPERIMENTS, READINGS, STUDIES
+    from curgen.config import READINGS, RunConfig
+    from curgen.experiments import EXPERIMENTS, PAPER
+    from curgen.teachers import REGISTRY
 
+    defaults = RunConfig()
+    studies = tuple(name for name in EXPERIMENTS if name not in PAPER)
     parser = _Parser(
         description="Replicate Narvekar & Stone (2020): run the seeded experiments, write CSVs, draw figures. "
                     "Rerunning an interrupted command resumes it.")
     parser.add_argument("--only", metavar="NAME[,NAME...]", default=None,
-                        help=f"experiments to run, comma-separated, from: {', '.join(EXPERIMENTS + STUDIES)} "
-                             f"(default: {', '.join(EXPERIMENTS)})")
+                        help=f"experiments to run, comma-separated, from: {', '.join(EXPERIMENTS)} "
+                             f"(default: {', '.join(PAPER)})")
     parser.add_argument("--all", action="store_true",
-                        help=f"run the studies beyond the paper too ({', '.join(STUDIES)})")
-    parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(READINGS),
-                        help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: both; the "
-                             "sensitivity study sweeps the goal reward instead)")
-    parser.add_argument("--seeds", type=_positive_int, default=None, metavar="N",
-                        help="run seeds 0..N-1 (default 10; 2 with --quick)")
-    parser.add_argument("--interpolation-episodes", type=_positive_int, default=None, metavar="N",
-                        help="CMDP episodes of interpolation (default 2000)")
-    parser.add_argument("--train-episodes", type=_positive_int, default=None, metavar="N",
-                        help="extrapolation episodes on the train set (default 200)")
-    parser.add_argument("--test-episodes", type=_positive_int, default=None, metavar="N",
-                        help="extrapolation episodes on the test set (default 800)")
+                        help=f"run the studies beyond the paper too ({', '.join(studies)})")
+    parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(defaults.readings),
+                        help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: "
+                             f"{', '.join(defaults.readings)}; the sensitivity study sweeps the goal reward instead)")
+    parser.add_argument("--seeds", type=_count(MAX_SEEDS), default=None, metavar="N",
+                        help=f"run seeds 0..N-1 (default {defaults.seeds}; fewer with --quick)")
+    parser.add_argument("--interpolation-episodes", type=_count(MAX_EPISODES), default=None, metavar="N",
+                        help=f"CMDP episodes of interpolation (default {defaults.interpolation_episodes})")
+    parser.add_argument("--train-episodes", type=_count(MAX_EPISODES), default=None, metavar="N",
+                        help="extrapolation episodes on the train set "
+                             f"(default {defaults.extrapolation_train_episodes})")
+    parser.add_argument("--test-episodes", type=_count(MAX_EPISODES), default=None, metavar="N",
+                        help="extrapolation episodes on the test set "
+                             f"(default {defaults.extrapolation_test_episodes})")
+    parser.add_argument("--teacher", metavar="NAME|FILE.py:FACTORY", default=None,
+                        help=f"the teacher of interpolation and extrapolation (default {defaults.policy}): one of "
+                             f"{', '.join(REGISTRY)}, or a factory in a file of your own (README, 'Add your own "
+                             "teacher')")
     parser.add_argument("--out", type=Path, default=REPO, metavar="DIR",
                         help="write DIR/results/*.csv and DIR/figures/*.png (default: this repo)")
-    parser.add_argument("--workers", type=_positive_int, default=None, metavar="N",
-                        help="local worker processes (default: all cores); results do not depend on it")
+    parser.add_argument("--workers", type=_count(MAX_WORKERS), default=None, metavar="N",
+                        help="local worker processes (default and most: the usable cores, and no more than the "
+                             "units to compute); results do not depend on it")
     parser.add_argument("--cluster", metavar="ADDRESS", default=None,
                         help="run the units on a Dask scheduler, e.g. tcp://127.0.0.1:8786 (needs the cluster "
                              "extra); results are byte-identical to a local run")
@@ -89,14 +119,23 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.all and args.only is not None:
         parser.error("--all and --only cannot be combined: --all runs everything")
-    everything = EXPERIMENTS + STUDIES
-    args.only = (list(everything) if args.all else list(EXPERIMENTS) if args.only is None
-                 else _names(parser, "--only", args.only, everything))
+    args.only = (list(EXPERIMENTS) if args.all else list(PAPER) if args.only is None
+                 else _names(parser, "--only", args.only, tuple(EXPERIMENTS)))
     args.readings = _names(parser, "--readings", args.readings, tuple(READINGS))
     if args.cluster is not None and not args.cluster.strip():
         parser.error("--cluster '': give a scheduler address such as tcp://127.0.0.1:8786")
-    if args.figures_only and (args.fresh or args.cluster):
-        parser.error("--figures-only runs nothing; it cannot be combined with --fresh or --cluster")
+    if args.figures_only and (args.fresh or args.cluster or args.teacher):
+        parser.error("--figures-only runs nothing; it cannot be combined with --fresh, --cluster or --teacher")
+    if args.teacher is not None:
+        from curgen.teachers import resolve
+
+        if ":" in args.teacher:  # workers and unit keys need the file wherever they run from
+            path, _, factory = args.teacher.rpartition(":")
+            args.teacher = f"{Path(path).resolve()}:{factory}"
+        try:
+            resolve(args.teacher)
+        except ValueError as error:
+            parser.error(f"--teacher: {error}")
     _check_out(parser, args.out)
     return args
 
@@ -110,25 +149,45 @@ def build_config(args: argparse.Namespace):
     config = QUICK if args.quick else RunConfig()
     overrides = {"seeds": args.seeds, "interpolation_episodes": args.interpolation_episodes,
                  "extrapolation_train_episodes": args.train_episodes,
-                 "extrapolation_test_episodes": args.test_episodes}
+                 "extrapolation_test_episodes": args.test_episodes, "policy": args.teacher}
     return replace(config, readings=tuple(args.readings), **{k: v for k, v in overrides.items() if v is not None})
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived (timeout, docker stop, a job scheduler): stop as Ctrl-C does."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
 
+    from curgen.backends import usable_cores
+    from curgen.experiments import EXPERIMENTS
+    from curgen.provenance import write_manifest
     from curgen.results import ResultsError
-    from curgen.runner import assemble, default_workers, plan, print_line, run_units, write_manifest
-    from figures import draw_all
+    from curgen.runner import assemble, print_line, run_units
+    from curgen.units import plan
+    from figures import draw
 
     config = build_config(args)
     results_dir, figures_dir = args.out / "results", args.out / "figures"
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         if not args.figures_only:
             units = plan(config, args.only)
-            workers = args.workers or default_workers()
-            where = f"Dask scheduler {args.cluster}" if args.cluster else f"{min(workers, len(units))} worker(s)"
+            if args.cluster:
+                workers, where = 0, f"Dask scheduler {args.cluster}"
+            else:
+                workers = min(args.workers or usable_cores(), usable_cores(), len(units))
+                if args.workers and args.workers > workers:
+                    print_line(f"replicate.py: --workers {args.workers} capped at {workers}: this machine has "
+                               f"{usable_cores()} usable cores and the run {len(units)} units, and more processes "
+                               "than either would only compete for them")
+                where = f"{workers} worker(s)"
             print_line(f"running {len(units)} units ({', '.join(args.only)}; readings {', '.join(config.readings)}; "
                        f"seeds 0..{config.seeds - 1}) on {where}")
             began = time.perf_counter()
@@ -136,19 +195,21 @@ def main(argv: list[str] | None = None) -> int:
                                 report=print_line)
             for path in assemble(units, config, results_dir).values():
                 print_line(f"wrote {path}")
-            manifest = write_manifest(results_dir, config, units, summary, argv, workers, args.cluster)
+            backend = f"dask {args.cluster}" if args.cluster else f"local, {workers} worker(s)"
+            manifest = write_manifest(results_dir, config, units, summary, argv, backend)
             print_line(f"wrote {manifest}")
             print_line(f"experiments took {time.perf_counter() - began:.1f} s "
                        f"({len(summary.computed)} units computed, {len(summary.reused)} reused)")
-        for path in draw_all(results_dir, figures_dir, args.only):
+        names = [name for experiment in args.only for name in EXPERIMENTS[experiment].figures]
+        for path in draw(names, results_dir, figures_dir):
             print_line(f"drew {path}")
     except ResultsError as error:
         print_line(f"replicate.py: error: {error}")
         return 2
-    except KeyboardInterrupt:
-        print_line(f"replicate.py: interrupted; finished units are kept in {results_dir / 'units'}; "
-                   "run the same command again to resume")
-        return 130
+    except (KeyboardInterrupt, Terminated) as stop:
+        print_line(f"replicate.py: {'terminated' if isinstance(stop, Terminated) else 'interrupted'}; finished "
+                   f"units are kept in {results_dir / 'units'}; run the same command again to resume")
+        return 143 if isinstance(stop, Terminated) else 130
     return 0
 
 

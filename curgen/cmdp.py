@@ -9,11 +9,14 @@ target's (start x, start y, goal x, goal y) divided by ``coord_scale``.
 Actions, Discrete(10): 0..7 the static sources (`gridworld.STATIC_SOURCES`), 8 the dynamic source of the
 current target, 9 the target. Training the target ends the episode. After ``max_sources`` source actions the
 next step trains the target whatever the action (the step is marked ``forced`` in info).
+
+`run_episode` is the episode loop every curriculum policy (`curgen.teachers.base.CurriculumPolicy`) runs in.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -23,12 +26,20 @@ from curgen.config import READINGS, CMDPConfig, StudentConfig
 from curgen.seeding import student_seed, task_rng
 from curgen.student import Student
 
+if TYPE_CHECKING:
+    from curgen.teachers.base import CurriculumPolicy
+
 N_STATIC = len(gw.STATIC_SOURCES)
 DYNAMIC = N_STATIC
 TARGET = N_STATIC + 1
 N_ACTIONS = N_STATIC + 2
-OBS_SIZE = gw.N_CELLS * gw.N_ACTIONS + 4
-ACTION_NAMES = tuple(gw.static_source(i).name for i in range(N_STATIC)) + ("D", "T")
+"""CMDP actions: the static sources, the dynamic source, the target."""
+Q_DIM = gw.N_CELLS * gw.N_MOVES
+"""Q-table features of an observation: 100 cells x 4 student moves."""
+TASK_DIM = 4
+"""Target-task features of an observation: start (x, y) and goal (x, y)."""
+OBS_DIM = Q_DIM + TASK_DIM
+ACTION_NAMES = gw.TASK_NAMES
 """Readable label of each CMDP action, e.g. 'S(TL>TR)', 'D', 'T'."""
 
 
@@ -66,7 +77,7 @@ class CurriculumEnv(gym.Env):
         self._explicit_tasks = None if tasks is None else np.array([resolve_task(t) for t in tasks], dtype=np.int64)
         if self._explicit_tasks is not None and len(self._explicit_tasks) == 0:
             raise ValueError("tasks is empty: give at least one target task")
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_DIM,), dtype=np.float32)
         self.action_space = gym.spaces.Discrete(N_ACTIONS)
         self._set_run_seed(seed)
         self.student: Student | None = None
@@ -144,3 +155,38 @@ class CurriculumEnv(gym.Env):
     def _observation(self) -> np.ndarray:
         q = self.student.q.reshape(-1).astype(np.float32) / np.float32(self.config.q_scale)
         return np.concatenate([q, self._target_features])
+
+
+def _copy_info(info: dict) -> dict:
+    return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
+
+
+def run_episode(env: gym.Env, policy: CurriculumPolicy, options: dict | None = None, explore: bool = True,
+                seed: int | None = None) -> list[dict]:
+    """One CMDP episode (one curriculum) of ``policy`` in ``env``, through the Gymnasium API only:
+    ``reset(seed, options)``, then act, step and, while ``policy.learning``, observe, until terminated or
+    truncated.
+
+    A step the environment overrode (the target forced after the source cap) is observed as the action it
+    executed (``info["executed"]``), so a learner remembers what happened, not what it asked. explore=False asks
+    the policy for its best guess (the frozen zero-shot test). Returns one record per step: ``action`` (int, as
+    asked), ``reward`` (float, the CMDP's reward), ``epsilon`` (the policy's rate before it acted; 0.0 without
+    explore), ``loss`` (what ``observe`` returned, or None), ``terminated``, ``truncated`` and ``info`` (a copy
+    of the step's info dict).
+    """
+    obs, info = env.reset(seed=seed, options=options)
+    records = []
+    while True:
+        epsilon = policy.epsilon if explore else 0.0
+        action = policy.act(obs, info, explore=explore)
+        next_obs, reward, terminated, truncated, next_info = env.step(action)
+        executed = int(next_info.get("executed", action))
+        loss = (policy.observe(obs, info, executed, reward, next_obs, next_info, terminated) if policy.learning
+                else None)
+        records.append({
+            "action": action, "reward": float(reward), "epsilon": epsilon, "loss": loss,
+            "terminated": bool(terminated), "truncated": bool(truncated), "info": _copy_info(next_info),
+        })  # fmt: skip
+        if terminated or truncated:
+            return records
+        obs, info = next_obs, next_info

@@ -32,12 +32,12 @@ N_POSITIONS = CMDPConfig().max_sources + 1
 """Positions a curriculum can have: up to max_sources (5) sources, then the target."""
 
 EARLY = 200
-"""The early window: the first this many CMDP episodes of each run."""
+"""The early span: the first this many CMDP episodes of each run."""
 LATE = LAST
-"""The late window: the last this many CMDP episodes of each run, those the repo's cost ratios are taken
+"""The late span: the last this many CMDP episodes of each run, those the repo's cost ratios are taken
 over."""
-WINDOWS = ("early", "late")
-"""The training windows, in table and figure order."""
+SPANS = ("early", "late")
+"""The training spans, in table and figure order."""
 
 RUN = ("experiment", "teacher", "reading", "seed")
 """Columns that identify one run: one teacher learning (or a fixed curriculum playing) from episode 0."""
@@ -156,24 +156,24 @@ def teacher_order(df: pd.DataFrame) -> list[str]:
             + [t for t in teachers if t == "natural"])
 
 
-def window_mask(df: pd.DataFrame, window: str) -> np.ndarray:
-    """Rows of ``df`` in a training window (one of WINDOWS) of their run (see RUN), bool (len(df),): 'early',
-    the first EARLY episodes; 'late', the last LATE. In a run shorter than EARLY + LATE episodes the windows
+def span_mask(df: pd.DataFrame, span: str) -> np.ndarray:
+    """Rows of ``df`` in a training span (one of SPANS) of their run (see RUN), bool (len(df),): 'early',
+    the first EARLY episodes; 'late', the last LATE. In a run shorter than EARLY + LATE episodes the spans
     overlap."""
     episode = df["episode"]
     runs = df.groupby(list(RUN), sort=False)["episode"]
-    if window == "early":
+    if span == "early":
         return (episode < runs.transform("min") + EARLY).to_numpy()
-    if window == "late":
+    if span == "late":
         return (episode > runs.transform("max") - LATE).to_numpy()
-    raise ValueError(f"unknown window {window!r}: windows are {', '.join(WINDOWS)}")
+    raise ValueError(f"unknown span {span!r}: spans are {', '.join(SPANS)}")
 
 
 def summary(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (reading, teacher, window, relation) with episodes: readings in order of first appearance,
-    teachers in `teacher_order`, windows in WINDOWS order, relations in gridworld.RELATIONS order. Columns:
+    """One row per (reading, teacher, span, relation) with episodes: readings in order of first appearance,
+    teachers in `teacher_order`, spans in SPANS order, relations in gridworld.RELATIONS order. Columns:
 
-        reading, teacher, window, relation   the group
+        reading, teacher, span, relation   the group
         episodes       int, rows (CMDP episodes) in the group
         mean_sources   float, mean number of sources per curriculum (column n_sources)
         target_first   float, share of curricula that train the target first (no source at all)
@@ -183,7 +183,7 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
     codes = kind_codes(df)
     n_sources = df["n_sources"].to_numpy()
     # String comparisons over the whole frame are the slow part: each is done once, not once per group.
-    windows = {window: window_mask(df, window) for window in WINDOWS}
+    spans = {span: span_mask(df, span) for span in SPANS}
     relations = {rel: (df["relation"] == rel).to_numpy() for rel in gw.RELATIONS}
     teachers = {teacher: (df["teacher"] == teacher).to_numpy() for teacher in teacher_order(df)}
     rows = []
@@ -191,21 +191,21 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
         in_reading = (df["reading"] == reading).to_numpy()
         for teacher, in_teacher in teachers.items():
             group = in_reading & in_teacher
-            for window in WINDOWS:
+            for span in SPANS:
                 for rel in gw.RELATIONS:
-                    mask = group & windows[window] & relations[rel]
+                    mask = group & spans[span] & relations[rel]
                     if not mask.any():
                         continue
                     part = codes[mask]
                     counts = np.array([(part == k).sum() for k in range(len(SHARES))], dtype=np.float64)
                     total = counts.sum()
                     shares = counts / total if total else np.full(len(SHARES), np.nan)
-                    rows.append({"reading": reading, "teacher": teacher, "window": window, "relation": rel,
+                    rows.append({"reading": reading, "teacher": teacher, "span": span, "relation": rel,
                                  "episodes": int(mask.sum()),
                                  "mean_sources": float(n_sources[mask].mean()),
                                  "target_first": float((part[:, 0] == KINDS.index("target")).mean()),
                                  **dict(zip(SHARES, shares.tolist(), strict=True))})
-    columns = ["reading", "teacher", "window", "relation", "episodes", "mean_sources", "target_first", *SHARES]
+    columns = ["reading", "teacher", "span", "relation", "episodes", "mean_sources", "target_first", *SHARES]
     return pd.DataFrame(rows, columns=columns)
 
 

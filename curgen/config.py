@@ -4,7 +4,9 @@ and in paper.md ("Assumptions")."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
+
+from curgen.gridworld import DELTA
 
 # The two readings of the student's reward (paper.md, "Two readings of the student's reward").
 READINGS: dict[str, float] = {"literal": 0.0, "goal-reward": 10.0}
@@ -37,9 +39,9 @@ class StudentConfig:
     student's reward; 0 is the literal reading of "the reward given is the negative of the steps taken"."""
     max_steps: int = 200_000
     """Safety cap on student steps per task; a task stopped by it is recorded as capped (assumption)."""
-    window: int = 5
+    convergence_episodes: int = 5
     """Episodes averaged by the convergence test, Eq. 2 (paper: "averaged over the last 5 episodes")."""
-    delta: tuple[int, int, int] = (0, 5, 10)
+    delta: tuple[int, int, int] = DELTA
     """Slack of Eq. 2 for same, adjacent and diagonal rooms (paper)."""
     trace_horizon: int = 64
     """Eligibility traces older than this many steps (weight lam**64 = 1e-10 at lam = 0.7) are dropped.
@@ -55,7 +57,7 @@ class StudentConfig:
         if not (isinstance(self.goal_reward, int | float) and math.isfinite(self.goal_reward)):
             raise ValueError(f"goal_reward = {self.goal_reward!r} is not allowed: it must be a finite number")
         _check_positive_int("max_steps", self.max_steps)
-        _check_positive_int("window", self.window)
+        _check_positive_int("convergence_episodes", self.convergence_episodes)
         _check_positive_int("trace_horizon", self.trace_horizon)
         if len(self.delta) != 3 or any(not isinstance(d, int) or d < 0 for d in self.delta):
             raise ValueError(f"delta = {self.delta!r} is not allowed: it must be three non-negative integers")
@@ -147,17 +149,6 @@ class CMDPConfig:
                 raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
 
 
-def as_dict(config) -> dict:
-    """The fields of a config as a plain dict (for manifests and cache keys)."""
-    return {f.name: getattr(config, f.name) for f in fields(config)}
-
-
-EXPERIMENTS = ("baseline", "natural", "interpolation", "extrapolation")
-"""Experiments of the default `python replicate.py`, in the order they run."""
-STUDIES = ("random", "zero-shot", "ablation", "long-run", "sensitivity")
-"""Studies beyond the paper's figures: `python replicate.py --all` runs them after the experiments."""
-
-
 def sweep_reading(goal_reward: float) -> str:
     """Name of the reading with goal reward ``goal_reward`` in the reward-sensitivity sweep, e.g. 'R=5'."""
     return f"R={goal_reward:g}"
@@ -199,6 +190,9 @@ class RunConfig:
     """The teacher."""
     cmdp: CMDPConfig = CMDPConfig()
     """The curriculum MDP."""
+    policy: str = "paper"
+    """The teacher of interpolation and extrapolation: a name in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY
+    for a teacher of your own (README, "Add your own teacher")."""
 
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
@@ -215,6 +209,8 @@ class RunConfig:
                              f"sensitivity_rewards {list(rewards)!r}")
         if self.zero_shot_tasks > 625:
             raise ValueError(f"zero_shot_tasks = {self.zero_shot_tasks} is not allowed: there are 625 test tasks")
+        if not (isinstance(self.policy, str) and self.policy):
+            raise ValueError(f"policy = {self.policy!r} is not allowed: give a teacher's name or FILE.py:FACTORY")
         unknown = [r for r in self.readings if r not in READINGS]
         if unknown or not self.readings:
             raise ValueError(f"readings {list(self.readings)!r} are not allowed: choose from {list(READINGS)}")

@@ -1,19 +1,26 @@
-"""One function per experiment; each computes one unit of work, (reading, seed), as a tidy DataFrame whose
-columns are the experiment's schema in curgen.results."""
+"""The experiments, each declared once in ``EXPERIMENTS``: its function, which computes one unit of work
+(reading, seed) as a tidy DataFrame with the columns of its schema in curgen.results, and everything the runner,
+the CLI, the figures and the report need to know about it.
+
+Adding an experiment is one function ``run_<name>(config, reading, seed) -> DataFrame`` and one `Experiment`
+declaration in ``EXPERIMENTS``.
+"""
 
 from __future__ import annotations
 
-from dataclasses import replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from curgen import gridworld as gw
-from curgen.cmdp import TARGET, CurriculumEnv
+from curgen import teachers
+from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
-from curgen.curricula import NaturalCurriculum
-from curgen.seeding import curriculum_seed, student_seed, task_rng, teacher_seed
+from curgen.seeding import student_seed, task_rng
 from curgen.student import Student, TrainResult
+from curgen.teachers.base import CurriculumPolicy
 
 
 def task_columns(task_id: int) -> dict:
@@ -63,19 +70,18 @@ def task_sequence(pool: np.ndarray, n: int, rng: np.random.Generator) -> np.ndar
 
 
 def run_curricula(experiment: str, config: RunConfig, reading: str, seed: int, tasks: np.ndarray,
-                  phases: list[str], policy, learn: bool = True, teacher: str = "paper",
-                  explore: bool = True, baseline_costs: np.ndarray | None = None) -> pd.DataFrame:
-    """One CMDP episode per target in ``tasks`` with ``policy`` choosing the curriculum (a DQNTeacher, or
-    one of curgen.curricula), through the Gymnasium API. One row per episode, labelled ``teacher``;
-    ``baseline_cost`` is the paired target-only cost (the student seed of step 0 of the same episode), taken
-    from ``baseline_costs`` (int (len(tasks),)) when another run on the same tasks and seed computed it."""
-    from curgen.teacher import run_episode
-
+                  phases: list[str], policy: CurriculumPolicy, explore: bool = True,
+                  baseline_costs: np.ndarray | None = None) -> pd.DataFrame:
+    """One CMDP episode per target in ``tasks`` (phase ``phases[i]``) with ``policy`` choosing the curriculum
+    and learning while ``policy.learning``, through `curgen.cmdp.run_episode`. One row per episode, labelled
+    ``policy.label``. ``baseline_cost`` is the paired target-only cost (the student seed of step 0 of the same
+    episode), taken from ``baseline_costs`` (int (len(tasks),)) when another run on the same tasks and seed
+    computed it."""
     student_config = config.student_for(reading)
     env = CurriculumEnv(tasks=tasks, seed=seed, student=student_config, cmdp=config.cmdp)
     rows = []
     for episode, (task_id, phase) in enumerate(zip(tasks, phases, strict=True)):
-        records = run_episode(env, policy, options={"task": int(task_id)}, learn=learn, explore=explore)
+        records = run_episode(env, policy, options={"task": int(task_id)}, explore=explore)
         infos = [r["info"] for r in records]
         source_steps = sum(i["steps"] for i in infos[:-1])
         target_steps = infos[-1]["steps"]
@@ -86,22 +92,14 @@ def run_curricula(experiment: str, config: RunConfig, reading: str, seed: int, t
         else:
             baseline_cost = target_only(student_config, int(task_id), seed, episode).steps
         rows.append({
-            "experiment": experiment, "teacher": teacher, "reading": reading, "goal_reward": student_config.goal_reward,
-            "seed": seed, "episode": episode, "phase": phase, **task_columns(int(task_id)),
-            "curriculum": " ".join(i["task"] for i in infos), "n_sources": len(infos) - 1,
-            "source_steps": source_steps, "target_steps": target_steps, "cost": source_steps + target_steps,
-            "baseline_cost": baseline_cost, "capped": any(i["capped"] for i in infos),
-            "epsilon": round(records[0]["epsilon"], 6),
-        })
+            "experiment": experiment, "teacher": policy.label, "reading": reading,
+            "goal_reward": student_config.goal_reward, "seed": seed, "episode": episode, "phase": phase,
+            **task_columns(int(task_id)), "curriculum": " ".join(i["task"] for i in infos),
+            "n_sources": len(infos) - 1, "source_steps": source_steps, "target_steps": target_steps,
+            "cost": source_steps + target_steps, "baseline_cost": baseline_cost,
+            "capped": any(i["capped"] for i in infos), "epsilon": round(records[0]["epsilon"], 6),
+        })  # fmt: skip
     return pd.DataFrame(rows)
-
-
-def make_teacher(config: RunConfig, episodes: int, seed: int):
-    """A fresh DQN teacher planning ``episodes`` CMDP episodes of at most max_sources + 1 steps."""
-    from curgen.teacher import DQNTeacher
-
-    return DQNTeacher(config.teacher, planned_steps=episodes * (config.cmdp.max_sources + 1),
-                      seed=teacher_seed(seed))
 
 
 def interpolation_tasks(config: RunConfig, seed: int) -> np.ndarray:
@@ -109,13 +107,13 @@ def interpolation_tasks(config: RunConfig, seed: int) -> np.ndarray:
     return task_sequence(np.arange(len(gw.TASKS)), config.interpolation_episodes, task_rng(seed))
 
 
-def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper",
-                      policy=None) -> pd.DataFrame:
-    """Interpolation (Figure 1(b)): one new target per CMDP episode, the teacher learning online throughout.
-    ``policy``: a curriculum that is not learned (curgen.curricula) instead of a fresh DQN teacher."""
+def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str | None = None) -> pd.DataFrame:
+    """Interpolation (Figure 1(b)): one new target per CMDP episode, a fresh ``teacher`` (a name in
+    `curgen.teachers.REGISTRY`; default ``config.policy``, the paper's DQN) learning online throughout."""
+    name = teachers.resolve(teacher or config.policy)
     n = config.interpolation_episodes
     return run_curricula("interpolation", config, reading, seed, interpolation_tasks(config, seed), ["online"] * n,
-                         policy or make_teacher(config, n, seed), learn=policy is None, teacher=teacher)
+                         teachers.make(name, config, n, seed))
 
 
 def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -127,43 +125,29 @@ def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.nd
             task_sequence(test, config.extrapolation_test_episodes, rng))
 
 
-def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str = "paper",
-                      policy=None) -> pd.DataFrame:
+def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str | None = None) -> pd.DataFrame:
     """Extrapolation (Figure 1(c)): train-set targets for the first episodes, then test-set targets (start in
-    the top-left room, goal in the bottom-right room); the teacher keeps learning. ``policy``: as for
+    the top-left room, goal in the bottom-right room); the teacher keeps learning. ``teacher``: as for
     `run_interpolation`."""
+    name = teachers.resolve(teacher or config.policy)
     train, test = extrapolation_tasks(config, seed)
     return run_curricula("extrapolation", config, reading, seed, np.concatenate([train, test]),
                          ["train"] * len(train) + ["test"] * len(test),
-                         policy or make_teacher(config, len(train) + len(test), seed), learn=policy is None,
-                         teacher=teacher)
+                         teachers.make(name, config, len(train) + len(test), seed))
 
 
-ABLATION: dict[str, dict] = {
-    "mask-forced": {"mask_forced": True},
-    "time-aware": {"time_aware": True},
-    "mask-forced+time-aware": {"mask_forced": True, "time_aware": True},
-    "slow-exploration": {"exploration_steps": 3000},
-    "learning-starts-1000": {"learning_starts": 1000},
-    "goal-blind": {"goal_blind": True},
-}
-"""Teacher variants of the ablation, as TeacherConfig overrides (the paper's teacher is the main run).
-``goal-blind`` zeroes the task stream's input: if it does as well, the goal encoding is not what generalises."""
-
-
-def with_teacher(config: RunConfig, overrides: dict) -> RunConfig:
-    """``config`` with its teacher's fields overridden."""
-    return replace(config, teacher=replace(config.teacher, **overrides))
+ABLATION = ("mask-forced", "time-aware", "mask-forced+time-aware", "slow-exploration", "learning-starts-1000",
+            "goal-blind")
+"""Teacher variants of the ablation (names in `curgen.teachers.REGISTRY`); the paper's teacher is the main run."""
 
 
 def run_ablation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """Interpolation and extrapolation for every teacher variant of ABLATION, on the main runs' targets and
     student seeds; the ``teacher`` column names the variant."""
     frames = []
-    for name, overrides in ABLATION.items():
-        variant = with_teacher(config, overrides)
-        frames.append(run_interpolation(variant, reading, seed, teacher=name))
-        frames.append(run_extrapolation(variant, reading, seed, teacher=name))
+    for name in ABLATION:
+        frames.append(run_interpolation(config, reading, seed, teacher=name))
+        frames.append(run_extrapolation(config, reading, seed, teacher=name))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -178,8 +162,8 @@ def run_long(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     ``interpolation_episodes``: does the teacher that fails within 2000 episodes cross later? Its first 2000
     targets and student seeds are those of the 2000-episode run; its exploration schedule, a fraction of the
     planned steps, is 2.5 times as long."""
-    variant = with_teacher(replace(config, interpolation_episodes=config.long_episodes), ABLATION[LONG_RUN_TEACHER])
-    return run_interpolation(variant, reading, seed, teacher=LONG_RUN_TEACHER)
+    longer = replace(config, interpolation_episodes=config.long_episodes)
+    return run_interpolation(longer, reading, seed, teacher=LONG_RUN_TEACHER)
 
 
 def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
@@ -188,24 +172,28 @@ def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     the i-th of them, which at the default stride of 1 is task i, so that its paired target-only cost is the
     baseline experiment's at the same R); at the ``sensitivity_teacher_rewards``, LONG_RUN_TEACHER also runs
     interpolation, as in the ablation."""
-    from curgen.curricula import RandomCurriculum
-
     tasks = baseline_tasks(config)
     phases = ["sweep"] * len(tasks)
-    natural = run_curricula("sensitivity", config, reading, seed, tasks, phases, NaturalCurriculum(), learn=False,
-                            teacher="natural")
+    natural = run_curricula("sensitivity", config, reading, seed, tasks, phases,
+                            teachers.make("natural", config, len(tasks), seed))
     # Same tasks, same seeds: the paired target-only costs are natural's, so compute them once.
     frames = [natural, run_curricula("sensitivity", config, reading, seed, tasks, phases,
-                                     RandomCurriculum(curriculum_seed(seed)), learn=False, teacher="random",
+                                     teachers.make("random", config, len(tasks), seed),
                                      baseline_costs=natural["baseline_cost"].to_numpy())]
-    if config.student_for(reading).goal_reward in config.sensitivity_teacher_rewards:
-        frames.append(run_interpolation(with_teacher(config, ABLATION[LONG_RUN_TEACHER]), reading, seed,
-                                        teacher=LONG_RUN_TEACHER))
+    if sweep_runs_teacher(config, reading):
+        frames.append(run_interpolation(config, reading, seed, teacher=LONG_RUN_TEACHER))
     return pd.concat(frames, ignore_index=True)
 
 
-ZERO_SHOT_TEACHERS: dict[str, dict] = {"paper": {}, "mask-forced": {"mask_forced": True}}
-"""Teachers frozen for the zero-shot test, as TeacherConfig overrides."""
+def sweep_runs_teacher(config: RunConfig, reading: str) -> bool:
+    """Whether the sweep point ``reading`` also runs LONG_RUN_TEACHER (its R is a sensitivity_teacher_reward)."""
+    return config.student_for(reading).goal_reward in config.sensitivity_teacher_rewards
+
+
+ZERO_SHOT_TEACHERS = ("paper", "mask-forced")
+"""Teachers frozen for the zero-shot test (names in `curgen.teachers.REGISTRY`)."""
+ZERO_SHOT_FIXED = ("random", "natural")
+"""Curricula that are not learned, run on the zero-shot test tasks beside the frozen teachers."""
 
 
 def zero_shot_tasks(config: RunConfig) -> np.ndarray:
@@ -218,24 +206,19 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     phase of extrapolation (the same targets and seeds), is then frozen (greedy, no learning) and builds one
     curriculum for each test task; the random and natural curricula run the same test tasks with the same
     paired student seeds. Rows: the training episodes (phase 'train') and the test episodes ('zero-shot')."""
-    from curgen.curricula import RandomCurriculum
-
     train, _ = extrapolation_tasks(config, seed)
     planned = config.extrapolation_train_episodes + config.extrapolation_test_episodes
     test = zero_shot_tasks(config)
     frames = []
-    for name, overrides in ZERO_SHOT_TEACHERS.items():
-        variant = with_teacher(config, overrides)
-        teacher = make_teacher(variant, planned, seed)
-        frames.append(run_curricula("zero-shot", variant, reading, seed, train, ["train"] * len(train), teacher,
-                                    teacher=name))
+    for name in ZERO_SHOT_TEACHERS:
+        teacher = teachers.make(name, config, planned, seed)
+        frames.append(run_curricula("zero-shot", config, reading, seed, train, ["train"] * len(train), teacher))
         teacher.learning = False
-        frames.append(run_curricula("zero-shot", variant, reading, seed, test, ["zero-shot"] * len(test), teacher,
-                                    learn=False, explore=False, teacher=name))
-    frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
-                                RandomCurriculum(curriculum_seed(seed)), learn=False, teacher="random"))
-    frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
-                                NaturalCurriculum(), learn=False, teacher="natural"))
+        frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test), teacher,
+                                    explore=False))
+    for name in ZERO_SHOT_FIXED:
+        frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
+                                    teachers.make(name, config, len(test), seed)))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -244,21 +227,96 @@ def run_natural(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     the targets of interpolation and of extrapolation, episode for episode: same tasks, same student seeds, so
     its rows pair with the teacher's and share its paired target-only cost. ``experiment`` says which run's
     targets a row follows."""
-    return pd.concat([run_interpolation(config, reading, seed, "natural", NaturalCurriculum()),
-                      run_extrapolation(config, reading, seed, "natural", NaturalCurriculum())], ignore_index=True)
+    return pd.concat([run_interpolation(config, reading, seed, "natural"),
+                      run_extrapolation(config, reading, seed, "natural")], ignore_index=True)
 
 
 def run_random(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """A uniformly random curriculum (under the same 5-source cap) on the targets of interpolation and of
     extrapolation, paired as `run_natural`."""
-    from curgen.curricula import RandomCurriculum
-
-    return pd.concat([run_interpolation(config, reading, seed, "random", RandomCurriculum(curriculum_seed(seed))),
-                      run_extrapolation(config, reading, seed, "random", RandomCurriculum(curriculum_seed(seed)))],
-                     ignore_index=True)
+    return pd.concat([run_interpolation(config, reading, seed, "random"),
+                      run_extrapolation(config, reading, seed, "random")], ignore_index=True)
 
 
-RUNNERS = {"baseline": run_baseline, "interpolation": run_interpolation, "extrapolation": run_extrapolation,
-           "natural": run_natural, "random": run_random, "zero-shot": run_zero_shot, "ablation": run_ablation,
-           "long-run": run_long, "sensitivity": run_sensitivity}
-"""Experiment name -> function computing one (reading, seed) unit."""
+# --------------------------------------------------------------------------------------------------------
+# The registry
+
+
+def _both_runs(config: RunConfig) -> int:
+    return config.interpolation_episodes + config.extrapolation_train_episodes + config.extrapolation_test_episodes
+
+
+def _n_baseline_tasks(config: RunConfig) -> int:
+    return len(baseline_tasks(config))
+
+
+def _zero_shot_rows(config: RunConfig) -> int:
+    learned = len(ZERO_SHOT_TEACHERS) * (config.extrapolation_train_episodes + config.zero_shot_tasks)
+    return learned + len(ZERO_SHOT_FIXED) * config.zero_shot_tasks
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """What one experiment is, declared once: the runner, the CLI, the figures and the report read it."""
+
+    name: str
+    """Its name: of ``--only``, of results/<name>.csv and of its unit files."""
+    run: Callable[[RunConfig, str, int], pd.DataFrame]
+    """Computes one unit, (reading, seed), as rows of its schema."""
+    fields: tuple[str, ...]
+    """The RunConfig fields ``run`` reads besides the student, teacher and CMDP configs (part of the unit key)."""
+    rows: Callable[[RunConfig, str], int]
+    """Rows of one complete unit under a config and reading (the integrity check)."""
+    figures: tuple[str, ...] = ()
+    """Modules of figures/ drawn from its CSV (each ``main(results_dir, figures_dir)``)."""
+    blocks: tuple[str, ...] = ()
+    """Report blocks of paper.md (curgen.report.BLOCKS) that read its CSV."""
+    paper: bool = False
+    """Part of the default run (the paper's figures); otherwise a study of ``--all``."""
+    seeds_field: str = "seeds"
+    """The RunConfig field giving its seed count (capped by ``seeds``)."""
+    schema: str = "curriculum"
+    """Its CSV's schema, a key of curgen.results.SCHEMAS."""
+    sweep: bool = False
+    """Runs every goal reward of the sensitivity sweep as its readings, instead of the config's readings."""
+
+    def seeds(self, config: RunConfig) -> range:
+        """The seeds it runs: 0..n-1, n its seeds_field's value, at most ``config.seeds``."""
+        return range(min(getattr(config, self.seeds_field), config.seeds))
+
+    def readings(self, config: RunConfig) -> tuple[str, ...]:
+        """The readings it runs."""
+        return tuple(config.sweep_readings) if self.sweep else config.readings
+
+
+_EPISODES = ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes")
+_TEACHER = ("policy",)
+
+EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
+    Experiment("baseline", run_baseline, ("baseline_stride",), lambda c, r: _n_baseline_tasks(c), ("baseline",),
+               ("baseline",), paper=True, schema="baseline"),
+    Experiment("natural", run_natural, _EPISODES, lambda c, r: _both_runs(c),
+               blocks=("natural", "composition", "baselines"), paper=True),
+    Experiment("interpolation", run_interpolation, ("interpolation_episodes", *_TEACHER),
+               lambda c, r: c.interpolation_episodes, ("fig1a", "fig1b"),
+               ("claims", "curricula", "ablation", "composition", "baselines"), paper=True),
+    Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
+               lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes, ("fig1c",),
+               ("claims", "ablation", "baselines"), paper=True),
+    Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), blocks=("baselines",)),
+    Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
+               ("zero_shot",), ("zero-shot",)),
+    Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
+               ("ablation", "curriculum_map"), ("ablation", "composition", "baselines", "long-run"),
+               seeds_field="ablation_seeds"),
+    Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes, ("long_run",),
+               ("long-run",), seeds_field="ablation_seeds"),
+    Experiment("sensitivity", run_sensitivity,
+               ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
+               lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
+               ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True),
+)}
+"""Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
+
+PAPER = tuple(name for name, e in EXPERIMENTS.items() if e.paper)
+"""The experiments of the default `python replicate.py`."""

@@ -17,7 +17,7 @@ import gymnasium as gym
 from curgen import gridworld as gw
 
 
-def task_from_options(options: dict, deltas: tuple[int, int, int] = (0, 5, 10)) -> gw.Task:
+def task_from_options(options: dict, deltas: tuple[int, int, int] = gw.DELTA) -> gw.Task:
     """The `gridworld.Task` that FourRoomsEnv.reset's options describe."""
     from curgen.cmdp import DYNAMIC, resolve_task
 
@@ -43,7 +43,7 @@ class FourRoomsEnv(gym.Env):
     def __init__(self, goal_reward: float = 0.0):
         self.goal_reward = float(goal_reward)
         self.observation_space = gym.spaces.Discrete(gw.N_CELLS)
-        self.action_space = gym.spaces.Discrete(gw.N_ACTIONS)
+        self.action_space = gym.spaces.Discrete(gw.N_MOVES)
         self.task: gw.Task | None = None
         self.cell = -1
 

@@ -18,12 +18,16 @@ import numpy as np
 SIZE = 10
 ROOM = 5
 N_CELLS = SIZE * SIZE
-N_ACTIONS = 4
-ACTIONS = ("up", "down", "left", "right")
+N_MOVES = 4
+"""The student's moves (its actions; the CMDP's actions are tasks, `curgen.cmdp.N_ACTIONS`)."""
+MOVE_NAMES = ("up", "down", "left", "right")
 # (dx, dy) of each action; y grows downwards.
 MOVES = ((0, -1), (0, 1), (-1, 0), (1, 0))
 ROOM_NAMES = ("TL", "TR", "BL", "BR")
 RELATIONS = ("same", "adjacent", "diagonal")
+"""Room relations of a task, in order of the doors between its rooms (0, 1, 2): the cases of Eq. 2's delta."""
+DELTA = (0, 5, 10)
+"""Slack of Eq. 2 in steps for each relation (paper: 0 same, 5 adjacent, 10 diagonal)."""
 DOOR_OFFSET = 2
 
 # Each door as (room a, room b, cell in a, cell in b): a horizontal neighbour pair for rooms side by side,
@@ -72,12 +76,27 @@ def manhattan(a: int, b: int) -> int:
     return abs(ax - bx) + abs(ay - by)
 
 
+def room_distance(a: int, b: int) -> int:
+    """Doors between rooms a and b along a shortest path: 0 same, 1 adjacent, 2 diagonal (the rooms form a
+    ring of four, so no pair is farther than two doors)."""
+    if a == b:
+        return 0
+    return 1 if frozenset((a, b)) in ADJACENT else 2
+
+
+def room_path(start_room: int, goal_room: int) -> list[int]:
+    """Rooms from start_room to goal_room along a shortest path of doors. Between diagonal rooms both paths
+    are two doors long; the tie is broken horizontally first (TL -> TR -> BR, BR -> BL -> TL, ...)."""
+    doors = room_distance(start_room, goal_room)
+    if doors < 2:
+        return [start_room] if doors == 0 else [start_room, goal_room]
+    via = start_room ^ 1  # the room beside start_room in the same row (bit 0 of a room index is its column)
+    return [start_room, via, goal_room]
+
+
 def relation(start: int, goal: int) -> str:
-    """Room relation of a task: 'same', 'adjacent' or 'diagonal' (the cases of Eq. 2's delta)."""
-    ra, rb = room_of(start), room_of(goal)
-    if ra == rb:
-        return "same"
-    return "adjacent" if frozenset((ra, rb)) in ADJACENT else "diagonal"
+    """Room relation of a task between cells start and goal: one of RELATIONS."""
+    return RELATIONS[room_distance(room_of(start), room_of(goal))]
 
 
 def _check_coord(x: int, y: int) -> None:
@@ -93,7 +112,7 @@ def _check_cell(c: int) -> None:
 def _successors(open_doors: frozenset[frozenset[int]]) -> np.ndarray:
     """Next cell of every (cell, action), int64 (100, 4). A move across the border, across a wall, or through
     a door not in ``open_doors`` leaves the agent where it is."""
-    succ = np.empty((N_CELLS, N_ACTIONS), dtype=np.int64)
+    succ = np.empty((N_CELLS, N_MOVES), dtype=np.int64)
     for c in range(N_CELLS):
         x, y = c % SIZE, c // SIZE
         for a, (dx, dy) in enumerate(MOVES):
@@ -116,6 +135,12 @@ def _is_open_door(a: int, b: int, open_doors: frozenset[frozenset[int]]) -> bool
             return frozenset((ra, rb)) in open_doors
     return False
 
+
+SOURCE_NAMES: tuple[str, ...] = tuple(f"S({ROOM_NAMES[a]}>{ROOM_NAMES[b]})" for a, b in STATIC_SOURCES)
+"""Name of each static source, in STATIC_SOURCES order, e.g. 'S(TL>TR)'."""
+TASK_NAMES: tuple[str, ...] = (*SOURCE_NAMES, "D", "T")
+"""Names of the tasks a curriculum is made of, in the order of the CMDP's actions: the static sources, the
+dynamic source 'D', the target 'T'. The results' ``curriculum`` column spells curricula in them."""
 
 ROOM_OF = np.array([2 * ((c // SIZE) >= ROOM) + ((c % SIZE) >= ROOM) for c in range(N_CELLS)], dtype=np.int64)
 SUCCESSORS = _successors(ADJACENT)
@@ -157,12 +182,12 @@ class Task:
             array.flags.writeable = False
 
 
-def delta_of(rel: str, deltas: tuple[int, int, int] = (0, 5, 10)) -> int:
+def delta_of(rel: str, deltas: tuple[int, int, int] = DELTA) -> int:
     """Slack of Eq. 2 for a room relation (paper: 0 same, 5 adjacent, 10 diagonal)."""
     return deltas[RELATIONS.index(rel)]
 
 
-def target_task(start: int, goal: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task:
+def target_task(start: int, goal: int, deltas: tuple[int, int, int] = DELTA) -> Task:
     """The navigation task from ``start`` to ``goal`` with every door open; reference ||start - goal||_1."""
     _check_cell(start)
     _check_cell(goal)
@@ -188,7 +213,7 @@ def _distances_to(goal: int) -> np.ndarray:
 
 
 @cache
-def static_source(index: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task:
+def static_source(index: int, deltas: tuple[int, int, int] = DELTA) -> Task:
     """Static source ``index`` (0..7, see STATIC_SOURCES): start anywhere in a room, end on entering one
     adjacent room; every other corridor blocked. Reference: distance to the door cell on the far side."""
     if not (isinstance(index, int) and 0 <= index < len(STATIC_SOURCES)):
@@ -196,11 +221,11 @@ def static_source(index: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task
     room, other = STATIC_SOURCES[index]
     far = door_cell(room, other)
     return Task(_successors(frozenset({frozenset((room, other))})), ROOM_OF == other, room_cells(room),
-                _distances_to(far), delta_of("adjacent", deltas), f"S({ROOM_NAMES[room]}>{ROOM_NAMES[other]})")
+                _distances_to(far), delta_of("adjacent", deltas), SOURCE_NAMES[index])
 
 
 @cache
-def dynamic_source(goal: int, deltas: tuple[int, int, int] = (0, 5, 10)) -> Task:
+def dynamic_source(goal: int, deltas: tuple[int, int, int] = DELTA) -> Task:
     """The dynamic source of a target whose goal is ``goal``: start anywhere in the goal's room but the goal,
     end on the goal, every corridor out of the room blocked; delta of the same room."""
     _check_cell(goal)

@@ -79,7 +79,8 @@ def train(q: np.ndarray, task: Task, config: StudentConfig, seed: int, env=None,
             s, a = s2, a2
         gaps.append(length - int(task.reference[start]))
         episodes += 1
-        if episodes >= config.window and sum(gaps[-config.window:]) <= config.window * task.delta:
+        n = config.convergence_episodes
+        if episodes >= n and sum(gaps[-n:]) <= n * task.delta:
             return TrainResult(steps, episodes, False)
         if steps >= config.max_steps:
             return TrainResult(steps, episodes, True)

@@ -21,25 +21,26 @@ import numpy as np
 import pandas as pd
 
 from curgen.config import StudentConfig
+from curgen.gridworld import RELATIONS
 from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
 from curgen.stats import (
-    CI_SEED,
     LAST,
-    N_RESAMPLES,
-    WINDOW,
+    Crossing,
+    Interval,
     bootstrap_ci,
-    first_stays_below,
-    moving_average,
+    last_episodes,
     paired_ratio,
+    sweep_parts,
+    verdict,
 )
+from curgen.stats import crossing as crossing_of
 
 REPO = Path(__file__).resolve().parents[1]
-RELATIONS = ("same", "adjacent", "diagonal")
 BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
 
-def _ci(estimate: float, low: float, high: float, digits: int = 0) -> str:
-    return f"{estimate:,.{digits}f} [{low:,.{digits}f}, {high:,.{digits}f}]"
+def _ci(interval: Interval, digits: int = 0) -> str:
+    return f"{interval.estimate:,.{digits}f} [{interval.low:,.{digits}f}, {interval.high:,.{digits}f}]"
 
 
 def baseline_table(results: Path) -> str:
@@ -52,7 +53,7 @@ def baseline_table(results: Path) -> str:
             sub = part[part["relation"] == rel]
             per_seed = sub.groupby("seed")["steps"].mean().to_numpy()
             lines.append(f"| {reading} | {rel} | {sub['task'].nunique()} | {len(per_seed)} | "
-                         f"{_ci(*bootstrap_ci(per_seed))} | {int(sub['capped'].sum())} |")
+                         f"{_ci(bootstrap_ci(per_seed))} | {int(sub['capped'].sum())} |")
     return "\n".join(lines)
 
 
@@ -69,52 +70,25 @@ def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
     return df.pivot(index="seed", columns="episode", values=column).to_numpy(dtype=np.float64)
 
 
-def crossing(df: pd.DataFrame, window: int = WINDOW) -> tuple[int | None, float, float, float]:
-    """Episode from which the seed-mean moving average (``window``) of the teacher's cost stays below the
-    baseline's to the end of the run, with a 95% percentile bootstrap over seeds: (episode or None, low,
-    high, share of resamples in which it never stays below). Episode numbers are the CSV's."""
-    cost, base = _matrix(df, "cost"), _matrix(df, "baseline_cost")
-    episodes = np.sort(df["episode"].unique())
-
-    def at(c: np.ndarray, b: np.ndarray) -> int | None:
-        i = first_stays_below(moving_average(c, window), moving_average(b, window))
-        return None if i is None else int(episodes[i])
-
-    point = at(cost.mean(0), base.mean(0))
-    rng = np.random.default_rng(CI_SEED)
-    picks = rng.integers(0, len(cost), size=(N_RESAMPLES // 5, len(cost)))
-    found = [at(cost[p].mean(0), base[p].mean(0)) for p in picks]
-    crossed = np.array([f for f in found if f is not None], dtype=np.float64)
-    never = 1.0 - len(crossed) / len(found)
-    low, high = (np.quantile(crossed, [0.025, 0.975]) if len(crossed) else (np.nan, np.nan))
-    return point, float(low), float(high), never
+def crossing(df: pd.DataFrame) -> Crossing:
+    """`curgen.stats.crossing` of a run's rows (one reading, one curriculum): the episode from which its
+    smoothed cost stays below the paired target-only cost. Episode numbers are the CSV's."""
+    return crossing_of(_matrix(df, "cost"), _matrix(df, "baseline_cost"), np.sort(df["episode"].unique()))
 
 
 def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
     """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds, as text."""
     per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
-    return (_ci(*bootstrap_ci(per_seed["cost"].to_numpy())), _ci(*bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
-            _ci(*paired_ratio(part), digits=3))
+    return (_ci(bootstrap_ci(per_seed["cost"].to_numpy())), _ci(bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
+            _ci(paired_ratio(part), digits=3))
 
 
-def verdict(r: tuple[float, float, float], cross: int | None, limit: int | None) -> str:
-    """holds: the ratio's CI lies below 1 (and, with a limit, the crossing comes by it); does not hold: the
-    CI lies at or above 1; partly: anything between."""
-    _, low, high = r
-    if high < 1 and (limit is None or (cross is not None and cross <= limit)):
-        return "holds"
-    if low >= 1:
-        return "does not hold"
-    return "partly"
-
-
-def _crossing_text(c: tuple[int | None, float, float, float]) -> str:
-    point, low, high, never = c
-    text = "never" if point is None else f"{point}"
-    if not np.isnan(low):
-        text += f" [{low:.0f}, {high:.0f}]"
-    if never > 0:
-        text += f" (no crossing in {never:.0%} of resamples)"
+def _crossing_text(c: Crossing) -> str:
+    text = "never" if c.episode is None else f"{c.episode}"
+    if not np.isnan(c.low):
+        text += f" [{c.low:.0f}, {c.high:.0f}]"
+    if c.never > 0:
+        text += f" (no crossing in {c.never:.0%} of resamples)"
     return text
 
 
@@ -128,9 +102,9 @@ def claims_table(results: Path) -> str:
             part = df[df["reading"] == reading]
             # Figure 1(c)'s averages restart where the test tasks begin; so does the crossing.
             c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-            r = paired_ratio(_last(part, experiment))
+            r = paired_ratio(last_episodes(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
-                         f"{_crossing_text(c)} | {_ci(*r, digits=3)} | {verdict(r, c[0], limit)} |")
+                         f"{_crossing_text(c)} | {_ci(r, digits=3)} | {verdict(r, c.episode, limit)} |")
     return "\n".join(lines)
 
 
@@ -162,23 +136,17 @@ def curricula_table(results: Path, top: int = 3) -> str:
             shares = sub["curriculum"].value_counts(normalize=True).head(top)
             listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.items())
             lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} | "
-                         f"{_ci(*paired_ratio(sub), digits=3)} |")
+                         f"{_ci(paired_ratio(sub), digits=3)} |")
     return "\n".join(lines)
-
-
-def _last(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
-    """The episodes a ratio is taken over: the last 500 (of the test phase, for extrapolation)."""
-    last = part[part["episode"] > part["episode"].max() - LAST]
-    return last[last["phase"] == "test"] if experiment == "extrapolation" else last
 
 
 def _comparison_row(experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
     """One row of a comparison table: seeds, crossing episode and ratio over the last 500 episodes (of the test
     phase, for extrapolation), and the mean number of sources there."""
     c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-    last = _last(part, experiment)
+    last = last_episodes(part, experiment)
     return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {_crossing_text(c)} | "
-            f"{_ci(*paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+            f"{_ci(paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
 
 
 def ablation_table(results: Path) -> str:
@@ -227,32 +195,26 @@ def long_run_table(results: Path) -> str:
     short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
              "episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
-    means = {teacher: np.mean([paired_ratio(_last(rows[(rows["experiment"] == e) & (rows["reading"] == r)], e))[0]
-                               for e in ("interpolation", "extrapolation") for r in dict.fromkeys(rows["reading"])])
+    def cell(rows: pd.DataFrame, experiment: str, reading: str) -> float:
+        part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
+        return paired_ratio(last_episodes(part, experiment)).estimate
+
+    means = {teacher: np.mean([cell(rows, e, r) for e in ("interpolation", "extrapolation")
+                               for r in dict.fromkeys(rows["reading"])])
              for teacher, rows in ablation.groupby("teacher", sort=False)}
     best = min(means, key=means.get)
     for reading in dict.fromkeys(long["reading"]):
         for part in (short[short["reading"] == reading], long[long["reading"] == reading]):
             if part.empty:
                 continue
-            last = _last(part, "interpolation")
+            last = last_episodes(part, "interpolation")
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
                          f"{part['seed'].nunique()} | {_crossing_text(crossing(part))} | "
-                         f"{_ci(*paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+                         f"{_ci(paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
                  f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")
     return "\n".join(lines)
-
-
-def sweep_parts(df: pd.DataFrame):
-    """(teacher, goal reward, rows) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
-    a fixed curriculum's rows on every task of the sweep, a learning teacher's last LAST episodes of its run."""
-    for reward in sorted(df["goal_reward"].unique()):
-        at = df[df["goal_reward"] == reward]
-        for teacher in dict.fromkeys(at["teacher"]):
-            part = at[at["teacher"] == teacher]
-            yield teacher, reward, _last(part, "interpolation") if (part["phase"] == "online").all() else part
 
 
 def sensitivity_table(results: Path) -> str:
@@ -266,7 +228,7 @@ def sensitivity_table(results: Path) -> str:
              "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
              "|---|---|---|---|---|---|---|---|---|"]
     for teacher, reward, part in sweep_parts(df):
-        cells = [f"{part['baseline_cost'].mean():,.0f}", _ci(*paired_ratio(part), digits=3)]
+        cells = [f"{part['baseline_cost'].mean():,.0f}", _ci(paired_ratio(part), digits=3)]
         cells += [f"{paired_ratio(part[part['relation'] == rel])[0]:.3f}" for rel in RELATIONS]
         cells.append(f"{int(part['capped'].sum())}, {int((part['baseline_cost'] >= cap).sum())}")
         lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
@@ -278,12 +240,12 @@ def composition_table(results: Path) -> str:
     target-first share early and late in training, and the late sources by kind (curgen.composition)."""
     from curgen import composition
 
-    table = composition.summary(composition.load(results)).set_index(["reading", "teacher", "relation", "window"])
+    table = composition.summary(composition.load(results)).set_index(["reading", "teacher", "relation", "span"])
     lines = [f"| reading | curriculum | relation | mean sources, first {composition.EARLY} \u2192 last "
              f"{composition.LATE} episodes | target first | late sources: on path (chance) | off path | dynamic |",
              "|---|---|---|---|---|---|---|---|"]
     for reading, teacher, relation in dict.fromkeys(key[:3] for key in table.index):
-        early, late = (table.loc[(reading, teacher, relation, w)] for w in composition.WINDOWS)
+        early, late = (table.loc[(reading, teacher, relation, w)] for w in composition.SPANS)
         lines.append(f"| {reading} | {teacher} | {relation} | {early['mean_sources']:.2f} \u2192 "
                      f"{late['mean_sources']:.2f} | {early['target_first']:.0%} \u2192 {late['target_first']:.0%} | "
                      f"{late['on_path']:.0%} ({composition.on_path_chance(relation):.0%}) | {late['off_path']:.0%} | "
@@ -332,16 +294,12 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
 """Block name -> function of the results folder giving the block's markdown."""
 
 
-SOURCES: dict[str, tuple[str, ...]] = {"baseline": ("baseline",), "natural": ("natural",),
-                                       "claims": ("interpolation", "extrapolation"), "curricula": ("interpolation",),
-                                       "zero-shot": ("zero-shot",),
-                                       "ablation": ("ablation", "interpolation", "extrapolation"),
-                                       "runs": (), "long-run": ("long-run", "ablation"),
-                                       "sensitivity": ("sensitivity",),
-                                       "composition": ("interpolation", "ablation", "natural"),
-                                       "baselines": ("interpolation", "extrapolation", "natural", "random",
-                                                     "ablation")}
-"""Block name -> the experiments whose CSVs it reads."""
+def sources(name: str) -> tuple[str, ...]:
+    """The experiments whose CSVs block ``name`` reads, in run order: those that list it in their
+    `curgen.experiments.Experiment.blocks`."""
+    from curgen.experiments import EXPERIMENTS
+
+    return tuple(e.name for e in EXPERIMENTS.values() if name in e.blocks)
 
 
 def provenance(results: Path, experiments: tuple[str, ...]) -> str:
@@ -368,7 +326,7 @@ def render(name: str, results: Path = REPO / "results") -> str:
     if name not in BLOCKS:
         raise ValueError(f"report block {name!r} is unknown: choose from {sorted(BLOCKS)}")
     return (f"{BLOCKS[name](Path(results))}\n\n<sub>`python -m curgen.report {name}` from "
-            f"{provenance(Path(results), SOURCES[name])}</sub>\n")
+            f"{provenance(Path(results), sources(name))}</sub>\n")
 
 
 def update(text: str, results: Path = REPO / "results") -> str:
@@ -381,15 +339,25 @@ def blocks(text: str) -> dict[str, str]:
     return {m.group("name"): m.group("body") for m in BLOCK.finditer(text)}
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):
+        self.exit(2, f"curgen.report: error: {message}\n")  # one line, never a usage dump
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Print report blocks, or rewrite them in a markdown file.")
+    parser = _Parser(description="Print report blocks, or rewrite them in a markdown file.")
     parser.add_argument("names", nargs="*", help=f"blocks to print (default: all): {', '.join(BLOCKS)}")
     parser.add_argument("--results", type=Path, default=REPO / "results", help="folder of the CSVs")
     parser.add_argument("--write", type=Path, metavar="MARKDOWN", help="rewrite the blocks of this file in place")
     args = parser.parse_args(argv)
     try:
         if args.write:
-            write_atomic(args.write, update(args.write.read_text(), args.results).encode())
+            try:
+                text = args.write.read_text()
+            except (OSError, UnicodeDecodeError) as error:
+                raise ValueError(f"--write {str(args.write)!r}: cannot read it as markdown "
+                                 f"({getattr(error, 'strerror', None) or error})") from None
+            write_atomic(args.write, update(text, args.results).encode())
             print(f"updated {args.write}", file=sys.stderr)
             return 0
         for name in args.names or BLOCKS:

@@ -28,7 +28,7 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
 }
-"""Schema of each kind of CSV. Every experiment's CSV has the schema of its kind (see `schema_of`)."""
+"""Schema of each kind of CSV. Every experiment's CSV has the schema of its kind (`Experiment.schema`)."""
 
 
 _UMASK = os.umask(0)
@@ -37,11 +37,6 @@ os.umask(_UMASK)
 
 class ResultsError(ValueError):
     """A results file is missing, damaged or does not match its schema."""
-
-
-def schema_of(experiment: str) -> dict[str, str]:
-    """Schema of the CSV of ``experiment``."""
-    return SCHEMAS["baseline"] if experiment == "baseline" else SCHEMAS["curriculum"]
 
 
 def conform(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:

@@ -1,39 +1,68 @@
-"""Confidence intervals over seeds: the percentile bootstrap, resampling whole seeds (never pooled episodes).
+"""Confidence intervals over seeds, and the one verdict rule of paper.md.
 
-A seed is the unit of replication: episodes within a seed share one teacher and are not independent, so
-every interval here resamples per-seed values.
+One bootstrap serves every interval (a mean, a ratio of means, the crossing episode, the figures' bands): the
+percentile bootstrap resampling whole seeds, never pooled episodes. A seed is the unit of replication: episodes
+within a seed share one teacher and are not independent. `resample_seeds` draws the resamples, the same ones
+for a given number of seeds and resamples, so every interval of a report is reproducible to the last digit.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 N_RESAMPLES = 10_000
-CI_SEED = 20200101  # fixed, so a report's intervals are reproducible to the last digit
-WINDOW = 50
+"""Resamples behind a mean's or a ratio's interval."""
+CURVE_RESAMPLES = 2_000
+"""Resamples behind a crossing episode's interval and a figure's band: each resample recomputes a whole curve."""
+CI_SEED = 20200101
+"""Seed of every resampling, so a report's intervals are reproducible to the last digit."""
+LEVEL = 0.95
+"""Confidence level of every interval."""
+SMOOTHING = 50
 """Episodes of the trailing moving average behind the learning curves and every crossing episode."""
 LAST = 500
 """The ratio of a curriculum's cost to the paired baseline's is taken over the last this many episodes of a run
 that learns."""
 
 
-def bootstrap_ci(values, level: float = 0.95, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
-                 statistic=np.mean) -> tuple[float, float, float]:
-    """(estimate, low, high): ``statistic`` of per-seed ``values`` (shape (n_seeds,) or (n_seeds, k) for a
-    statistic over axis 0 returning one number per column, e.g. a ratio of two means) and its percentile
-    bootstrap interval over seeds."""
+class Interval(NamedTuple):
+    """An estimate and its percentile bootstrap interval (low, high); both NaN with a single seed."""
+
+    estimate: float
+    low: float
+    high: float
+
+
+def resample_seeds(n_seeds: int, n_resamples: int, seed: int = CI_SEED) -> np.ndarray:
+    """Indices of ``n_resamples`` bootstrap resamples of ``n_seeds`` seeds, int64 (n_resamples, n_seeds): each
+    row draws n_seeds seeds uniformly with replacement."""
+    if n_seeds < 1:
+        raise ValueError("a bootstrap needs at least one seed")
+    return np.random.default_rng(seed).integers(0, n_seeds, size=(n_resamples, n_seeds))
+
+
+def percentile_interval(resampled, level: float = LEVEL) -> tuple[float, float]:
+    """(low, high): the (1 - level)/2 and (1 + level)/2 quantiles of resampled statistics."""
+    alpha = (1.0 - level) / 2.0
+    low, high = np.quantile(resampled, [alpha, 1.0 - alpha])
+    return float(low), float(high)
+
+
+def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
+                 statistic=np.mean) -> Interval:
+    """``statistic`` of per-seed ``values`` (shape (n_seeds,), or (n_seeds, k) for a statistic over axis 0
+    returning one number, e.g. a ratio of two means) and its percentile bootstrap interval over seeds."""
     values = np.asarray(values, dtype=np.float64)
     if values.shape[0] < 1:
         raise ValueError("bootstrap_ci needs at least one seed")
     estimate = float(statistic(values))
     if values.shape[0] == 1:
-        return estimate, float("nan"), float("nan")
-    rng = np.random.default_rng(seed)
-    picks = rng.integers(0, values.shape[0], size=(n_resamples, values.shape[0]))
+        return Interval(estimate, float("nan"), float("nan"))
+    picks = resample_seeds(values.shape[0], n_resamples, seed)
     resampled = np.array([statistic(values[p]) for p in picks])
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile(resampled, [alpha, 1.0 - alpha])
-    return estimate, float(low), float(high)
+    return Interval(estimate, *percentile_interval(resampled, level))
 
 
 def ratio_of_means(pairs: np.ndarray) -> float:
@@ -41,9 +70,9 @@ def ratio_of_means(pairs: np.ndarray) -> float:
     return float(pairs[:, 0].mean() / pairs[:, 1].mean())
 
 
-def paired_ratio(df) -> tuple[float, float, float]:
-    """(ratio, low, high): mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column,
-    the ratio of per-seed means, and its percentile bootstrap interval resampling seeds."""
+def paired_ratio(df) -> Interval:
+    """Mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column: the ratio of
+    per-seed means, and its percentile bootstrap interval resampling seeds."""
     per_seed = df.groupby("seed")[["cost", "baseline_cost"]].mean().to_numpy()
     return bootstrap_ci(per_seed, statistic=ratio_of_means)
 
@@ -71,3 +100,60 @@ def first_stays_below(a: np.ndarray, b: np.ndarray) -> int | None:
         return None
     not_below = np.flatnonzero(~below)
     return int(not_below[-1] + 1) if len(not_below) else 0
+
+
+class Crossing(NamedTuple):
+    """When a curriculum's smoothed cost drops below target-only's for good."""
+
+    episode: int | None
+    """First episode from which the seed-mean curve stays below to the end of the run; None if it never does."""
+    low: float
+    high: float
+    """Percentile bootstrap interval of the episode over the resamples in which it crosses (NaN if none do)."""
+    never: float
+    """Share of resamples in which it never stays below."""
+
+
+def crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, window: int = SMOOTHING,
+             n_resamples: int = CURVE_RESAMPLES, level: float = LEVEL) -> Crossing:
+    """The episode from which the seed-mean trailing moving average (``window``) of ``cost`` stays below that of
+    ``baseline`` to the end, with its bootstrap over seeds. cost, baseline: float (n_seeds, n_episodes), one row
+    per seed; episodes: (n_episodes,), the episode numbers the columns stand for."""
+    def at(c: np.ndarray, b: np.ndarray) -> int | None:
+        i = first_stays_below(moving_average(c, window), moving_average(b, window))
+        return None if i is None else int(episodes[i])
+
+    point = at(cost.mean(0), baseline.mean(0))
+    found = [at(cost[p].mean(0), baseline[p].mean(0)) for p in resample_seeds(len(cost), n_resamples)]
+    crossed = np.array([f for f in found if f is not None], dtype=np.float64)
+    low, high = percentile_interval(crossed, level) if len(crossed) else (np.nan, np.nan)
+    return Crossing(point, low, high, 1.0 - len(crossed) / len(found))
+
+
+def verdict(ratio: Interval, cross: int | None = None, limit: int | None = None) -> str:
+    """The one verdict rule of paper.md, for a curriculum's cost against target-only. 'holds': the ratio's
+    interval lies wholly below 1 (and, where the claim has a crossing limit, the curve crosses by it); 'does
+    not hold': the interval lies at or above 1; 'partly': anything between (an interval that straddles 1, or a
+    cheaper curriculum that crosses too late)."""
+    if ratio.high < 1 and (limit is None or (cross is not None and cross <= limit)):
+        return "holds"
+    if ratio.low >= 1:
+        return "does not hold"
+    return "partly"
+
+
+def last_episodes(part, experiment: str):
+    """The episodes a learning run's ratio is taken over: its last LAST (of the test phase, for
+    extrapolation)."""
+    last = part[part["episode"] > part["episode"].max() - LAST]
+    return last[last["phase"] == "test"] if experiment == "extrapolation" else last
+
+
+def sweep_parts(df):
+    """(teacher, goal reward, rows) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
+    a fixed curriculum's rows on every task of the sweep, a learning teacher's last LAST episodes of its run."""
+    for reward in sorted(df["goal_reward"].unique()):
+        at = df[df["goal_reward"] == reward]
+        for teacher in dict.fromkeys(at["teacher"]):
+            part = at[at["teacher"] == teacher]
+            yield teacher, reward, last_episodes(part, "interpolation") if (part["phase"] == "online").all() else part

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from curgen.config import StudentConfig
-from curgen.gridworld import N_ACTIONS, N_CELLS, Task
+from curgen.gridworld import N_CELLS, N_MOVES, Task
 
 MAX_SEED = 2**32 - 1
 
@@ -47,7 +47,7 @@ def _choose(q, s, epsilon):
 
 @numba.njit(cache=True)
 def _train_kernel(q, successors, terminal, starts, reference, delta, goal_reward, epsilon, alpha, gamma, lam,
-                  window, max_steps, trace_horizon, seed):
+                  convergence_episodes, max_steps, trace_horizon, seed):
     """Sarsa(lambda) with replacing traces on one task until Eq. 2 holds or ``max_steps`` steps are taken.
 
     q: float64 (400,), the Q-table flattened cell-major, updated in place. successors: int64 (400,), next cell
@@ -71,7 +71,7 @@ def _train_kernel(q, successors, terminal, starts, reference, delta, goal_reward
     work[:n_pairs] = q
     ring = np.full(2 * trace_horizon, n_pairs, dtype=np.int64)
     last_visit = np.full(n_pairs, -trace_horizon - 1, dtype=np.int64)
-    gaps = np.zeros(window, dtype=np.int64)
+    gaps = np.zeros(convergence_episodes, dtype=np.int64)
     n_starts = starts.shape[0]
     steps = 0
     episodes = 0
@@ -121,10 +121,10 @@ def _train_kernel(q, successors, terminal, starts, reference, delta, goal_reward
                 return steps, episodes, True
             s = s2
             a = a2
-        gaps[episodes % window] = (steps - episode_start) - reference[start]
+        gaps[episodes % convergence_episodes] = (steps - episode_start) - reference[start]
         episodes += 1
         # Eq. 2 read with "<=": mean gap <= delta, compared as integer sums so it is exact.
-        if episodes >= window and gaps.sum() <= window * delta:
+        if episodes >= convergence_episodes and gaps.sum() <= convergence_episodes * delta:
             q[:] = work[:n_pairs]
             return steps, episodes, False
         if steps >= max_steps:
@@ -147,7 +147,7 @@ class Student:
 
     def __init__(self, config: StudentConfig | None = None):
         self.config = config if config is not None else StudentConfig()
-        self.q = np.zeros((N_CELLS, N_ACTIONS), dtype=np.float64)
+        self.q = np.zeros((N_CELLS, N_MOVES), dtype=np.float64)
 
     def train(self, task: Task, seed: int) -> TrainResult:
         """Train on ``task`` until convergence (Eq. 2) or the safety cap; numba's generator is seeded with
@@ -158,5 +158,5 @@ class Student:
         steps, episodes, capped = _train_kernel(
             self.q.reshape(-1), task.successors.reshape(-1), task.terminal, task.starts, task.reference,
             task.delta, float(c.goal_reward), float(c.epsilon), float(c.alpha), float(c.gamma), float(c.lam),
-            c.window, c.max_steps, c.trace_horizon, int(seed))
+            c.convergence_episodes, c.max_steps, c.trace_horizon, int(seed))
         return TrainResult(int(steps), int(episodes), bool(capped))

@@ -7,25 +7,22 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from curgen.results import SCHEMAS, read_csv
-from curgen.stats import moving_average
-from figures.curves import WINDOW, effective_window, seed_matrix
-from figures.style import READING_TITLES, plt, save_per_reading
+from figures.style import (
+    READING_TITLES,
+    SMOOTHING,
+    effective_window,
+    plt,
+    ratio_curve,
+    read_curricula,
+    save_per_reading,
+)
 
 COLORS = ("#c44e52", "#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#937860")
 
 
-def ratio_curve(part: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray]:
-    """(episodes, ratio): the seed-mean trailing moving average of cost over that of baseline_cost."""
-    _, episodes, cost = seed_matrix(part, "cost")
-    _, _, base = seed_matrix(part, "baseline_cost")
-    return episodes, moving_average(cost.mean(0), window) / moving_average(base.mean(0), window)
-
-
-def plot(df: pd.DataFrame, axes=None, window: int = WINDOW):
+def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
     """Two panels (interpolation, extrapolation test phase) of one reading's rows; returns the axes."""
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
@@ -47,13 +44,11 @@ def plot(df: pd.DataFrame, axes=None, window: int = WINDOW):
     return axes
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/ablation_<reading>.png from ablation.csv and the main runs beside it."""
-    csv_path = Path(csv_path)
-    ablation = read_csv(csv_path, SCHEMAS["curriculum"])
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/ablation_<reading>.png from results_dir/ablation.csv and the main runs beside it."""
+    ablation = read_curricula(results_dir, "ablation")
     seeds = set(ablation["seed"])
-    main_runs = [read_csv(csv_path.with_name(f"{e}.csv"), SCHEMAS["curriculum"])
-                 for e in ("interpolation", "extrapolation")]
+    main_runs = [read_curricula(results_dir, e) for e in ("interpolation", "extrapolation")]
     df = pd.concat([*(m[m["seed"].isin(seeds)] for m in main_runs), ablation], ignore_index=True)
     used = effective_window(df["episode"].nunique())
 

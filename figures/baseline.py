@@ -36,9 +36,9 @@ def plot(df: pd.DataFrame, ax=None):
     return axes[0]
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/baseline.png from baseline.csv."""
-    df = read_csv(csv_path, SCHEMAS["baseline"])
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/baseline.png from results_dir/baseline.csv."""
+    df = read_csv(Path(results_dir) / "baseline.csv", SCHEMAS["baseline"])
     ax = plot(df)
     ax.figure.suptitle("Target-only baseline: a fresh Sarsa(lambda) student on each target alone", fontsize=11,
                        y=1.04)

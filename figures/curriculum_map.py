@@ -26,7 +26,7 @@ DARK = 0.55
 """Shares above this are drawn dark by CMAP, so their numbers are printed in white."""
 RELATION_TITLES = {"same": "targets within one room", "adjacent": "targets in adjacent rooms",
                    "diagonal": "targets in diagonal rooms"}
-WINDOW_TITLES = {"early": f"early: first {composition.EARLY} episodes",
+SPAN_TITLES = {"early": f"early: first {composition.EARLY} episodes",
                  "late": f"late: last {composition.LATE} episodes"}
 
 
@@ -75,9 +75,9 @@ def plot(df: pd.DataFrame):
     if df["reading"].nunique() != 1:
         raise ValueError(f"plot wants the rows of one reading, got {sorted(df['reading'].unique())}")
     teachers = composition.teacher_order(df)
-    windows = {window: composition.window_mask(df, window) for window in composition.WINDOWS}
+    windows = {window: composition.span_mask(df, window) for window in composition.SPANS}
     relations = {rel: (df["relation"] == rel).to_numpy() for rel in RELATIONS}
-    n_windows = len(composition.WINDOWS)
+    n_windows = len(composition.SPANS)
     # A narrow blank column between relations keeps each relation's two windows together by eye; the last
     # column is the colorbar's.
     ratios = []
@@ -89,7 +89,7 @@ def plot(df: pd.DataFrame):
     grid = fig.add_gridspec(len(teachers), len(ratios), width_ratios=ratios, wspace=0.08, hspace=0.12,
                             top=1 - 0.8 / height, bottom=0.4 / height)
     columns = [(rel, window, i * (n_windows + 1) + j)
-               for i, rel in enumerate(RELATIONS) for j, window in enumerate(composition.WINDOWS)]
+               for i, rel in enumerate(RELATIONS) for j, window in enumerate(composition.SPANS)]
     axes = np.empty((len(teachers), len(columns)), dtype=object)
     for r, teacher in enumerate(teachers):
         is_teacher = (df["teacher"] == teacher).to_numpy()
@@ -98,7 +98,7 @@ def plot(df: pd.DataFrame):
             mask = is_teacher & windows[window] & relations[rel]
             image = _heatmap(ax, composition.position_shares(df[mask]))
             if r == 0:
-                ax.set_title(WINDOW_TITLES[window], fontsize=8)
+                ax.set_title(SPAN_TITLES[window], fontsize=8)
             if r == len(teachers) - 1:
                 ax.set_xticks(range(composition.N_POSITIONS), range(1, composition.N_POSITIONS + 1), fontsize=7)
                 ax.tick_params(axis="x", length=0)
@@ -120,10 +120,10 @@ def plot(df: pd.DataFrame):
     return axes
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/curriculum_map_<reading>.png from ablation.csv and the interpolation.csv and
-    natural.csv beside it (see `composition.load`)."""
-    df = composition.load(Path(csv_path).parent)
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/curriculum_map_<reading>.png from results_dir's ablation.csv, interpolation.csv and
+    natural.csv (see `composition.load`)."""
+    df = composition.load(Path(results_dir))
 
     def draw(part: pd.DataFrame, reading: str):
         fig = plot(part)[0, 0].figure

@@ -81,10 +81,10 @@ def plot(ax=None, start: tuple[int, int] = START, goal: tuple[int, int] = GOAL):
     return ax
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/fig1a.png. ``csv_path`` is unused (the layout comes from curgen.gridworld); it keeps
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/fig1a.png. ``results_dir`` is unused (the layout comes from curgen.gridworld); it keeps
     the signature every figure module shares."""
-    del csv_path
+    del results_dir
     ax = plot()
     ax.set_title("Figure 1(a): a target task in the four-room gridworld", fontsize=10, pad=8)
     path = Path(figures_dir) / "fig1a.png"

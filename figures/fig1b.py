@@ -13,21 +13,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from figures.curves import WINDOW, draw_per_reading, plot_learning_curves
-from figures.style import READING_TITLES, plt
+from figures.style import READING_TITLES, SMOOTHING, draw_per_reading, only_reading, plot_learning_curves, plt
 
 TITLE = "Figure 1(b), interpolation"
 
 
-def only_reading(df: pd.DataFrame) -> str:
-    """The one reading of ``df``; raises ValueError if it holds none or several."""
-    readings = list(dict.fromkeys(df["reading"]))
-    if len(readings) != 1:
-        raise ValueError(f"expected the rows of one reading, got {readings}: select one with df[df.reading == ...]")
-    return readings[0]
-
-
-def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, others: dict[str, pd.DataFrame] | None = None):
+def plot(df: pd.DataFrame, ax=None, window: int = SMOOTHING, others: dict[str, pd.DataFrame] | None = None):
     """Learning curves of the rows of one reading of interpolation.csv (and of ``others``: the natural and
     random curricula on the same targets, same reading); returns the Axes."""
     reading = only_reading(df)
@@ -38,10 +29,10 @@ def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, others: dict[str, pd.D
     return ax
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/fig1b_<reading>.png for each reading in interpolation.csv, with the natural and random
     curricula from natural.csv and random.csv beside it when those files exist."""
-    return draw_per_reading(csv_path, figures_dir, "fig1b", plot, experiment="interpolation")
+    return draw_per_reading(results_dir, figures_dir, "fig1b", plot, experiment="interpolation")
 
 
 if __name__ == "__main__":

@@ -14,9 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from figures.curves import WINDOW, draw_per_reading, plot_learning_curves
-from figures.fig1b import only_reading
-from figures.style import READING_TITLES, plt
+from figures.style import READING_TITLES, SMOOTHING, draw_per_reading, only_reading, plot_learning_curves, plt
 
 TITLE = "Figure 1(c), extrapolation"
 
@@ -27,7 +25,7 @@ def phase_boundary(df: pd.DataFrame) -> int | None:
     return None if test.empty else int(test.min())
 
 
-def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, others: dict[str, pd.DataFrame] | None = None):
+def plot(df: pd.DataFrame, ax=None, window: int = SMOOTHING, others: dict[str, pd.DataFrame] | None = None):
     """Learning curves of the rows of one reading of extrapolation.csv, train and test phases; returns the
     Axes."""
     reading = only_reading(df)
@@ -38,9 +36,9 @@ def plot(df: pd.DataFrame, ax=None, window: int = WINDOW, others: dict[str, pd.D
     return ax
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/fig1c_<reading>.png for each reading in extrapolation.csv."""
-    return draw_per_reading(csv_path, figures_dir, "fig1c", plot, experiment="extrapolation")
+    return draw_per_reading(results_dir, figures_dir, "fig1c", plot, experiment="extrapolation")
 
 
 if __name__ == "__main__":

@@ -9,10 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.results import SCHEMAS, read_csv
-from figures.ablation import ratio_curve
-from figures.curves import TEACHER_COLOR, effective_window
-from figures.style import READING_TITLES, plt, save
+from figures.style import READING_TITLES, TEACHER_COLOR, effective_window, plt, ratio_curve, read_curricula, save
 
 SHORT_COLOR = "#8172b2"
 
@@ -43,14 +40,13 @@ def plot(long: pd.DataFrame, short: pd.DataFrame | None, axes=None):
     return axes
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/long_run.png from long-run.csv, with the same teacher's interpolation rows of the
-    ablation.csv beside it when that file exists."""
-    csv_path = Path(csv_path)
-    long = read_csv(csv_path, SCHEMAS["curriculum"])
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/long_run.png from results_dir/long-run.csv, with the same teacher's interpolation rows
+    of ablation.csv beside it when that file exists."""
+    long = read_curricula(results_dir, "long-run")
     short = None
-    if csv_path.with_name("ablation.csv").exists():
-        ablation = read_csv(csv_path.with_name("ablation.csv"), SCHEMAS["curriculum"])
+    if (Path(results_dir) / "ablation.csv").exists():
+        ablation = read_curricula(results_dir, "ablation")
         short = ablation[(ablation["experiment"] == "interpolation")
                          & ablation["teacher"].isin(set(long["teacher"]))]
     axes = plot(long, short)

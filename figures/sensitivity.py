@@ -10,10 +10,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.report import sweep_parts
-from curgen.results import SCHEMAS, read_csv
-from curgen.stats import LAST, paired_ratio
-from figures.style import plt, save
+from curgen.stats import LAST, paired_ratio, sweep_parts
+from figures.style import plt, read_curricula, save
 
 RELATIONS = ("all", "same", "adjacent", "diagonal")
 COLORS = {"natural": "#55a868", "random": "#8c8c8c"}
@@ -24,7 +22,7 @@ READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """One row per (teacher, relation, goal_reward): the paired ratio and its CI over seeds, on the rows
-    `curgen.report.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
+    `curgen.stats.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
     rows = []
     for teacher, reward, part in sweep_parts(df):
         for relation in RELATIONS:
@@ -68,9 +66,9 @@ def plot(df: pd.DataFrame, axes=None):
     return axes
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/sensitivity.png from sensitivity.csv."""
-    df = read_csv(Path(csv_path), SCHEMAS["curriculum"])
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/sensitivity.png from results_dir/sensitivity.csv."""
+    df = read_curricula(results_dir, "sensitivity")
     axes = plot(df)
     seeds = sorted(df["seed"].unique())
     tasks = df.loc[df["phase"] == "sweep", "task"].nunique()

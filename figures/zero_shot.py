@@ -9,9 +9,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.results import SCHEMAS, read_csv
 from curgen.stats import paired_ratio
-from figures.style import READING_TITLES, plt, save
+from figures.style import READING_TITLES, plt, read_curricula, save
 
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
@@ -40,9 +39,9 @@ def plot(df: pd.DataFrame, ax=None):
     return ax
 
 
-def main(csv_path: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/zero_shot.png: one panel per reading."""
-    df = read_csv(csv_path, SCHEMAS["curriculum"])
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/zero_shot.png from results_dir/zero-shot.csv: one panel per reading."""
+    df = read_curricula(results_dir, "zero-shot")
     df = df[df["phase"] == "zero-shot"]
     readings = list(dict.fromkeys(df["reading"]))
     fig, axes = plt.subplots(1, len(readings), figsize=(6 * len(readings), 4), squeeze=False)

@@ -52,9 +52,8 @@ def test_quick_baseline_end_to_end(repo, tmp_path):
 def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
     """`--quick` runs every experiment under a minute into --out; then every CSV has its schema and every
     figure exists; `--workers 1` gives the same bytes as `--workers 2`."""
-    from curgen.config import EXPERIMENTS, STUDIES
-    from curgen.results import schema_of
-    from figures import FIGURES
+    from curgen.experiments import PAPER
+    from curgen.units import schema_of
 
     outs = {}
     for workers in ("2", "1"):
@@ -63,14 +62,13 @@ def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
         assert run.returncode == 0, run.stderr
         outs[workers] = {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv"))}
     out = tmp_path / "2"
-    for experiment in EXPERIMENTS:
+    for experiment in PAPER:
         df = read_csv(out / "results" / f"{experiment}.csv", schema_of(experiment))
         assert set(df["reading"]) == {"literal", "goal-reward"} and set(df["seed"]) == {0, 1}
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert pngs == {"baseline.png", "fig1a.png", "fig1b_literal.png", "fig1b_goal-reward.png",
                     "fig1c_literal.png", "fig1c_goal-reward.png"}
-    assert set(FIGURES) <= set(EXPERIMENTS) | set(STUDIES)
-    assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS)
+    assert outs["1"] == outs["2"] and len(outs["1"]) == len(PAPER)
 
 
 def test_figures_only_on_missing_csv(repo, tmp_path):
@@ -80,16 +78,16 @@ def test_figures_only_on_missing_csv(repo, tmp_path):
 
 def test_quick_all_runs_the_studies_too(repo, tmp_path):
     """`--quick --all` runs every study too, and its CSVs do not depend on the number of workers either."""
-    from curgen.config import EXPERIMENTS, STUDIES
-    from curgen.results import schema_of
+    from curgen.experiments import EXPERIMENTS
+    from curgen.units import schema_of
 
     outs = {}
     for workers in ("2", "1"):
         run = replicate(repo, "--quick", "--all", "--workers", workers, "--out", str(tmp_path / workers))
         assert run.returncode == 0, run.stderr
         outs[workers] = {p.name: p.read_bytes() for p in sorted((tmp_path / workers / "results").glob("*.csv"))}
-    assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS + STUDIES)
-    for experiment in EXPERIMENTS + STUDIES:
+    assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS)
+    for experiment in EXPERIMENTS:
         read_csv(tmp_path / "2" / "results" / f"{experiment}.csv", schema_of(experiment))
     pngs = {p.name for p in (tmp_path / "2" / "figures").glob("*.png")}
     expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}

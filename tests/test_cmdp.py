@@ -161,15 +161,16 @@ def test_fourrooms_dynamics_equal_the_kernel(options, goal_reward):
 def test_fourrooms_walls():
     env = FourRoomsEnv()
     env.reset(options={"task": (gw.cell(4, 0), gw.cell(9, 9))})
-    assert env.step(gw.ACTIONS.index("right"))[0] == gw.cell(4, 0)  # the wall between TL and TR
+    assert env.step(gw.MOVE_NAMES.index("right"))[0] == gw.cell(4, 0)  # the wall between TL and TR
     env.reset(options={"task": (gw.cell(4, 2), gw.cell(9, 9))})
-    assert env.step(gw.ACTIONS.index("right"))[0] == gw.cell(5, 2)  # the door
+    assert env.step(gw.MOVE_NAMES.index("right"))[0] == gw.cell(5, 2)  # the door
 
 
 def test_forced_step_is_stored_with_the_executed_action():
     """The teacher learns the forced step as the target it trained, not the source it asked for."""
+    from curgen.cmdp import run_episode
     from curgen.config import TeacherConfig
-    from curgen.teacher import DQNTeacher, run_episode
+    from curgen.teachers.dqn import DQNTeacher
 
     class AlwaysSource(DQNTeacher):
         def act(self, obs, info, explore=True):

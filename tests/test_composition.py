@@ -111,18 +111,18 @@ def test_too_long_a_curriculum_is_refused():
         cp.kind_codes(df)
 
 
-def test_windows_are_the_first_200_and_last_500_episodes_of_each_run():
+def test_spans_are_the_first_200_and_last_500_episodes_of_each_run():
     long = pd.DataFrame({"experiment": "interpolation", "teacher": "paper", "reading": "literal", "seed": 0,
                          "episode": np.arange(800)})
     short = long.iloc[:300].assign(seed=1)
     df = pd.concat([long, short], ignore_index=True)
-    early, late = cp.window_mask(df, "early"), cp.window_mask(df, "late")
+    early, late = cp.span_mask(df, "early"), cp.span_mask(df, "late")
     assert df.loc[early & (df["seed"] == 0), "episode"].tolist() == list(range(200))
     assert df.loc[late & (df["seed"] == 0), "episode"].tolist() == list(range(300, 800))
     assert df.loc[early & (df["seed"] == 1), "episode"].tolist() == list(range(200))
     assert df.loc[late & (df["seed"] == 1), "episode"].tolist() == list(range(300))  # shorter than 500
-    with pytest.raises(ValueError, match="unknown window"):
-        cp.window_mask(df, "middle")
+    with pytest.raises(ValueError, match="unknown span"):
+        cp.span_mask(df, "middle")
 
 
 def hand_frame() -> pd.DataFrame:
@@ -143,12 +143,12 @@ def hand_frame() -> pd.DataFrame:
 
 def test_summary_row_order_and_values():
     table = cp.summary(hand_frame())
-    assert list(table.columns) == ["reading", "teacher", "window", "relation", "episodes", "mean_sources",
+    assert list(table.columns) == ["reading", "teacher", "span", "relation", "episodes", "mean_sources",
                                    "target_first", "on_path", "off_path", "dynamic"]
-    keys = list(table[["reading", "teacher", "window"]].drop_duplicates().itertuples(index=False, name=None))
-    assert keys == [(reading, teacher, window) for reading in ("goal-reward", "literal")
-                    for teacher in ("paper", "mask-forced", "natural") for window in ("early", "late")]
-    paper = table[(table["reading"] == "literal") & (table["teacher"] == "paper") & (table["window"] == "late")]
+    keys = list(table[["reading", "teacher", "span"]].drop_duplicates().itertuples(index=False, name=None))
+    assert keys == [(reading, teacher, span) for reading in ("goal-reward", "literal")
+                    for teacher in ("paper", "mask-forced", "natural") for span in ("early", "late")]
+    paper = table[(table["reading"] == "literal") & (table["teacher"] == "paper") & (table["span"] == "late")]
     assert paper["relation"].tolist() == ["same", "adjacent", "diagonal"]
     assert paper["episodes"].tolist() == [1, 2, 1]
     adjacent = paper.iloc[1]
@@ -161,7 +161,7 @@ def test_summary_row_order_and_values():
     same = paper.iloc[0]
     assert same["target_first"] == 1.0 and same["mean_sources"] == 0.0
     assert np.isnan([same["on_path"], same["off_path"], same["dynamic"]]).all()  # no source to share out
-    natural = table[(table["teacher"] == "natural") & (table["window"] == "early") & (table["reading"] == "literal")]
+    natural = table[(table["teacher"] == "natural") & (table["span"] == "early") & (table["reading"] == "literal")]
     assert natural["relation"].tolist() == ["same", "diagonal"]  # groups without episodes are left out
     assert natural[["on_path", "off_path", "dynamic"]].to_numpy().tolist() == [[0, 0, 1], [2 / 3, 0, 1 / 3]]
     pd.testing.assert_frame_equal(table, cp.summary(hand_frame()))
@@ -209,11 +209,11 @@ def test_curriculum_map_draws_one_png_per_reading_and_redraws_identically(tmp_pa
     from figures import curriculum_map
 
     csv = tiny_results(tmp_path / "results")
-    first = curriculum_map.main(csv, tmp_path / "a")
+    first = curriculum_map.main(csv.parent, tmp_path / "a")
     assert [p.name for p in first] == ["curriculum_map_literal.png", "curriculum_map_goal-reward.png"]
     for path in first:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
-    second = curriculum_map.main(csv, tmp_path / "b")
+    second = curriculum_map.main(csv.parent, tmp_path / "b")
     assert [p.read_bytes() for p in first] == [p.read_bytes() for p in second]
     with pytest.raises(ValueError, match="one reading"):
         curriculum_map.plot(cp.load(tmp_path / "results"))
@@ -224,7 +224,7 @@ def test_curriculum_map_axes_and_captions(tmp_path):
 
     df = cp.load(tiny_results(tmp_path).parent)
     axes = curriculum_map.plot(df[df["reading"] == "literal"])
-    assert axes.shape == (3, len(gw.RELATIONS) * len(cp.WINDOWS))
+    assert axes.shape == (3, len(gw.RELATIONS) * len(cp.SPANS))
     assert [ax.get_ylabel() for ax in axes[:, 0]] == ["paper", "goal-blind", "natural"]
     assert [t.get_text() for t in axes[0, 0].get_yticklabels()] == list(cp.KINDS)
     assert not axes[0, 1].get_yticklabels() and not axes[0, 0].get_xticklabels()  # labels on outer axes only
@@ -234,7 +234,7 @@ def test_curriculum_map_axes_and_captions(tmp_path):
 
 
 def test_composition_and_figure_import_no_experiment_code(repo):
-    running = ("curgen.experiments", "curgen.cmdp", "curgen.teacher", "curgen.student", "curgen.runner", "torch")
+    running = ("curgen.experiments", "curgen.cmdp", "curgen.teachers", "curgen.student", "curgen.runner", "torch")
     # composition is pure pandas/numpy: not even matplotlib, so curgen.report can use it cheaply.
     for module, banned in (("curgen.composition", (*running, "matplotlib")), ("figures.curriculum_map", running)):
         code = (f"import sys; sys.path.insert(0, {str(repo)!r}); import {module}; "

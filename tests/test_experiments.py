@@ -11,12 +11,14 @@ import pytest
 
 from curgen import experiments as ex
 from curgen import gridworld as gw
-from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET, CurriculumEnv
+from curgen import teachers
+from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig
-from curgen.curricula import RandomCurriculum, natural_actions, room_path
+from curgen.gridworld import room_path
 from curgen.results import SCHEMAS, conform
-from curgen.seeding import student_seed, task_rng
+from curgen.seeding import curriculum_seed, student_seed, task_rng
 from curgen.student import Student
+from curgen.teachers.fixed import RandomCurriculum, natural_actions
 
 SMALL = replace(RunConfig(), interpolation_episodes=20, extrapolation_train_episodes=10,
                 extrapolation_test_episodes=10)
@@ -52,7 +54,7 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 
 @pytest.mark.parametrize(("experiment", "reading"), sorted(GOLDEN))
 def test_golden_costs_and_curricula(experiment, reading):
-    df = ex.RUNNERS[experiment](SMALL, reading, 1)
+    df = ex.EXPERIMENTS[experiment].run(SMALL, reading, 1)
     assert df["cost"].tolist() == GOLDEN[(experiment, reading)]
     assert df["curriculum"].tolist()[-2:] == GOLDEN_CURRICULA[(experiment, reading)]
     assert list(conform(df, SCHEMAS["curriculum"]).columns) == list(SCHEMAS["curriculum"])
@@ -150,15 +152,14 @@ def test_zero_shot_trains_as_extrapolation_then_freezes():
 
 
 def test_frozen_teacher_does_not_learn():
-    from curgen.teacher import run_episode
-
-    teacher = ex.make_teacher(SMALL, 20, 0)
+    teacher = teachers.make("paper", SMALL, 20, 0)
     env = CurriculumEnv(seed=0)
     for _ in range(12):
         run_episode(env, teacher)
     state = [p.detach().clone() for p in teacher.online.parameters()]
     t, updates = teacher.t, teacher.n_updates
-    run_episode(env, teacher, learn=False, explore=False)
+    teacher.learning = False
+    run_episode(env, teacher, explore=False)
     assert teacher.t == t and teacher.n_updates == updates
     assert all(torch_equal(a, b) for a, b in zip(state, teacher.online.parameters(), strict=True))
 
@@ -173,6 +174,7 @@ def test_ablation_runs_every_variant_on_the_main_targets():
     config = replace(SMALL, interpolation_episodes=6, extrapolation_train_episodes=3, extrapolation_test_episodes=3)
     df = ex.run_ablation(config, "literal", 0)
     assert list(dict.fromkeys(df["teacher"])) == list(ex.ABLATION)
+    assert set(ex.ABLATION) <= set(teachers.REGISTRY)
     main_tasks = ex.run_interpolation(config, "literal", 0)["task"].tolist()
     for variant in ex.ABLATION:
         rows = df[(df["teacher"] == variant) & (df["experiment"] == "interpolation")]
@@ -180,16 +182,16 @@ def test_ablation_runs_every_variant_on_the_main_targets():
         assert len(df[(df["teacher"] == variant) & (df["experiment"] == "extrapolation")]) == 6
 
 
-def test_with_teacher_overrides():
-    variant = ex.with_teacher(SMALL, ex.ABLATION["mask-forced+time-aware"])
-    assert variant.teacher.mask_forced and variant.teacher.time_aware and not SMALL.teacher.mask_forced
+def test_a_variant_overrides_the_runs_teacher_config():
+    variant = teachers.make("mask-forced+time-aware", SMALL, 20, 0)
+    assert variant.config.mask_forced and variant.config.time_aware and not SMALL.teacher.mask_forced
+    assert variant.label == "mask-forced+time-aware" and teachers.make("paper", SMALL, 20, 0).config == SMALL.teacher
 
 
 def test_long_run_extends_the_variants_interpolation():
-    short = ex.with_teacher(SMALL, ex.ABLATION[ex.LONG_RUN_TEACHER])
     long = ex.run_long(replace(SMALL, long_episodes=60), "literal", 0)
     assert len(long) == 60 and set(long["teacher"]) == {ex.LONG_RUN_TEACHER}
-    first = ex.run_interpolation(short, "literal", 0, teacher=ex.LONG_RUN_TEACHER)
+    first = ex.run_interpolation(SMALL, "literal", 0, teacher=ex.LONG_RUN_TEACHER)
     # Same targets and paired baselines for the episodes both runs have; a longer exploration schedule.
     assert long["task"].tolist()[:20] == first["task"].tolist()
     assert long["baseline_cost"].tolist()[:20] == first["baseline_cost"].tolist()
@@ -208,14 +210,12 @@ def test_sensitivity_sweeps_the_goal_reward():
         assert (natural["phase"] == "sweep").all()
         # The shared paired baseline is exactly what the random run would have computed itself.
         alone = ex.run_curricula("x", config, df["reading"].iloc[0], 0, np.array(tasks), ["sweep"] * len(tasks),
-                                 RandomCurriculum(ex.curriculum_seed(0)),
-                                 learn=False)
+                                 RandomCurriculum(curriculum_seed(0)))
         assert random["baseline_cost"].tolist() == alone["baseline_cost"].tolist()
         assert random["cost"].tolist() == alone["cost"].tolist()
     assert at_zero["baseline_cost"].tolist() != at_five["baseline_cost"].tolist()
     # R = 0 is the literal reading: the sweep's teacher rows are the ablation variant's own.
     teacher = at_zero[at_zero["teacher"] == ex.LONG_RUN_TEACHER]
-    variant = ex.run_interpolation(ex.with_teacher(config, ex.ABLATION[ex.LONG_RUN_TEACHER]), "literal", 0,
-                                   teacher=ex.LONG_RUN_TEACHER)
+    variant = ex.run_interpolation(config, "literal", 0, teacher=ex.LONG_RUN_TEACHER)
     columns = [c for c in SCHEMAS["curriculum"] if c != "reading"]
     pd.testing.assert_frame_equal(teacher[columns].reset_index(drop=True), variant[columns])

@@ -14,14 +14,14 @@ import pytest
 
 from curgen.results import SCHEMAS, ResultsError, write_csv
 from figures import fig1a, fig1b, fig1c
-from figures.curves import WINDOW, band, effective_window, moving_average, seed_matrix, smoothed_band
+from figures.style import SMOOTHING, band, effective_window, moving_average, seed_matrix, smoothed_band
 
 MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").glob("*.py") if p.stem != "__init__"))
 """Every module of figures/."""
-HELPERS = ("curves", "style")
+HELPERS = ("style",)
 """Modules of figures/ that draw no figure of their own."""
 # Modules that run (or build) experiments: a figure must be redrawable from committed CSVs alone.
-RUNNING = ("curgen.experiments", "curgen.cmdp", "curgen.teacher", "curgen.student", "curgen.runner", "torch")
+RUNNING = ("curgen.experiments", "curgen.cmdp", "curgen.teachers", "curgen.student", "curgen.runner", "torch")
 
 
 def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_train: int | None = None):
@@ -68,9 +68,9 @@ def test_moving_average_by_hand():
 
 
 def test_effective_window_shrinks_only_for_short_runs():
-    assert effective_window(2000) == WINDOW == 50
-    assert effective_window(5 * WINDOW) == WINDOW
-    assert effective_window(5 * WINDOW - 1) == (5 * WINDOW - 1) // 5
+    assert effective_window(2000) == SMOOTHING == 50
+    assert effective_window(5 * SMOOTHING) == SMOOTHING
+    assert effective_window(5 * SMOOTHING - 1) == (5 * SMOOTHING - 1) // 5
     assert effective_window(12) == 2 and effective_window(3) == 1
 
 
@@ -137,23 +137,23 @@ def _assert_pngs(paths, expected):
 
 
 def test_fig1b_main_draws_one_png_per_reading(interpolation_csv, tmp_path):
-    paths = fig1b.main(interpolation_csv, tmp_path / "figures")
+    paths = fig1b.main(interpolation_csv.parent, tmp_path / "figures")
     _assert_pngs(paths, ["fig1b_literal.png", "fig1b_goal-reward.png"])
 
 
 def test_fig1c_main_draws_one_png_per_reading(extrapolation_csv, tmp_path):
-    paths = fig1c.main(extrapolation_csv, tmp_path / "figures")
+    paths = fig1c.main(extrapolation_csv.parent, tmp_path / "figures")
     _assert_pngs(paths, ["fig1c_literal.png", "fig1c_goal-reward.png"])
 
 
-def test_fig1a_main_ignores_the_csv(tmp_path):
-    paths = fig1a.main(tmp_path / "does-not-exist.csv", tmp_path / "figures")
+def test_fig1a_main_ignores_the_results(tmp_path):
+    paths = fig1a.main(tmp_path / "does-not-exist", tmp_path / "figures")
     _assert_pngs(paths, ["fig1a.png"])
 
 
 def test_figures_redraw_to_identical_bytes(extrapolation_csv, tmp_path):
-    first = [p.read_bytes() for p in fig1c.main(extrapolation_csv, tmp_path / "a")]
-    second = [p.read_bytes() for p in fig1c.main(extrapolation_csv, tmp_path / "b")]
+    first = [p.read_bytes() for p in fig1c.main(extrapolation_csv.parent, tmp_path / "a")]
+    second = [p.read_bytes() for p in fig1c.main(extrapolation_csv.parent, tmp_path / "b")]
     assert first == second
 
 
@@ -170,19 +170,21 @@ def test_plot_wants_one_reading():
         fig1b.plot(df)
 
 
-@pytest.mark.parametrize("module", [fig1b, fig1c])
-def test_damaged_csv_raises_results_error(module, interpolation_csv, tmp_path):
+@pytest.mark.parametrize(("module", "experiment"), [(fig1b, "interpolation"), (fig1c, "extrapolation")])
+def test_damaged_csv_raises_results_error(module, experiment, interpolation_csv, tmp_path):
     lines = interpolation_csv.read_text().splitlines()
-    damaged = tmp_path / "damaged.csv"
+    damaged = tmp_path / "damaged" / f"{experiment}.csv"
+    damaged.parent.mkdir()
     damaged.write_text("\n".join([lines[0], lines[1].replace(",False,", ",maybe,"), *lines[2:]]) + "\n")
     with pytest.raises(ResultsError, match="column 'capped'"):
-        module.main(damaged, tmp_path / "figures")
-    truncated = tmp_path / "truncated.csv"
+        module.main(damaged.parent, tmp_path / "figures")
+    truncated = tmp_path / "truncated" / f"{experiment}.csv"
+    truncated.parent.mkdir()
     truncated.write_text(lines[0].rsplit(",", 1)[0] + "\n" + "\n".join(lines[1:3]) + "\n")
     with pytest.raises(ResultsError, match="do not match the schema"):
-        module.main(truncated, tmp_path / "figures")
+        module.main(truncated.parent, tmp_path / "figures")
     with pytest.raises(ResultsError, match="file not found"):
-        module.main(tmp_path / "missing.csv", tmp_path / "figures")
+        module.main(tmp_path / "missing", tmp_path / "figures")
 
 
 def test_figure_modules_import_no_experiment_code(repo):
@@ -199,10 +201,27 @@ def test_figure_modules_import_no_experiment_code(repo):
 
 
 def test_every_figure_module_is_registered():
-    from figures import FIGURES
+    from curgen.experiments import EXPERIMENTS
 
-    registered = [name for names in FIGURES.values() for name in names]
+    registered = [name for e in EXPERIMENTS.values() for name in e.figures]
     assert sorted(registered) == sorted(set(MODULES) - set(HELPERS))
+
+
+def test_figure_modules_keep_the_contract_and_import_no_other_figure_or_the_report(repo):
+    """Every figure module has plot and main(results_dir, figures_dir); none imports another figure module or
+    curgen.report (what they share is figures.style)."""
+    import importlib
+    import inspect
+
+    for name in sorted(set(MODULES) - set(HELPERS)):
+        module = importlib.import_module(f"figures.{name}")
+        assert callable(module.plot), name
+        assert list(inspect.signature(module.main).parameters) == ["results_dir", "figures_dir"], name
+        tree = ast.parse((repo / "figures" / f"{name}.py").read_text())
+        imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module}
+        imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+        others = {m for m in imported if m.startswith("figures.") and m != "figures.style"}
+        assert not others and "curgen.report" not in imported, (name, imported)
 
 
 def _relabel(frame, experiment, teacher, phase=None):
@@ -217,7 +236,7 @@ def test_ablation_main_draws_one_png_per_reading(interpolation_csv, extrapolatio
     frames = [_relabel(curriculum_frame("interpolation", n_seeds=2), "interpolation", "mask-forced"),
               _relabel(curriculum_frame("extrapolation", n_train=12, n_seeds=2), "extrapolation", "mask-forced")]
     write_csv(pd.concat(frames, ignore_index=True), results / "ablation.csv", SCHEMAS["curriculum"])
-    paths = ablation.main(results / "ablation.csv", tmp_path / "figures")
+    paths = ablation.main(results, tmp_path / "figures")
     _assert_pngs(paths, ["ablation_literal.png", "ablation_goal-reward.png"])
 
 
@@ -227,7 +246,7 @@ def test_zero_shot_main_and_ratios(tmp_path):
     frames = [_relabel(curriculum_frame("zero-shot"), "zero-shot", t, "zero-shot") for t in ("paper", "natural")]
     df = pd.concat(frames, ignore_index=True)
     write_csv(df, tmp_path / "zero-shot.csv", SCHEMAS["curriculum"])
-    _assert_pngs(zero_shot.main(tmp_path / "zero-shot.csv", tmp_path / "figures"), ["zero_shot.png"])
+    _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])
     table = zero_shot.ratios(df[df["reading"] == "literal"])
     part = df[(df["reading"] == "literal") & (df["teacher"] == "paper")]
     by_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
@@ -239,12 +258,13 @@ def test_zero_shot_main_and_ratios(tmp_path):
 def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_csv, tmp_path):
     natural = _relabel(curriculum_frame("interpolation"), "interpolation", "natural")
     write_csv(natural, interpolation_csv.with_name("natural.csv"), SCHEMAS["curriculum"])
-    _assert_pngs(fig1b.main(interpolation_csv, tmp_path / "figures"), ["fig1b_literal.png", "fig1b_goal-reward.png"])
-    from figures import curves
+    paths = fig1b.main(interpolation_csv.parent, tmp_path / "figures")
+    _assert_pngs(paths, ["fig1b_literal.png", "fig1b_goal-reward.png"])
+    from figures import style
 
-    found = curves.companions(interpolation_csv, "interpolation")
+    found = style.companions(interpolation_csv.parent, "interpolation")
     assert set(found) == {"natural"} and len(found["natural"]) == len(natural)
-    assert curves.companions(interpolation_csv, "extrapolation")["natural"].empty  # other run's targets only
+    assert style.companions(interpolation_csv.parent, "extrapolation")["natural"].empty  # other run's targets only
     rows = curriculum_frame("interpolation")
     literal = rows[rows["reading"] == "literal"]
     with_natural = fig1b.plot(literal, others={"natural": natural[natural["reading"] == "literal"]})
@@ -266,7 +286,7 @@ def test_sensitivity_main_and_ratios(tmp_path):
                        "interpolation", "mask-forced+time-aware").assign(reading="R=0")
     df = pd.concat([*frames, teacher], ignore_index=True)
     write_csv(df, tmp_path / "sensitivity.csv", SCHEMAS["curriculum"])
-    _assert_pngs(sensitivity.main(tmp_path / "sensitivity.csv", tmp_path / "figures"), ["sensitivity.png"])
+    _assert_pngs(sensitivity.main(tmp_path, tmp_path / "figures"), ["sensitivity.png"])
     table = sensitivity.ratios(df)
     assert len(table) == (2 * 2 + 1) * len(sensitivity.RELATIONS)
     # A learning teacher's ratio is over its last LAST episodes; a fixed curriculum's over every task.
@@ -286,8 +306,8 @@ def test_long_run_main_draws_beside_the_ablation_run(tmp_path):
     long = _relabel(curriculum_frame("interpolation", n_episodes=60), "interpolation", teacher)
     ablation = _relabel(curriculum_frame("interpolation", n_episodes=20), "interpolation", teacher)
     write_csv(long, tmp_path / "long-run.csv", SCHEMAS["curriculum"])
-    _assert_pngs(long_run.main(tmp_path / "long-run.csv", tmp_path / "figures"), ["long_run.png"])
+    _assert_pngs(long_run.main(tmp_path, tmp_path / "figures"), ["long_run.png"])
     axes = long_run.plot(long, ablation)
     assert [len(ax.get_lines()) for ax in axes] == [3, 3]  # two runs and the line at 1
     write_csv(ablation, tmp_path / "ablation.csv", SCHEMAS["curriculum"])
-    _assert_pngs(long_run.main(tmp_path / "long-run.csv", tmp_path / "figures"), ["long_run.png"])
+    _assert_pngs(long_run.main(tmp_path, tmp_path / "figures"), ["long_run.png"])

@@ -16,7 +16,8 @@ from dataclasses import replace
 import pytest
 
 from curgen.config import QUICK, RunConfig
-from curgen.runner import Unit, check_unit, expected_rows, plan, seeds_of, unit_key, unit_path
+from curgen.experiments import EXPERIMENTS
+from curgen.units import Unit, check_unit, expected_rows, plan, unit_key, unit_path
 from tests.conftest import replicate
 
 QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
@@ -252,7 +253,8 @@ def test_plan_of_the_studies():
     assert expected_rows(sweep[0], QUICK) == 2 * n + QUICK.interpolation_episodes  # the teacher runs at R = 0
     assert expected_rows(sweep[1], QUICK) == 2 * n
     assert expected_rows(Unit("long-run", "literal", 0), QUICK) == QUICK.long_episodes
-    assert seeds_of(RunConfig(), "sensitivity") == range(3) and seeds_of(RunConfig(), "long-run") == range(5)
-    assert seeds_of(replace(RunConfig(), seeds=2), "long-run") == range(2)
+    assert EXPERIMENTS["sensitivity"].seeds(RunConfig()) == range(3)
+    assert EXPERIMENTS["long-run"].seeds(RunConfig()) == range(5)
+    assert EXPERIMENTS["long-run"].seeds(replace(RunConfig(), seeds=2)) == range(2)
     assert unit_key(Unit("sensitivity", "R=0", 0), replace(QUICK, sensitivity_teacher_rewards=())) != \
         unit_key(sweep[0], QUICK)

@@ -112,7 +112,7 @@ def test_start_next_to_goal_learns_the_direct_move():
     student = Student(StudentConfig(goal_reward=10.0))
     result = student.train(gw.target_task(start, goal), seed=11)
     assert not result.capped and result.episodes >= 5 and result.steps >= result.episodes
-    assert int(np.argmax(student.q[start])) == gw.ACTIONS.index("right")
+    assert int(np.argmax(student.q[start])) == gw.MOVE_NAMES.index("right")
 
 
 def test_eq2_equality_counts_as_converged():
@@ -130,8 +130,8 @@ def test_eq2_gap_equal_to_delta_converges():
     assert Student().train(one_cell_task(0, 1), 0).episodes == 5
 
 
-def test_eq2_window():
-    assert Student(StudentConfig(window=3)).train(one_cell_task(1, 0), 0).episodes == 3
+def test_eq2_averages_the_last_convergence_episodes():
+    assert Student(StudentConfig(convergence_episodes=3)).train(one_cell_task(1, 0), 0).episodes == 3
 
 
 def test_cap_mid_episode():
@@ -142,9 +142,12 @@ def test_cap_mid_episode():
 def test_same_seed_same_result_other_seed_differs():
     task = gw.target_task(12, 87)
     a, b, c = Student(), Student(), Student()
-    assert a.train(task, 5) == b.train(task, 5)
+    a_result = a.train(task, 5)
+    assert a_result == b.train(task, 5)
     assert np.array_equal(a.q, b.q)
-    assert c.train(task, 6) != a.train(gw.target_task(12, 87), 5) or not np.array_equal(a.q, c.q)
+    # Another seed, from the same fresh start, takes other steps and ends with another Q-table.
+    other = c.train(task, 6)
+    assert other.steps != a_result.steps and not np.array_equal(a.q, c.q)
 
 
 def test_trace_horizon_does_not_change_costs():
@@ -162,7 +165,8 @@ def test_trace_horizon_does_not_change_costs():
 @pytest.mark.parametrize(("field", "value", "message"), [
     ("epsilon", 1.5, "epsilon"), ("epsilon", -0.1, "epsilon"), ("lam", 1.01, "lam"), ("lam", -1.0, "lam"),
     ("alpha", 0.0, "alpha"), ("alpha", -0.5, "alpha"), ("gamma", 2.0, "gamma"), ("max_steps", 0, "max_steps"),
-    ("window", 0, "window"), ("goal_reward", float("nan"), "goal_reward"), ("trace_horizon", 0, "trace_horizon"),
+    ("convergence_episodes", 0, "convergence_episodes"), ("goal_reward", float("nan"), "goal_reward"),
+    ("trace_horizon", 0, "trace_horizon"),
 ])
 def test_bad_config(field, value, message):
     with pytest.raises(ValueError, match=message):

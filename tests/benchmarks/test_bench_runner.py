@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import time
 
-from curgen.config import EXPERIMENTS, QUICK
-from curgen.runner import assemble, plan, run_units, unit_path, write_manifest, write_unit
+from curgen.config import QUICK
+from curgen.experiments import PAPER
+from curgen.provenance import write_manifest
+from curgen.runner import assemble, run_units
+from curgen.units import plan, unit_path, write_unit
 from tests.conftest import replicate
 
 
@@ -18,13 +21,13 @@ def test_runner_overhead(benchmark, repo, tmp_path):
     run = replicate(repo, "--quick", "--out", str(tmp_path))
     quick = time.perf_counter() - began
     assert run.returncode == 0, run.stderr
-    results, units = tmp_path / "results", plan(QUICK, EXPERIMENTS)
+    results, units = tmp_path / "results", plan(QUICK, PAPER)
 
     def overhead():
         summary = run_units(units, QUICK, results, workers=1)  # every unit validated and reused
         assert len(summary.reused) == len(units)
         assemble(units, QUICK, results)
-        write_manifest(results, QUICK, units, summary, ["--quick"], 1, None)
+        write_manifest(results, QUICK, units, summary, ["--quick"], "local, 1 worker(s)")
         for unit in units:  # the atomic writes (temp file, fsync, rename) a computing run makes
             path = unit_path(results, unit, QUICK)
             write_unit(path, path.read_bytes())

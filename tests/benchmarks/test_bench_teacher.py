@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 import torch
 
+from curgen.cmdp import N_ACTIONS, OBS_DIM
 from curgen.config import TeacherConfig
-from curgen.teacher import N_ACTIONS, OBS_DIM, DQNTeacher
+from curgen.teachers.dqn import DQNTeacher
 
 
 class _TorchAdam(torch.optim.Adam):
@@ -86,19 +87,17 @@ class _Timed:
 
 
 def _cmdp_training(n_episodes: int):
-    from curgen.cmdp import CurriculumEnv
-    from curgen.teacher import train
+    from curgen.cmdp import CurriculumEnv, run_episode
 
     env = _Timed(CurriculumEnv(reading="literal", seed=0))
     teacher = DQNTeacher(TeacherConfig(), planned_steps=n_episodes * 6, seed=0)
-    episodes = train(env, teacher, n_episodes)
+    episodes = [run_episode(env, teacher) for _ in range(n_episodes)]
     return env, sum(len(e) for e in episodes)
 
 
 def test_bench_one_cmdp_episode(benchmark, one_thread):
     """One curriculum from a fresh student, the teacher acting (and, past learning_starts, learning)."""
-    from curgen.cmdp import CurriculumEnv
-    from curgen.teacher import run_episode
+    from curgen.cmdp import CurriculumEnv, run_episode
 
     env = CurriculumEnv(reading="literal", seed=0)
     teacher = filled_teacher(TeacherConfig())

@@ -1,5 +1,6 @@
-"""Curriculum policies that are not learned, with the teacher's interface (`act`, `observe`, `epsilon`), so
-they run through the same CMDP harness as the DQN teacher: same tasks, same paired student seeds."""
+"""Curricula that are not learned: the natural (hand-designed) one and a uniformly random one. Both are
+`curgen.teachers.base.CurriculumPolicy`s, so they run through the same CMDP episode loop as every learned
+teacher: same tasks, same paired student seeds."""
 
 from __future__ import annotations
 
@@ -9,22 +10,11 @@ from curgen import gridworld as gw
 from curgen.cmdp import DYNAMIC, N_ACTIONS, TARGET
 
 
-def room_path(start_room: int, goal_room: int) -> list[int]:
-    """Rooms from start_room to goal_room along a shortest path of doors. Between diagonal rooms both paths
-    are two doors long; the tie is broken horizontally first (TL -> TR -> BR, BR -> BL -> TL, ...)."""
-    if start_room == goal_room:
-        return [start_room]
-    if frozenset((start_room, goal_room)) in gw.ADJACENT:
-        return [start_room, goal_room]
-    via = start_room ^ 1  # the room beside start_room in the same row (bit 0 of a room index is its column)
-    return [start_room, via, goal_room]
-
-
 def natural_actions(task_id: int) -> list[int]:
     """The hand-designed curriculum the paper's sources were built for ("use the static sources to navigate
     to the goal room, and follow with the dynamic source task to complete the path"), then the target."""
     start, goal = (int(c) for c in gw.TASKS[task_id])
-    rooms = room_path(gw.room_of(start), gw.room_of(goal))
+    rooms = gw.room_path(gw.room_of(start), gw.room_of(goal))
     hops = [gw.STATIC_SOURCES.index((a, b)) for a, b in zip(rooms, rooms[1:], strict=False)]
     return [*hops, DYNAMIC, TARGET]
 
@@ -33,25 +23,31 @@ class NaturalCurriculum:
     """Plays `natural_actions` of the episode's target; never explores, never learns."""
 
     epsilon = 0.0
+    learning = False
+
+    def __init__(self, label: str = "natural") -> None:
+        self.label = label
 
     def act(self, obs, info, explore: bool = True) -> int:
         actions = natural_actions(info["target"])
         return actions[min(info["n_sources"], len(actions) - 1)]
 
-    def observe(self, *args, **kwargs) -> None:
-        return None
+    def observe(self, *transition) -> None:
+        raise RuntimeError("the natural curriculum does not learn; the episode loop never calls observe")
 
 
 class RandomCurriculum:
     """Uniformly random CMDP actions (under the CMDP's own source cap), from its own seeded generator."""
 
     epsilon = 1.0
+    learning = False
 
-    def __init__(self, seed: int):
+    def __init__(self, seed: int, label: str = "random") -> None:
         self.rng = np.random.default_rng(seed)
+        self.label = label
 
     def act(self, obs, info, explore: bool = True) -> int:
         return int(self.rng.integers(N_ACTIONS))
 
-    def observe(self, *args, **kwargs) -> None:
-        return None
+    def observe(self, *transition) -> None:
+        raise RuntimeError("the random curriculum does not learn; the episode loop never calls observe")

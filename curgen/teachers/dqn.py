@@ -7,17 +7,17 @@ action-values (Figure 2). The learning parameters (`TeacherConfig`) are named af
 `deepq.learn`, and what the paper leaves open follows that code: Huber loss, double-Q targets, Adam with TF's
 epsilon, per-tensor gradient clipping, a linear epsilon schedule, uniform replay.
 
-The module has four layers, so each can be tested alone:
+The module has three layers, so each can be tested alone:
 
 - the network `TwoStreamQNetwork` and the input builder `features`;
 - pure functions `epsilon_at`, `double_q_target`, `huber_loss`, `clip_grad_per_tensor`;
-- the stateful `ReplayBuffer` and `DQNTeacher`;
-- the loops `run_episode` and `train`, which talk to the curriculum MDP only through Gymnasium's API.
+- the stateful `ReplayBuffer`, `FusedAdam` and `DQNTeacher`, a `curgen.teachers.base.CurriculumPolicy` that
+  `curgen.cmdp.run_episode` drives.
 
-The curriculum MDP's interface: an observation is float32 (404,), the student's scaled Q-table (400 values)
-then the target task's 4 scaled coordinates; the action space is Discrete(10); every `info` holds
-``"action_mask"`` (bool (10,), the actions allowed in the returned state) and ``"n_sources"`` (int, source
-tasks used so far this episode, 0..5); the reward is minus the (scaled) student steps.
+What the teacher reads of the curriculum MDP (`curgen.cmdp`): an observation float32 (404,), the student's
+scaled Q-table (400 values) then the target task's 4 scaled coordinates; ``info["action_mask"]`` (bool (10,),
+the actions allowed in the returned state) and ``info["n_sources"]`` (int, source tasks used so far this
+episode); the reward, minus the (scaled) student steps.
 
 Step convention (`DQNTeacher.observe`). Let t = 0, 1, 2, ... index the transitions observed. After storing
 transition t, and only while ``learning`` is on:
@@ -34,7 +34,7 @@ network is also a copy of the online one at construction, as Baselines' initial 
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -42,18 +42,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from curgen.cmdp import N_ACTIONS, OBS_DIM, Q_DIM, TASK_DIM
 from curgen.config import TeacherConfig
-
-Q_DIM = 400
-"""Q-table features in an observation: 100 cells x 4 student actions."""
-TASK_DIM = 4
-"""Target-task features in an observation: start (x, y) and goal (x, y)."""
-OBS_DIM = Q_DIM + TASK_DIM
-N_ACTIONS = 10
-"""The curriculum MDP's actions: 8 static sources, 1 dynamic source, the target (cmdp.py)."""
-MAX_SOURCES = 5
-"""Divisor of n_sources in the time-aware task features; the paper's cap of 5 sources per curriculum."""
-
 
 # --------------------------------------------------------------------------------------------------------
 # Network and its inputs
@@ -114,19 +104,20 @@ class TwoStreamQNetwork(nn.Module):
 
 
 def task_dim(config: TeacherConfig) -> int:
-    """Width of the task stream's input: 4 coordinates, plus n_sources / 5 when time-aware."""
+    """Width of the task stream's input: 4 coordinates, plus n_sources / max_sources when time-aware."""
     return TASK_DIM + 1 if config.time_aware else TASK_DIM
 
 
 def features(
-    obs: np.ndarray, n_sources: int | np.ndarray, config: TeacherConfig
+    obs: np.ndarray, n_sources: int | np.ndarray, config: TeacherConfig, max_sources: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """The network's inputs from observations.
 
     obs: float (..., 404), one observation or a batch; n_sources: int or int array (...,), the sources used
-    before the observation. Returns float32 arrays q_feat (..., 400), a view of obs, and task_feat
-    (..., task_dim(config)). Time-aware appends n_sources / 5 to the task features; goal-blind zeros the
-    whole task-stream input (the config's definition), the time feature included.
+    before the observation; max_sources: the CMDP's cap (`CMDPConfig.max_sources`). Returns float32 arrays
+    q_feat (..., 400), a view of obs, and task_feat (..., task_dim(config)). Time-aware appends
+    n_sources / max_sources, in [0, 1], to the task features; goal-blind zeros the whole task-stream input
+    (the config's definition), the time feature included.
     """
     obs = np.asarray(obs, dtype=np.float32)
     if obs.shape[-1] != OBS_DIM:
@@ -136,7 +127,7 @@ def features(
         return q_feat, np.zeros((*obs.shape[:-1], task_dim(config)), dtype=np.float32)
     task_feat = obs[..., Q_DIM:]
     if config.time_aware:
-        time = np.asarray(n_sources, dtype=np.float32)[..., None] / np.float32(MAX_SOURCES)
+        time = np.asarray(n_sources, dtype=np.float32)[..., None] / np.float32(max_sources)
         task_feat = np.concatenate([task_feat, np.broadcast_to(time, (*obs.shape[:-1], 1))], axis=-1)
     return q_feat, np.ascontiguousarray(task_feat)
 
@@ -289,18 +280,6 @@ class ReplayBuffer:
             self.next_obs[idx], self.next_n_sources[idx], self.done[idx], self.next_mask[idx],
         )  # fmt: skip
 
-    _ARRAYS = ("obs", "n_sources", "action", "reward", "next_obs", "next_n_sources", "done", "next_mask")
-
-    def state_dict(self) -> dict:
-        state = {name: getattr(self, name).copy() for name in self._ARRAYS}
-        state.update(pos=self.pos, size=self.size, rng=copy.deepcopy(self.rng.bit_generator.state))
-        return state
-
-    def load_state_dict(self, state: dict) -> None:
-        for name in self._ARRAYS:
-            getattr(self, name)[...] = state[name]
-        self.pos, self.size = int(state["pos"]), int(state["size"])
-        self.rng.bit_generator.state = copy.deepcopy(state["rng"])
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -336,13 +315,6 @@ class FusedAdam:
                            beta1=self.betas[0], beta2=self.betas[1], weight_decay=0.0, eps=self.eps,
                            amsgrad=False, maximize=False, grad_scale=None, found_inf=None)
 
-    def state_dict(self) -> dict:
-        return {"exp_avg": [t.clone() for t in self.exp_avg], "exp_avg_sq": [t.clone() for t in self.exp_avg_sq],
-                "steps": [t.clone() for t in self.steps]}
-
-    def load_state_dict(self, state: dict) -> None:
-        for name in ("exp_avg", "exp_avg_sq", "steps"):
-            torch._foreach_copy_(getattr(self, name), state[name])
 
 
 class DQNTeacher:
@@ -351,20 +323,24 @@ class DQNTeacher:
 
     config: TeacherConfig; planned_steps: the CMDP steps the run plans (sets the epsilon schedule's length
     through exploration_fraction); seed: the root of all the teacher's randomness, split by
-    `numpy.random.SeedSequence(seed).spawn(3)` into network init, exploration and replay sampling. Nothing
-    depends on the global torch or NumPy generators, and neither is advanced.
+    `numpy.random.SeedSequence(seed).spawn(3)` into network init, exploration and replay sampling; max_sources:
+    the CMDP's source cap, the time feature's divisor; label: its name in the results. Nothing depends on the
+    global torch or NumPy generators, and neither is advanced.
 
     Public state: ``t`` (transitions observed), ``n_updates`` (gradient steps), ``n_syncs`` (target syncs
-    after construction), ``learning`` (False: `observe` still stores and counts, but neither trains nor
-    syncs). Torch's thread count is the caller's business (one thread is fastest for these sizes).
+    after construction), ``learning`` (False: the episode loop no longer calls `observe`; called directly,
+    `observe` still stores and counts, but neither trains nor syncs). Torch's thread count is the caller's
+    business (one thread is fastest for these sizes).
     """
 
-    def __init__(self, config: TeacherConfig, planned_steps: int, seed: int) -> None:
+    def __init__(self, config: TeacherConfig, planned_steps: int, seed: int, max_sources: int = 5,
+                 label: str = "paper") -> None:
         if not (isinstance(planned_steps, int | np.integer) and planned_steps > 0):
             raise ValueError(f"planned_steps = {planned_steps!r} is not allowed: it must be a positive int")
         self.config = config
         self.planned_steps = int(planned_steps)
-        self.seed = seed
+        self.max_sources = int(max_sources)
+        self.label = label
         init_seq, explore_seq, buffer_seq = np.random.SeedSequence(seed).spawn(3)
         generator = torch.Generator().manual_seed(int(init_seq.generate_state(1, np.uint64)[0]))
         # fork_rng: nn.Linear's own reset draws from the global generator before our re-initialisation.
@@ -388,7 +364,7 @@ class DQNTeacher:
     @torch.no_grad()
     def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
         """The online network's action-values, float32 (10,), of one observation float32 (404,)."""
-        q_feat, task_feat = features(obs, info["n_sources"], self.config)
+        q_feat, task_feat = features(obs, info["n_sources"], self.config, self.max_sources)
         q = self.online(torch.from_numpy(q_feat)[None], torch.from_numpy(task_feat)[None])
         return q[0].numpy()
 
@@ -452,9 +428,9 @@ class DQNTeacher:
     def learn_step(self, batch: Batch) -> float:
         """One Adam step on the mean Huber loss of batch's TD errors; returns the loss before the step."""
         cfg = self.config
-        q_feat, task_feat = (torch.from_numpy(a) for a in features(batch.obs, batch.n_sources, cfg))
+        q_feat, task_feat = (torch.from_numpy(a) for a in features(batch.obs, batch.n_sources, cfg, self.max_sources))
         next_q_feat, next_task_feat = (
-            torch.from_numpy(a) for a in features(batch.next_obs, batch.next_n_sources, cfg)
+            torch.from_numpy(a) for a in features(batch.next_obs, batch.next_n_sources, cfg, self.max_sources)
         )
         with torch.no_grad():
             q_next_target = self.target(next_q_feat, next_task_feat)
@@ -474,86 +450,3 @@ class DQNTeacher:
         self.n_updates += 1
         return loss.item()
 
-    def state_dict(self) -> dict:
-        """Everything needed to continue a run identically: networks, optimizer, counters, generators and
-        the replay buffer."""
-        return {
-            "online": copy.deepcopy(self.online.state_dict()),
-            "target": copy.deepcopy(self.target.state_dict()),
-            "optimizer": copy.deepcopy(self.optimizer.state_dict()),
-            "rng": copy.deepcopy(self.rng.bit_generator.state),
-            "buffer": self.buffer.state_dict(),
-            "t": self.t,
-            "n_updates": self.n_updates,
-            "n_syncs": self.n_syncs,
-            "learning": self.learning,
-        }
-
-    def load_state_dict(self, state: dict) -> None:
-        self.online.load_state_dict(state["online"])
-        self.target.load_state_dict(state["target"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.rng.bit_generator.state = copy.deepcopy(state["rng"])
-        self.buffer.load_state_dict(state["buffer"])
-        self.t, self.n_updates, self.n_syncs = int(state["t"]), int(state["n_updates"]), int(state["n_syncs"])
-        self.learning = bool(state["learning"])
-
-
-# --------------------------------------------------------------------------------------------------------
-# Loops over a Gymnasium environment
-
-
-def _copy_info(info: dict) -> dict:
-    return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
-
-
-def run_episode(
-    env,
-    teacher: DQNTeacher,
-    options: dict | None = None,
-    learn: bool = True,
-    explore: bool = True,
-    seed: int | None = None,
-) -> list[dict]:
-    """One CMDP episode (one curriculum), through the Gymnasium API only: ``reset(seed, options)``, then
-    act, step and (if learn) observe until terminated or truncated.
-
-    learn=False does not call `observe`: the teacher, its step count and its epsilon stay untouched (frozen
-    zero-shot evaluation; pair it with explore=False). Returns one record per step: ``action`` (int),
-    ``reward`` (float, the CMDP's reward), ``epsilon`` (the rate act used; 0.0 without explore), ``loss``
-    (float or None), ``terminated``, ``truncated`` and ``info`` (a copy of the step's info dict).
-    """
-    obs, info = env.reset(seed=seed, options=options)
-    records = []
-    while True:
-        epsilon = teacher.epsilon if explore else 0.0
-        action = teacher.act(obs, info, explore=explore)
-        next_obs, reward, terminated, truncated, next_info = env.step(action)
-        # A step the environment overrode (the forced target after the source cap) is learned as the action
-        # it executed, so the replay buffer holds what happened, not what was asked.
-        executed = int(next_info.get("executed", action))
-        loss = teacher.observe(obs, info, executed, reward, next_obs, next_info, terminated) if learn else None
-        records.append({
-            "action": action, "reward": float(reward), "epsilon": epsilon, "loss": loss,
-            "terminated": bool(terminated), "truncated": bool(truncated), "info": _copy_info(next_info),
-        })  # fmt: skip
-        if terminated or truncated:
-            return records
-        obs, info = next_obs, next_info
-
-
-def train(
-    env,
-    teacher: DQNTeacher,
-    n_episodes: int,
-    options: dict | Callable[[int], dict | None] | None = None,
-    learn: bool = True,
-    explore: bool = True,
-) -> list[list[dict]]:
-    """n_episodes calls of `run_episode`; options is one dict for all episodes or a function of the episode
-    index (e.g. the episode's target task). Returns each episode's records."""
-    episodes = []
-    for i in range(n_episodes):
-        episode_options = options(i) if callable(options) else options
-        episodes.append(run_episode(env, teacher, episode_options, learn=learn, explore=explore))
-    return episodes

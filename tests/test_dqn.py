@@ -1,4 +1,4 @@
-"""Tests of curgen/teacher.py: network structure, hand-worked targets and losses, the epsilon schedule, the
+"""Tests of curgen/teachers/dqn.py: network structure, hand-worked targets and losses, the epsilon schedule, the
 learn/sync step convention, gradient clipping, replay, determinism, and an end-to-end episode loop."""
 
 from __future__ import annotations
@@ -11,11 +11,12 @@ import pytest
 import torch
 from torch import nn
 
+from curgen.cmdp import N_ACTIONS, OBS_DIM, run_episode
 from curgen.config import TeacherConfig
-from curgen.teacher import (
-    N_ACTIONS,
-    OBS_DIM,
+from curgen.teachers.base import CurriculumPolicy
+from curgen.teachers.dqn import (
     DQNTeacher,
+    FusedAdam,
     ReplayBuffer,
     TwoStreamQNetwork,
     clip_grad_per_tensor,
@@ -23,8 +24,6 @@ from curgen.teacher import (
     epsilon_at,
     features,
     huber_loss,
-    run_episode,
-    train,
 )
 
 SMALL = TeacherConfig(hidden=16, batch_size=8, learning_starts=5, target_network_update_freq=3)
@@ -146,20 +145,20 @@ def test_fresh_network_outputs_the_final_bias_when_a_stream_is_zero():
 
 def test_features():
     obs = np.arange(OBS_DIM, dtype=np.float32) / 1000
-    q, t = features(obs, 3, TeacherConfig())
+    q, t = features(obs, 3, TeacherConfig(), 5)
     assert q.shape == (400,) and t.shape == (4,) and q.dtype == t.dtype == np.float32
     np.testing.assert_array_equal(t, obs[400:])
-    _, t = features(obs, 3, TeacherConfig(time_aware=True))
+    _, t = features(obs, 3, TeacherConfig(time_aware=True), 5)
     np.testing.assert_allclose(t, [*obs[400:], 0.6])
-    q, t = features(obs, 3, TeacherConfig(goal_blind=True))
+    q, t = features(obs, 3, TeacherConfig(goal_blind=True), 5)
     np.testing.assert_array_equal(q, obs[:400])
     assert t.shape == (4,) and not t.any()
     batch = np.stack([obs, obs])
-    q, t = features(batch, np.array([0, 5]), TeacherConfig(time_aware=True))
+    q, t = features(batch, np.array([0, 5]), TeacherConfig(time_aware=True), 5)
     assert q.shape == (2, 400) and t.shape == (2, 5)
     np.testing.assert_allclose(t[:, 4], [0.0, 1.0])
     with pytest.raises(ValueError):
-        features(np.zeros(10, np.float32), 0, TeacherConfig())
+        features(np.zeros(10, np.float32), 0, TeacherConfig(), 5)
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -377,21 +376,41 @@ def test_same_seed_same_teacher_other_seed_differs():
     assert actions != actions3 and not same(weights, weights3)
 
 
-def test_state_dict_resumes_identically():
-    a = DQNTeacher(SMALL, planned_steps=40, seed=0)
-    transitions = fake_transitions(30)
-    for tr in transitions[:15]:
-        a.observe(*tr)
-    b = DQNTeacher(SMALL, planned_steps=40, seed=99)
-    b.load_state_dict(a.state_dict())
-    for tr in transitions[15:]:
+def test_a_teacher_is_a_function_of_its_seed_and_what_it_saw_step_by_step():
+    """Two teachers of one seed fed the same transitions agree after every step, in action, loss and both
+    networks' weights (not only at the end), whatever else ran between their steps."""
+    a, b = DQNTeacher(SMALL, planned_steps=40, seed=5), DQNTeacher(SMALL, planned_steps=40, seed=5)
+    other = DQNTeacher(SMALL, planned_steps=40, seed=6)
+    losses = 0
+    for tr in fake_transitions(30):
         assert a.act(tr[0], tr[1]) == b.act(tr[0], tr[1])
-        assert a.observe(*tr) == b.observe(*tr)
-    assert same(params(a.online), params(b.online)) and same(params(a.target), params(b.target))
+        other.observe(*tr)  # another teacher learning in between shares no state with them
+        loss = a.observe(*tr)
+        assert loss == b.observe(*tr)
+        losses += loss is not None
+        assert same(params(a.online), params(b.online)) and same(params(a.target), params(b.target))
+    assert losses == 30 - SMALL.learning_starts and a.n_syncs == b.n_syncs > 0
+
+
+def test_the_teachers_implement_the_policy_interface():
+    teacher = DQNTeacher(SMALL, planned_steps=40, seed=0, label="variant")
+    assert isinstance(teacher, CurriculumPolicy) and teacher.label == "variant" and teacher.learning
+
+
+def test_time_feature_divides_by_the_cmdp_cap():
+    obs = np.zeros(OBS_DIM, np.float32)
+    _, five = features(obs, 2, TeacherConfig(time_aware=True), 5)
+    _, eight = features(obs, 2, TeacherConfig(time_aware=True), 8)
+    assert five[-1] == np.float32(2) / np.float32(5) and eight[-1] == np.float32(2) / np.float32(8)
 
 
 # --------------------------------------------------------------------------------------------------------
 # End to end
+
+
+def train(env, teacher, n_episodes, options=None):
+    """n_episodes of `run_episode`; options: a function of the episode index, or None."""
+    return [run_episode(env, teacher, options(i) if options else None) for i in range(n_episodes)]
 
 
 def test_run_episode_end_to_end():
@@ -416,10 +435,11 @@ def test_run_episode_end_to_end():
     assert all(np.isfinite(r["loss"]) for e in episodes for r in e if r["loss"] is not None)
 
     frozen = params(teacher.online), teacher.t
-    records = run_episode(env, teacher, learn=False, explore=False)
+    teacher.learning = False
+    records = run_episode(env, teacher, explore=False)
     assert teacher.t == frozen[1] and same(params(teacher.online), frozen[0])
     assert all(r["epsilon"] == 0.0 and r["loss"] is None for r in records)
-    again = run_episode(env, teacher, learn=False, explore=False)
+    again = run_episode(env, teacher, explore=False)
     assert [r["action"] for r in again] == [r["action"] for r in records]
 
 
@@ -436,8 +456,6 @@ def test_run_episode_is_deterministic():
 
 
 def test_fused_adam_equals_torch_adam_bit_for_bit():
-    from curgen.teacher import FusedAdam
-
     torch.manual_seed(0)
     ours = [torch.randn(5, 3, requires_grad=True), torch.randn(7, requires_grad=True)]
     theirs = [p.detach().clone().requires_grad_(True) for p in ours]

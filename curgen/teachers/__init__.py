@@ -1,0 +1,130 @@
+"""Teachers: every curriculum policy, learned or fixed, by name.
+
+A teacher is a `curgen.teachers.base.CurriculumPolicy`; ``REGISTRY`` maps its name to a factory
+``(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy`` (``seed`` is the run's seed; the
+factory derives the teacher's own seeds from it). `make` builds one by name and labels it with that name, which
+is what the results' ``teacher`` column, the CLI's ``--teacher`` and the report read.
+
+Adding a teacher is one module under ``curgen/teachers/`` with a factory, plus one line in ``REGISTRY``; a
+teacher in a file of your own is `load`ed by ``python replicate.py --teacher FILE.py:FACTORY`` (README, "Add
+your own teacher").
+
+The DQN variants are factories over `TeacherConfig` overrides, so one class serves the paper's teacher and every
+ablation variant; torch is imported only when a DQN is built, so the fixed curricula never load it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import sys
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+from curgen.config import RunConfig
+from curgen.seeding import curriculum_seed, teacher_seed
+from curgen.teachers.base import CurriculumPolicy
+from curgen.teachers.fixed import NaturalCurriculum, RandomCurriculum
+
+Factory = Callable[[RunConfig, int, int], CurriculumPolicy]
+"""(run config, CMDP episodes the run plans, run seed) -> a fresh policy."""
+
+
+def dqn(**overrides) -> Factory:
+    """A factory of the paper's two-stream DQN teacher (`curgen.teachers.dqn.DQNTeacher`) with the run's
+    `TeacherConfig` and these field overrides, planning ``planned_episodes`` CMDP episodes of at most
+    max_sources + 1 steps (the epsilon schedule's length)."""
+
+    def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
+        import torch
+
+        from curgen.teachers.dqn import DQNTeacher
+
+        # One thread: at these sizes a second one only adds overhead, the runner's worker processes are the
+        # parallelism, and a teacher's arithmetic then cannot depend on the machine's core count.
+        torch.set_num_threads(1)
+        max_sources = config.cmdp.max_sources
+        return DQNTeacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
+                          seed=teacher_seed(seed), max_sources=max_sources)
+
+    return factory
+
+
+def natural(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
+    """The hand-designed curriculum (`fixed.natural_actions`)."""
+    return NaturalCurriculum()
+
+
+def uniform(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
+    """Uniformly random actions, seeded from the run seed."""
+    return RandomCurriculum(curriculum_seed(seed))
+
+
+REGISTRY: dict[str, Factory] = {
+    "paper": dqn(),
+    "mask-forced": dqn(mask_forced=True),
+    "time-aware": dqn(time_aware=True),
+    "mask-forced+time-aware": dqn(mask_forced=True, time_aware=True),
+    "slow-exploration": dqn(exploration_steps=3000),
+    "learning-starts-1000": dqn(learning_starts=1000),
+    "goal-blind": dqn(goal_blind=True),
+    "natural": natural,
+    "random": uniform,
+}
+"""Teacher name -> factory. The DQN variants after "paper" are the ablation's (paper.md, "Teacher ablation");
+"goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises."""
+
+
+def make(name: str, config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
+    """A fresh teacher ``name`` for a run of ``planned_episodes`` CMDP episodes under run seed ``seed``,
+    labelled ``name``."""
+    if name not in REGISTRY:
+        raise ValueError(f"teacher {name!r} is unknown: choose from {', '.join(REGISTRY)}, or give FILE.py:FACTORY")
+    policy = REGISTRY[name](config, planned_episodes, seed)
+    policy.label = name
+    return policy
+
+
+def resolve(spec: str) -> str:
+    """The registry name of a teacher given as a name or as ``FILE.py:FACTORY`` (`load`ed first)."""
+    return spec if spec in REGISTRY else load(spec)
+
+
+def load(spec: str) -> str:
+    """Register the factory ``FACTORY`` of a Python file given as ``FILE.py:FACTORY`` under the name
+    ``FACTORY``, and return that name. Loading the same spec again is a no-op, so worker processes can call it
+    for every unit. Raises ValueError, one line, for a missing file, a file that fails to import, or a factory
+    that is not there or not callable."""
+    path_text, sep, name = spec.rpartition(":")
+    path = Path(path_text)
+    if not sep or not name.isidentifier() or path.suffix != ".py":
+        raise ValueError(f"teacher {spec!r} is not allowed: give a registered name or FILE.py:FACTORY")
+    if not path.is_file():
+        raise ValueError(f"teacher {spec!r}: {str(path)!r} is not a file")
+    module_name = f"curgen_user_teacher_{source_hash(path)}"
+    module = sys.modules.get(module_name)
+    if module is None:
+        loader_spec = importlib.util.spec_from_file_location(module_name, path)
+        module = importlib.util.module_from_spec(loader_spec)
+        try:
+            loader_spec.loader.exec_module(module)
+        except Exception as error:  # a user's file: report any failure in one line
+            raise ValueError(f"teacher {spec!r}: importing {str(path)!r} failed: "
+                             f"{type(error).__name__}: {error}") from None
+        sys.modules[module_name] = module
+    factory = getattr(module, name, None)
+    if not callable(factory):
+        raise ValueError(f"teacher {spec!r}: {str(path)!r} defines no callable {name!r}")
+    if name in REGISTRY and REGISTRY[name] is not factory and name in _BUILT_IN:
+        raise ValueError(f"teacher {spec!r}: {name!r} is a built-in teacher's name; rename the factory")
+    REGISTRY[name] = factory
+    return name
+
+
+def source_hash(path: Path) -> str:
+    """12 hex digits of SHA-256 of a file's bytes: a user teacher's part of its results' cache keys."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:12]
+
+
+_BUILT_IN = frozenset(REGISTRY)
