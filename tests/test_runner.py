@@ -130,6 +130,61 @@ def test_ctrl_c_stops_cleanly(repo, tmp_path):
     assert not list((out / "results").glob("units/*/.*.tmp"))
 
 
+def children_of(pid: int) -> set[int]:
+    """PIDs of the live child processes of ``pid`` (Linux /proc)."""
+    found = set()
+    for task in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{task}/children") as f:
+            found |= {int(c) for c in f.read().split()}
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(") ")[1][0] != "Z"  # a zombie has ended; only its exit status is left
+    except FileNotFoundError:
+        return False
+
+
+def start_long_run(repo, out):
+    """A run of two workers on four units long enough to be stopped mid-run, once its workers are computing."""
+    process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), "--quick", "--only", "interpolation",
+                                "--interpolation-episodes", "400", "--workers", "2", "--out", str(out)], cwd=repo,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    workers: set[int] = set()
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.1)
+        workers = {c for c in children_of(process.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()}
+    assert len(workers) == 2, "the run should have started its two workers"
+    return process, children_of(process.pid)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_sigterm_ends_the_workers_and_says_how_to_resume(repo, tmp_path):
+    process, children = start_long_run(repo, tmp_path / "terminated")
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 143, stderr
+    assert "terminated" in stderr and "run the same command again to resume" in stderr and "Traceback" not in stderr
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(alive(c) for c in children):
+        time.sleep(0.1)
+    assert not [c for c in children if alive(c)], "a worker or the resource tracker outlived the run"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_worker_ends_by_itself_when_its_parent_dies(repo, tmp_path):
+    process, children = start_long_run(repo, tmp_path / "orphaned")
+    process.kill()  # SIGKILL: the parent can do nothing; the workers must notice on their own
+    process.communicate(timeout=60)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(alive(c) for c in children):
+        time.sleep(0.1)
+    assert not [c for c in children if alive(c)], "a worker kept computing for a dead parent"
+
+
 def test_manifest(uninterrupted):
     manifest = json.loads((uninterrupted / "results" / "manifest.json").read_text())
     entry = manifest["experiments"]["interpolation"]
@@ -160,6 +215,10 @@ def test_manifest(uninterrupted):
     (["--figures-only", "--fresh"], "cannot be combined"),
     (["--quick", "--bogus"], "unrecognized arguments"),
     (["--seeds"], "expected one argument"),
+    (["--seeds", "99999999999999999999"], "up to 1,000"),
+    (["--interpolation-episodes", "100001"], "up to 100,000"),
+    (["--workers", "100000"], "up to 256"),
+    (["--teacher", "nobody"], "is unknown"),
 ])
 def test_bad_input_one_line_exit_2_nothing_touched(repo, tmp_path, args, message):
     out = tmp_path / "out"
@@ -186,6 +245,31 @@ def test_out_not_writable(repo, tmp_path):
         locked.mkdir(mode=0o500)
         run = replicate(repo, "--quick", "--out", str(locked / "sub"))
         assert run.returncode == 2 and "not writable" in run.stderr
+
+
+@pytest.mark.parametrize("out", ["/proc/nonexistent/x", "/dev/null/x"])
+def test_out_that_cannot_be_created(repo, out):
+    run = replicate(repo, "--quick", "--out", out)
+    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and out in run.stderr, run.stderr
+    assert "Traceback" not in run.stderr
+
+
+def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
+    from curgen.backends import usable_cores
+
+    run = replicate(repo, "--quick", "--only", "baseline", "--workers", "64", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    units = 4  # two readings x two seeds
+    capped = min(usable_cores(), units)
+    assert f"--workers 64 capped at {capped}" in run.stderr and f"on {capped} worker(s)" in run.stderr
+
+
+def test_report_write_to_a_bad_path_is_one_line(repo, tmp_path):
+    for path in ("/nonexistent/paper.md", str(tmp_path)):
+        run = subprocess.run([sys.executable, "-m", "curgen.report", "--write", path], cwd=repo,
+                             capture_output=True, text=True, timeout=120)
+        assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and path in run.stderr, run.stderr
+        assert "Traceback" not in run.stderr
 
 
 def test_figures_only_on_damaged_csv(repo, tmp_path, uninterrupted):

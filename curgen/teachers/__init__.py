@@ -88,7 +88,11 @@ def make(name: str, config: RunConfig, planned_episodes: int, seed: int) -> Curr
 
 def resolve(spec: str) -> str:
     """The registry name of a teacher given as a name or as ``FILE.py:FACTORY`` (`load`ed first)."""
-    return spec if spec in REGISTRY else load(spec)
+    if spec in REGISTRY:
+        return spec
+    if ":" not in spec:
+        raise ValueError(f"teacher {spec!r} is unknown: choose from {', '.join(REGISTRY)}, or give FILE.py:FACTORY")
+    return load(spec)
 
 
 def load(spec: str) -> str:

@@ -1,0 +1,104 @@
+"""curgen.stats against cases computed by hand: the bootstrap, the paired ratio, the crossing episode and the
+verdict rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from curgen.stats import (
+    Interval,
+    bootstrap_ci,
+    crossing,
+    first_stays_below,
+    last_episodes,
+    paired_ratio,
+    ratio_of_means,
+    resample_seeds,
+    verdict,
+)
+
+
+def test_a_constant_sample_has_a_zero_width_interval():
+    assert bootstrap_ci([4.0, 4.0, 4.0, 4.0]) == Interval(4.0, 4.0, 4.0)
+
+
+def test_two_seeds_give_exactly_three_distinct_resamples():
+    picks = resample_seeds(2, 10_000)
+    means = {float(np.mean(np.array([1.0, 3.0])[p])) for p in picks}
+    assert means == {1.0, 2.0, 3.0}  # (1, 1), (1, 3) or (3, 1), (3, 3)
+    estimate, low, high = bootstrap_ci([1.0, 3.0])
+    assert (estimate, low, high) == (2.0, 1.0, 3.0)  # the 2.5% and 97.5% quantiles fall on the extremes
+
+
+def test_one_seed_has_no_interval():
+    estimate, low, high = bootstrap_ci([5.0])
+    assert estimate == 5.0 and np.isnan(low) and np.isnan(high)
+    with pytest.raises(ValueError, match="at least one seed"):
+        bootstrap_ci([])
+
+
+def test_resamples_are_reproducible_and_seeded():
+    a, b = resample_seeds(5, 100), resample_seeds(5, 100)
+    assert a.shape == (100, 5) and np.array_equal(a, b) and a.min() >= 0 and a.max() <= 4
+    assert not np.array_equal(a, resample_seeds(5, 100, seed=1))
+
+
+def test_paired_ratio_is_a_ratio_of_per_seed_means():
+    # Seed 0: costs 2, 4 (mean 3) against baselines 1, 3 (mean 2); seed 1: cost 6 against baseline 2.
+    df = pd.DataFrame({"seed": [0, 0, 1], "cost": [2, 4, 6], "baseline_cost": [1, 3, 2]})
+    ratio = paired_ratio(df)
+    assert ratio.estimate == pytest.approx((3 + 6) / 2 / ((2 + 2) / 2))
+    # Resamples: both seed 0 (3 / 2), both seed 1 (6 / 2), one of each (4.5 / 2).
+    assert (ratio.low, ratio.high) == (1.5, 3.0)
+    assert ratio_of_means(np.array([[3.0, 2.0], [6.0, 2.0]])) == 2.25
+
+
+def test_first_stays_below():
+    assert first_stays_below([5, 1, 1], [2, 2, 2]) == 1
+    assert first_stays_below([1, 3, 1, 1], [2, 2, 2, 2]) == 2  # a later excursion resets the start
+    assert first_stays_below([1, 1], [2, 2]) == 0
+    assert first_stays_below([1, 3], [2, 2]) is None  # above at the end: it never stays below
+    assert first_stays_below([1, 2], [2, 2]) is None  # equal is not below
+
+
+def test_crossing_of_a_synthetic_curve_at_a_known_episode():
+    """Three seeds whose cost steps from 200 down to 50 at episode 40 against a flat baseline of 100: with a
+    window of 1 every seed, and so every resample, crosses at episode 40 exactly."""
+    episodes = np.arange(10, 110)  # episode numbers as the CSV has them, not column indices
+    cost = np.where(episodes >= 40, 50.0, 200.0)[None].repeat(3, axis=0)
+    found = crossing(cost, np.full_like(cost, 100.0), episodes, window=1, n_resamples=50)
+    assert found.episode == 40 and (found.low, found.high) == (40.0, 40.0) and found.never == 0.0
+    # Smoothed over 4 episodes: at 41 the window holds 200, 200, 50, 50 (mean 125); at 42 it holds 200, 50, 50,
+    # 50 (87.5), the first mean below 100.
+    assert crossing(cost, np.full_like(cost, 100.0), episodes, window=4, n_resamples=50).episode == 42
+
+
+def test_crossing_that_never_happens_and_one_seed_that_differs():
+    episodes = np.arange(20)
+    never = crossing(np.full((2, 20), 5.0), np.full((2, 20), 1.0), episodes, window=1, n_resamples=40)
+    assert never.episode is None and never.never == 1.0 and np.isnan(never.low)
+    # Seed 1 never crosses: the mean curve does (at 10), but resamples of seed 1 alone do not.
+    cost = np.stack([np.where(episodes >= 10, 0.0, 3.0), np.full(20, 1.5)])
+    mixed = crossing(cost, np.ones((2, 20)), episodes, window=1, n_resamples=400)
+    assert mixed.episode == 10 and 0.1 < mixed.never < 0.4  # both picks are seed 1 in a quarter of resamples
+
+
+@pytest.mark.parametrize(("ratio", "cross", "limit", "expected"), [
+    (Interval(0.8, 0.7, 0.9), None, None, "holds"),  # wholly below 1, no crossing asked
+    (Interval(0.8, 0.7, 0.9), 250, 600, "holds"),  # below 1 and crossing in time
+    (Interval(0.8, 0.7, 0.9), 800, 600, "partly"),  # below 1 but crossing too late
+    (Interval(0.8, 0.7, 0.9), None, 600, "partly"),  # below 1 but never crossing
+    (Interval(0.99, 0.9, 1.1), None, None, "partly"),  # straddles 1
+    (Interval(1.2, 1.0, 1.3), None, None, "does not hold"),  # at or above 1: low == 1 counts
+    (Interval(1.2, 1.1, 1.3), 10, 600, "does not hold"),
+])
+def test_every_branch_of_the_verdict_rule(ratio, cross, limit, expected):
+    assert verdict(ratio, cross, limit) == expected
+
+
+def test_last_episodes_of_a_run_and_of_a_test_phase():
+    df = pd.DataFrame({"episode": range(1000), "phase": ["train"] * 600 + ["test"] * 400})
+    assert last_episodes(df, "interpolation")["episode"].tolist() == list(range(500, 1000))
+    assert last_episodes(df, "extrapolation")["episode"].tolist() == list(range(600, 1000))
