@@ -1,0 +1,259 @@
+"""The blocks of paper.md behind its prose claims: each computes, from the committed CSVs alone, the number or the
+verdict a sentence of the report rests on, so that the sentence stays checked when the results change.
+
+Every block is ``name_table(results) -> str`` (markdown) and is listed in `CLAIM_BLOCKS` with the experiments
+whose CSVs it reads. Verdicts are `curgen.report.verdict`'s one rule throughout: "holds" when a ratio's 95% CI
+lies wholly below 1 (and, where the claim has one, the crossing comes by `curgen.report.CROSSING_LIMIT`), "does
+not hold" when it lies at or above 1, "partly" between. A comparison of two curricula or of two windows is
+judged on the ratio of their two cost ratios (`ratio_of_ratios`), by the same rule.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+# The module, not its names: curgen.report may import this module to register the blocks, and attribute access
+# at call time works while either module is still initialising.
+from curgen import composition, report
+from curgen.config import CMDPConfig
+from curgen.results import SCHEMAS, read_csv
+from curgen.stats import LAST, WINDOW, bootstrap_ci, moving_average, paired_ratio
+
+RELATIONS = ("same", "adjacent", "diagonal")
+MAX_SOURCES = CMDPConfig().max_sources
+"""The cap on sources per curriculum: an exact repeat of one source is this many copies of it."""
+TIME_FEATURE = "time-aware"
+"""Suffix of the name of an ablation variant that feeds the time feature; its counterpart is the name without
+the suffix (and its "+"), or the paper's teacher for the suffix alone."""
+
+
+def _read(results: Path, experiment: str) -> pd.DataFrame:
+    return read_csv(Path(results) / f"{experiment}.csv", SCHEMAS["curriculum"])
+
+
+def _ratio(r: tuple[float, float, float]) -> str:
+    return report._ci(*r, digits=3)
+
+
+def _pair_ratios(v: np.ndarray) -> float:
+    """(mean v0 / mean v1) / (mean v2 / mean v3) of an (n_seeds, 4) array."""
+    return float((v[:, 0].mean() / v[:, 1].mean()) / (v[:, 2].mean() / v[:, 3].mean()))
+
+
+def ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> tuple[float, float, float]:
+    """(estimate, low, high): ``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% percentile bootstrap
+    interval resampling seeds with a seed's four means (cost and paired target-only cost of each frame) kept
+    together. Both frames need the same seeds: the comparison is within seeds."""
+    a = num.groupby("seed")[["cost", "baseline_cost"]].mean()
+    b = den.groupby("seed")[["cost", "baseline_cost"]].mean()
+    if not a.index.equals(b.index):
+        raise ValueError(f"ratio_of_ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
+    return bootstrap_ci(np.column_stack([a.to_numpy(), b.to_numpy()]), statistic=_pair_ratios)
+
+
+def _verdict(r: tuple[float, float, float], cross: int | None = None, limit: int | None = None) -> str:
+    return report.verdict(r, cross, limit)
+
+
+def _learned(zero_shot: pd.DataFrame) -> list[str]:
+    """Teachers of zero-shot.csv that learned before being frozen (they have train-phase rows), in CSV order."""
+    return list(dict.fromkeys(zero_shot.loc[zero_shot["phase"] == "train", "teacher"]))
+
+
+def _extrapolation_runs(results: Path) -> pd.DataFrame:
+    """Extrapolation rows of the paper's teacher (all its seeds) and of every ablation variant (the ablation's
+    seeds), in that order."""
+    ablation = _read(results, "ablation")
+    return pd.concat([_read(results, "extrapolation"), ablation[ablation["experiment"] == "extrapolation"]],
+                     ignore_index=True)
+
+
+def selection_table(results: Path) -> str:
+    """Each teacher that the zero-shot test freezes, learning on the test tasks (extrapolation, as the paper's
+    Figure 1(c)) beside frozen after the train phase (zero-shot), with how it was chosen."""
+    runs = _extrapolation_runs(results)
+    zero_shot = _read(results, "zero-shot")
+    frozen = zero_shot[zero_shot["phase"] == "zero-shot"]
+    variants = [t for t in dict.fromkeys(runs["teacher"]) if t != "paper"]
+    lines = ["| reading | teacher | chosen | extrapolation, learning on the test tasks: seeds | teacher / target-only, "
+             "last 500 test episodes [95% CI] | verdict | frozen after the train phase (zero-shot): seeds | "
+             "teacher / target-only, every test task [95% CI] | verdict |", "|---|---|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(frozen["reading"]):
+        at = runs[runs["reading"] == reading]
+        ratios = {t: paired_ratio(report._last(at[at["teacher"] == t], "extrapolation")) for t in dict.fromkeys(
+            at["teacher"])}
+        ranked = sorted(variants, key=lambda t: ratios[t][0])
+        for teacher in _learned(zero_shot):
+            if teacher not in ratios:
+                continue
+            if teacher == "paper":
+                chosen = "the paper's"
+            else:
+                rank = ranked.index(teacher) + 1
+                chosen = (f"among {len(variants)} ablation variants, after their results (rank {rank} of "
+                          f"{len(variants)} on this ratio)")
+            r = ratios[teacher]
+            z = frozen[(frozen["reading"] == reading) & (frozen["teacher"] == teacher)]
+            rz = paired_ratio(z)
+            lines.append(f"| {reading} | {teacher} | {chosen} | {at.loc[at['teacher'] == teacher, 'seed'].nunique()} | "
+                         f"{_ratio(r)} | {_verdict(r)} | {z['seed'].nunique()} | {_ratio(rz)} | {_verdict(rz)} |")
+    return "\n".join(lines)
+
+
+def _most_repeated(curriculum: str) -> int:
+    """How many times the curriculum's most frequent source appears (0 for the target alone)."""
+    counts = Counter(task for task in curriculum.split() if task != "T")
+    return max(counts.values(), default=0)
+
+
+def repeats_table(results: Path) -> str:
+    """Share of the late curricula of interpolation (the last 500 episodes of each run) that are one source
+    MAX_SOURCES times, and that hold one source at least MAX_SOURCES - 1 times, by reading, teacher and room
+    relation."""
+    interpolation = _read(results, "interpolation")
+    ablation = _read(results, "ablation")
+    df = pd.concat([interpolation, ablation[ablation["experiment"] == "interpolation"]], ignore_index=True)
+    df = df[composition.window_mask(df, "late")]
+    codes, uniques = pd.factorize(df["curriculum"])
+    most = np.array([_most_repeated(c) for c in uniques], dtype=np.int64)[codes]
+    n = MAX_SOURCES
+    header = " | ".join(f"{rel}: {n}\u00d7 one source | {rel}: \u2265{n - 1}\u00d7" for rel in RELATIONS)
+    lines = [f"| reading | teacher | late episodes | {header} |", "|---|---|---|" + "---|" * 2 * len(RELATIONS)]
+    for reading in dict.fromkeys(df["reading"]):
+        for teacher in composition.teacher_order(df):
+            mask = ((df["reading"] == reading) & (df["teacher"] == teacher)).to_numpy()
+            cells = []
+            for rel in RELATIONS:
+                m = most[mask & (df["relation"] == rel).to_numpy()]
+                cells += [f"{(m == n).mean():.0%}", f"{(m >= n - 1).mean():.0%}"] if len(m) else ["\u2013"] * 2
+            lines.append(f"| {reading} | {teacher} | {int(mask.sum())} | {' | '.join(cells)} |")
+    return "\n".join(lines)
+
+
+def time_feature_table(results: Path) -> str:
+    """Each ablation variant that feeds the time feature against its counterpart without it, on the same seeds,
+    targets and student seeds: their ratios over the last 500 episodes (of the test phase, for extrapolation) and
+    the ratio of the two, whose verdict is that of "the time feature makes curricula cheaper"."""
+    ablation = _read(results, "ablation")
+    seeds = sorted(ablation["seed"].unique())
+    lines = ["| experiment | reading | without the feature | with it | seeds | without: teacher / target-only "
+             "[95% CI] | with: teacher / target-only [95% CI] | with / without [95% CI] | verdict: the feature "
+             "helps |", "|---|---|---|---|---|---|---|---|---|"]
+    pairs = [((t.removesuffix(TIME_FEATURE).rstrip("+") or "paper"), t)
+             for t in dict.fromkeys(ablation["teacher"]) if t.endswith(TIME_FEATURE)]
+    for experiment in ("interpolation", "extrapolation"):
+        main_run = _read(results, experiment)
+        both = pd.concat([main_run[main_run["seed"].isin(seeds)], ablation[ablation["experiment"] == experiment]],
+                         ignore_index=True)
+        for reading in dict.fromkeys(both["reading"]):
+            for without, with_ in pairs:
+                a, b = (report._last(both[(both["reading"] == reading) & (both["teacher"] == t)], experiment)
+                        for t in (without, with_))
+                rr = ratio_of_ratios(b, a)
+                lines.append(f"| {experiment} | {reading} | {without} | {with_} | {b['seed'].nunique()} | "
+                             f"{_ratio(paired_ratio(a))} | {_ratio(paired_ratio(b))} | {_ratio(rr)} | "
+                             f"{_verdict(rr)} |")
+    return "\n".join(lines)
+
+
+def natural_crossing_table(results: Path) -> str:
+    """When the natural curriculum's moving average drops below target-only's for good, with its interval, on
+    both runs' targets (extrapolation: the test phase, averages restarting there, as Figure 1(c)); the share of
+    episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict."""
+    df = _read(results, "natural")
+    lines = ["| experiment | reading | seeds | crossing episode [95% CI] | episodes with its moving average below "
+             "target-only's | natural / target-only, last 500 episodes [95% CI] | verdict |",
+             "|---|---|---|---|---|---|---|"]
+    for experiment, limit in (("interpolation", report.CROSSING_LIMIT), ("extrapolation", None)):
+        for reading in dict.fromkeys(df["reading"]):
+            part = df[(df["experiment"] == experiment) & (df["reading"] == reading)]
+            if experiment == "extrapolation":
+                part = part[part["phase"] == "test"]
+            c = report.crossing(part)
+            mean = part.groupby("episode")[["cost", "baseline_cost"]].mean()
+            below = (moving_average(mean["cost"].to_numpy(), WINDOW)
+                     < moving_average(mean["baseline_cost"].to_numpy(), WINDOW)).mean()
+            r = paired_ratio(report._last(part, experiment))
+            lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {report._crossing_text(c)} | "
+                         f"{below:.1%} | {_ratio(r)} | {_verdict(r, c[0], limit)} |")
+    return "\n".join(lines)
+
+
+def drift_table(results: Path) -> str:
+    """The paper's teacher early and late in interpolation: its ratio over the first and the last 500 episodes,
+    and the ratio of the two, whose verdict is that of the paper's "the curricula produced gradually improve"."""
+    df = _read(results, "interpolation")
+    lines = ["| reading | seeds | teacher / target-only, first 500 episodes [95% CI] | last 500 episodes [95% CI] | "
+             "last / first [95% CI] | verdict: gradually improve |", "|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        part = df[df["reading"] == reading]
+        first = part[part["episode"] < part["episode"].min() + LAST]
+        last = report._last(part, "interpolation")
+        rr = ratio_of_ratios(last, first)
+        lines.append(f"| {reading} | {part['seed'].nunique()} | {_ratio(paired_ratio(first))} | "
+                     f"{_ratio(paired_ratio(last))} | {_ratio(rr)} | {_verdict(rr)} |")
+    return "\n".join(lines)
+
+
+def first_visit(df: pd.DataFrame) -> pd.Series:
+    """Whether each row is its run's first episode with that target, bool aligned with ``df``: a run is one
+    (experiment, teacher, reading, seed), its episodes taken in order."""
+    ordered = df.sort_values("episode", kind="stable")
+    return ~ordered.duplicated([*composition.RUN, "task"]).reindex(df.index)
+
+
+def first_visits_table(results: Path) -> str:
+    """Extrapolation over the last 500 test episodes, all of them beside only the first visit of each test task
+    (the teacher keeps learning in the test phase, so a later visit retrains a target it has already built a
+    curriculum for): the paper's teacher on all its seeds, each ablation variant on the ablation's."""
+    runs = _extrapolation_runs(results)
+    runs = runs.assign(first=first_visit(runs))
+    lines = ["| reading | teacher | seeds | last 500 test episodes: teacher / target-only [95% CI] | verdict | "
+             "first visits among them | first visits only: teacher / target-only [95% CI] | verdict |",
+             "|---|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(runs["reading"]):
+        for teacher in dict.fromkeys(runs["teacher"]):
+            last = report._last(runs[(runs["reading"] == reading) & (runs["teacher"] == teacher)], "extrapolation")
+            firsts = last[last["first"]]
+            r, rf = paired_ratio(last), paired_ratio(firsts)
+            lines.append(f"| {reading} | {teacher} | {last['seed'].nunique()} | {_ratio(r)} | {_verdict(r)} | "
+                         f"{len(firsts) / len(last):.0%} | {_ratio(rf)} | {_verdict(rf)} |")
+    return "\n".join(lines)
+
+
+def per_task_table(results: Path) -> str:
+    """The natural curriculum on interpolation's targets, by room relation: its ratio to target-only and verdict,
+    and the share of distinct targets on which its mean cost over the seeds that ran the target is below the mean
+    paired target-only cost."""
+    df = _read(results, "natural")
+    df = df[df["experiment"] == "interpolation"]
+    lines = ["| reading | relation | tasks | runs per task, mean | tasks on which it is cheaper than target-only | "
+             "natural / target-only [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        for rel in (*RELATIONS, "all"):
+            part = df[df["reading"] == reading]
+            part = part if rel == "all" else part[part["relation"] == rel]
+            per_task = part.groupby("task")[["cost", "baseline_cost"]].mean()
+            cheaper = (per_task["cost"] < per_task["baseline_cost"]).mean()
+            r = paired_ratio(part)
+            lines.append(f"| {reading} | {rel} | {len(per_task)} | {len(part) / len(per_task):.2f} | {cheaper:.0%} | "
+                         f"{_ratio(r)} | {_verdict(r)} |")
+    return "\n".join(lines)
+
+
+CLAIM_BLOCKS: dict[str, tuple[Callable[[Path], str], tuple[str, ...]]] = {
+    "selection": (selection_table, ("extrapolation", "ablation", "zero-shot")),
+    "repeats": (repeats_table, ("interpolation", "ablation")),
+    "time-feature": (time_feature_table, ("ablation", "interpolation", "extrapolation")),
+    "natural-crossing": (natural_crossing_table, ("natural",)),
+    "drift": (drift_table, ("interpolation",)),
+    "first-visits": (first_visits_table, ("extrapolation", "ablation")),
+    "per-task": (per_task_table, ("natural",)),
+}
+"""Block name -> (function of the results folder giving the block's markdown, the experiments whose CSVs it
+reads)."""

@@ -1,0 +1,218 @@
+"""The claim blocks of paper.md (curgen.claims) on small results folders whose right answers are known by hand."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from curgen import claims, report
+from curgen.config import EXPERIMENTS, STUDIES
+from curgen.results import SCHEMAS, write_csv
+
+RELATION_CELLS = {"same": (0, 0, 1, 1), "adjacent": (0, 0, 7, 2), "diagonal": (0, 0, 9, 9)}
+"""A (start x, start y, goal x, goal y) of each room relation: TL to TL, TL to TR, TL to BR."""
+
+
+def run(experiment: str, teacher: str, reading: str, seed: int, cost, baseline=100, phase="online", tasks=None,
+        curricula="T", relation="adjacent", first_episode: int = 0) -> pd.DataFrame:
+    """One run's rows in the curriculum schema: episode i has ``cost[i]`` and ``baseline[i]`` (scalars repeat)."""
+    cost = np.atleast_1d(np.asarray(cost, dtype=np.int64))
+    n = len(cost)
+    curricula = [curricula] * n if isinstance(curricula, str) else list(curricula)
+    sx, sy, gx, gy = RELATION_CELLS[relation]
+    return pd.DataFrame({
+        "experiment": experiment, "teacher": teacher, "reading": reading, "goal_reward": 0.0, "seed": seed,
+        "episode": np.arange(first_episode, first_episode + n), "phase": phase,
+        "task": np.arange(n) if tasks is None else tasks, "start_x": sx, "start_y": sy, "goal_x": gx,
+        "goal_y": gy, "relation": relation, "curriculum": curricula,
+        "n_sources": [len(c.split()) - 1 for c in curricula], "source_steps": 0, "target_steps": cost,
+        "cost": cost, "baseline_cost": np.broadcast_to(baseline, n), "capped": False, "epsilon": 0.0})
+
+
+def extrapolation_run(experiment: str, teacher: str, reading: str, seed: int, test_cost, train_cost=100,
+                      n_train: int = 2, n_test: int = 4) -> pd.DataFrame:
+    """n_train train-phase episodes, then n_test test-phase ones (fewer than 500, so all count as late)."""
+    return pd.concat([run(experiment, teacher, reading, seed, [train_cost] * n_train, phase="train"),
+                      run(experiment, teacher, reading, seed, [test_cost] * n_test, phase="test",
+                          tasks=np.arange(1000, 1000 + n_test), first_episode=n_train)], ignore_index=True)
+
+
+def write(folder: Path, name: str, *frames: pd.DataFrame) -> None:
+    write_csv(pd.concat(frames, ignore_index=True), folder / f"{name}.csv", SCHEMAS["curriculum"])
+
+
+def rows(table: str) -> list[list[str]]:
+    """The cells of each body row of a markdown table (the header and its rule dropped)."""
+    return [[cell.strip() for cell in line.strip("|").split("|")] for line in table.splitlines()[2:]
+            if line.startswith("|")]
+
+
+def test_ratio_of_ratios_pairs_seeds():
+    num = pd.concat([run("x", "a", "r", 0, [2], baseline=1), run("x", "a", "r", 1, [4], baseline=2)])
+    den = pd.concat([run("x", "b", "r", 0, [1], baseline=1), run("x", "b", "r", 1, [3], baseline=3)])
+    assert claims.ratio_of_ratios(num, den) == pytest.approx((2.0, 2.0, 2.0))
+    with pytest.raises(ValueError, match="same seeds"):
+        claims.ratio_of_ratios(num, den[den["seed"] == 0])
+
+
+def test_selection_sets_learning_on_the_test_tasks_beside_frozen(tmp_path):
+    # Learning on the test tasks: the paper's teacher 1.2 (does not hold), mask-forced 0.9 (holds), ranked 2nd
+    # of three variants; frozen: mask-forced 0.8 on one seed and 1.2 on the other, so its interval spans 1.
+    write(tmp_path, "extrapolation", *(extrapolation_run("extrapolation", "paper", "literal", s, 120) for s in (0, 1)))
+    write(tmp_path, "ablation", *(extrapolation_run("extrapolation", t, "literal", s, c)
+                                  for t, c in (("mask-forced", 90), ("a", 80), ("b", 110)) for s in (0, 1)))
+    write(tmp_path, "zero-shot",
+          *(run("zero-shot", t, "literal", s, [100] * 2, phase="train") for t in ("paper", "mask-forced")
+            for s in (0, 1)),
+          *(run("zero-shot", "paper", "literal", s, [130] * 3, phase="zero-shot") for s in (0, 1)),
+          run("zero-shot", "mask-forced", "literal", 0, [80] * 3, phase="zero-shot"),
+          run("zero-shot", "mask-forced", "literal", 1, [120] * 3, phase="zero-shot"),
+          *(run("zero-shot", "natural", "literal", s, [50] * 3, phase="zero-shot") for s in (0, 1)))
+    got = rows(claims.selection_table(tmp_path))
+    assert [r[:2] for r in got] == [["literal", "paper"], ["literal", "mask-forced"]]  # not the natural curriculum
+    paper, masked = got
+    assert paper[2:] == ["the paper's", "2", "1.200 [1.200, 1.200]", "does not hold", "2", "1.300 [1.300, 1.300]",
+                         "does not hold"]
+    assert "among 3 ablation variants" in masked[2] and "rank 2 of 3" in masked[2]
+    assert masked[3:] == ["2", "0.900 [0.900, 0.900]", "holds", "2", "1.000 [0.800, 1.200]", "partly"]
+
+
+def test_repeats_counts_one_source_repeated_in_the_late_window_only(tmp_path):
+    five = "S(TL>TR) S(TL>TR) S(TL>TR) S(TL>TR) S(TL>TR) T"
+    four = "S(TL>TR) S(TL>TR) D S(TL>TR) S(TL>TR) T"
+    dynamic = "D D D D D T"
+    mixed = "S(TL>TR) S(TR>TL) S(TL>TR) S(TR>TL) D T"
+    # Seed 0, same-room targets: 100 early episodes of five-fold repeats, then the last 500: 20% one source five
+    # times (the dynamic source counts), 30% one source four times, 50% neither.
+    same = [five] * 100 + [five] * 60 + [dynamic] * 40 + [four] * 150 + [mixed] * 150 + ["T"] * 100
+    # Seed 1: 500 episodes, all late, adjacent and diagonal targets in turn.
+    other = run("interpolation", "paper", "literal", 1, [1] * 500, curricula=[four, "T"] * 250)
+    other["relation"] = ["adjacent", "diagonal"] * 250
+    write(tmp_path, "interpolation", run("interpolation", "paper", "literal", 0, [1] * 600, curricula=same,
+                                         relation="same"), other)
+    variant = run("interpolation", "mask-forced", "literal", 0, [1] * 300, curricula=five)
+    variant["relation"] = ["same", "adjacent"] * 150
+    write(tmp_path, "ablation", variant, extrapolation_run("extrapolation", "mask-forced", "literal", 0, 100))
+    got = rows(claims.repeats_table(tmp_path))
+    assert got[0] == ["literal", "paper", "1000", "20%", "50%", "0%", "100%", "0%", "0%"]
+    # The variant has no diagonal target, and its extrapolation run is not interpolation.
+    assert got[1] == ["literal", "mask-forced", "300", "100%", "100%", "100%", "100%", "\u2013", "\u2013"]
+
+
+def test_repeats_late_window_per_relation(tmp_path):
+    five = "S(BR>BL) S(BR>BL) S(BR>BL) S(BR>BL) S(BR>BL) T"
+    mixed = [five if i % 4 == 0 else "T" for i in range(500)]  # 25% five-fold
+    write(tmp_path, "interpolation", pd.concat([
+        run("interpolation", "paper", "goal-reward", 0, [1] * 500, curricula=mixed, relation=rel, tasks=None)
+        .assign(episode=np.arange(500) * 3 + k) for k, rel in enumerate(claims.RELATIONS)], ignore_index=True))
+    write(tmp_path, "ablation", extrapolation_run("extrapolation", "x", "goal-reward", 0, 100))
+    # 1500 episodes: the last 500 hold a third of each relation's rows, in the same 1-in-4 pattern up to rounding.
+    (got,) = rows(claims.repeats_table(tmp_path))
+    assert got[:3] == ["goal-reward", "paper", "500"]
+    assert all(cell in ("25%", "26%", "24%") for cell in got[3:])
+
+
+def test_time_feature_pairs_each_variant_with_its_counterpart(tmp_path):
+    seeds = (0, 1)
+    # The main runs have a seed more than the ablation; the table uses the ablation's seeds only.
+    write(tmp_path, "interpolation", *(run("interpolation", "paper", "literal", s, [100 if s < 2 else 10] * 3)
+                                       for s in (0, 1, 2)))
+    write(tmp_path, "extrapolation", *(extrapolation_run("extrapolation", "paper", "literal", s, 100)
+                                       for s in seeds))
+    costs = {"time-aware": 90, "mask-forced": 80, "mask-forced+time-aware": 100}
+    write(tmp_path, "ablation",
+          *(run("interpolation", t, "literal", s, [c] * 3) for t, c in costs.items() for s in seeds),
+          *(extrapolation_run("extrapolation", t, "literal", s, c) for t, c in costs.items() for s in seeds))
+    got = rows(claims.time_feature_table(tmp_path))
+    assert [r[:4] for r in got] == [[e, "literal", a, b] for e in ("interpolation", "extrapolation")
+                                    for a, b in (("paper", "time-aware"), ("mask-forced", "mask-forced+time-aware"))]
+    assert got[0][4:] == ["2", "1.000 [1.000, 1.000]", "0.900 [0.900, 0.900]", "0.900 [0.900, 0.900]", "holds"]
+    assert got[1][4:] == ["2", "0.800 [0.800, 0.800]", "1.000 [1.000, 1.000]", "1.250 [1.250, 1.250]",
+                          "does not hold"]
+
+
+def test_natural_crossing_applies_the_crossing_limit(tmp_path):
+    n = 1300
+    # literal: cheaper throughout, so it crosses at 0. goal-reward: twice the baseline until episode 700, half
+    # after; a 50-episode average of 2s and 0.5s is below 1 with at most 16 of the 2s, so from episode 733 on,
+    # past CROSSING_LIMIT: half the baseline over the last 500 episodes, yet only "partly".
+    late = np.where(np.arange(n) < 700, 200, 50)
+    write(tmp_path, "natural",
+          *(run("interpolation", "natural", "literal", s, [90] * n) for s in (0, 1)),
+          *(run("interpolation", "natural", "goal-reward", s, late) for s in (0, 1)),
+          *(extrapolation_run("extrapolation", "natural", r, s, 90, train_cost=300) for r in ("literal", "goal-reward")
+            for s in (0, 1)))
+    got = rows(claims.natural_crossing_table(tmp_path))
+    assert report.CROSSING_LIMIT < 733
+    assert got[0] == ["interpolation", "literal", "2", "0 [0, 0]", "100.0%", "0.900 [0.900, 0.900]", "holds"]
+    assert got[1] == ["interpolation", "goal-reward", "2", "733 [733, 733]", f"{(n - 733) / n:.1%}",
+                      "0.500 [0.500, 0.500]", "partly"]
+    # Extrapolation: the test phase alone, so the costly train phase does not count; it crosses at its first
+    # episode, number 2.
+    assert got[2] == ["extrapolation", "literal", "2", "2 [2, 2]", "100.0%", "0.900 [0.900, 0.900]", "holds"]
+
+
+def test_drift_compares_the_first_and_last_500_episodes(tmp_path):
+    improving = np.r_[np.full(500, 120), np.full(500, 90)]
+    worsening = np.r_[np.full(500, 100), np.full(500, 130)]
+    write(tmp_path, "interpolation", *(run("interpolation", "paper", "literal", s, improving) for s in (0, 1)),
+          *(run("interpolation", "paper", "goal-reward", s, worsening) for s in (0, 1)))
+    got = rows(claims.drift_table(tmp_path))
+    assert got[0] == ["literal", "2", "1.200 [1.200, 1.200]", "0.900 [0.900, 0.900]", "0.750 [0.750, 0.750]",
+                      "holds"]
+    assert got[1] == ["goal-reward", "2", "1.000 [1.000, 1.000]", "1.300 [1.300, 1.300]", "1.300 [1.300, 1.300]",
+                      "does not hold"]
+
+
+def test_first_visit_is_per_run_and_in_episode_order():
+    a = run("extrapolation", "paper", "literal", 0, [1] * 6, tasks=[1, 2, 1, 3, 2, 1])
+    b = run("extrapolation", "paper", "literal", 1, [1] * 3, tasks=[1, 1, 2])
+    df = pd.concat([a, b], ignore_index=True).iloc[::-1]  # rows out of episode order
+    assert claims.first_visit(df).sort_index().tolist() == [True, True, False, True, False, False,
+                                                          True, False, True]
+
+
+def test_first_visits_restricts_the_ratio_to_first_visits(tmp_path):
+    # Test tasks 1, 2, 3, 1, 2, 4: first visits cost 200, repeats 50, against a baseline of 100. All six:
+    # (4 x 200 + 2 x 50) / 6 / 100 = 1.5; first visits alone (4 of 6): 2.0.
+    tasks, cost = [1, 2, 3, 1, 2, 4], [200, 200, 200, 50, 50, 200]
+
+    def extrapolation(teacher: str, seed: int) -> pd.DataFrame:
+        return pd.concat([run("extrapolation", teacher, "literal", seed, [100] * 2, phase="train", tasks=[7, 8]),
+                          run("extrapolation", teacher, "literal", seed, cost, phase="test", tasks=tasks,
+                              first_episode=2)], ignore_index=True)
+
+    write(tmp_path, "extrapolation", *(extrapolation("paper", s) for s in (0, 1)))
+    write(tmp_path, "ablation", *(extrapolation("mask-forced", s) for s in (0, 1)))
+    got = rows(claims.first_visits_table(tmp_path))
+    assert [r[:2] for r in got] == [["literal", "paper"], ["literal", "mask-forced"]]
+    assert got[0][2:] == ["2", "1.500 [1.500, 1.500]", "does not hold", "67%", "2.000 [2.000, 2.000]",
+                          "does not hold"]
+
+
+def test_per_task_shares_tasks_cheaper_on_their_mean_over_seeds(tmp_path):
+    # Adjacent targets: task 10 (seeds 0 and 1: 5 and 7 against 6 and 6, a tie on the means, not cheaper), 11
+    # (4 against 6), 12 (8 against 6), 13 (seed 1: 5 against 6): cheaper on 2 of 4.
+    adjacent = [run("interpolation", "natural", "literal", 0, [5, 4, 8], baseline=6, tasks=[10, 11, 12]),
+                run("interpolation", "natural", "literal", 1, [7, 5], baseline=6, tasks=[10, 13])]
+    same = [run("interpolation", "natural", "literal", s, [3], baseline=6, tasks=[20], relation="same")
+            for s in (0, 1)]
+    diagonal = [run("interpolation", "natural", "literal", s, [9], baseline=6, tasks=[30], relation="diagonal")
+                for s in (0, 1)]
+    write(tmp_path, "natural", *adjacent, *same, *diagonal,
+          extrapolation_run("extrapolation", "natural", "literal", 0, 1))  # not interpolation: ignored
+    got = {r[1]: r for r in rows(claims.per_task_table(tmp_path))}
+    # Ratio: per-seed means 17/3 and 6 over 6 and 6: 35/36; per seed 17/18 and 1, so the interval reaches 1.
+    assert got["adjacent"] == ["literal", "adjacent", "4", "1.25", "50%", "0.972 [0.944, 1.000]", "partly"]
+    assert got["same"][2:] == ["1", "2.00", "100%", "0.500 [0.500, 0.500]", "holds"]
+    assert got["diagonal"][4:] == ["0%", "1.500 [1.500, 1.500]", "does not hold"]
+    assert got["all"][2:5] == ["6", "1.50", "50%"]
+
+
+def test_every_claim_block_names_a_block_and_its_sources():
+    for name, (table, sources) in claims.CLAIM_BLOCKS.items():
+        assert report.BLOCK.fullmatch(f"<!-- report:{name} -->\nx<!-- /report -->"), name
+        assert callable(table) and sources and set(sources) <= {*EXPERIMENTS, *STUDIES}, name
