@@ -293,17 +293,18 @@ def composition_table(results: Path) -> str:
 
 def zero_shot_table(results: Path) -> str:
     """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
-    and paired student seeds."""
+    and paired student seeds, with the verdict of "the curriculum is cheaper than target-only" (`verdict`)."""
     df = _curriculum(results, "zero-shot")
     df = df[df["phase"] == "zero-shot"]
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
-             "curriculum / target-only [95% CI] | mean sources |", "|---|---|---|---|---|---|---|---|"]
+             "curriculum / target-only [95% CI] | mean sources | verdict |", "|---|---|---|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         for teacher in dict.fromkeys(df["teacher"]):
             part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
             cost, baseline, r = _paired(part)
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
-                         f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} |")
+                         f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} | "
+                         f"{verdict(paired_ratio(part), None, None)} |")
     return "\n".join(lines)
 
 

@@ -212,6 +212,17 @@ def test_per_task_shares_tasks_cheaper_on_their_mean_over_seeds(tmp_path):
     assert got["all"][2:5] == ["6", "1.50", "50%"]
 
 
+def test_zero_shot_table_gives_each_curriculum_the_verdict(tmp_path):
+    write(tmp_path, "zero-shot",
+          *(run("zero-shot", "paper", "literal", s, [100] * 2, phase="train") for s in (0, 1)),
+          run("zero-shot", "paper", "literal", 0, [80] * 3, phase="zero-shot"),
+          run("zero-shot", "paper", "literal", 1, [120] * 3, phase="zero-shot"),
+          *(run("zero-shot", "natural", "literal", s, [60] * 3, phase="zero-shot") for s in (0, 1)),
+          *(run("zero-shot", "random", "literal", s, [110] * 3, phase="zero-shot") for s in (0, 1)))
+    got = {r[1]: r[-1] for r in rows(report.zero_shot_table(tmp_path))}
+    assert got == {"paper": "partly", "natural": "holds", "random": "does not hold"}
+
+
 def test_every_claim_block_names_a_block_and_its_sources():
     for name, (table, sources) in claims.CLAIM_BLOCKS.items():
         assert report.BLOCK.fullmatch(f"<!-- report:{name} -->\nx<!-- /report -->"), name
