@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-# The module, not its names: curgen.report may import this module to register the blocks, and attribute access
-# at call time works while either module is still initialising.
-from curgen import composition, report
+# curgen.report is imported inside the functions that use it: it may import this module to register the
+# blocks, and an import at the top would then be circular.
+from curgen import composition
 from curgen.config import CMDPConfig
+from curgen.gridworld import RELATIONS
 from curgen.results import SCHEMAS, read_csv
 from curgen.stats import LAST, WINDOW, bootstrap_ci, moving_average, paired_ratio
 
-RELATIONS = ("same", "adjacent", "diagonal")
 MAX_SOURCES = CMDPConfig().max_sources
 """The cap on sources per curriculum: an exact repeat of one source is this many copies of it."""
 TIME_FEATURE = "time-aware"
@@ -37,6 +37,7 @@ def _read(results: Path, experiment: str) -> pd.DataFrame:
 
 
 def _ratio(r: tuple[float, float, float]) -> str:
+    from curgen import report
     return report._ci(*r, digits=3)
 
 
@@ -57,6 +58,7 @@ def ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> tuple[float, float,
 
 
 def _verdict(r: tuple[float, float, float], cross: int | None = None, limit: int | None = None) -> str:
+    from curgen import report
     return report.verdict(r, cross, limit)
 
 
@@ -76,6 +78,8 @@ def _extrapolation_runs(results: Path) -> pd.DataFrame:
 def selection_table(results: Path) -> str:
     """Each teacher that the zero-shot test freezes, learning on the test tasks (extrapolation, as the paper's
     Figure 1(c)) beside frozen after the train phase (zero-shot), with how it was chosen."""
+    from curgen import report
+
     runs = _extrapolation_runs(results)
     zero_shot = _read(results, "zero-shot")
     frozen = zero_shot[zero_shot["phase"] == "zero-shot"]
@@ -139,6 +143,8 @@ def time_feature_table(results: Path) -> str:
     """Each ablation variant that feeds the time feature against its counterpart without it, on the same seeds,
     targets and student seeds: their ratios over the last 500 episodes (of the test phase, for extrapolation) and
     the ratio of the two, whose verdict is that of "the time feature makes curricula cheaper"."""
+    from curgen import report
+
     ablation = _read(results, "ablation")
     seeds = sorted(ablation["seed"].unique())
     lines = ["| experiment | reading | without the feature | with it | seeds | without: teacher / target-only "
@@ -165,6 +171,8 @@ def natural_crossing_table(results: Path) -> str:
     """When the natural curriculum's moving average drops below target-only's for good, with its interval, on
     both runs' targets (extrapolation: the test phase, averages restarting there, as Figure 1(c)); the share of
     episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict."""
+    from curgen import report
+
     df = _read(results, "natural")
     lines = ["| experiment | reading | seeds | crossing episode [95% CI] | episodes with its moving average below "
              "target-only's | natural / target-only, last 500 episodes [95% CI] | verdict |",
@@ -187,6 +195,8 @@ def natural_crossing_table(results: Path) -> str:
 def drift_table(results: Path) -> str:
     """The paper's teacher early and late in interpolation: its ratio over the first and the last 500 episodes,
     and the ratio of the two, whose verdict is that of the paper's "the curricula produced gradually improve"."""
+    from curgen import report
+
     df = _read(results, "interpolation")
     lines = ["| reading | seeds | teacher / target-only, first 500 episodes [95% CI] | last 500 episodes [95% CI] | "
              "last / first [95% CI] | verdict: gradually improve |", "|---|---|---|---|---|---|"]
@@ -211,6 +221,8 @@ def first_visits_table(results: Path) -> str:
     """Extrapolation over the last 500 test episodes, all of them beside only the first visit of each test task
     (the teacher keeps learning in the test phase, so a later visit retrains a target it has already built a
     curriculum for): the paper's teacher on all its seeds, each ablation variant on the ablation's."""
+    from curgen import report
+
     runs = _extrapolation_runs(results)
     runs = runs.assign(first=first_visit(runs))
     lines = ["| reading | teacher | seeds | last 500 test episodes: teacher / target-only [95% CI] | verdict | "
