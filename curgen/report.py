@@ -221,12 +221,13 @@ def baselines_table(results: Path) -> str:
 
 
 def long_run_table(results: Path) -> str:
-    """The best ablation variant on interpolation: its longer run beside its 2000-episode run (same seeds)."""
+    """The best ablation variant on interpolation: its longer run beside its 2000-episode run (same seeds), with
+    the interpolation claim's verdict."""
     long = _curriculum(results, "long-run")
     ablation = _curriculum(results, "ablation")
     short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
-             "episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+             "episodes [95% CI] | mean sources | verdict |", "|---|---|---|---|---|---|---|---|"]
     means = {teacher: np.mean([paired_ratio(_last(rows[(rows["experiment"] == e) & (rows["reading"] == r)], e))[0]
                                for e in ("interpolation", "extrapolation") for r in dict.fromkeys(rows["reading"])])
              for teacher, rows in ablation.groupby("teacher", sort=False)}
@@ -236,9 +237,10 @@ def long_run_table(results: Path) -> str:
             if part.empty:
                 continue
             last = _last(part, "interpolation")
+            c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
-                         f"{part['seed'].nunique()} | {_crossing_text(crossing(part))} | "
-                         f"{_ci(*paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+                         f"{part['seed'].nunique()} | {_crossing_text(c)} | {_ci(*r, digits=3)} | "
+                         f"{last['n_sources'].mean():.2f} | {verdict(r, c[0], CROSSING_LIMIT)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
                  f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")

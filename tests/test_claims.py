@@ -223,6 +223,18 @@ def test_zero_shot_table_gives_each_curriculum_the_verdict(tmp_path):
     assert got == {"paper": "partly", "natural": "holds", "random": "does not hold"}
 
 
+def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
+    # The longer run: cheaper from its first episode (holds); its 2000-episode run in the ablation: cheaper, but
+    # it crosses only after CROSSING_LIMIT (partly).
+    late = np.where(np.arange(1300) < 700, 200, 50)  # crosses at episode 733, as in the natural-crossing test
+    write(tmp_path, "ablation", *(run("interpolation", "m", "literal", s, late) for s in (0, 1)),
+          *(extrapolation_run("extrapolation", "m", "literal", s, 90) for s in (0, 1)))
+    write(tmp_path, "long-run", *(run("interpolation", "m", "literal", s, [80] * 600) for s in (0, 1)))
+    got = rows(report.long_run_table(tmp_path))
+    assert [(r[2], r[4], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "partly"),
+                                                      ("600", "0 [0, 0]", "holds")]
+
+
 def test_every_claim_block_names_a_block_and_its_sources():
     for name, (table, sources) in claims.CLAIM_BLOCKS.items():
         assert report.BLOCK.fullmatch(f"<!-- report:{name} -->\nx<!-- /report -->"), name
