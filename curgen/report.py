@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.claims import CLAIM_BLOCKS
 from curgen.config import StudentConfig
 from curgen.gridworld import RELATIONS
 from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
@@ -189,12 +190,14 @@ def baselines_table(results: Path) -> str:
 
 
 def long_run_table(results: Path) -> str:
-    """The best ablation variant on interpolation: its longer run beside its 2000-episode run (same seeds)."""
+    """The best ablation variant on interpolation: its longer run beside its 2000-episode run (same seeds), with
+    the interpolation claim's verdict."""
     long = _curriculum(results, "long-run")
     ablation = _curriculum(results, "ablation")
     short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
-             "episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+             "episodes [95% CI] | mean sources | verdict |", "|---|---|---|---|---|---|---|---|"]
+
     def cell(rows: pd.DataFrame, experiment: str, reading: str) -> float:
         part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
         return paired_ratio(last_episodes(part, experiment)).estimate
@@ -208,9 +211,10 @@ def long_run_table(results: Path) -> str:
             if part.empty:
                 continue
             last = last_episodes(part, "interpolation")
+            c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
-                         f"{part['seed'].nunique()} | {_crossing_text(crossing(part))} | "
-                         f"{_ci(paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+                         f"{part['seed'].nunique()} | {_crossing_text(c)} | {_ci(r, digits=3)} | "
+                         f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, CROSSING_LIMIT)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
                  f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")
@@ -255,17 +259,18 @@ def composition_table(results: Path) -> str:
 
 def zero_shot_table(results: Path) -> str:
     """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
-    and paired student seeds."""
+    and paired student seeds, with the verdict of "the curriculum is cheaper than target-only" (`verdict`)."""
     df = _curriculum(results, "zero-shot")
     df = df[df["phase"] == "zero-shot"]
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
-             "curriculum / target-only [95% CI] | mean sources |", "|---|---|---|---|---|---|---|---|"]
+             "curriculum / target-only [95% CI] | mean sources | verdict |", "|---|---|---|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         for teacher in dict.fromkeys(df["teacher"]):
             part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
             cost, baseline, r = _paired(part)
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
-                         f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} |")
+                         f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} | "
+                         f"{verdict(paired_ratio(part), None, None)} |")
     return "\n".join(lines)
 
 
@@ -291,7 +296,9 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
                                              "zero-shot": zero_shot_table, "ablation": ablation_table,
                                              "baselines": baselines_table, "long-run": long_run_table,
                                              "sensitivity": sensitivity_table, "composition": composition_table}
-"""Block name -> function of the results folder giving the block's markdown."""
+BLOCKS.update(CLAIM_BLOCKS)
+"""Block name -> function of the results folder giving the block's markdown; which experiments' CSVs each reads
+is declared with the experiments (`sources`)."""
 
 
 def sources(name: str) -> tuple[str, ...]:

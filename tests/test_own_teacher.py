@@ -44,8 +44,9 @@ def test_the_readme_example_runs_as_documented(repo, tmp_path):
                            capture_output=True, text=True, timeout=300)
     assert again.returncode == 0 and "units already complete" in again.stderr  # resumable like any unit
     (tmp_path / "my_teacher.py").write_text(code + "\n# edited\n")
-    edited = subprocess.run([sys.executable, str(repo / "replicate.py"), "--teacher",
-                             argv[argv.index("--teacher") + 1], "--only", "interpolation", "--quick", "--out", str(out)],
+    teacher = argv[argv.index("--teacher") + 1]
+    edited = subprocess.run([sys.executable, str(repo / "replicate.py"), "--teacher", teacher, "--only",
+                             "interpolation", "--quick", "--out", str(out)],
                             cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert edited.returncode == 0 and "units already complete" not in edited.stderr  # the key hashes the file
 

@@ -139,6 +139,14 @@ def children_of(pid: int) -> set[int]:
     return found
 
 
+def cmdline(pid: int) -> str:
+    try:
+        with open(f"/proc/{pid}/cmdline") as f:
+            return f.read()
+    except FileNotFoundError:
+        return ""
+
+
 def alive(pid: int) -> bool:
     try:
         with open(f"/proc/{pid}/stat") as f:
@@ -156,7 +164,7 @@ def start_long_run(repo, out):
     workers: set[int] = set()
     while time.monotonic() < deadline and len(workers) < 2:
         time.sleep(0.1)
-        workers = {c for c in children_of(process.pid) if "spawn_main" in open(f"/proc/{c}/cmdline").read()}
+        workers = {c for c in children_of(process.pid) if "spawn_main" in cmdline(c)}
     assert len(workers) == 2, "the run should have started its two workers"
     return process, children_of(process.pid)
 
