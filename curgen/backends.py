@@ -28,11 +28,11 @@ def compute(unit: Unit, config: RunConfig) -> tuple[Unit, bytes]:
     """CSV bytes of one unit (runs in a worker process, local or on a cluster)."""
     from curgen import teachers
     from curgen.experiments import EXPERIMENTS
-    from curgen.results import conform
+    from curgen.results import conform, stored
 
     teachers.resolve(config.policy)  # a user's teacher file is loaded in every worker that runs it
     df = EXPERIMENTS[unit.experiment].run(config, unit.reading, unit.seed)
-    return unit, to_csv_bytes(conform(df, schema_of(unit.experiment)))
+    return unit, to_csv_bytes(conform(df, stored(schema_of(unit.experiment))))
 
 
 def run_here(todo: list[Unit], config: RunConfig, finish: Finish) -> None:

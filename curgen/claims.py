@@ -22,7 +22,7 @@ import pandas as pd
 from curgen import composition
 from curgen.config import CMDPConfig
 from curgen.gridworld import RELATIONS
-from curgen.results import SCHEMAS, read_csv
+from curgen.results import load
 from curgen.stats import LAST, SMOOTHING, bootstrap_ci, last_episodes, moving_average, paired_ratio
 
 MAX_SOURCES = CMDPConfig().max_sources
@@ -33,7 +33,7 @@ the suffix (and its "+"), or the paper's teacher for the suffix alone."""
 
 
 def _read(results: Path, experiment: str) -> pd.DataFrame:
-    return read_csv(Path(results) / f"{experiment}.csv", SCHEMAS["curriculum"])
+    return load(results, experiment)
 
 
 def _ratio(r: tuple[float, float, float]) -> str:

@@ -22,8 +22,8 @@ import numpy as np
 import pandas as pd
 
 from curgen import gridworld as gw
+from curgen import results
 from curgen.config import CMDPConfig
-from curgen.results import SCHEMAS, read_csv
 from curgen.stats import LAST
 
 KINDS = ("on path", "off path", "dynamic", "target")
@@ -215,6 +215,6 @@ def load(results_dir: Path) -> pd.DataFrame:
     as in a run without the baselines), concatenated in that order. Raises curgen.results.ResultsError when
     interpolation.csv or ablation.csv is missing or damaged."""
     results_dir = Path(results_dir)
-    names = ["interpolation", "ablation"] + (["natural"] if (results_dir / "natural.csv").exists() else [])
-    frames = [read_csv(results_dir / f"{name}.csv", SCHEMAS["curriculum"]) for name in names]
+    names = ["interpolation", "ablation"] + (["natural"] if results.csv_path(results_dir, "natural").exists() else [])
+    frames = [results.load(results_dir, name) for name in names]
     return pd.concat([f[f["experiment"] == "interpolation"] for f in frames], ignore_index=True)

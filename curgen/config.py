@@ -154,6 +154,20 @@ def sweep_reading(goal_reward: float) -> str:
     return f"R={goal_reward:g}"
 
 
+def goal_reward_of(reading: str) -> float:
+    """The goal reward of a reading: a key of READINGS, or a sweep point's name 'R=<r>'."""
+    if reading in READINGS:
+        return READINGS[reading]
+    if isinstance(reading, str) and reading.startswith("R="):
+        try:
+            value = float(reading[2:])
+        except ValueError:
+            value = math.nan
+        if math.isfinite(value) and sweep_reading(value) == reading:
+            return value
+    raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)} or a sweep point 'R=<r>'")
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """What one `python replicate.py` computes. Defaults are the paper's budget where it gives one."""

@@ -23,7 +23,7 @@ import pandas as pd
 from curgen.claims import CLAIM_BLOCKS
 from curgen.config import StudentConfig
 from curgen.gridworld import RELATIONS
-from curgen.results import SCHEMAS, ResultsError, read_csv, write_atomic
+from curgen.results import ResultsError, load, write_atomic
 from curgen.stats import (
     LAST,
     Crossing,
@@ -46,7 +46,7 @@ def _ci(interval: Interval, digits: int = 0) -> str:
 
 def baseline_table(results: Path) -> str:
     """Mean target-only cost by reading and room relation, 95% CI over seeds."""
-    df = read_csv(results / "baseline.csv", SCHEMAS["baseline"])
+    df = load(results, "baseline", "baseline")
     lines = ["| reading | relation | tasks | seeds | mean steps [95% CI] | capped |", "|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         part = df[df["reading"] == reading]
@@ -63,7 +63,7 @@ CROSSING_LIMIT = 600
 
 
 def _curriculum(results: Path, experiment: str) -> pd.DataFrame:
-    return read_csv(results / f"{experiment}.csv", SCHEMAS["curriculum"])
+    return load(results, experiment)
 
 
 def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
@@ -111,7 +111,7 @@ def claims_table(results: Path) -> str:
 
 def natural_table(results: Path) -> str:
     """The hand-designed curriculum against target-only on the same tasks and paired seeds."""
-    df = read_csv(results / "natural.csv", SCHEMAS["curriculum"])
+    df = load(results, "natural")
     df = df[df["experiment"] == "interpolation"]
     lines = ["| reading | relation | tasks | target-only steps [95% CI] | natural curriculum steps [95% CI] | "
              "natural / target-only [95% CI] |", "|---|---|---|---|---|---|"]

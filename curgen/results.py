@@ -1,17 +1,28 @@
-"""CSV schemas, atomic writes and validated reads of results.
+"""CSV schemas, the stored format, atomic writes and validated reads of results.
 
-Every CSV under results/ is tidy long format with a fixed, ordered set of columns. A read checks the columns,
-their types and that the file is not empty, and raises `ResultsError` with one line naming the file and the
-problem: a damaged CSV is reported, never read as data.
+Every result is tidy long format with a fixed, ordered set of columns (``SCHEMAS``). What is stored leaves out
+the columns that other columns determine (``DERIVED``: a task's coordinates and room relation from its id, the
+goal reward from the reading, a curriculum's cost from its source and target steps), so a canonical run's
+results stay small enough to commit; `read_csv` restores them, so every reader sees the whole schema. An
+experiment's results are ``results/<experiment>.csv.gz`` (`csv_path`), gzip written deterministically (no name,
+no time stamp), which ``pandas.read_csv`` opens as it is; `load` returns them whole in one line.
+
+A read checks the columns, their types and that the file is not empty, and raises `ResultsError` with one line
+naming the file and the problem: a damaged CSV is reported, never read as data.
 """
 
 from __future__ import annotations
 
+import gzip
 import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+
+from curgen import gridworld as gw
+from curgen.config import goal_reward_of
 
 # Column -> dtype kind: "i" integer, "f" float, "b" bool, "s" string.
 _TASK_COLUMNS = {"task": "i", "start_x": "i", "start_y": "i", "goal_x": "i", "goal_y": "i", "relation": "s"}
@@ -29,6 +40,42 @@ SCHEMAS: dict[str, dict[str, str]] = {
     },
 }
 """Schema of each kind of CSV. Every experiment's CSV has the schema of its kind (`Experiment.schema`)."""
+
+DERIVED = ("start_x", "start_y", "goal_x", "goal_y", "relation", "goal_reward", "cost")
+"""Columns that are not stored, because `derive` computes them from the stored ones."""
+
+
+def stored(schema: dict[str, str]) -> dict[str, str]:
+    """The columns of ``schema`` that a results file holds, in order."""
+    return {c: k for c, k in schema.items() if c not in DERIVED}
+
+
+# Room relation of every (start room, goal room), as an index into gridworld.RELATIONS.
+_RELATION_OF_ROOMS = np.array([[gw.room_distance(a, b) for b in range(4)] for a in range(4)])
+
+
+def derive(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
+    """``df`` (the stored columns) with the DERIVED columns of ``schema`` computed, in schema order."""
+    cells = gw.TASKS[df["task"].to_numpy(dtype=np.int64)]
+    start, goal = cells[:, 0], cells[:, 1]
+    columns = {"start_x": start % gw.SIZE, "start_y": start // gw.SIZE, "goal_x": goal % gw.SIZE,
+               "goal_y": goal // gw.SIZE,
+               "relation": np.array(gw.RELATIONS)[_RELATION_OF_ROOMS[gw.ROOM_OF[start], gw.ROOM_OF[goal]]],
+               "goal_reward": df["reading"].map(goal_reward_of).to_numpy(dtype=np.float64)}
+    if "cost" in schema:
+        columns["cost"] = df["source_steps"].to_numpy() + df["target_steps"].to_numpy()
+    return conform(df.assign(**{c: v for c, v in columns.items() if c in schema}), schema)
+
+
+def csv_path(results_dir: Path, experiment: str) -> Path:
+    """Where the results of ``experiment`` live: results_dir/<experiment>.csv.gz."""
+    return Path(results_dir) / f"{experiment}.csv.gz"
+
+
+def gzip_bytes(data: bytes) -> bytes:
+    """``data`` gzip-compressed with no file name and time stamp 0, so equal data give equal bytes (with the
+    same zlib; the CSV inside is what is reproducible everywhere)."""
+    return gzip.compress(data, compresslevel=9, mtime=0)
 
 
 _UMASK = os.umask(0)
@@ -75,8 +122,15 @@ def write_atomic(path: Path, data: bytes, durable: bool = True) -> None:
 
 
 def write_csv(df: pd.DataFrame, path: Path, schema: dict[str, str]) -> None:
-    """Conform ``df`` to ``schema`` and write it atomically."""
-    write_atomic(path, to_csv_bytes(conform(df, schema)))
+    """Write the stored columns of ``df`` (a frame of ``schema``) atomically; gzip-compressed if ``path`` ends in
+    .gz (as `csv_path` does)."""
+    data = to_csv_bytes(conform(df, stored(schema)))
+    write_atomic(path, gzip_bytes(data) if Path(path).suffix == ".gz" else data)
+
+
+def load(results_dir: Path, experiment: str, kind: str = "curriculum") -> pd.DataFrame:
+    """The results of ``experiment`` in ``results_dir``, whole (every column of SCHEMAS[kind]), validated."""
+    return read_csv(csv_path(results_dir, experiment), SCHEMAS[kind])
 
 
 def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.DataFrame:
@@ -84,12 +138,13 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
     path = Path(path)
     if not path.is_file():
         raise ResultsError(f"{path}: file not found (run `python replicate.py` to create it)")
+    full, schema = schema, stored(schema)
     try:
         df = pd.read_csv(path, keep_default_na=False, dtype={c: str for c, k in schema.items() if k == "s"})
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError, EOFError) as error:
         raise ResultsError(f"{path}: not a readable CSV ({str(error).splitlines()[0]})") from None
     if list(df.columns) != list(schema):
-        raise ResultsError(f"{path}: columns {list(df.columns)} do not match the schema {list(schema)}")
+        raise ResultsError(f"{path}: columns {list(df.columns)} do not match the stored schema {list(schema)}")
     if df.empty:
         raise ResultsError(f"{path}: no rows")
     if rows is not None and len(df) != rows:
@@ -106,5 +161,11 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
         if bad.any():
             row = int(bad.to_numpy().nonzero()[0][0]) + 2
             raise ResultsError(f"{path}: line {row}, column {column!r}: bad value {values[bad].iloc[0]!r}")
-    return conform(df.assign(**{c: df[c].astype(str).eq("True") for c, k in schema.items() if k == "b"}),
-                   schema)
+    if not df["task"].between(0, len(gw.TASKS) - 1).all():
+        row = int((~df["task"].between(0, len(gw.TASKS) - 1)).to_numpy().nonzero()[0][0]) + 2
+        raise ResultsError(f"{path}: line {row}, column 'task': not a task id (0..{len(gw.TASKS) - 1})")
+    try:
+        df["reading"].map(goal_reward_of)
+    except ValueError as error:
+        raise ResultsError(f"{path}: column 'reading': {error}") from None
+    return derive(df.assign(**{c: df[c].astype(str).eq("True") for c, k in schema.items() if k == "b"}), full)

@@ -21,7 +21,7 @@ from tqdm import tqdm
 from curgen import backends
 from curgen.config import RunConfig
 from curgen.provenance import RunSummary, utc_now
-from curgen.results import ResultsError, write_atomic
+from curgen.results import ResultsError, csv_path, gzip_bytes, write_atomic
 from curgen.units import Unit, check_unit, remove_stale_temporaries, unit_path, write_unit
 
 
@@ -83,9 +83,9 @@ def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: 
 
 
 def assemble(units: list[Unit], config: RunConfig, results_dir: Path) -> dict[str, Path]:
-    """Concatenate each experiment's unit CSVs, in plan order, into ``results_dir``/<experiment>.csv. Each
+    """Concatenate each experiment's unit CSVs, in plan order, into ``results_dir``/<experiment>.csv.gz. Each
     unit file was written by the same `curgen.results.to_csv_bytes`, so the bodies are joined under one
-    header."""
+    header, then compressed deterministically."""
     by_experiment: dict[str, list[Unit]] = {}
     for unit in units:
         by_experiment.setdefault(unit.experiment, []).append(unit)
@@ -95,8 +95,8 @@ def assemble(units: list[Unit], config: RunConfig, results_dir: Path) -> dict[st
         header = parts[0].split(b"\n", 1)[0] + b"\n"
         if any(not p.startswith(header) for p in parts):
             raise ResultsError(f"{experiment}: unit files disagree on the header; rerun with --fresh")
-        path = Path(results_dir) / f"{experiment}.csv"
-        write_atomic(path, header + b"".join(p[len(header):] for p in parts))
+        path = csv_path(results_dir, experiment)
+        write_atomic(path, gzip_bytes(header + b"".join(p[len(header):] for p in parts)))
         written[experiment] = path
     return written
 

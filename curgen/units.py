@@ -19,7 +19,7 @@ from pathlib import Path
 
 from curgen.config import RunConfig
 from curgen.experiments import EXPERIMENTS
-from curgen.results import SCHEMAS, write_atomic
+from curgen.results import SCHEMAS, stored, write_atomic
 
 PACKAGE = Path(__file__).resolve().parent
 
@@ -76,7 +76,8 @@ def unit_key(unit: Unit, config: RunConfig) -> str:
 
 
 def unit_path(results_dir: Path, unit: Unit, config: RunConfig) -> Path:
-    """Where a unit's CSV lives: results_dir/units/<experiment>/<reading>-seed<seed>-<key>.csv."""
+    """Where a unit's CSV lives: results_dir/units/<experiment>/<reading>-seed<seed>-<key>.csv, its stored
+    columns uncompressed (the run's working files; the experiment's .csv.gz is assembled from them)."""
     return (Path(results_dir) / "units" / unit.experiment
             / f"{unit.reading}-seed{unit.seed}-{unit_key(unit, config)}.csv")
 
@@ -106,7 +107,7 @@ def check_unit(path: Path, unit: Unit, config: RunConfig) -> str | None:
         recorded = _checksum_path(path).read_text().strip()
     except FileNotFoundError as error:
         return f"{error.filename}: file not found"
-    header = ",".join(schema_of(unit.experiment)).encode() + b"\n"
+    header = ",".join(stored(schema_of(unit.experiment))).encode() + b"\n"
     if not data.startswith(header):
         return f"{path}: the header does not match the schema of {unit.experiment}"
     rows = data.count(b"\n") - 1

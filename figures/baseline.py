@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from curgen.gridworld import RELATIONS
-from curgen.results import SCHEMAS, read_csv
+from curgen.results import load
 from figures.style import READING_TITLES, RELATION_COLORS, plt, save
 
 
@@ -38,7 +38,7 @@ def plot(df: pd.DataFrame, ax=None):
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/baseline.png from results_dir/baseline.csv."""
-    df = read_csv(Path(results_dir) / "baseline.csv", SCHEMAS["baseline"])
+    df = load(results_dir, "baseline", "baseline")
     ax = plot(df)
     ax.figure.suptitle("Target-only baseline: a fresh Sarsa(lambda) student on each target alone", fontsize=11,
                        y=1.04)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.results import csv_path
 from figures.style import READING_TITLES, TEACHER_COLOR, effective_window, plt, ratio_curve, read_curricula, save
 
 SHORT_COLOR = "#8172b2"
@@ -45,7 +46,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     of ablation.csv beside it when that file exists."""
     long = read_curricula(results_dir, "long-run")
     short = None
-    if (Path(results_dir) / "ablation.csv").exists():
+    if csv_path(results_dir, "ablation").exists():
         ablation = read_curricula(results_dir, "ablation")
         short = ablation[(ablation["experiment"] == "interpolation")
                          & ablation["teacher"].isin(set(long["teacher"]))]

@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from curgen.results import SCHEMAS, read_csv, write_atomic  # noqa: E402
+from curgen.results import SCHEMAS, csv_path, load, read_csv, write_atomic  # noqa: E402
 from curgen.stats import CI_SEED, CURVE_RESAMPLES, LEVEL, SMOOTHING, moving_average, resample_seeds  # noqa: E402
 
 RELATION_COLORS = {"same": "#4c72b0", "adjacent": "#dd8452", "diagonal": "#55a868"}
@@ -60,7 +60,7 @@ def only_reading(df: pd.DataFrame) -> str:
 
 def read_curricula(results_dir: Path, experiment: str) -> pd.DataFrame:
     """results_dir/<experiment>.csv, validated against the curriculum schema."""
-    return read_csv(Path(results_dir) / f"{experiment}.csv", SCHEMAS["curriculum"])
+    return load(results_dir, experiment)
 
 
 
@@ -137,7 +137,7 @@ def companions(results_dir: Path, experiment: str) -> dict[str, pd.DataFrame]:
     the CSVs that exist: name -> rows."""
     found = {}
     for name in COMPANION_STYLE:
-        path = Path(results_dir) / f"{name}.csv"
+        path = csv_path(results_dir, name)
         if path.exists():
             df = read_csv(path, SCHEMAS["curriculum"])
             found[name] = df[df["experiment"] == experiment]

@@ -9,7 +9,9 @@ import pandas as pd
 import pytest
 
 from curgen import claims, report
-from curgen.results import SCHEMAS, write_csv
+from curgen import gridworld as gw
+from curgen.gridworld import RELATIONS
+from curgen.results import SCHEMAS, csv_path, write_csv
 
 RELATION_CELLS = {"same": (0, 0, 1, 1), "adjacent": (0, 0, 7, 2), "diagonal": (0, 0, 9, 9)}
 """A (start x, start y, goal x, goal y) of each room relation: TL to TL, TL to TR, TL to BR."""
@@ -39,8 +41,16 @@ def extrapolation_run(experiment: str, teacher: str, reading: str, seed: int, te
                           tasks=np.arange(1000, 1000 + n_test), first_episode=n_train)], ignore_index=True)
 
 
+# Task ids of each room relation: results store a task by its id, and its relation is derived from it.
+POOLS = {rel: np.flatnonzero([gw.relation(int(s), int(g)) == rel for s, g in gw.TASKS]) for rel in RELATIONS}
+
+
 def write(folder: Path, name: str, *frames: pd.DataFrame) -> None:
-    write_csv(pd.concat(frames, ignore_index=True), folder / f"{name}.csv", SCHEMAS["curriculum"])
+    """Write the frames as one results file, each row's task id replaced by a task of its relation (distinct
+    ids stay distinct within a relation), so that what is stored says what the frame says."""
+    df = pd.concat(frames, ignore_index=True)
+    df["task"] = [POOLS[rel][task % len(POOLS[rel])] for rel, task in zip(df["relation"], df["task"], strict=True)]
+    write_csv(df, csv_path(folder, name), SCHEMAS["curriculum"])
 
 
 def rows(table: str) -> list[list[str]]:

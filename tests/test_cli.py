@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from curgen.results import SCHEMAS, read_csv
+from curgen.results import SCHEMAS, csv_path, read_csv
 from tests.conftest import replicate
 
 
@@ -41,7 +41,7 @@ def test_help(repo):
 def test_quick_baseline_end_to_end(repo, tmp_path):
     run = replicate(repo, "--only", "baseline", "--quick", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
-    df = read_csv(tmp_path / "results" / "baseline.csv", SCHEMAS["baseline"])
+    df = read_csv(csv_path(tmp_path / "results", "baseline"), SCHEMAS["baseline"])
     assert len(df) == 2 * 2 * 100  # readings x seeds x every 99th task
     assert (tmp_path / "figures" / "baseline.png").stat().st_size > 10_000
     assert "wrote" in run.stderr and str(tmp_path) in run.stderr
@@ -60,10 +60,10 @@ def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
         out = tmp_path / workers
         run = replicate(repo, "--quick", "--workers", workers, "--out", str(out))
         assert run.returncode == 0, run.stderr
-        outs[workers] = {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv"))}
+        outs[workers] = {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv.gz"))}
     out = tmp_path / "2"
     for experiment in PAPER:
-        df = read_csv(out / "results" / f"{experiment}.csv", schema_of(experiment))
+        df = read_csv(csv_path(out / "results", experiment), schema_of(experiment))
         assert set(df["reading"]) == {"literal", "goal-reward"} and set(df["seed"]) == {0, 1}
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert pngs == {"baseline.png", "fig1a.png", "fig1b_literal.png", "fig1b_goal-reward.png",
@@ -85,10 +85,10 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path):
     for workers in ("2", "1"):
         run = replicate(repo, "--quick", "--all", "--workers", workers, "--out", str(tmp_path / workers))
         assert run.returncode == 0, run.stderr
-        outs[workers] = {p.name: p.read_bytes() for p in sorted((tmp_path / workers / "results").glob("*.csv"))}
+        outs[workers] = {p.name: p.read_bytes() for p in sorted((tmp_path / workers / "results").glob("*.csv.gz"))}
     assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS)
     for experiment in EXPERIMENTS:
-        read_csv(tmp_path / "2" / "results" / f"{experiment}.csv", schema_of(experiment))
+        read_csv(csv_path(tmp_path / "2" / "results", experiment), schema_of(experiment))
     pngs = {p.name for p in (tmp_path / "2" / "figures").glob("*.png")}
     expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}
     expected |= {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}

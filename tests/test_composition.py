@@ -12,7 +12,7 @@ import pytest
 
 from curgen import composition as cp
 from curgen import gridworld as gw
-from curgen.results import SCHEMAS, write_csv
+from curgen.results import SCHEMAS, csv_path, write_csv
 
 TL, TR, BL, BR = range(4)
 STATIC = [f"S({gw.ROOM_NAMES[a]}>{gw.ROOM_NAMES[b]})" for a, b in gw.STATIC_SOURCES]
@@ -185,12 +185,12 @@ def tiny_results(folder, n_episodes: int = 6, with_natural: bool = True):
                                     episode=episode, goal_reward=10.0 if reading == "goal-reward" else 0.0))
         return pd.DataFrame(rows)
 
-    write_csv(frame("interpolation", "paper"), folder / "interpolation.csv", SCHEMAS["curriculum"])
+    write_csv(frame("interpolation", "paper"), csv_path(folder, "interpolation"), SCHEMAS["curriculum"])
     ablation = pd.concat([frame("interpolation", "goal-blind"), frame("extrapolation", "goal-blind")])
-    write_csv(ablation, folder / "ablation.csv", SCHEMAS["curriculum"])
+    write_csv(ablation, csv_path(folder, "ablation"), SCHEMAS["curriculum"])
     if with_natural:
-        write_csv(frame("interpolation", "natural"), folder / "natural.csv", SCHEMAS["curriculum"])
-    return folder / "ablation.csv"
+        write_csv(frame("interpolation", "natural"), csv_path(folder, "natural"), SCHEMAS["curriculum"])
+    return csv_path(folder, "ablation")
 
 
 def test_load_keeps_interpolation_rows_of_the_three_csvs(tmp_path):

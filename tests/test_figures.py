@@ -4,6 +4,7 @@ and no figure module importing the experiments."""
 from __future__ import annotations
 
 import ast
+import gzip
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.results import SCHEMAS, ResultsError, write_csv
+from curgen.results import SCHEMAS, ResultsError, csv_path, write_csv
 from figures import fig1a, fig1b, fig1c
 from figures.style import SMOOTHING, band, effective_window, moving_average, seed_matrix, smoothed_band
 
@@ -46,14 +47,14 @@ def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_
 
 @pytest.fixture
 def interpolation_csv(tmp_path) -> Path:
-    path = tmp_path / "results" / "interpolation.csv"
+    path = csv_path(tmp_path / "results", "interpolation")
     write_csv(curriculum_frame("interpolation"), path, SCHEMAS["curriculum"])
     return path
 
 
 @pytest.fixture
 def extrapolation_csv(tmp_path) -> Path:
-    path = tmp_path / "results" / "extrapolation.csv"
+    path = csv_path(tmp_path / "results", "extrapolation")
     write_csv(curriculum_frame("extrapolation", n_train=12), path, SCHEMAS["curriculum"])
     return path
 
@@ -172,16 +173,17 @@ def test_plot_wants_one_reading():
 
 @pytest.mark.parametrize(("module", "experiment"), [(fig1b, "interpolation"), (fig1c, "extrapolation")])
 def test_damaged_csv_raises_results_error(module, experiment, interpolation_csv, tmp_path):
-    lines = interpolation_csv.read_text().splitlines()
-    damaged = tmp_path / "damaged" / f"{experiment}.csv"
+    lines = gzip.decompress(interpolation_csv.read_bytes()).decode().splitlines()
+    damaged = csv_path(tmp_path / "damaged", experiment)
     damaged.parent.mkdir()
-    damaged.write_text("\n".join([lines[0], lines[1].replace(",False,", ",maybe,"), *lines[2:]]) + "\n")
+    damaged.write_bytes(gzip.compress(("\n".join([lines[0], lines[1].replace(",False,", ",maybe,"), *lines[2:]])
+                                       + "\n").encode()))
     with pytest.raises(ResultsError, match="column 'capped'"):
         module.main(damaged.parent, tmp_path / "figures")
-    truncated = tmp_path / "truncated" / f"{experiment}.csv"
+    truncated = csv_path(tmp_path / "truncated", experiment)
     truncated.parent.mkdir()
-    truncated.write_text(lines[0].rsplit(",", 1)[0] + "\n" + "\n".join(lines[1:3]) + "\n")
-    with pytest.raises(ResultsError, match="do not match the schema"):
+    truncated.write_bytes(gzip.compress((lines[0].rsplit(",", 1)[0] + "\n" + "\n".join(lines[1:3]) + "\n").encode()))
+    with pytest.raises(ResultsError, match="do not match the stored schema"):
         module.main(truncated.parent, tmp_path / "figures")
     with pytest.raises(ResultsError, match="file not found"):
         module.main(tmp_path / "missing", tmp_path / "figures")
@@ -235,7 +237,7 @@ def test_ablation_main_draws_one_png_per_reading(interpolation_csv, extrapolatio
     results = interpolation_csv.parent
     frames = [_relabel(curriculum_frame("interpolation", n_seeds=2), "interpolation", "mask-forced"),
               _relabel(curriculum_frame("extrapolation", n_train=12, n_seeds=2), "extrapolation", "mask-forced")]
-    write_csv(pd.concat(frames, ignore_index=True), results / "ablation.csv", SCHEMAS["curriculum"])
+    write_csv(pd.concat(frames, ignore_index=True), csv_path(results, "ablation"), SCHEMAS["curriculum"])
     paths = ablation.main(results, tmp_path / "figures")
     _assert_pngs(paths, ["ablation_literal.png", "ablation_goal-reward.png"])
 
@@ -245,7 +247,7 @@ def test_zero_shot_main_and_ratios(tmp_path):
 
     frames = [_relabel(curriculum_frame("zero-shot"), "zero-shot", t, "zero-shot") for t in ("paper", "natural")]
     df = pd.concat(frames, ignore_index=True)
-    write_csv(df, tmp_path / "zero-shot.csv", SCHEMAS["curriculum"])
+    write_csv(df, csv_path(tmp_path, "zero-shot"), SCHEMAS["curriculum"])
     _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])
     table = zero_shot.ratios(df[df["reading"] == "literal"])
     part = df[(df["reading"] == "literal") & (df["teacher"] == "paper")]
@@ -257,7 +259,7 @@ def test_zero_shot_main_and_ratios(tmp_path):
 
 def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_csv, tmp_path):
     natural = _relabel(curriculum_frame("interpolation"), "interpolation", "natural")
-    write_csv(natural, interpolation_csv.with_name("natural.csv"), SCHEMAS["curriculum"])
+    write_csv(natural, csv_path(interpolation_csv.parent, "natural"), SCHEMAS["curriculum"])
     paths = fig1b.main(interpolation_csv.parent, tmp_path / "figures")
     _assert_pngs(paths, ["fig1b_literal.png", "fig1b_goal-reward.png"])
     from figures import style
@@ -285,7 +287,7 @@ def test_sensitivity_main_and_ratios(tmp_path):
     teacher = _relabel(curriculum_frame("interpolation", n_episodes=600).query("reading == 'literal'"),
                        "interpolation", "mask-forced+time-aware").assign(reading="R=0")
     df = pd.concat([*frames, teacher], ignore_index=True)
-    write_csv(df, tmp_path / "sensitivity.csv", SCHEMAS["curriculum"])
+    write_csv(df, csv_path(tmp_path, "sensitivity"), SCHEMAS["curriculum"])
     _assert_pngs(sensitivity.main(tmp_path, tmp_path / "figures"), ["sensitivity.png"])
     table = sensitivity.ratios(df)
     assert len(table) == (2 * 2 + 1) * len(sensitivity.RELATIONS)
@@ -305,9 +307,9 @@ def test_long_run_main_draws_beside_the_ablation_run(tmp_path):
     teacher = "mask-forced+time-aware"
     long = _relabel(curriculum_frame("interpolation", n_episodes=60), "interpolation", teacher)
     ablation = _relabel(curriculum_frame("interpolation", n_episodes=20), "interpolation", teacher)
-    write_csv(long, tmp_path / "long-run.csv", SCHEMAS["curriculum"])
+    write_csv(long, csv_path(tmp_path, "long-run"), SCHEMAS["curriculum"])
     _assert_pngs(long_run.main(tmp_path, tmp_path / "figures"), ["long_run.png"])
     axes = long_run.plot(long, ablation)
     assert [len(ax.get_lines()) for ax in axes] == [3, 3]  # two runs and the line at 1
-    write_csv(ablation, tmp_path / "ablation.csv", SCHEMAS["curriculum"])
+    write_csv(ablation, csv_path(tmp_path, "ablation"), SCHEMAS["curriculum"])
     _assert_pngs(long_run.main(tmp_path, tmp_path / "figures"), ["long_run.png"])

@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from curgen import teachers
-from curgen.results import SCHEMAS, read_csv
+from curgen.results import load
 
 
 def readme_section(repo) -> str:
@@ -31,12 +31,12 @@ def test_the_readme_example_runs_as_documented(repo, tmp_path):
     assert run.returncode == 0, run.stderr
     out = tmp_path / argv[argv.index("--out") + 1]
     for experiment in ("interpolation", "extrapolation"):
-        df = read_csv(out / "results" / f"{experiment}.csv", SCHEMAS["curriculum"])
+        df = load(out / "results", experiment)
         assert set(df["teacher"]) == {"dynamic_or_not"}
         assert set(df["curriculum"]) <= {"T", "D T"} and df["curriculum"].nunique() == 2  # it tries both arms
         target_first = df["curriculum"] == "T"
         assert (df.loc[target_first, "cost"] == df.loc[target_first, "baseline_cost"]).all()  # paired seeds
-    natural = read_csv(out / "results" / "natural.csv", SCHEMAS["curriculum"])
+    natural = load(out / "results", "natural")
     assert set(natural["teacher"]) == {"natural"}
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert {f"fig1{k}_{r}.png" for k in "bc" for r in ("literal", "goal-reward")} <= pngs

@@ -1,38 +1,85 @@
-"""Results I/O: atomic writes, and damaged CSVs reported in one line instead of read as data."""
+"""Results I/O: the stored format (derived columns left out and restored, deterministic gzip), atomic writes,
+and damaged CSVs reported in one line instead of read as data."""
 
 from __future__ import annotations
+
+import gzip
 
 import pandas as pd
 import pytest
 
-from curgen.results import SCHEMAS, ResultsError, read_csv, write_csv
+from curgen import gridworld as gw
+from curgen.results import SCHEMAS, ResultsError, csv_path, load, read_csv, stored, write_csv
 
 SCHEMA = SCHEMAS["baseline"]
 ROW = {"reading": "literal", "goal_reward": 0.0, "seed": 0, "task": 1, "start_x": 0, "start_y": 0,
        "goal_x": 2, "goal_y": 0, "relation": "same", "steps": 40, "episodes": 7, "capped": False}
+HEADER = ",".join(stored(SCHEMA))
 
 
 def test_round_trip(tmp_path):
-    df = pd.DataFrame([ROW, {**ROW, "task": 2, "capped": True}])
+    df = pd.DataFrame([ROW, {**ROW, "task": 2, "capped": True, "goal_x": 3}])
     write_csv(df, tmp_path / "b.csv", SCHEMA)
     back = read_csv(tmp_path / "b.csv", SCHEMA, rows=2)
     pd.testing.assert_frame_equal(back, df.astype(back.dtypes.to_dict()))
     assert not list(tmp_path.glob(".*tmp"))
 
 
+def test_stored_columns_leave_out_what_others_determine(tmp_path):
+    assert list(stored(SCHEMA)) == ["reading", "seed", "task", "steps", "episodes", "capped"]
+    write_csv(pd.DataFrame([ROW]), tmp_path / "b.csv", SCHEMA)
+    assert (tmp_path / "b.csv").read_text() == f"{HEADER}\nliteral,0,1,40,7,False\n"
+
+
+def test_derived_columns_are_restored_by_hand():
+    # Task 9899 starts on cell 99 (9, 9) and ends on cell 98 (8, 9): same room. A sweep reading R=5.
+    row = {"experiment": "sensitivity", "teacher": "natural", "reading": "R=5", "seed": 1, "episode": 0,
+           "phase": "sweep", "task": 9899, "curriculum": "D T", "n_sources": 1, "source_steps": 30,
+           "target_steps": 12, "baseline_cost": 50, "capped": False, "epsilon": 0.0}
+    from curgen.results import derive
+
+    whole = derive(pd.DataFrame([row]), SCHEMAS["curriculum"]).iloc[0]
+    assert (whole["start_x"], whole["start_y"], whole["goal_x"], whole["goal_y"]) == (9, 9, 8, 9)
+    assert whole["relation"] == "same" and whole["goal_reward"] == 5.0 and whole["cost"] == 42
+    diagonal = gw.task_id(gw.cell(0, 0), gw.cell(9, 9))
+    assert derive(pd.DataFrame([{**row, "task": diagonal, "reading": "goal-reward"}]),
+                  SCHEMAS["curriculum"]).iloc[0][["relation", "goal_reward"]].tolist() == ["diagonal", 10.0]
+
+
+def test_gzip_is_deterministic_and_pandas_opens_it_in_one_line(tmp_path):
+    df = pd.DataFrame([ROW, {**ROW, "seed": 1}])
+    write_csv(df, csv_path(tmp_path / "a", "baseline"), SCHEMA)
+    write_csv(df, csv_path(tmp_path / "b", "baseline"), SCHEMA)
+    a, b = (csv_path(tmp_path / d, "baseline").read_bytes() for d in "ab")
+    assert a == b and a[:2] == b"\x1f\x8b" and gzip.decompress(a).decode().startswith(HEADER)
+    assert len(pd.read_csv(csv_path(tmp_path / "a", "baseline"))) == 2
+    pd.testing.assert_frame_equal(load(tmp_path / "a", "baseline", "baseline"), read_csv(
+        csv_path(tmp_path / "b", "baseline"), SCHEMA))
+
+
 @pytest.mark.parametrize(("text", "message"), [
     ("", "not a readable CSV"),
-    ("reading,seed\nliteral,0\n", "do not match the schema"),
-    (",".join(SCHEMA) + "\n", "no rows"),
-    (",".join(SCHEMA) + "\nliteral,0.0,0,1,0,0,2,0,same,forty,7,False\n", "column 'steps'"),
-    (",".join(SCHEMA) + "\nliteral,0.0,0,1,0,0,2,0,same,40,7,maybe\n", "column 'capped'"),
-    (",".join(SCHEMA) + "\nliteral,0.0,0,1,0,0,2,0,same,40.5,7,False\n", "column 'steps'"),
-    (",".join(SCHEMA) + "\nliteral,0.0,0,1,0,0,2,0,same,40\n", "column"),
+    ("reading,seed\nliteral,0\n", "do not match the stored schema"),
+    (HEADER + "\n", "no rows"),
+    (HEADER + "\nliteral,0,1,forty,7,False\n", "column 'steps'"),
+    (HEADER + "\nliteral,0,1,40,7,maybe\n", "column 'capped'"),
+    (HEADER + "\nliteral,0,1,40.5,7,False\n", "column 'steps'"),
+    (HEADER + "\nliteral,0,1,40\n", "column"),
+    (HEADER + "\nliteral,0,9900,40,7,False\n", "not a task id"),
+    (HEADER + "\nstrict,0,1,40,7,False\n", "reading 'strict' is unknown"),
 ])
 def test_damaged_csv(tmp_path, text, message):
     path = tmp_path / "b.csv"
     path.write_text(text)
     with pytest.raises(ResultsError, match=message) as info:
+        read_csv(path, SCHEMA)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_damaged_gzip(tmp_path):
+    path = csv_path(tmp_path, "baseline")
+    path.write_bytes(gzip.compress(f"{HEADER}\nliteral,0,1,40,7,False\n".encode())[:-12])  # truncated
+    with pytest.raises(ResultsError, match="not a readable CSV") as info:
         read_csv(path, SCHEMA)
     assert str(path) in str(info.value) and "\n" not in str(info.value)
 

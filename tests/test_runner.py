@@ -3,6 +3,7 @@ settings never served from cache, Ctrl-C, strict input, the manifest, and the Da
 
 from __future__ import annotations
 
+import gzip
 import json
 import os
 import shutil
@@ -17,6 +18,7 @@ import pytest
 
 from curgen.config import QUICK, RunConfig
 from curgen.experiments import EXPERIMENTS
+from curgen.results import csv_path, load
 from curgen.units import Unit, check_unit, expected_rows, plan, unit_key, unit_path
 from tests.conftest import replicate
 
@@ -24,7 +26,7 @@ QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
 
 
 def csv_bytes(out):
-    return {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv"))}
+    return {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv.gz"))}
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +49,7 @@ def test_sigkill_then_rerun_gives_identical_bytes(repo, tmp_path, uninterrupted)
     process.wait(timeout=30)
     done_before = len(list(units.glob("*/*.csv")))
     assert 2 <= done_before < 8, "the kill should land mid-run"
-    assert not (out / "results" / "interpolation.csv").exists()
+    assert not csv_path(out / "results", "interpolation").exists()
     rerun = replicate(repo, *QUICK_ARGS, "--out", str(out))
     assert rerun.returncode == 0, rerun.stderr
     assert f"{done_before} of 8 units already complete" in rerun.stderr
@@ -74,7 +76,7 @@ def test_changed_setting_is_not_served_from_cache(repo, tmp_path, uninterrupted)
     rerun = replicate(repo, *QUICK_ARGS, "--interpolation-episodes", "13", "--out", str(out))
     assert rerun.returncode == 0, rerun.stderr
     assert "(4 units computed, 4 reused)" in rerun.stderr  # the baseline does not read that setting
-    assert (out / "results" / "interpolation.csv").read_text().count("\n") == 1 + 2 * 2 * 13
+    assert len(load(out / "results", "interpolation")) == 2 * 2 * 13
 
 
 def test_fresh_recomputes_everything(repo, tmp_path, uninterrupted):
@@ -283,7 +285,8 @@ def test_report_write_to_a_bad_path_is_one_line(repo, tmp_path):
 def test_figures_only_on_damaged_csv(repo, tmp_path, uninterrupted):
     out = tmp_path / "figs"
     shutil.copytree(uninterrupted, out)
-    (out / "results" / "interpolation.csv").write_text("experiment,reading\ninterpolation,literal\n")
+    damaged = b"experiment,reading\ninterpolation,literal\n"
+    csv_path(out / "results", "interpolation").write_bytes(gzip.compress(damaged))
     run = replicate(repo, "--figures-only", "--out", str(out))
     assert run.returncode == 2 and "interpolation.csv" in run.stderr and "schema" in run.stderr
     assert len(run.stderr.strip().splitlines()) == 1
