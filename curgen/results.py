@@ -27,6 +27,13 @@ SCHEMAS: dict[str, dict[str, str]] = {
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
+    # The curriculum search (curgen/search.py, which documents each column). It lives here, beside the others,
+    # so that figures/search.py can read the CSV without importing the student.
+    "search": {
+        "reading": "s", "goal_reward": "f", "stage": "s", "kind": "s", "task": "i", "relation": "s", "pair": "s",
+        "seed": "i", "runs": "i", "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
+        "cost": "i", "baseline_cost": "i", "capped": "b",
+    },
 }
 """Schema of each kind of CSV. Every experiment's CSV has the schema of its kind (see `schema_of`)."""
 
@@ -41,7 +48,7 @@ class ResultsError(ValueError):
 
 def schema_of(experiment: str) -> dict[str, str]:
     """Schema of the CSV of ``experiment``."""
-    return SCHEMAS["baseline"] if experiment == "baseline" else SCHEMAS["curriculum"]
+    return SCHEMAS[experiment] if experiment in ("baseline", "search") else SCHEMAS["curriculum"]
 
 
 def conform(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
