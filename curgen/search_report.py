@@ -1,0 +1,245 @@
+"""The numbers of the `search` study (issue 12) from results/search.csv alone: how far short curricula can take
+the student below target-only, for a teacher that knows the target exactly, or only its rooms, and what share of
+that saving a teacher attains.
+
+Every number is a stage-2 number: measured on seeds that took no part in selecting the curricula. A ratio is the
+mean over stage-2 seeds of each seed's mean curriculum cost over the mean of its mean paired target-only cost,
+with a 95% percentile bootstrap over seeds (`curgen.stats`). Means over tasks are weighted: a task weighs its
+(start room, goal room) pair's number of tasks (600 same-room, 625 otherwise) over the pair's sampled tasks, so
+each relation weighs its share of the 9900 tasks (same 2400, adjacent 5000, diagonal 2500) although the sample
+holds equally many tasks of each, and the test pair (top-left to bottom-right) weighs 625 of the diagonal 2500.
+
+(To be moved into curgen/report.py with the experiment's registration.)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from curgen.results import SCHEMAS, read_csv
+from curgen.stats import bootstrap_ci, ratio_of_means
+
+SCOPES: dict[str, str] = {"same": "same rooms (2400)", "adjacent": "adjacent rooms (5000)",
+                          "diagonal": "diagonal rooms (2500)", "all": "all 9900", "test": "test, TL>BR (625)"}
+"""Scope -> its row label: the three relations, every task, and the test pair."""
+TEST_PAIR = "TL>BR"
+TOP = r"top-\d+"
+
+
+def load(results: Path) -> pd.DataFrame:
+    """results/search.csv, validated against its schema."""
+    return read_csv(Path(results) / "search.csv", SCHEMAS["search"])
+
+
+def pair_population(pair: str) -> int:
+    """Target tasks of a room pair named like 'TL>BR': 25 x 24 within one room, 25 x 25 between two."""
+    start, goal = pair.split(">")
+    return 600 if start == goal else 625
+
+
+def in_scope(df: pd.DataFrame, scope: str) -> pd.DataFrame:
+    """The rows of ``df`` whose task lies in ``scope`` (a key of SCOPES)."""
+    if scope not in SCOPES:
+        raise ValueError(f"scope {scope!r} is unknown: choose from {list(SCOPES)}")
+    if scope == "all":
+        return df
+    if scope == "test":
+        return df[df["pair"] == TEST_PAIR]
+    return df[df["relation"] == scope]
+
+
+def _weights(rows: pd.DataFrame) -> pd.Series:
+    """Each row's task weight: its pair's population over the pair's tasks among ``rows``."""
+    sampled = rows.groupby("pair")["task"].transform("nunique")
+    return rows["pair"].map(pair_population) / sampled
+
+
+def per_seed(rows: pd.DataFrame) -> np.ndarray:
+    """Weighted mean cost and weighted mean paired target-only cost of each seed, float64 (n_seeds, 2), seeds
+    ascending, from stage-2 rows of one curriculum kind."""
+    w = _weights(rows)
+    sums = pd.DataFrame({"seed": rows["seed"], "w": w, "cost": w * rows["cost"], "base": w * rows["baseline_cost"]})
+    sums = sums.groupby("seed")[["w", "cost", "base"]].sum()
+    return np.column_stack([sums["cost"] / sums["w"], sums["base"] / sums["w"]])
+
+
+def paired_ratio(rows: pd.DataFrame) -> tuple[float, float, float]:
+    """(ratio, low, high): weighted cost over weighted target-only cost, 95% bootstrap over seeds."""
+    return bootstrap_ci(per_seed(rows), statistic=ratio_of_means)
+
+
+def cross_fitted_best(stage2: pd.DataFrame) -> pd.DataFrame:
+    """Per task, the best of its stage-1 top-k, chosen without letting a seed both choose and measure: the stage-2
+    seeds (ascending) are split into alternate halves; a seed of one half gets the top-k curriculum with the lowest
+    mean cost on the other half (ties to the better stage-1 rank). Returns those rows, kind 'best'."""
+    tops = stage2[stage2["kind"].str.fullmatch(TOP)]
+    seeds = sorted(tops["seed"].unique())
+    if len(seeds) < 2:
+        raise ValueError("cross_fitted_best needs at least 2 stage-2 seeds")
+    half = tops["seed"].map({s: i % 2 for i, s in enumerate(seeds)})
+    rank = tops["kind"].str.removeprefix("top-").astype(int)
+    tops = tops.assign(half=half, rank=rank)
+    means = tops.groupby(["task", "half", "rank"], as_index=False)["cost"].mean()
+    # idxmin keeps the first minimum, and the frame is sorted by rank within (task, half).
+    chosen = means.loc[means.groupby(["task", "half"])["cost"].idxmin(), ["task", "half", "rank"]]
+    chosen = chosen.assign(half=1 - chosen["half"])  # what one half chose serves the other
+    picked = tops.merge(chosen, on=["task", "half", "rank"])
+    return picked.drop(columns=["half", "rank"]).assign(kind="best")
+
+
+def _stage2(df: pd.DataFrame) -> pd.DataFrame:
+    stage2 = df[df["stage"] == "stage2"]
+    return pd.concat([stage2, cross_fitted_best(stage2)], ignore_index=True)
+
+
+def _stage1_ratio(rows: pd.DataFrame) -> float:
+    """Weighted stage-1 ratio of one kind's stage-1 rows (sums over the stage-1 seeds): no interval, the point
+    is how far it sits below the same curricula's stage-2 ratio (the winner's curse)."""
+    w = _weights(rows)
+    return float((w * rows["cost"]).sum() / (w * rows["baseline_cost"]).sum())
+
+
+KINDS = {"natural": "natural", "rooms-only": "rooms-only", "top-1": "top-1", "best": "per-task best",
+         "transfer": "transfer"}
+"""Stage-2 kinds of the main table -> their names in text."""
+
+
+def ratios(df: pd.DataFrame) -> pd.DataFrame:
+    """Every ratio to target-only of the report and the figure, stage 2: one row per (reading, scope, kind) with
+    columns reading, scope, kind, tasks, ratio, low, high. Kinds: natural, rooms-only, top-1, best (per-task,
+    cross-fitted), transfer (test scope only), long-L (the beam's best L-source curricula) and beam-top-1 (top-1
+    on the beam's tasks, to compare with them). Plus kind target-only, whose ratio columns hold its mean steps."""
+    rows = []
+    for reading in dict.fromkeys(df["reading"]):
+        stage2 = _stage2(df[df["reading"] == reading])
+        beam = set(stage2.loc[stage2["kind"].str.startswith("long-"), "task"])
+        stage2 = pd.concat([stage2, stage2[(stage2["kind"] == "top-1") & stage2["task"].isin(beam)]
+                            .assign(kind="beam-top-1")], ignore_index=True)
+        for scope in SCOPES:
+            part = in_scope(stage2, scope)
+            for kind in dict.fromkeys(part["kind"]):
+                if kind == "transfer" and scope != "test":
+                    continue  # it exists for the test pair alone
+                sub = part[part["kind"] == kind]
+                if kind == "target-only":
+                    estimate = bootstrap_ci(per_seed(sub)[:, 1])
+                else:
+                    estimate = paired_ratio(sub)
+                rows.append({"reading": reading, "scope": scope, "kind": kind, "tasks": sub["task"].nunique(),
+                             "ratio": estimate[0], "low": estimate[1], "high": estimate[2]})
+    return pd.DataFrame(rows)
+
+
+def _ci(estimate: float, low: float, high: float, digits: int = 3) -> str:
+    if np.isnan(low):
+        return f"{estimate:,.{digits}f}"
+    return f"{estimate:,.{digits}f} [{low:,.{digits}f}, {high:,.{digits}f}]"
+
+
+def search_table(results: Path) -> str:
+    """Per reading and scope, target-only steps and each stage-2 ratio to target-only with its 95% CI: natural,
+    rooms-only best (one curriculum per room pair), the stage-1 winner, the per-task best (cross-fitted among the
+    stage-1 top k), the stage-1 winner's own stage-1 estimate (biased low: the winner's curse), and on the test
+    pair the curriculum transferred from the other diagonal pairs by symmetry. Then the most frequent best
+    curricula."""
+    df = load(results)
+    table = ratios(df).set_index(["reading", "scope", "kind"])
+    lines = ["| reading | targets | tasks | target-only steps [95% CI] | natural / target-only | rooms-only best / "
+             "target-only | stage-1 winner / target-only | per-task best / target-only | stage-1 winner, stage-1 "
+             "estimate | transferred by symmetry / target-only |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        stage1 = df[(df["reading"] == reading) & (df["stage"] == "stage1")]
+        for scope, label in SCOPES.items():
+            def cell(kind: str, digits: int = 3, scope=scope, reading=reading) -> str:
+                key = (reading, scope, kind)
+                return _ci(*table.loc[key, ["ratio", "low", "high"]], digits=digits) if key in table.index else "-"
+            winner = _stage1_ratio(in_scope(stage1[stage1["kind"] == "top-1"], scope))
+            lines.append(f"| {reading} | {label} | {table.loc[(reading, scope, 'target-only'), 'tasks']} | "
+                         f"{cell('target-only', 0)} | {cell('natural')} | {cell('rooms-only')} | {cell('top-1')} | "
+                         f"{cell('best')} | {winner:.3f} | {cell('transfer')} |")
+    return "\n".join(lines) + "\n\n" + curricula_table(df)
+
+
+def curricula_table(df: pd.DataFrame, top: int = 3) -> str:
+    """Per reading and relation: the most frequent stage-1 winners over the sampled tasks (share of tasks), and
+    the rooms-only curriculum of each room pair."""
+    lines = ["| reading | relation | most frequent per-task winners (share of tasks) | rooms-only curriculum of "
+             "each room pair |", "|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        part = df[df["reading"] == reading]
+        winners = part[(part["stage"] == "stage1") & (part["kind"] == "top-1")]
+        rooms = part[(part["stage"] == "stage2") & (part["kind"] == "rooms-only")].drop_duplicates("pair")
+        for relation in ("same", "adjacent", "diagonal"):
+            shares = winners.loc[winners["relation"] == relation, "curriculum"].value_counts(normalize=True)
+            listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.head(top).items())
+            pairs = rooms[rooms["relation"] == relation]
+            lines.append(f"| {reading} | {relation} | {listed} | "
+                         + "; ".join(f"{p}: `{c}`" for p, c in zip(pairs["pair"], pairs["curriculum"], strict=True))
+                         + " |")
+    return "\n".join(lines)
+
+
+def long_table(results: Path) -> str:
+    """Do 4 or 5 sources beat 3? On the beam search's tasks, stage 2: the stage-1 winner of at most 3 sources and
+    the beam's best 4- and 5-source curricula, each over target-only, and each longer one over the stage-1 winner
+    (paired on the same seeds; below 1: the longer curriculum is cheaper), 95% CIs over seeds."""
+    df = load(results)
+    lines = None
+    for reading in dict.fromkeys(df["reading"]):
+        stage2 = df[(df["reading"] == reading) & (df["stage"] == "stage2")]
+        lengths = sorted({int(k.removeprefix("long-")) for k in stage2["kind"] if k.startswith("long-")})
+        if not lengths:
+            continue
+        if lines is None:
+            short = min(lengths) - 1
+            lines = ["| reading | targets | tasks | at most " f"{short} sources / target-only | "
+                     + " | ".join(f"{n} sources / target-only" for n in lengths) + " | "
+                     + " | ".join(f"{n} sources / at most {short}" for n in lengths) + " |",
+                     "|---" * (3 + 2 * len(lengths)) + "|"]
+        beam = set(stage2.loc[stage2["kind"].str.startswith("long-"), "task"])
+        stage2 = stage2[stage2["task"].isin(beam)]
+        for scope, label in SCOPES.items():
+            part = in_scope(stage2, scope)
+            winner = part[part["kind"] == "top-1"]
+            cells = [_ci(*paired_ratio(winner))]
+            cells += [_ci(*paired_ratio(part[part["kind"] == f"long-{n}"])) for n in lengths]
+            cells += [_ci(*_relative(part[part["kind"] == f"long-{n}"], winner)) for n in lengths]
+            lines.append(f"| {reading} | {label} | {winner['task'].nunique()} | " + " | ".join(cells) + " |")
+    return "no longer curricula in search.csv" if lines is None else "\n".join(lines)
+
+
+def _relative(rows: pd.DataFrame, reference: pd.DataFrame) -> tuple[float, float, float]:
+    """Weighted mean cost of ``rows`` over that of ``reference`` (same tasks and seeds), 95% CI over seeds."""
+    return bootstrap_ci(np.column_stack([per_seed(rows)[:, 0], per_seed(reference)[:, 0]]), statistic=ratio_of_means)
+
+
+LIMITS = {"natural": "natural", "rooms-only": "rooms-only", "per-task": "best", "transfer": "transfer"}
+"""Names of `attainable`'s limits -> the kinds they are measured by."""
+
+
+def attainable(results: Path, reading: str, scope: str) -> dict[str, float]:
+    """The ratios to target-only against which a teacher's saving is measured, for ``reading`` and ``scope`` ('all':
+    every task, weighted; 'test': the test pair; or a relation): 'rooms-only' (the limit for a teacher that knows
+    only the rooms, which a learned teacher's share should be taken against), 'per-task' (a teacher that knows the
+    task exactly), 'natural', and for 'test' also 'transfer'."""
+    df = load(results)
+    if reading not in set(df["reading"]):
+        raise ValueError(f"reading {reading!r} is not in search.csv: it has {list(dict.fromkeys(df['reading']))}")
+    if scope not in SCOPES:
+        raise ValueError(f"scope {scope!r} is unknown: choose from {list(SCOPES)}")
+    table = ratios(df[df["reading"] == reading])
+    table = table[table["scope"] == scope]
+    by_kind = dict(zip(table["kind"], table["ratio"], strict=True))
+    return {name: float(by_kind[kind]) for name, kind in LIMITS.items() if kind in by_kind}
+
+
+def share_of_saving(ratio: float, limit: float) -> float:
+    """Share of the attainable saving a curriculum with ``ratio`` (its cost over target-only) realises:
+    (1 - ratio) / (1 - limit), 1 at the limit, 0 at target-only, negative when it costs more than target-only.
+    NaN when the limit saves nothing (limit >= 1): there is no saving to share."""
+    if limit >= 1:
+        return float("nan")
+    return (1.0 - ratio) / (1.0 - limit)
