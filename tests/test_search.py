@@ -1,0 +1,417 @@
+"""The curriculum search (issue 12): the empty curriculum is the baseline, the search's stage-1 table equals a
+plain loop over curricula, prefix sharing equals training from scratch, the stage-2 seeds never selected, the
+square's symmetries map the world onto itself, and the report's arithmetic by hand. Tiny sizes: seconds."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from curgen import gridworld as gw
+from curgen import search
+from curgen.config import RunConfig, StudentConfig
+from curgen.curricula import natural_actions, room_path
+from curgen.experiments import run_baseline, target_only
+from curgen.results import SCHEMAS, read_csv, write_csv
+from curgen.search import (
+    QUICK_SEARCH,
+    ROOM_PAIRS,
+    STRATA,
+    SYMMETRIES,
+    TEST_PAIR,
+    SearchConfig,
+    all_curricula,
+    build_trie,
+    curriculum_name,
+    expected_rows,
+    map_action,
+    map_cell,
+    map_curriculum,
+    map_move,
+    map_room,
+    run_reference,
+    run_search,
+    run_trie,
+    sample_tasks,
+    symmetries_between,
+)
+from curgen.seeding import student_seed
+from curgen.student import Student
+
+TINY = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0, 1), stage2_seeds=(1000, 1001, 1002),
+                    max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3)
+"""Small enough for seconds, big enough for every kind of row: 26 tasks, 91 curricula, a beam to 3 sources."""
+CONFIG = RunConfig()
+GOAL = CONFIG.student_for("goal-reward")
+
+
+@pytest.fixture(scope="module")
+def tiny() -> pd.DataFrame:
+    return run_search(CONFIG, "goal-reward", 0, TINY)
+
+
+@pytest.fixture(scope="module")
+def results_dir(tiny, tmp_path_factory) -> Path:
+    """A results folder whose search.csv holds the tiny study under both readings."""
+    folder = tmp_path_factory.mktemp("results")
+    both = pd.concat([tiny, run_search(CONFIG, "literal", 0, QUICK_SEARCH)], ignore_index=True)
+    write_csv(both, folder / "search.csv", SCHEMAS["search"])
+    return folder
+
+
+def rows(df: pd.DataFrame, **where) -> pd.DataFrame:
+    for column, value in where.items():
+        df = df[df[column] == value]
+    return df
+
+
+# --- the issue's tests ---
+
+@pytest.mark.parametrize("reading", ["literal", "goal-reward"])
+def test_empty_curriculum_costs_the_baseline_task_by_task(reading):
+    config = replace(CONFIG, baseline_stride=990)
+    student = config.student_for(reading)
+    empty = build_trie([()])
+    for seed in (0, 1):
+        baseline = run_baseline(config, reading, seed)
+        costs = [run_trie(student, int(t), seed, empty) for t in baseline["task"]]
+        assert [int(c.target_steps[0]) for c in costs] == baseline["steps"].tolist()
+        assert all(int(c.source_steps[0]) == 0 for c in costs)
+
+
+def test_the_study_pairs_every_curriculum_with_the_baseline_on_its_seed(tiny):
+    stage2 = rows(tiny, stage="stage2")
+    empty = rows(stage2, kind="target-only")
+    assert (empty["cost"] == empty["baseline_cost"]).all() and (empty["source_steps"] == 0).all()
+    for task, seed, cost in empty[["task", "seed", "cost"]].itertuples(index=False):
+        assert cost == target_only(GOAL, int(task), int(seed), int(task)).steps
+    # every candidate's paired target-only cost is that of the empty curriculum on the same task and seed
+    paired = stage2.merge(empty[["task", "seed", "cost"]], on=["task", "seed"], suffixes=("", "_empty"))
+    assert len(paired) == len(stage2) and (paired["baseline_cost"] == paired["cost_empty"]).all()
+    stage1 = rows(tiny, stage="stage1", kind="target-only")
+    for task, cost in stage1[["task", "cost"]].itertuples(index=False):
+        assert cost == sum(target_only(GOAL, int(task), s, int(task)).steps for s in TINY.stage1_seeds)
+
+
+def brute_force_sums(student: StudentConfig, task: int, seeds, curricula) -> list[int]:
+    """Each curriculum's cost summed over ``seeds``, written as plainly as possible: a fresh student per
+    curriculum and seed, the k-th task trained with student_seed(seed, task, k)."""
+    start, goal = (int(c) for c in gw.TASKS[task])
+    totals = []
+    for curriculum in curricula:
+        total = 0
+        for seed in seeds:
+            learner = Student(student)
+            for k, action in enumerate(curriculum):
+                if action == 8:
+                    source = gw.dynamic_source(goal)
+                else:
+                    source = gw.static_source(action)
+                total += learner.train(source, student_seed(seed, task, k)).steps
+            total += learner.train(gw.target_task(start, goal), student_seed(seed, task, len(curriculum))).steps
+        totals.append(total)
+    return totals
+
+
+def test_stage1_table_equals_a_brute_force_loop_over_curricula(tiny):
+    sample = sample_tasks(TINY)
+    curricula = all_curricula(TINY.max_sources)
+    stage1 = rows(tiny, stage="stage1")
+    for stratum in ("same", "adjacent", "test"):
+        task = int(sample.loc[sample["stratum"] == stratum, "task"].iloc[0])
+        totals = brute_force_sums(GOAL, task, TINY.stage1_seeds, curricula)
+        order = sorted(range(len(curricula)), key=lambda i: (totals[i], i))  # cheapest first, ties to the first
+        mine = rows(stage1, task=task).set_index("kind")
+        for k in range(TINY.top):
+            assert mine.loc[f"top-{k + 1}", "curriculum"] == curriculum_name(curricula[order[k]])
+            assert mine.loc[f"top-{k + 1}", "cost"] == totals[order[k]]
+        assert mine.loc["target-only", "cost"] == totals[0]
+        assert (mine["baseline_cost"] == totals[0]).all()
+        natural = tuple(natural_actions(task)[:-1])
+        assert mine.loc["natural", "curriculum"] == curriculum_name(natural)
+        assert mine.loc["natural", "cost"] == brute_force_sums(GOAL, task, TINY.stage1_seeds, [natural])[0]
+        assert mine.loc["natural", "runs"] == len(TINY.stage1_seeds)
+
+
+def test_pair_rows_add_up_a_brute_force_loop_over_the_pairs_tasks(tiny):
+    sample = sample_tasks(TINY)
+    pair = ROOM_PAIRS.index((1, 1))
+    tasks = sample.loc[sample["pair"] == pair, "task"].tolist()
+    curricula = all_curricula(TINY.max_sources)
+    totals = np.sum([brute_force_sums(GOAL, t, TINY.stage1_seeds, curricula) for t in tasks], axis=0)
+    mine = rows(tiny, stage="stage1-pair", pair="TR>TR")
+    assert mine["curriculum"].tolist() == [curriculum_name(c) for c in curricula]
+    assert mine["cost"].tolist() == totals.tolist()
+    assert (mine["baseline_cost"] == totals[0]).all() and (mine["runs"] == len(tasks) * 2).all()
+    rooms_only = rows(tiny, stage="stage2", kind="rooms-only", pair="TR>TR")["curriculum"].unique()
+    assert rooms_only.tolist() == [curriculum_name(curricula[int(np.argmin(totals))])]
+
+
+@pytest.mark.parametrize("reading", ["literal", "goal-reward"])
+def test_prefix_sharing_equals_training_from_scratch(reading):
+    student = CONFIG.student_for(reading)
+    rng = np.random.default_rng(0)
+    longer = [tuple(int(a) for a in rng.integers(0, 9, size=n)) for n in (3, 4, 4, 5, 5, 5)]
+    curricula = all_curricula(2) + longer + [longer[3][:4]]  # a repeat and a prefix of another
+    trie = build_trie(curricula)
+    for task, seed in ((4321, 0), (9876, 7)):
+        shared, scratch = run_trie(student, task, seed, trie), run_reference(student, task, seed, curricula)
+        np.testing.assert_array_equal(shared.source_steps, scratch.source_steps)
+        np.testing.assert_array_equal(shared.target_steps, scratch.target_steps)
+        np.testing.assert_array_equal(shared.capped, scratch.capped)
+        assert shared.trained_steps < scratch.trained_steps
+
+
+def test_stage2_seeds_are_disjoint_from_stage1_seeds(tiny):
+    for config in (SearchConfig(), QUICK_SEARCH, TINY):
+        assert not set(config.stage1_seeds) & set(config.stage2_seeds)
+    with pytest.raises(ValueError, match=r"stage2_seeds \[2\] are also stage1_seeds"):
+        SearchConfig(stage1_seeds=(0, 1, 2), stage2_seeds=(2, 3))
+    assert set(rows(tiny, stage="stage2")["seed"]) == set(TINY.stage2_seeds)
+    assert set(tiny.loc[tiny["stage"] != "stage2", "seed"]) == {-1}
+    # and so are the student seeds they derive, for every task and curriculum position of the study
+    tasks, depth = sample_tasks(TINY)["task"], TINY.long_max_sources + 1
+    drawn = {s: {student_seed(seed, int(t), k) for seed in getattr(TINY, s) for t in tasks for k in range(depth)}
+             for s in ("stage1_seeds", "stage2_seeds")}
+    assert not drawn["stage1_seeds"] & drawn["stage2_seeds"]
+
+
+def test_the_study_is_seeded(tiny):
+    again = run_search(CONFIG, "goal-reward", 0, TINY)
+    pd.testing.assert_frame_equal(again, tiny)
+    other = run_search(CONFIG, "goal-reward", 0, replace(TINY, stage2_seeds=(2000, 2001, 2002)))
+    assert not np.array_equal(rows(other, stage="stage2")["cost"], rows(tiny, stage="stage2")["cost"])
+    pd.testing.assert_frame_equal(rows(other, stage="stage1").reset_index(drop=True),
+                                  rows(tiny, stage="stage1").reset_index(drop=True))
+
+
+def test_rows_and_schema(tiny, results_dir):
+    assert len(tiny) == expected_rows(CONFIG, "goal-reward", TINY)
+    assert list(tiny.columns) == list(search.SEARCH_SCHEMA)
+    assert len(read_csv(results_dir / "search.csv", SCHEMAS["search"])) == (
+        expected_rows(CONFIG, "goal-reward", TINY) + expected_rows(CONFIG, "literal", QUICK_SEARCH))
+    assert (tiny["cost"] == tiny["source_steps"] + tiny["target_steps"]).all()
+    assert (tiny["n_sources"] == tiny["curriculum"].str.count(" ")).all()
+    stage2 = rows(tiny, stage="stage2")
+    assert set(stage2["kind"]) == {"target-only", "natural", "top-1", "top-2", "rooms-only", "transfer", "long-3"}
+    assert set(rows(stage2, kind="transfer")["pair"]) == {"TL>BR"}
+    assert stage2.groupby("kind")["task"].nunique()["long-3"] == 4  # one beam task per stratum
+    assert (rows(stage2, kind="long-3")["n_sources"] == 3).all()
+    no_beam = replace(TINY, beam_tasks=0)
+    assert expected_rows(CONFIG, "literal", no_beam) == expected_rows(CONFIG, "literal", TINY) - 4 - 4 * 3
+    assert expected_rows(CONFIG, "literal") == 192 * 5 + 64 * 2 + 16 * 820 + 30 * (192 * 6 + 48 + 64 * 2)
+
+
+def test_run_search_wants_seed_zero():
+    with pytest.raises(ValueError, match="seed 1 is not allowed"):
+        run_search(CONFIG, "literal", 1, QUICK_SEARCH)
+
+
+# --- the task sample ---
+
+def test_sample_is_stratified_by_room_pair_and_nested():
+    sample = sample_tasks(SearchConfig())
+    counts = sample.groupby("stratum")["pair"].value_counts()
+    assert set(counts["same"]) == {12} and set(counts["adjacent"]) == {6} and set(counts["diagonal"]) == {16}
+    assert counts["test"].tolist() == [48]
+    train, test = gw.split()
+    assert set(sample.loc[sample["stratum"] == "test", "task"]) <= set(test.tolist())
+    assert set(sample.loc[sample["stratum"] != "test", "task"]) <= set(train.tolist())
+    rooms = gw.ROOM_OF[gw.TASKS[sample["task"]]]
+    assert [tuple(r) for r in rooms] == [ROOM_PAIRS[p] for p in sample["pair"]]
+    assert sample["task"].is_unique
+    assert sample.groupby("stratum")["beam"].sum().to_dict() == {"adjacent": 16, "diagonal": 16, "same": 16,
+                                                                 "test": 16}
+    small = sample_tasks(TINY)
+    assert set(small["task"]) <= set(sample["task"])  # a smaller sample is the start of a larger one
+    assert set(small.loc[small["beam"], "task"]) <= set(sample.loc[sample["beam"], "task"])
+    pd.testing.assert_frame_equal(sample_tasks(SearchConfig()), sample)
+
+
+def test_strata_cover_the_9900_tasks():
+    pairs = [p for stratum in STRATA.values() for p in stratum]
+    assert sorted(pairs) == sorted(ROOM_PAIRS)
+    assert sum(len(search.pair_tasks(p)) for p in ROOM_PAIRS) == 9900
+
+
+# --- the square's symmetries ---
+
+def test_symmetries_are_bijections_and_a_group():
+    assert len({tuple(map_cell(g, c) for c in range(100)) for g in SYMMETRIES}) == 8
+    for g in SYMMETRIES:
+        assert sorted(map_cell(g, c) for c in range(100)) == list(range(100))
+        assert sorted(map_room(g, r) for r in range(4)) == [0, 1, 2, 3]
+        assert sorted(map_action(g, a) for a in range(10)) == list(range(10))
+        assert sorted(map_move(g, a) for a in range(4)) == [0, 1, 2, 3]
+        h = search.inverse(g)
+        assert all(map_cell(h, map_cell(g, c)) == c for c in range(100))
+        for c in range(100):
+            assert gw.room_of(map_cell(g, c)) == map_room(g, gw.room_of(c))
+        for other in SYMMETRIES:  # closed under composition
+            image = [map_cell(other, map_cell(g, c)) for c in range(100)]
+            assert any(image == [map_cell(k, c) for c in range(100)] for k in SYMMETRIES)
+
+
+def test_every_task_maps_onto_its_image():
+    for g in SYMMETRIES:
+        for action in range(8):
+            task, image = gw.static_source(action), gw.static_source(map_action(g, action))
+            for c in range(100):
+                for a in range(4):
+                    assert map_cell(g, int(task.successors[c, a])) == image.successors[map_cell(g, c), map_move(g, a)]
+                assert image.terminal[map_cell(g, c)] == task.terminal[c]
+                assert image.reference[map_cell(g, c)] == task.reference[c]
+            assert sorted(map_cell(g, int(c)) for c in task.starts) == sorted(image.starts.tolist())
+        for c in range(100):
+            for a in range(4):
+                assert map_cell(g, int(gw.SUCCESSORS[c, a])) == gw.SUCCESSORS[map_cell(g, c), map_move(g, a)]
+
+
+def test_symmetry_maps_natural_curricula_onto_natural_curricula_where_the_path_is_unique():
+    for g in SYMMETRIES:
+        for a, b in ROOM_PAIRS:
+            if search.pair_relation((a, b)) == "diagonal":
+                continue  # two shortest room paths: natural_actions breaks the tie, a symmetry need not
+            task = int(search.pair_tasks((a, b))[0])
+            image = gw.task_id(map_cell(g, int(gw.TASKS[task, 0])), map_cell(g, int(gw.TASKS[task, 1])))
+            assert map_curriculum(g, tuple(natural_actions(task))) == tuple(natural_actions(image))
+    # on diagonal pairs the image of a natural curriculum is one of the two shortest room paths
+    for g in SYMMETRIES:
+        for a, b in (p for p in ROOM_PAIRS if search.pair_relation(p) == "diagonal"):
+            image = map_curriculum(g, tuple(natural_actions(int(search.pair_tasks((a, b))[0]))))
+            ga, gb = map_room(g, a), map_room(g, b)
+            paths = [room_path(ga, gb), [ga, ga ^ 2, gb]]
+            assert list(image[:2]) in [[gw.STATIC_SOURCES.index((p[0], p[1])), gw.STATIC_SOURCES.index((p[1], p[2]))]
+                                       for p in paths]
+
+
+def test_two_symmetries_take_each_diagonal_pair_to_the_test_pair():
+    for pair in STRATA["diagonal"]:
+        found = symmetries_between(pair, TEST_PAIR)
+        assert len(found) == 2
+        assert all((map_room(g, pair[0]), map_room(g, pair[1])) == TEST_PAIR for g in found)
+    assert symmetries_between(TEST_PAIR, TEST_PAIR) == ["identity", "transpose"]
+
+
+def test_transfer_picks_the_image_of_what_the_other_pairs_favour():
+    curricula = all_curricula(2)
+    index = {c: i for i, c in enumerate(curricula)}
+    favourite = (gw.STATIC_SOURCES.index((0, 1)), 8)  # S(TL>TR) D, for the test pair
+    pair_cost = {}
+    for pair in STRATA["diagonal"]:
+        cost = np.full(len(curricula), 100, dtype=np.int64)
+        for h in symmetries_between(TEST_PAIR, pair):
+            cost[index[map_curriculum(h, favourite)]] = 10
+        pair_cost[pair] = cost
+    pair_cost[TEST_PAIR] = np.zeros(len(curricula), dtype=np.int64)  # the test pair's own data must be ignored
+    assert search.transfer(pair_cost, curricula) == favourite
+    with pytest.raises(ValueError, match="nothing to transfer"):
+        search.transfer({TEST_PAIR: pair_cost[TEST_PAIR]}, curricula)
+
+
+# --- configuration ---
+
+@pytest.mark.parametrize("overrides, match", [
+    ({"tasks_per_relation": 7}, "tasks_per_relation = 7"),
+    ({"tasks_per_relation": 2000}, "tasks_per_relation = 2000"),
+    ({"tasks_per_relation": 8.0}, "tasks_per_relation = 8.0"),
+    ({"test_tasks": 0}, "test_tasks = 0"),
+    ({"test_tasks": 626}, "test_tasks = 626"),
+    ({"stage1_seeds": ()}, r"stage1_seeds = \(\)"),
+    ({"stage1_seeds": [0, 1]}, r"stage1_seeds = \[0, 1\]"),
+    ({"stage1_seeds": (0, 0)}, r"stage1_seeds = \(0, 0\)"),
+    ({"stage2_seeds": (5,)}, r"stage2_seeds = \(5,\)"),
+    ({"stage2_seeds": (5, -1)}, r"stage2_seeds = \(5, -1\)"),
+    ({"max_sources": 0}, "max_sources = 0"),
+    ({"max_sources": 5}, "max_sources = 5"),
+    ({"top": 0}, "top = 0"),
+    ({"beam_tasks": 49}, "beam_tasks = 49"),
+    ({"beam_tasks": True}, "beam_tasks = True"),
+    ({"beam_width": 0}, "beam_width = 0"),
+    ({"long_max_sources": 2}, "long_max_sources = 2"),
+])
+def test_search_config_rejects_bad_values(overrides, match):
+    with pytest.raises(ValueError, match=match) as error:
+        SearchConfig(**overrides)
+    assert "\n" not in str(error.value) and "allowed" in str(error.value)
+
+
+def test_search_config_defaults_are_the_issues():
+    c = SearchConfig()
+    assert (c.tasks_per_relation, c.test_tasks, len(c.stage1_seeds), len(c.stage2_seeds)) == (48, 48, 3, 30)
+    assert (c.max_sources, c.top, c.long_lengths) == (3, 3, (4, 5))
+    assert search.n_curricula(3) == len(all_curricula(3)) == 820
+    assert search.search_of(CONFIG) == c and search.search_of(CONFIG, QUICK_SEARCH) == QUICK_SEARCH
+
+
+def test_curriculum_names_match_the_other_csvs():
+    assert curriculum_name(()) == "T"
+    assert curriculum_name((0, 8)) == "S(TL>TR) D T"
+    tries = build_trie([(1, 2), (1,), (1, 2), ()])
+    assert tries.parent.tolist() == [-1, 0, 1] and tries.node.tolist() == [2, 1, 2, 0]
+    with pytest.raises(ValueError, match="curriculum"):
+        build_trie([(9,)])
+
+
+# --- the report and the figure ---
+
+def test_share_of_saving_by_hand():
+    from curgen.search_report import share_of_saving
+
+    assert share_of_saving(0.8, 0.6) == pytest.approx(0.5)
+    assert share_of_saving(0.6, 0.6) == pytest.approx(1.0)
+    assert share_of_saving(1.0, 0.6) == 0.0
+    assert share_of_saving(1.2, 0.6) == pytest.approx(-0.5)
+    assert np.isnan(share_of_saving(0.9, 1.0))
+
+
+def test_weighting_and_cross_fitting_by_hand():
+    from curgen.search_report import cross_fitted_best, per_seed
+
+    # Two same-room tasks of one pair and one adjacent task: weights 300, 300, 625.
+    frame = pd.DataFrame({"task": [1, 2, 3], "pair": ["TL>TL", "TL>TL", "TL>TR"], "seed": 0,
+                          "cost": [10, 20, 40], "baseline_cost": [20, 20, 50]})
+    w = np.array([300, 300, 625])
+    np.testing.assert_allclose(per_seed(frame), [[(w * [10, 20, 40]).sum() / w.sum(), (w * [20, 20, 50]).sum()
+                                                  / w.sum()]])
+    # Seeds 0, 2 form one half, 1, 3 the other; top-2 is cheaper on half 0 and top-1 on half 1.
+    costs = {("top-1", 0): 9, ("top-1", 2): 9, ("top-1", 1): 1, ("top-1", 3): 1,
+             ("top-2", 0): 1, ("top-2", 2): 1, ("top-2", 1): 9, ("top-2", 3): 9}
+    stage2 = pd.DataFrame([{"task": 5, "pair": "TL>TL", "kind": kind, "seed": seed, "cost": cost,
+                            "baseline_cost": 10} for (kind, seed), cost in costs.items()])
+    best = cross_fitted_best(stage2).sort_values("seed")
+    assert best["cost"].tolist() == [9, 9, 9, 9]  # each half gets what the other half liked: no winner's curse
+    assert best["kind"].unique().tolist() == ["best"]
+
+
+def test_report_tables_and_limits(results_dir):
+    from curgen.search_report import attainable, long_table, ratios, search_table
+
+    table = search_table(results_dir)
+    assert table.count("| goal-reward |") == 5 + 3 and table.count("| literal |") == 5 + 3
+    assert "`" in table and "nan" not in table
+    long = long_table(results_dir)
+    assert "3 sources / at most 2" in long and long.count("| goal-reward |") == 5
+    limits = attainable(results_dir, "goal-reward", "all")
+    assert set(limits) == {"natural", "rooms-only", "per-task"}
+    assert set(attainable(results_dir, "literal", "test")) == {"natural", "rooms-only", "per-task", "transfer"}
+    table = ratios(read_csv(results_dir / "search.csv", SCHEMAS["search"]))
+    row = table[(table["reading"] == "goal-reward") & (table["scope"] == "all") & (table["kind"] == "rooms-only")]
+    assert row["ratio"].item() == limits["rooms-only"] and row["low"].item() <= row["ratio"].item()
+    with pytest.raises(ValueError, match="scope"):
+        attainable(results_dir, "goal-reward", "everything")
+    with pytest.raises(ValueError, match="reading"):
+        attainable(results_dir, "R=5", "all")
+
+
+def test_figure_draws_one_png_and_redraws_identical_bytes(results_dir, tmp_path):
+    from figures import search as figure
+
+    first = figure.main(results_dir, tmp_path / "a")
+    second = figure.main(results_dir, tmp_path / "b")
+    assert [p.name for p in first] == ["search.png"]
+    assert first[0].read_bytes() == second[0].read_bytes()
