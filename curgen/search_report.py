@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from curgen.results import SCHEMAS, read_csv
-from curgen.stats import bootstrap_ci, ratio_of_means
+from curgen.stats import CI_SEED, N_RESAMPLES, ratio_of_means
 
 SCOPES: dict[str, str] = {"same": "same rooms (2400)", "adjacent": "adjacent rooms (5000)",
                           "diagonal": "diagonal rooms (2500)", "all": "all 9900", "test": "test, TL>BR (625)"}
@@ -66,9 +66,25 @@ def per_seed(rows: pd.DataFrame) -> np.ndarray:
     return np.column_stack([sums["cost"] / sums["w"], sums["base"] / sums["w"]])
 
 
+def bootstrap(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+    """(estimate, low, high) of per-seed ``values``: their mean for shape (n_seeds,), the ratio of the two columns'
+    means for (n_seeds, 2). Exactly `curgen.stats.bootstrap_ci` with ``np.mean`` or ``ratio_of_means`` (the same
+    generator, seed and resamples, so the same interval up to float rounding; tests/test_search.py checks), but
+    vectorised over the resamples: the study has about a hundred intervals per reading."""
+    values = np.asarray(values, dtype=np.float64)
+    estimate = ratio_of_means(values) if values.ndim == 2 else float(values.mean())
+    if len(values) == 1:
+        return estimate, float("nan"), float("nan")
+    picks = np.random.default_rng(CI_SEED).integers(0, len(values), size=(N_RESAMPLES, len(values)))
+    means = values[picks].mean(axis=1)
+    resampled = means[:, 0] / means[:, 1] if values.ndim == 2 else means
+    low, high = np.quantile(resampled, [(1 - level) / 2, (1 + level) / 2])
+    return estimate, float(low), float(high)
+
+
 def paired_ratio(rows: pd.DataFrame) -> tuple[float, float, float]:
     """(ratio, low, high): weighted cost over weighted target-only cost, 95% bootstrap over seeds."""
-    return bootstrap_ci(per_seed(rows), statistic=ratio_of_means)
+    return bootstrap(per_seed(rows))
 
 
 def cross_fitted_best(stage2: pd.DataFrame) -> pd.DataFrame:
@@ -125,7 +141,7 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
                     continue  # it exists for the test pair alone
                 sub = part[part["kind"] == kind]
                 if kind == "target-only":
-                    estimate = bootstrap_ci(per_seed(sub)[:, 1])
+                    estimate = bootstrap(per_seed(sub)[:, 1])
                 else:
                     estimate = paired_ratio(sub)
                 rows.append({"reading": reading, "scope": scope, "kind": kind, "tasks": sub["task"].nunique(),
@@ -213,7 +229,7 @@ def long_table(results: Path) -> str:
 
 def _relative(rows: pd.DataFrame, reference: pd.DataFrame) -> tuple[float, float, float]:
     """Weighted mean cost of ``rows`` over that of ``reference`` (same tasks and seeds), 95% CI over seeds."""
-    return bootstrap_ci(np.column_stack([per_seed(rows)[:, 0], per_seed(reference)[:, 0]]), statistic=ratio_of_means)
+    return bootstrap(np.column_stack([per_seed(rows)[:, 0], per_seed(reference)[:, 0]]))
 
 
 LIMITS = {"natural": "natural", "rooms-only": "rooms-only", "per-task": "best", "transfer": "transfer"}

@@ -369,6 +369,17 @@ def test_share_of_saving_by_hand():
     assert np.isnan(share_of_saving(0.9, 1.0))
 
 
+def test_bootstrap_is_the_stats_modules():
+    from curgen.search_report import bootstrap
+    from curgen.stats import bootstrap_ci, ratio_of_means
+
+    rng = np.random.default_rng(1)
+    for n in (1, 2, 3, 30):
+        pairs = rng.random((n, 2)) * [3000, 4000]
+        np.testing.assert_allclose(bootstrap(pairs), bootstrap_ci(pairs, statistic=ratio_of_means), rtol=1e-12)
+        np.testing.assert_allclose(bootstrap(pairs[:, 0]), bootstrap_ci(pairs[:, 0]), rtol=1e-12)
+
+
 def test_weighting_and_cross_fitting_by_hand():
     from curgen.search_report import cross_fitted_best, per_seed
 
