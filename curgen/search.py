@@ -38,7 +38,7 @@ import itertools
 import sys
 import time
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numba
@@ -389,7 +389,6 @@ def _trie_kernel(parent, action, evaluate, successors, terminal, starts, n_start
     return source_steps, target_steps, source_capped, target_capped
 
 
-
 def task_of(action: int, task_id: int, deltas: tuple[int, int, int]) -> gw.Task:
     """The task CMDP action ``action`` trains for target ``task_id`` (as `curgen.cmdp.CurriculumEnv` does)."""
     start, goal = (int(c) for c in gw.TASKS[task_id])
@@ -400,7 +399,7 @@ def task_of(action: int, task_id: int, deltas: tuple[int, int, int]) -> gw.Task:
     return gw.static_source(action, deltas)
 
 
-@cache
+@lru_cache(maxsize=16)  # the study works through one task at a time; a stack is about 45 kB
 def _task_stack(task_id: int, deltas: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
     """The 10 tasks of target ``task_id``'s CMDP, stacked as `_trie_kernel` takes them."""
     tasks = [task_of(a, task_id, deltas) for a in range(TARGET + 1)]
