@@ -87,23 +87,28 @@ def paired_ratio(rows: pd.DataFrame) -> tuple[float, float, float]:
     return bootstrap(per_seed(rows))
 
 
-def cross_fitted_best(stage2: pd.DataFrame) -> pd.DataFrame:
-    """Per task, the best of its stage-1 top-k, chosen without letting a seed both choose and measure: the stage-2
-    seeds (ascending) are split into alternate halves; a seed of one half gets the top-k curriculum with the lowest
-    mean cost on the other half (ties to the better stage-1 rank). Returns those rows, kind 'best'."""
-    tops = stage2[stage2["kind"].str.fullmatch(TOP)]
-    seeds = sorted(tops["seed"].unique())
+def cross_fitted_best(stage2: pd.DataFrame, kinds: list[str] | None = None, label: str = "best") -> pd.DataFrame:
+    """Per task, the best of its candidates ``kinds`` (default: its stage-1 top-k, in rank order), chosen without
+    letting a seed both choose and measure: the stage-2 seeds (ascending) are split into alternate halves, and a
+    seed of one half gets the candidate with the lowest mean cost on the other half (ties to the earlier of
+    ``kinds``). Tasks lacking any of ``kinds`` are left out. Returns those rows, kind ``label``."""
+    if kinds is None:
+        present = stage2.loc[stage2["kind"].str.fullmatch(TOP), "kind"].unique()
+        kinds = sorted(present, key=lambda k: int(k.removeprefix("top-")))
+    rows = stage2[stage2["kind"].isin(kinds)]
+    complete = rows.groupby("task")["kind"].nunique() == len(kinds)
+    rows = rows[rows["task"].isin(complete.index[complete])]
+    seeds = sorted(rows["seed"].unique())
     if len(seeds) < 2:
         raise ValueError("cross_fitted_best needs at least 2 stage-2 seeds")
-    half = tops["seed"].map({s: i % 2 for i, s in enumerate(seeds)})
-    rank = tops["kind"].str.removeprefix("top-").astype(int)
-    tops = tops.assign(half=half, rank=rank)
-    means = tops.groupby(["task", "half", "rank"], as_index=False)["cost"].mean()
+    rows = rows.assign(half=rows["seed"].map({s: i % 2 for i, s in enumerate(seeds)}),
+                       rank=rows["kind"].map({k: i for i, k in enumerate(kinds)}))
+    means = rows.groupby(["task", "half", "rank"], as_index=False)["cost"].mean()
     # idxmin keeps the first minimum, and the frame is sorted by rank within (task, half).
     chosen = means.loc[means.groupby(["task", "half"])["cost"].idxmin(), ["task", "half", "rank"]]
     chosen = chosen.assign(half=1 - chosen["half"])  # what one half chose serves the other
-    picked = tops.merge(chosen, on=["task", "half", "rank"])
-    return picked.drop(columns=["half", "rank"]).assign(kind="best")
+    picked = rows.merge(chosen, on=["task", "half", "rank"])
+    return picked.drop(columns=["half", "rank"]).assign(kind=label)
 
 
 def _stage2(df: pd.DataFrame) -> pd.DataFrame:
@@ -199,9 +204,10 @@ def curricula_table(df: pd.DataFrame, top: int = 3) -> str:
 
 
 def long_table(results: Path) -> str:
-    """Do 4 or 5 sources beat 3? On the beam search's tasks, stage 2: the stage-1 winner of at most 3 sources and
-    the beam's best 4- and 5-source curricula, each over target-only, and each longer one over the stage-1 winner
-    (paired on the same seeds; below 1: the longer curriculum is cheaper), 95% CIs over seeds."""
+    """Do 4 or 5 sources beat 3? On the beam search's tasks, stage 2: the stage-1 winner of at most 3 sources, the
+    beam's best 4- and 5-source curricula, and the best of these three per task (cross-fitted, as the per-task
+    best), each over target-only and then over the stage-1 winner (paired on the same seeds; below 1: cheaper than
+    the best of at most 3 sources), 95% CIs over seeds."""
     df = load(results)
     lines = None
     for reading in dict.fromkeys(df["reading"]):
@@ -209,20 +215,21 @@ def long_table(results: Path) -> str:
         lengths = sorted({int(k.removeprefix("long-")) for k in stage2["kind"] if k.startswith("long-")})
         if not lengths:
             continue
+        short, kinds = min(lengths) - 1, ["top-1", *(f"long-{n}" for n in lengths)]
+        names = [f"at most {short} sources", *(f"{n} sources" for n in lengths),
+                 f"best of these, at most {max(lengths)}"]
         if lines is None:
-            short = min(lengths) - 1
-            lines = ["| reading | targets | tasks | at most " f"{short} sources / target-only | "
-                     + " | ".join(f"{n} sources / target-only" for n in lengths) + " | "
-                     + " | ".join(f"{n} sources / at most {short}" for n in lengths) + " |",
-                     "|---" * (3 + 2 * len(lengths)) + "|"]
+            lines = ["| reading | targets | tasks | " + " | ".join(f"{n} / target-only" for n in names) + " | "
+                     + " | ".join(f"{n} / at most {short}" for n in names[1:]) + " |",
+                     "|---" * (2 * len(names) + 2) + "|"]
         beam = set(stage2.loc[stage2["kind"].str.startswith("long-"), "task"])
         stage2 = stage2[stage2["task"].isin(beam)]
+        stage2 = pd.concat([stage2, cross_fitted_best(stage2, kinds, "long-best")], ignore_index=True)
         for scope, label in SCOPES.items():
             part = in_scope(stage2, scope)
             winner = part[part["kind"] == "top-1"]
-            cells = [_ci(*paired_ratio(winner))]
-            cells += [_ci(*paired_ratio(part[part["kind"] == f"long-{n}"])) for n in lengths]
-            cells += [_ci(*_relative(part[part["kind"] == f"long-{n}"], winner)) for n in lengths]
+            columns = [part[part["kind"] == k] for k in [*kinds, "long-best"]]
+            cells = [_ci(*paired_ratio(c)) for c in columns] + [_ci(*_relative(c, winner)) for c in columns[1:]]
             lines.append(f"| {reading} | {label} | {winner['task'].nunique()} | " + " | ".join(cells) + " |")
     return "no longer curricula in search.csv" if lines is None else "\n".join(lines)
 

@@ -397,6 +397,10 @@ def test_weighting_and_cross_fitting_by_hand():
     best = cross_fitted_best(stage2).sort_values("seed")
     assert best["cost"].tolist() == [9, 9, 9, 9]  # each half gets what the other half liked: no winner's curse
     assert best["kind"].unique().tolist() == ["best"]
+    tie = stage2.assign(cost=5, curriculum=stage2["kind"])
+    picked = cross_fitted_best(tie, ["top-2", "top-1"], "x")
+    assert sorted(picked["seed"]) == [0, 1, 2, 3]
+    assert set(picked["curriculum"]) == {"top-2"} and set(picked["kind"]) == {"x"}  # ties go to the first listed
 
 
 def test_report_tables_and_limits(results_dir):
@@ -406,7 +410,8 @@ def test_report_tables_and_limits(results_dir):
     assert table.count("| goal-reward |") == 5 + 3 and table.count("| literal |") == 5 + 3
     assert "`" in table and "nan" not in table
     long = long_table(results_dir)
-    assert "3 sources / at most 2" in long and long.count("| goal-reward |") == 5
+    assert "3 sources / at most 2" in long and "best of these, at most 3 / at most 2" in long
+    assert long.count("| goal-reward |") == 5
     limits = attainable(results_dir, "goal-reward", "all")
     assert set(limits) == {"natural", "rooms-only", "per-task"}
     assert set(attainable(results_dir, "literal", "test")) == {"natural", "rooms-only", "per-task", "transfer"}
