@@ -431,3 +431,16 @@ def test_figure_draws_one_png_and_redraws_identical_bytes(results_dir, tmp_path)
     second = figure.main(results_dir, tmp_path / "b")
     assert [p.name for p in first] == ["search.png"]
     assert first[0].read_bytes() == second[0].read_bytes()
+
+
+def test_figure_reports_a_damaged_csv(results_dir, tmp_path):
+    from curgen.results import ResultsError
+    from figures import search as figure
+
+    lines = (results_dir / "search.csv").read_text().splitlines()
+    damaged = [lines[0], lines[1].replace(",False", ",maybe"), *lines[2:5]]
+    (tmp_path / "search.csv").write_text("\n".join(damaged) + "\n")
+    with pytest.raises(ResultsError, match="column 'capped'"):
+        figure.main(tmp_path, tmp_path / "figures")
+    with pytest.raises(ResultsError, match="file not found"):
+        figure.main(tmp_path / "nowhere", tmp_path / "figures")
