@@ -123,11 +123,6 @@ def _stage1_ratio(rows: pd.DataFrame) -> float:
     return float((w * rows["cost"]).sum() / (w * rows["baseline_cost"]).sum())
 
 
-KINDS = {"natural": "natural", "rooms-only": "rooms-only", "top-1": "top-1", "best": "per-task best",
-         "transfer": "transfer"}
-"""Stage-2 kinds of the main table -> their names in text."""
-
-
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """Every ratio to target-only of the report and the figure, stage 2: one row per (reading, scope, kind) with
     columns reading, scope, kind, tasks, ratio, low, high. Kinds: natural, rooms-only, top-1, best (per-task,
