@@ -6,7 +6,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from curgen.gridworld import DELTA
+import numpy as np
+
+from curgen.gridworld import ADJACENT, DELTA, STATIC_SOURCES
 
 # The two readings of the student's reward (paper.md, "Two readings of the student's reward").
 READINGS: dict[str, float] = {"literal": 0.0, "goal-reward": 10.0}
@@ -168,6 +170,87 @@ def goal_reward_of(reading: str) -> float:
     raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)} or a sweep point 'R=<r>'")
 
 
+MAX_SEED = 2**32 - 1
+"""Largest seed of numba's generator (the student's)."""
+N_SOURCES = len(STATIC_SOURCES) + 1
+"""Source tasks a curriculum draws from: the static sources and the dynamic source."""
+STAGE1_SEEDS = (0, 1, 2)
+"""Study seeds of the search that select curricula (stage 1 and the beam search)."""
+STAGE2_SEEDS = tuple(range(1000, 1030))
+"""Study seeds of the search that measure the selected curricula (stage 2), a block far from the stage-1 seeds."""
+
+
+def _check_int(name: str, value, low: int, high: int | None = None, why: str = "") -> None:
+    ok = isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= low
+    ok = ok and (high is None or value <= high)
+    if not ok:
+        allowed = f"an integer >= {low}" if high is None else f"an integer in {low}..{high}"
+        raise ValueError(f"{name} = {value!r} is not allowed: it must be {allowed}{why}")
+
+
+def _check_seeds(name: str, seeds, at_least: int) -> None:
+    ok = (isinstance(seeds, tuple) and len(seeds) >= at_least and len(set(seeds)) == len(seeds)
+          and all(isinstance(s, int | np.integer) and not isinstance(s, bool) and 0 <= s <= MAX_SEED for s in seeds))
+    if not ok:
+        raise ValueError(f"{name} = {seeds!r} is not allowed: it must be a tuple of at least {at_least} distinct "
+                         f"integers in 0..{MAX_SEED}")
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """Sizes of the `search` study (issue 12). Defaults are the issue's minimums; every size is an assumption of
+    ours, the paper runs no such search."""
+
+    tasks_per_relation: int = 48
+    """Train tasks sampled per room relation (same, adjacent, diagonal), split evenly over its room pairs (the
+    first pairs get any remainder): at 48, 12 per same-room pair, 6 per adjacent pair, 16 per diagonal pair."""
+    test_tasks: int = 48
+    """Test tasks (top-left to bottom-right) sampled."""
+    stage1_seeds: tuple[int, ...] = STAGE1_SEEDS
+    """Study seeds of stage 1 and of the beam search, which select curricula."""
+    stage2_seeds: tuple[int, ...] = STAGE2_SEEDS
+    """Study seeds of stage 2, which measure the selected curricula; disjoint from stage1_seeds, and at least 2
+    (the per-task best is chosen on one half of them and measured on the other)."""
+    max_sources: int = 3
+    """Stage 1 runs every curriculum of at most this many sources: sum of 9**k for k = 0..max_sources."""
+    top: int = 3
+    """Each task's cheapest this many stage-1 curricula are measured in stage 2."""
+    beam_tasks: int = 16
+    """Tasks of the longer-curricula beam search per relation and of the test pair, a subset of the sample
+    (0: no beam search)."""
+    beam_width: int = 3
+    """Curricula the beam keeps at each length."""
+    long_max_sources: int = 5
+    """The beam grows curricula up to this many sources (the CMDP's cap is 5)."""
+
+    def __post_init__(self) -> None:
+        _check_int("tasks_per_relation", self.tasks_per_relation, 2 * len(ADJACENT), 3 * 625,
+                   " (at least one task per room pair; the 3 diagonal train pairs have 625 tasks each)")
+        _check_int("test_tasks", self.test_tasks, 1, 625, " (there are 625 test tasks)")
+        _check_seeds("stage1_seeds", self.stage1_seeds, 1)
+        _check_seeds("stage2_seeds", self.stage2_seeds, 2)
+        shared = sorted(set(self.stage1_seeds) & set(self.stage2_seeds))
+        if shared:
+            raise ValueError(f"stage2_seeds {shared} are also stage1_seeds: the seeds that measure must never "
+                             f"have selected")
+        _check_int("max_sources", self.max_sources, 1, 4, " (9**4 = 6561 curricula of 4 sources)")
+        _check_int("top", self.top, 1, sum(N_SOURCES ** k for k in range(self.max_sources + 1)))
+        _check_int("beam_tasks", self.beam_tasks, 0, min(self.tasks_per_relation, self.test_tasks),
+                   " (a subset of every stratum of the sample)")
+        _check_int("beam_width", self.beam_width, 1, N_SOURCES ** self.max_sources)
+        _check_int("long_max_sources", self.long_max_sources, self.max_sources)
+
+    @property
+    def long_lengths(self) -> tuple[int, ...]:
+        """Source counts of the beam's curricula: max_sources + 1 .. long_max_sources (empty without a beam)."""
+        return tuple(range(self.max_sources + 1, self.long_max_sources + 1)) if self.beam_tasks else ()
+
+
+QUICK_SEARCH = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0,), stage2_seeds=(1000, 1001),
+                            max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3)
+"""A tiny version of the study (seconds) for `--quick` and the tests."""
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """What one `python replicate.py` computes. Defaults are the paper's budget where it gives one."""
@@ -204,6 +287,8 @@ class RunConfig:
     """The teacher."""
     cmdp: CMDPConfig = CMDPConfig()
     """The curriculum MDP."""
+    search: SearchConfig = SearchConfig()
+    """Sizes of the search study (curgen.search)."""
     policy: str = "paper"
     """The teacher of interpolation and extrapolation: a name in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY
     for a teacher of your own (README, "Add your own teacher")."""
@@ -245,5 +330,6 @@ class RunConfig:
 
 QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
                   extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1, long_episodes=15,
-                  sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1)
+                  sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1,
+                  search=QUICK_SEARCH)
 """A tiny budget for a smoke run (`--quick`)."""

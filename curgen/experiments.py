@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from curgen import gridworld as gw
-from curgen import teachers
+from curgen import search, teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
 from curgen.seeding import student_seed, task_rng
@@ -273,8 +273,9 @@ class Experiment:
     """Report blocks of paper.md (curgen.report.BLOCKS) that read its CSV."""
     paper: bool = False
     """Part of the default run (the paper's figures); otherwise a study of ``--all``."""
-    seeds_field: str = "seeds"
-    """The RunConfig field giving its seed count (capped by ``seeds``)."""
+    seeds_field: str | None = "seeds"
+    """The RunConfig field giving its seed count (capped by ``seeds``); None: one unit per reading, seed 0 (the
+    experiment derives its own seeds)."""
     schema: str = "curriculum"
     """Its CSV's schema, a key of curgen.results.SCHEMAS."""
     sweep: bool = False
@@ -282,7 +283,7 @@ class Experiment:
 
     def seeds(self, config: RunConfig) -> range:
         """The seeds it runs: 0..n-1, n its seeds_field's value, at most ``config.seeds``."""
-        return range(min(getattr(config, self.seeds_field), config.seeds))
+        return range(1) if self.seeds_field is None else range(min(getattr(config, self.seeds_field), config.seeds))
 
     def readings(self, config: RunConfig) -> tuple[str, ...]:
         """The readings it runs."""
@@ -318,6 +319,8 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True),
+    Experiment("search", search.run_search, ("search",), search.expected_rows, ("search",),
+               ("search", "search-long"), seeds_field=None, schema="search"),
 )}
 """Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
 

@@ -23,6 +23,7 @@ import pandas as pd
 from curgen.claims import CLAIM_BLOCKS
 from curgen.config import StudentConfig
 from curgen.gridworld import RELATIONS
+from curgen.limits import long_table, search_table
 from curgen.results import ResultsError, load, write_atomic
 from curgen.stats import (
     LAST,
@@ -296,7 +297,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
                                              "zero-shot": zero_shot_table, "ablation": ablation_table,
                                              "baselines": baselines_table, "long-run": long_run_table,
                                              "sensitivity": sensitivity_table, "composition": composition_table}
-BLOCKS.update(CLAIM_BLOCKS)
+BLOCKS.update(CLAIM_BLOCKS, search=search_table, **{"search-long": long_table})
 """Block name -> function of the results folder giving the block's markdown; which experiments' CSVs each reads
 is declared with the experiments (`sources`)."""
 

@@ -1,7 +1,7 @@
 """CSV schemas, the stored format, atomic writes and validated reads of results.
 
 Every result is tidy long format with a fixed, ordered set of columns (``SCHEMAS``). What is stored leaves out
-the columns that other columns determine (``DERIVED``: a task's coordinates and room relation from its id, the
+the columns that other columns determine (`derived`: a task's coordinates and room relation from its id, the
 goal reward from the reading, a curriculum's cost from its source and target steps), so a canonical run's
 results stay small enough to commit; `read_csv` restores them, so every reader sees the whole schema. An
 experiment's results are ``results/<experiment>.csv.gz`` (`csv_path`), gzip written deterministically (no name,
@@ -38,16 +38,36 @@ SCHEMAS: dict[str, dict[str, str]] = {
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
+    # The curriculum search (curgen/search.py, which documents each column). It lives here, beside the others,
+    # so that figures/search.py can read the CSV without importing the student.
+    "search": {
+        "reading": "s", "goal_reward": "f", "stage": "s", "kind": "s", "task": "i", "relation": "s", "pair": "s",
+        "seed": "i", "runs": "i", "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
+        "cost": "i", "baseline_cost": "i", "capped": "b",
+    },
 }
 """Schema of each kind of CSV. Every experiment's CSV has the schema of its kind (`Experiment.schema`)."""
 
-DERIVED = ("start_x", "start_y", "goal_x", "goal_y", "relation", "goal_reward", "cost")
-"""Columns that are not stored, because `derive` computes them from the stored ones."""
+TASK_DERIVED = ("start_x", "start_y", "goal_x", "goal_y", "relation")
+"""A task's columns that follow from its id (in a schema whose rows are each one target task)."""
+
+
+def derived(schema: dict[str, str]) -> tuple[str, ...]:
+    """The columns of ``schema`` that are not stored, because `derive` computes them from the stored ones: the
+    goal reward (from the reading), a cost that is source plus target steps, and, where every row is one target
+    task, that task's coordinates and room relation (from its id)."""
+    columns = ["goal_reward"]
+    if "start_x" in schema:
+        columns += TASK_DERIVED
+    if {"cost", "source_steps", "target_steps"} <= set(schema):
+        columns.append("cost")
+    return tuple(c for c in schema if c in columns)
 
 
 def stored(schema: dict[str, str]) -> dict[str, str]:
     """The columns of ``schema`` that a results file holds, in order."""
-    return {c: k for c, k in schema.items() if c not in DERIVED}
+    skip = derived(schema)
+    return {c: k for c, k in schema.items() if c not in skip}
 
 
 # Room relation of every (start room, goal room), as an index into gridworld.RELATIONS.
@@ -55,16 +75,18 @@ _RELATION_OF_ROOMS = np.array([[gw.room_distance(a, b) for b in range(4)] for a 
 
 
 def derive(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
-    """``df`` (the stored columns) with the DERIVED columns of ``schema`` computed, in schema order."""
-    cells = gw.TASKS[df["task"].to_numpy(dtype=np.int64)]
-    start, goal = cells[:, 0], cells[:, 1]
-    columns = {"start_x": start % gw.SIZE, "start_y": start // gw.SIZE, "goal_x": goal % gw.SIZE,
-               "goal_y": goal // gw.SIZE,
-               "relation": np.array(gw.RELATIONS)[_RELATION_OF_ROOMS[gw.ROOM_OF[start], gw.ROOM_OF[goal]]],
-               "goal_reward": df["reading"].map(goal_reward_of).to_numpy(dtype=np.float64)}
-    if "cost" in schema:
+    """``df`` (the stored columns) with the `derived` columns of ``schema`` computed, in schema order."""
+    wanted = derived(schema)
+    columns = {"goal_reward": df["reading"].map(goal_reward_of).to_numpy(dtype=np.float64)}
+    if "start_x" in wanted:
+        cells = gw.TASKS[df["task"].to_numpy(dtype=np.int64)]
+        start, goal = cells[:, 0], cells[:, 1]
+        columns.update(start_x=start % gw.SIZE, start_y=start // gw.SIZE, goal_x=goal % gw.SIZE,
+                       goal_y=goal // gw.SIZE,
+                       relation=np.array(gw.RELATIONS)[_RELATION_OF_ROOMS[gw.ROOM_OF[start], gw.ROOM_OF[goal]]])
+    if "cost" in wanted:
         columns["cost"] = df["source_steps"].to_numpy() + df["target_steps"].to_numpy()
-    return conform(df.assign(**{c: v for c, v in columns.items() if c in schema}), schema)
+    return conform(df.assign(**{c: columns[c] for c in wanted}), schema)
 
 
 def csv_path(results_dir: Path, experiment: str) -> Path:
@@ -161,7 +183,7 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
         if bad.any():
             row = int(bad.to_numpy().nonzero()[0][0]) + 2
             raise ResultsError(f"{path}: line {row}, column {column!r}: bad value {values[bad].iloc[0]!r}")
-    if not df["task"].between(0, len(gw.TASKS) - 1).all():
+    if "start_x" in full and not df["task"].between(0, len(gw.TASKS) - 1).all():
         row = int((~df["task"].between(0, len(gw.TASKS) - 1)).to_numpy().nonzero()[0][0]) + 2
         raise ResultsError(f"{path}: line {row}, column 'task': not a task id (0..{len(gw.TASKS) - 1})")
     try:

@@ -59,7 +59,8 @@ def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: 
         bar.update(1)
         elapsed = time.monotonic() - began
         left = elapsed / len(summary.computed) * (len(todo) - len(summary.computed))
-        line = (f"[{bar.n}/{len(units)}] {unit.label} done; elapsed {tqdm.format_interval(elapsed)}, "
+        done = len(summary.reused) + len(summary.computed)  # a disabled bar does not count
+        line = (f"[{done}/{len(units)}] {unit.label} done; elapsed {tqdm.format_interval(elapsed)}, "
                 f"about {tqdm.format_interval(left)} left")
         if bar.disable:
             say(line)

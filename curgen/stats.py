@@ -65,6 +65,19 @@ def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, s
     return Interval(estimate, *percentile_interval(resampled, level))
 
 
+def bootstrap_means(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> Interval:
+    """`bootstrap_ci` of the mean of per-seed ``values`` (n_seeds,), or of the ratio of the two columns' means
+    (`ratio_of_means`) for (n_seeds, 2), on the same resamples, vectorised over them (the search study has about
+    a hundred intervals per reading); equal to `bootstrap_ci` up to float rounding (tests/test_stats.py)."""
+    values = np.asarray(values, dtype=np.float64)
+    estimate = ratio_of_means(values) if values.ndim == 2 else float(values.mean())
+    if len(values) == 1:
+        return Interval(estimate, float("nan"), float("nan"))
+    means = values[resample_seeds(len(values), n_resamples, seed)].mean(axis=1)
+    resampled = means[:, 0] / means[:, 1] if values.ndim == 2 else means
+    return Interval(estimate, *percentile_interval(resampled, level))
+
+
 def ratio_of_means(pairs: np.ndarray) -> float:
     """mean(column 0) / mean(column 1) of an (n_seeds, 2) array: a ratio whose interval resamples seeds."""
     return float(pairs[:, 0].mean() / pairs[:, 1].mean())

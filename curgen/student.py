@@ -11,10 +11,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from curgen.config import StudentConfig
+from curgen.config import MAX_SEED, StudentConfig
 from curgen.gridworld import N_CELLS, N_MOVES, Task
-
-MAX_SEED = 2**32 - 1
 
 
 @numba.njit(cache=True, inline="always")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, is_dataclass
 from functools import cache
 from pathlib import Path
 
@@ -60,13 +60,17 @@ def unit_settings(unit: Unit, config: RunConfig) -> dict:
     experiment = EXPERIMENTS[unit.experiment]
     settings = {"experiment": unit.experiment, "reading": unit.reading, "seed": unit.seed,
                 "student": asdict(config.student_for(unit.reading)), "teacher": asdict(config.teacher),
-                "cmdp": asdict(config.cmdp), **{f: getattr(config, f) for f in experiment.fields},
+                "cmdp": asdict(config.cmdp), **{f: _plain(getattr(config, f)) for f in experiment.fields},
                 "code": code_version()}
     if "policy" in experiment.fields and ":" in config.policy:
         from curgen.teachers import source_hash
 
         settings["policy_source"] = source_hash(Path(config.policy.rpartition(":")[0]))
     return settings
+
+
+def _plain(value):
+    return asdict(value) if is_dataclass(value) else value
 
 
 def unit_key(unit: Unit, config: RunConfig) -> str:

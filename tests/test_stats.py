@@ -10,6 +10,7 @@ import pytest
 from curgen.stats import (
     Interval,
     bootstrap_ci,
+    bootstrap_means,
     crossing,
     first_stays_below,
     last_episodes,
@@ -102,3 +103,11 @@ def test_last_episodes_of_a_run_and_of_a_test_phase():
     df = pd.DataFrame({"episode": range(1000), "phase": ["train"] * 600 + ["test"] * 400})
     assert last_episodes(df, "interpolation")["episode"].tolist() == list(range(500, 1000))
     assert last_episodes(df, "extrapolation")["episode"].tolist() == list(range(600, 1000))
+
+
+def test_the_vectorised_bootstrap_of_means_is_bootstrap_ci():
+    rng = np.random.default_rng(1)
+    for n in (1, 2, 3, 30):
+        pairs = rng.random((n, 2)) * [3000, 4000]
+        np.testing.assert_allclose(bootstrap_means(pairs), bootstrap_ci(pairs, statistic=ratio_of_means), rtol=1e-12)
+        np.testing.assert_allclose(bootstrap_means(pairs[:, 0]), bootstrap_ci(pairs[:, 0]), rtol=1e-12)
