@@ -9,6 +9,23 @@ target's (start x, start y, goal x, goal y) divided by ``coord_scale``.
 Actions, Discrete(10): 0..7 the static sources (`gridworld.STATIC_SOURCES`), 8 the dynamic source of the
 current target, 9 the target. Training the target ends the episode. After ``max_sources`` source actions the
 next step trains the target whatever the action (the step is marked ``forced`` in info).
+
+info carries the episode index under ``"cmdp_episode"``: ``"episode"`` is the key Gymnasium's
+RecordEpisodeStatistics and Stable-Baselines3's Monitor reserve for their episode-statistics dict. The allowed
+actions are both ``info["action_mask"]`` and the method ``action_masks()``, the convention of sb3-contrib's
+MaskablePPO.
+
+Bounds of the observation space. The task features are exact: coordinates are 0..9, so with the default
+``coord_scale`` = 9 they lie in [0, 1] (in [0, 9 / coord_scale] in general). The Q-table features keep
+(-inf, inf), because no finite bound follows from the student's update rule. One-step Sarsa (lam = 0) would
+give one: Q(s, a) <- (1 - alpha) Q(s, a) + alpha (r + Q(s', a')) is a convex combination plus alpha r, so
+each step widens the range of the table by at most alpha |r|, and a CMDP episode takes at most
+(max_sources + 1) x max_steps student steps. With traces (lam = 0.7) a step moves every entry x still in the
+trace by alpha lam**age(x) (r + Q(s', a') - Q(s, a)), an error measured on the current pair, not on x: with
+Q(s, a) at the table's maximum and Q(s', a') at its minimum, x at the minimum moves below it by alpha lam
+times the whole range, so the range can grow by a factor (1 + 2 alpha lam) per step, and over 1.2 million
+steps that bound is not finite even in float64. (Sequences that repeat one loop of the grid contract, and in
+practice the table stays near minus the steps to go, but neither is a proof.)
 """
 
 from __future__ import annotations
@@ -66,7 +83,11 @@ class CurriculumEnv(gym.Env):
         self._explicit_tasks = None if tasks is None else np.array([resolve_task(t) for t in tasks], dtype=np.int64)
         if self._explicit_tasks is not None and len(self._explicit_tasks) == 0:
             raise ValueError("tasks is empty: give at least one target task")
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        # Q-table features unbounded, task features in [0, 9 / coord_scale]: see the module docstring.
+        n_q = OBS_SIZE - 4
+        low = np.concatenate([np.full(n_q, -np.inf), np.zeros(4)]).astype(np.float32)
+        high = np.concatenate([np.full(n_q, np.inf), np.full(4, (gw.SIZE - 1) / self.config.coord_scale)])
+        self.observation_space = gym.spaces.Box(low, high.astype(np.float32), dtype=np.float32)
         self.action_space = gym.spaces.Discrete(N_ACTIONS)
         self._set_run_seed(seed)
         self.student: Student | None = None
@@ -104,7 +125,7 @@ class CurriculumEnv(gym.Env):
         (sx, sy), (gx, gy) = gw.coords(start), gw.coords(goal)
         self._target_features = np.array([sx, sy, gx, gy], dtype=np.float32) / np.float32(self.config.coord_scale)
         return self._observation(), {"action_mask": self.action_mask(), "n_sources": 0, "target": self.target,
-                                     "episode": self.episode}
+                                     "cmdp_episode": self.episode}
 
     def step(self, action):
         if self.student is None:
@@ -122,7 +143,7 @@ class CurriculumEnv(gym.Env):
         info = {"action": int(action), "executed": executed, "task": task.name, "forced": forced,
                 "steps": result.steps, "episodes": result.episodes, "capped": result.capped,
                 "n_sources": self.n_sources, "action_mask": self.action_mask(), "target": self.target,
-                "episode": self.episode}
+                "cmdp_episode": self.episode}
         return self._observation(), -result.steps / self.config.reward_scale, terminated, False, info
 
     # --- helpers ---
@@ -133,6 +154,10 @@ class CurriculumEnv(gym.Env):
         if self.n_sources >= self.config.max_sources:
             mask[:TARGET] = False
         return mask
+
+    def action_masks(self) -> np.ndarray:
+        """`action_mask` under the name sb3-contrib's MaskablePPO calls (through ``get_wrapper_attr``)."""
+        return self.action_mask()
 
     def _task(self, action: int) -> gw.Task:
         if action == TARGET:

@@ -19,14 +19,44 @@ from curgen.student import Student
 TASK = (gw.cell(1, 1), gw.cell(8, 8))
 
 
-# The Q-table features are unbounded by construction (Q is a running estimate of minus steps to go).
+# The Q-table features keep infinite bounds: no finite one follows from Sarsa(lambda)'s update (cmdp.py's
+# docstring says why). Every other warning of the checker is an error.
 @pytest.mark.filterwarnings("ignore:.*Box observation space m.*infinity")
+@pytest.mark.filterwarnings("error")
 def test_check_env_curriculum():
     check_env(CurriculumEnv(seed=3), skip_render_check=True)
 
 
+@pytest.mark.filterwarnings("error")
 def test_check_env_fourrooms():
     check_env(FourRoomsEnv(goal_reward=10.0), skip_render_check=True)
+
+
+def test_observation_bounds():
+    """Task features in [0, 9 / coord_scale] (coordinates 0..9), Q-table features unbounded."""
+    from curgen.config import CMDPConfig
+
+    space = CurriculumEnv().observation_space
+    assert np.array_equal(space.low[400:], np.zeros(4)) and np.array_equal(space.high[400:], np.ones(4))
+    assert np.isneginf(space.low[:400]).all() and np.isposinf(space.high[:400]).all()
+    assert np.allclose(CurriculumEnv(cmdp=CMDPConfig(coord_scale=4.5)).observation_space.high[400:], 2.0)
+
+
+@pytest.mark.parametrize("reading", ["literal", "goal-reward"])
+def test_random_curricula_stay_in_the_observation_space(reading):
+    """Random actions, the forced step included, under both readings: every observation is finite and in the
+    space, every info carries the episode index under "cmdp_episode" and leaves "episode" to the wrappers."""
+    env = CurriculumEnv(reading=reading, seed=11)
+    env.action_space.seed(11)
+    for episode in range(4):
+        obs, info = env.reset()
+        assert env.observation_space.contains(obs) and np.isfinite(obs).all()
+        terminated = False
+        while not terminated:
+            assert np.array_equal(env.action_masks(), info["action_mask"])
+            obs, _, terminated, _, info = env.step(env.action_space.sample())
+            assert env.observation_space.contains(obs) and np.isfinite(obs).all()
+            assert info["cmdp_episode"] == episode and "episode" not in info
 
 
 def test_make_without_arguments_is_literal_over_a_seeded_shuffle():
