@@ -386,7 +386,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("names", nargs="*", help=f"blocks to print (default: all): {', '.join(BLOCKS)}")
     parser.add_argument("--results", type=Path, default=REPO / "results", help="folder of the CSVs")
     parser.add_argument("--write", type=Path, metavar="MARKDOWN", help="rewrite the blocks of this file in place")
+    parser.add_argument("--compare", type=Path, metavar="DIR",
+                        help="check the claims of the run in DIR against --results' (curgen.compare); exit 1 if not")
     args = parser.parse_args(argv)
+    if args.compare:
+        if args.write or args.names:
+            parser.error("--compare cannot be combined with --write or block names")
+        from curgen.compare import main as compare_main
+
+        return compare_main([str(args.compare), "--reference", str(args.results)])
     try:
         if args.write:
             write_atomic(args.write, update(args.write.read_text(), args.results).encode())
