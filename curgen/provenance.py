@@ -1,6 +1,7 @@
 """Provenance of a run: results/manifest.json records, per experiment, the command, git commit and whether the
 tree was dirty, the code version, package versions, the resolved config, the seeds, each unit's key, start and
-end times, the backend and the machine."""
+end times, the backend and the machine: its CPU model and the instruction-set choices of torch, MKL and LLVM
+(`curgen.machine`), on which the teacher's numbers depend bit for bit."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from curgen.config import RunConfig
+from curgen.machine import machine_info
 from curgen.results import write_atomic
 from curgen.units import Unit, code_version, unit_key
 
@@ -72,7 +74,7 @@ def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summ
         "command": " ".join(["python", "replicate.py", *argv]),
         "git_commit": commit, "git_dirty": None if status is None else bool(status),
         "code_version": code_version(), "versions": _versions(),
-        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform()},
+        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(), **machine_info()},
         "backend": backend, "started": summary.started, "finished": summary.finished,
         "config": json.loads(json.dumps(asdict(config))),
     }

@@ -202,6 +202,7 @@ def test_manifest(uninterrupted):
     assert {"torch", "numba", "numpy", "pandas", "matplotlib", "python"} <= set(entry["versions"])
     assert entry["config"]["interpolation_episodes"] == QUICK.interpolation_episodes
     assert entry["machine"]["cpu_count"] == os.cpu_count()
+    assert entry["machine"]["torch_cpu_capability"] and "cpu_model" in entry["machine"]
     assert entry["started"] <= entry["finished"] and "git_commit" in entry and "git_dirty" in entry
     assert len(entry["units"]) == 4
 
