@@ -320,7 +320,8 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows, ("search",),
-               ("search", "search-long"), seeds_field=None, schema="search"),
+               ("search", "search-long", "claims", "baselines", "ablation", "zero-shot", "long-run"),
+               seeds_field=None, schema="search"),
 )}
 """Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
 

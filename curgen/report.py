@@ -20,11 +20,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen import limits
 from curgen.claims import CLAIM_BLOCKS
 from curgen.config import StudentConfig
 from curgen.gridworld import RELATIONS
 from curgen.limits import long_table, search_table
-from curgen.results import ResultsError, load, write_atomic
+from curgen.results import ResultsError, csv_path, load, write_atomic
 from curgen.stats import (
     LAST,
     Crossing,
@@ -97,7 +98,7 @@ def _crossing_text(c: Crossing) -> str:
 def claims_table(results: Path) -> str:
     """The paper's two claims, per reading: crossing episode, ratio to target-only, verdict."""
     lines = ["| claim | reading | seeds | episodes | crossing episode [95% CI] | teacher / target-only, "
-             "last 500 episodes [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
+             "last 500 episodes [95% CI] | verdict | share of attainable saving |", "|---|---|---|---|---|---|---|---|"]
     for experiment, limit in (("interpolation", CROSSING_LIMIT), ("extrapolation", None)):
         df = _curriculum(results, experiment)
         for reading in dict.fromkeys(df["reading"]):
@@ -106,7 +107,8 @@ def claims_table(results: Path) -> str:
             c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
             r = paired_ratio(last_episodes(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
-                         f"{_crossing_text(c)} | {_ci(r, digits=3)} | {verdict(r, c.episode, limit)} |")
+                         f"{_crossing_text(c)} | {_ci(r, digits=3)} | {verdict(r, c.episode, limit)} | "
+                         f"{_share(results, reading, experiment, r)} |")
     return "\n".join(lines)
 
 
@@ -142,13 +144,47 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
-def _comparison_row(experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
+def _limits(results: Path) -> dict[tuple[str, str], float]:
+    """(reading, scope) -> the rooms-only limit of the search study (`curgen.limits.attainable`): the lowest
+    ratio to target-only a teacher that knows only the target's rooms could reach, over every task ('all') or on
+    the test pair ('test'). Empty when results holds no search study."""
+    if not csv_path(results, "search").exists():
+        return {}
+    df = limits.load(results)
+    return {(reading, scope): limits.attainable(results, reading, scope)["rooms-only"]
+            for reading in dict.fromkeys(df["reading"]) for scope in ("all", "test")}
+
+
+def _share(results: Path, reading: str, experiment: str, ratio: Interval) -> str:
+    """The share of the attainable saving (issue 12) of a curriculum whose cost over target-only is ``ratio`` on
+    ``experiment``'s targets: (1 - ratio) / (1 - rooms-only limit), against every task's limit for interpolation
+    and the test pair's for the runs whose ratio is taken on test tasks; '-' without a limit."""
+    found = _cached_limits(results).get((reading, "all" if experiment in ("interpolation", "long-run") else "test"))
+    share = np.nan if found is None else limits.share_of_saving(ratio.estimate, found)
+    return "-" if np.isnan(share) else f"{share:.0%}"
+
+
+_LIMITS: dict[tuple[str, float], dict] = {}
+
+
+def _cached_limits(results: Path) -> dict[tuple[str, str], float]:
+    # Every teacher table asks for the same limits, and computing them bootstraps every search ratio: once per
+    # version of the search CSV.
+    path = csv_path(results, "search")
+    key = (str(Path(results).resolve()), path.stat().st_mtime if path.exists() else 0.0)
+    if key not in _LIMITS:
+        _LIMITS[key] = _limits(results)
+    return _LIMITS[key]
+
+
+def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
     """One row of a comparison table: seeds, crossing episode and ratio over the last 500 episodes (of the test
-    phase, for extrapolation), and the mean number of sources there."""
+    phase, for extrapolation), the mean number of sources there, and the share of the attainable saving."""
     c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
     last = last_episodes(part, experiment)
+    r = paired_ratio(last)
     return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {_crossing_text(c)} | "
-            f"{_ci(paired_ratio(last), digits=3)} | {last['n_sources'].mean():.2f} |")
+            f"{_ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, r)} |")
 
 
 def ablation_table(results: Path) -> str:
@@ -157,7 +193,8 @@ def ablation_table(results: Path) -> str:
     ablation = _curriculum(results, "ablation")
     seeds = sorted(ablation["seed"].unique())
     lines = ["| experiment | reading | teacher | seeds | crossing episode [95% CI] | teacher / target-only, "
-             "last 500 episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+             "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
+             "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         main_runs = _curriculum(results, experiment)
         both = pd.concat([main_runs[main_runs["seed"].isin(seeds)],
@@ -165,7 +202,7 @@ def ablation_table(results: Path) -> str:
         for reading in dict.fromkeys(both["reading"]):
             for teacher in dict.fromkeys(both["teacher"]):
                 part = both[(both["reading"] == reading) & (both["teacher"] == teacher)]
-                lines.append(_comparison_row(experiment, reading, teacher, part))
+                lines.append(_comparison_row(results, experiment, reading, teacher, part))
     return "\n".join(lines)
 
 
@@ -179,14 +216,15 @@ def baselines_table(results: Path) -> str:
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
     df = pd.concat(frames, ignore_index=True)
     lines = ["| experiment | reading | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only, "
-             "last 500 episodes [95% CI] | mean sources |", "|---|---|---|---|---|---|---|"]
+             "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
+             "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         for reading in dict.fromkeys(df["reading"]):
             for teacher in ("paper", "goal-blind", "random", "natural"):
                 part = df[(df["experiment"] == experiment) & (df["reading"] == reading) & (df["teacher"] == teacher)]
                 if part.empty:
                     continue
-                lines.append(_comparison_row(experiment, reading, teacher, part))
+                lines.append(_comparison_row(results, experiment, reading, teacher, part))
     return "\n".join(lines)
 
 
@@ -197,7 +235,8 @@ def long_run_table(results: Path) -> str:
     ablation = _curriculum(results, "ablation")
     short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
-             "episodes [95% CI] | mean sources | verdict |", "|---|---|---|---|---|---|---|---|"]
+             "episodes [95% CI] | mean sources | verdict | share of attainable saving |",
+             "|---|---|---|---|---|---|---|---|---|"]
 
     def cell(rows: pd.DataFrame, experiment: str, reading: str) -> float:
         part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
@@ -215,7 +254,8 @@ def long_run_table(results: Path) -> str:
             c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
                          f"{part['seed'].nunique()} | {_crossing_text(c)} | {_ci(r, digits=3)} | "
-                         f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, CROSSING_LIMIT)} |")
+                         f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, CROSSING_LIMIT)} | "
+                         f"{_share(results, reading, 'long-run', r)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
                  f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")
@@ -264,14 +304,16 @@ def zero_shot_table(results: Path) -> str:
     df = _curriculum(results, "zero-shot")
     df = df[df["phase"] == "zero-shot"]
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
-             "curriculum / target-only [95% CI] | mean sources | verdict |", "|---|---|---|---|---|---|---|---|---|"]
+             "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         for teacher in dict.fromkeys(df["teacher"]):
             part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
             cost, baseline, r = _paired(part)
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
                          f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} | "
-                         f"{verdict(paired_ratio(part), None, None)} |")
+                         f"{verdict(paired_ratio(part), None, None)} | "
+                         f"{_share(results, reading, 'zero-shot', paired_ratio(part))} |")
     return "\n".join(lines)
 
 

@@ -415,6 +415,23 @@ def test_report_tables_and_limits(results_dir):
         attainable(results_dir, "R=5", "all")
 
 
+def test_share_of_attainable_saving_in_the_teacher_tables(results_dir, tmp_path):
+    """A teacher table's share column is (1 - ratio) / (1 - the rooms-only limit of its targets): every task's for
+    interpolation, the test pair's for the runs taken on test tasks; '-' where there is no search study."""
+    from curgen import report
+    from curgen.limits import attainable
+    from curgen.stats import Interval
+
+    everything, test = (attainable(results_dir, "goal-reward", s)["rooms-only"] for s in ("all", "test"))
+    assert everything < 1 and test < 1
+    halfway = Interval(1 - (1 - everything) / 2, 0.0, 0.0)
+    assert report._share(results_dir, "goal-reward", "interpolation", halfway) == "50%"
+    at_limit = Interval(test, 0.0, 0.0)
+    assert report._share(results_dir, "goal-reward", "extrapolation", at_limit) == "100%"
+    assert report._share(results_dir, "goal-reward", "zero-shot", Interval(1.0, 0.0, 0.0)) == "0%"
+    assert report._share(tmp_path, "goal-reward", "interpolation", halfway) == "-"  # no search.csv.gz there
+
+
 def test_figure_draws_one_png_and_redraws_identical_bytes(results_dir, tmp_path):
     from figures import search as figure
 
