@@ -317,6 +317,26 @@ def zero_shot_table(results: Path) -> str:
     return "\n".join(lines)
 
 
+def shares_table(results: Path) -> str:
+    """The summary of the search study's limits: per reading, what the paper's teacher and the natural
+    curriculum cost against target-only on the paper's two runs, and what share of the attainable saving (the
+    rooms-only limit of their targets) that is."""
+    frames = [_curriculum(results, e) for e in ("interpolation", "extrapolation")]
+    natural = _curriculum(results, "natural")
+    lines = ["| reading | curriculum | run | curriculum / target-only, last 500 episodes [95% CI] | "
+             "rooms-only limit | share of attainable saving |", "|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(frames[0]["reading"]):
+        for name, rows in (("paper", pd.concat(frames)), ("natural", natural)):
+            for experiment in ("interpolation", "extrapolation"):
+                part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
+                r = paired_ratio(last_episodes(part, experiment))
+                limit = _cached_limits(results).get((reading, "all" if experiment == "interpolation" else "test"))
+                shown = "-" if limit is None else f"{limit:.3f}"
+                lines.append(f"| {reading} | {name} | {experiment} | {_ci(r, digits=3)} | {shown} | "
+                             f"{_share(results, reading, experiment, r)} |")
+    return "\n".join(lines)
+
+
 def runs_table(results: Path) -> str:
     """The runs behind results/, from manifest.json: command, backend, code, start, end and duration."""
     from datetime import datetime
@@ -339,7 +359,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
                                              "zero-shot": zero_shot_table, "ablation": ablation_table,
                                              "baselines": baselines_table, "long-run": long_run_table,
                                              "sensitivity": sensitivity_table, "composition": composition_table}
-BLOCKS.update(CLAIM_BLOCKS, search=search_table, **{"search-long": long_table})
+BLOCKS.update(CLAIM_BLOCKS, search=search_table, shares=shares_table, **{"search-long": long_table})
 """Block name -> function of the results folder giving the block's markdown; which experiments' CSVs each reads
 is declared with the experiments (`sources`)."""
 
