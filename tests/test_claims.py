@@ -228,8 +228,9 @@ def test_zero_shot_table_gives_each_curriculum_the_verdict(tmp_path):
           run("zero-shot", "paper", "literal", 1, [120] * 3, phase="zero-shot"),
           *(run("zero-shot", "natural", "literal", s, [60] * 3, phase="zero-shot") for s in (0, 1)),
           *(run("zero-shot", "random", "literal", s, [110] * 3, phase="zero-shot") for s in (0, 1)))
-    got = {r[1]: r[-1] for r in rows(report.zero_shot_table(tmp_path))}
-    assert got == {"paper": "partly", "natural": "holds", "random": "does not hold"}
+    got = {r[1]: r[-2:] for r in rows(report.zero_shot_table(tmp_path))}
+    # The verdict, then the share of the attainable saving: '-' without a search study in the folder.
+    assert got == {"paper": ["partly", "-"], "natural": ["holds", "-"], "random": ["does not hold", "-"]}
 
 
 def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
@@ -240,8 +241,8 @@ def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
           *(extrapolation_run("extrapolation", "m", "literal", s, 90) for s in (0, 1)))
     write(tmp_path, "long-run", *(run("interpolation", "m", "literal", s, [80] * 600) for s in (0, 1)))
     got = rows(report.long_run_table(tmp_path))
-    assert [(r[2], r[4], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "partly"),
-                                                      ("600", "0 [0, 0]", "holds")]
+    assert [(r[2], r[4], r[-2], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "partly", "-"),
+                                                             ("600", "0 [0, 0]", "holds", "-")]
 
 
 def test_every_claim_block_is_registered_with_its_sources():
