@@ -46,27 +46,17 @@ SHARES = ("on_path", "off_path", "dynamic")
 
 # The tokens of a curriculum string; a token's id is its index. The static sources' names are those that
 # gridworld.static_source gives its tasks, in STATIC_SOURCES order.
-_TOKENS = (*(f"S({gw.ROOM_NAMES[a]}>{gw.ROOM_NAMES[b]})" for a, b in gw.STATIC_SOURCES), "D", "T")
+_TOKENS = gw.TASK_NAMES
 _TOKEN_ID = {token: i for i, token in enumerate(_TOKENS)}
 _N_STATIC = len(gw.STATIC_SOURCES)
-# Room of each (y, x), through gridworld's own helpers, so rows' rooms are one fancy-indexing away.
-_ROOM_AT = np.array([[gw.room_of(gw.cell(x, y)) for x in range(gw.SIZE)] for y in range(gw.SIZE)], dtype=np.int64)
-
-
-def room_distance(a: int, b: int) -> int:
-    """Doors between rooms a and b along a shortest path: 0 same, 1 adjacent, 2 diagonal (the rooms form a
-    ring of four, so no pair is farther than two doors)."""
-    if a == b:
-        return 0
-    return 1 if frozenset((a, b)) in gw.ADJACENT else 2
 
 
 def on_path_moves(start_room: int, goal_room: int) -> frozenset[tuple[int, int]]:
     """The static sources (room, adjacent room), as in gridworld.STATIC_SOURCES, whose move is a door of some
     shortest room path from start_room to goal_room: none, one, or four (both paths between diagonal rooms)."""
-    total = room_distance(start_room, goal_room)
+    total = gw.room_distance(start_room, goal_room)
     return frozenset((a, b) for a, b in gw.STATIC_SOURCES
-                     if room_distance(start_room, a) + 1 + room_distance(b, goal_room) == total)
+                     if gw.room_distance(start_room, a) + 1 + gw.room_distance(b, goal_room) == total)
 
 
 def on_path_chance(rel: str) -> float:
@@ -77,7 +67,7 @@ def on_path_chance(rel: str) -> float:
     # RELATIONS is ordered by doors apart (same 0, adjacent 1, diagonal 2), and every pair of rooms that far
     # apart has as many on-path moves, so any one pair gives the chance.
     doors = gw.RELATIONS.index(rel)
-    start, goal = next((s, g) for s in range(4) for g in range(4) if room_distance(s, g) == doors)
+    start, goal = next((s, g) for s in range(4) for g in range(4) if gw.room_distance(s, g) == doors)
     return len(on_path_moves(start, goal)) / len(gw.STATIC_SOURCES)
 
 
@@ -128,8 +118,8 @@ def kind_codes(df: pd.DataFrame) -> np.ndarray:
     """Kind code (index into KINDS) of each task of each row's curriculum, int8 (len(df), N_POSITIONS), -1
     past the curriculum's end. ``df`` needs the columns curriculum, start_x, start_y, goal_x, goal_y."""
     tokens = _token_ids(df["curriculum"])
-    start = _ROOM_AT[df["start_y"].to_numpy(), df["start_x"].to_numpy()]
-    goal = _ROOM_AT[df["goal_y"].to_numpy(), df["goal_x"].to_numpy()]
+    start = gw.ROOM_OF[gw.cell_index(df["start_x"].to_numpy(), df["start_y"].to_numpy())]
+    goal = gw.ROOM_OF[gw.cell_index(df["goal_x"].to_numpy(), df["goal_y"].to_numpy())]
     codes = _KIND_TABLE[start[:, None], goal[:, None], np.maximum(tokens, 0)]
     return np.where(tokens >= 0, codes, -1).astype(np.int8)
 

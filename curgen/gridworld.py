@@ -53,6 +53,11 @@ def cell(x: int, y: int) -> int:
     return y * SIZE + x
 
 
+def cell_index(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """`cell` of arrays of columns and rows, unchecked: int64 like x."""
+    return np.asarray(y) * SIZE + np.asarray(x)
+
+
 def coords(c: int) -> tuple[int, int]:
     """(x, y) of cell index c."""
     _check_cell(c)

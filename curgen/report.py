@@ -42,6 +42,15 @@ REPO = Path(__file__).resolve().parents[1]
 BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
 
+def in_registry_order(names) -> list[str]:
+    """The distinct teacher names of a results column, in the order of `curgen.teachers.REGISTRY` (the paper's
+    teacher, its variants, the new teachers, then the fixed curricula); a user's own teachers after them."""
+    from curgen.teachers import REGISTRY
+
+    rank = {name: i for i, name in enumerate(REGISTRY)}
+    return sorted(dict.fromkeys(names), key=lambda name: rank.get(name, len(rank)))
+
+
 def _ci(interval: Interval, digits: int = 0) -> str:
     return f"{interval.estimate:,.{digits}f} [{interval.low:,.{digits}f}, {interval.high:,.{digits}f}]"
 
@@ -200,7 +209,7 @@ def ablation_table(results: Path) -> str:
         both = pd.concat([main_runs[main_runs["seed"].isin(seeds)],
                           ablation[ablation["experiment"] == experiment]], ignore_index=True)
         for reading in dict.fromkeys(both["reading"]):
-            for teacher in dict.fromkeys(both["teacher"]):
+            for teacher in in_registry_order(both["teacher"]):
                 part = both[(both["reading"] == reading) & (both["teacher"] == teacher)]
                 lines.append(_comparison_row(results, experiment, reading, teacher, part))
     return "\n".join(lines)
@@ -220,7 +229,7 @@ def baselines_table(results: Path) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         for reading in dict.fromkeys(df["reading"]):
-            for teacher in ("paper", "goal-blind", "random", "natural"):
+            for teacher in in_registry_order(df["teacher"]):
                 part = df[(df["experiment"] == experiment) & (df["reading"] == reading) & (df["teacher"] == teacher)]
                 if part.empty:
                     continue
@@ -307,7 +316,7 @@ def zero_shot_table(results: Path) -> str:
              "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
-        for teacher in dict.fromkeys(df["teacher"]):
+        for teacher in in_registry_order(df["teacher"]):
             part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
             cost, baseline, r = _paired(part)
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "

@@ -71,7 +71,7 @@ def test_adjacent_target_has_its_one_door_on_path():
 def test_on_path_counts_and_chance_by_relation():
     counts = {(s, g): len(cp.on_path_moves(s, g)) for s in range(4) for g in range(4)}
     for (s, g), n in counts.items():
-        assert n == {0: 0, 1: 1, 2: 4}[cp.room_distance(s, g)], (s, g)
+        assert n == {0: 0, 1: 1, 2: 4}[gw.room_distance(s, g)], (s, g)
     assert [cp.on_path_chance(rel) for rel in gw.RELATIONS] == [0.0, 1 / 8, 1 / 2]
     with pytest.raises(ValueError, match="unknown room relation"):
         cp.on_path_chance("far")
