@@ -41,10 +41,13 @@ def run_here(todo: list[Unit], config: RunConfig, finish: Finish) -> None:
         finish(*compute(unit, config))
 
 
-def _end_with_parent() -> None:
+def _end_with_parent(parent: int) -> None:
+    """Worker initializer: ignore Ctrl-C and end when process ``parent`` (the run's, passed in: a worker may
+    start after its parent already died) is gone."""
     # Ctrl-C goes to the whole process group; the parent alone decides how to stop.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    parent = os.getppid()
+    if os.getppid() != parent:  # orphaned before this ran
+        os._exit(1)
     if sys.platform.startswith("linux"):
         import ctypes
 
@@ -69,7 +72,8 @@ def run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish: Finis
     # an undefined state.
     context = multiprocessing.get_context("spawn")
     before = set(multiprocessing.active_children())
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_end_with_parent)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_end_with_parent,
+                               initargs=(os.getpid(),))
     try:
         pending: set[Future] = {pool.submit(compute, unit, config) for unit in todo}
         while pending:
