@@ -238,19 +238,16 @@ def per_task_table(results: Path) -> str:
     """The natural curriculum on interpolation's targets, by room relation: its ratio to target-only and verdict,
     and the share of distinct targets on which its mean cost over the seeds that ran the target is below the mean
     paired target-only cost."""
-    df = _read(results, "natural")
-    df = df[df["experiment"] == "interpolation"]
+    from curgen import report
+
     lines = ["| reading | relation | tasks | runs per task, mean | tasks on which it is cheaper than target-only | "
              "natural / target-only [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
-        for rel in (*RELATIONS, "all"):
-            part = df[df["reading"] == reading]
-            part = part if rel == "all" else part[part["relation"] == rel]
-            per_task = part.groupby("task")[["cost", "baseline_cost"]].mean()
-            cheaper = (per_task["cost"] < per_task["baseline_cost"]).mean()
-            r = paired_ratio(part)
-            lines.append(f"| {reading} | {rel} | {len(per_task)} | {len(part) / len(per_task):.2f} | {cheaper:.0%} | "
-                         f"{_ratio(r)} | {_verdict(r)} |")
+    for reading, rel, part in report.natural_by_relation(results):
+        per_task = part.groupby("task")[["cost", "baseline_cost"]].mean()
+        cheaper = (per_task["cost"] < per_task["baseline_cost"]).mean()
+        r = paired_ratio(part)
+        lines.append(f"| {reading} | {rel} | {len(per_task)} | {len(part) / len(per_task):.2f} | {cheaper:.0%} | "
+                     f"{_ratio(r)} | {_verdict(r)} |")
     return "\n".join(lines)
 
 

@@ -121,18 +121,24 @@ def claims_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-def natural_table(results: Path) -> str:
-    """The hand-designed curriculum against target-only on the same tasks and paired seeds."""
+def natural_by_relation(results: Path):
+    """(reading, relation, rows) of the natural curriculum on interpolation's targets, per reading, for each room
+    relation and then 'all'."""
     df = load(results, "natural")
     df = df[df["experiment"] == "interpolation"]
+    for reading in dict.fromkeys(df["reading"]):
+        part = df[df["reading"] == reading]
+        for rel in (*RELATIONS, "all"):
+            yield reading, rel, part if rel == "all" else part[part["relation"] == rel]
+
+
+def natural_table(results: Path) -> str:
+    """The hand-designed curriculum against target-only on the same tasks and paired seeds."""
     lines = ["| reading | relation | tasks | target-only steps [95% CI] | natural curriculum steps [95% CI] | "
              "natural / target-only [95% CI] |", "|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
-        for rel in (*RELATIONS, "all"):
-            part = df[df["reading"] == reading]
-            part = part if rel == "all" else part[part["relation"] == rel]
-            cost, baseline, r = _paired(part)
-            lines.append(f"| {reading} | {rel} | {part['task'].nunique()} | {baseline} | {cost} | {r} |")
+    for reading, rel, part in natural_by_relation(results):
+        cost, baseline, r = _paired(part)
+        lines.append(f"| {reading} | {rel} | {part['task'].nunique()} | {baseline} | {cost} | {r} |")
     return "\n".join(lines)
 
 
