@@ -201,24 +201,46 @@ def zero_shot_tasks(config: RunConfig) -> np.ndarray:
     return gw.split()[1][: config.zero_shot_tasks]
 
 
-def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
-    """The paper's zero-shot claim tested directly. Each teacher of ZERO_SHOT_TEACHERS trains on the train
-    phase of extrapolation (the same targets and seeds), is then frozen (greedy, no learning) and builds one
-    curriculum for each test task; the random and natural curricula run the same test tasks with the same
-    paired student seeds. Rows: the training episodes (phase 'train') and the test episodes ('zero-shot')."""
+def run_frozen(config: RunConfig, reading: str, seed: int, teacher: str) -> pd.DataFrame:
+    """A fresh ``teacher`` trained on the train phase of extrapolation (its targets and seeds, phase 'train'),
+    then frozen (``learning`` False, no exploration) building one curriculum for each zero-shot test task
+    (phase 'zero-shot'); experiment 'zero-shot'."""
     train, _ = extrapolation_tasks(config, seed)
     planned = config.extrapolation_train_episodes + config.extrapolation_test_episodes
     test = zero_shot_tasks(config)
-    frames = []
-    for name in ZERO_SHOT_TEACHERS:
-        teacher = teachers.make(name, config, planned, seed)
-        frames.append(run_curricula("zero-shot", config, reading, seed, train, ["train"] * len(train), teacher))
-        teacher.learning = False
-        frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test), teacher,
-                                    explore=False))
+    policy = teachers.make(teachers.resolve(teacher), config, planned, seed)
+    frames = [run_curricula("zero-shot", config, reading, seed, train, ["train"] * len(train), policy)]
+    policy.learning = False
+    frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test), policy,
+                                explore=False))
+    return pd.concat(frames, ignore_index=True)
+
+
+def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """The paper's zero-shot claim tested directly. Each teacher of ZERO_SHOT_TEACHERS trains on the train
+    phase of extrapolation and is then frozen (`run_frozen`); the random and natural curricula run the same
+    test tasks with the same paired student seeds. Rows: the training episodes (phase 'train') and the test
+    episodes ('zero-shot')."""
+    test = zero_shot_tasks(config)
+    frames = [run_frozen(config, reading, seed, name) for name in ZERO_SHOT_TEACHERS]
     for name in ZERO_SHOT_FIXED:
         frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
                                     teachers.make(name, config, len(test), seed)))
+    return pd.concat(frames, ignore_index=True)
+
+
+NEW_TEACHERS: tuple[str, ...] = ()
+"""The teachers beyond the paper's (issue 13; names in `curgen.teachers.REGISTRY`), run by `run_teachers`."""
+
+
+def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """Every teacher of NEW_TEACHERS on the paper's three tests, each with a fresh teacher on the targets and
+    paired student seeds of every other curriculum: interpolation, extrapolation (learning on the test tasks,
+    as Figure 1(c)) and zero-shot (frozen after the train phase, `run_frozen`); ``experiment`` says which."""
+    frames = []
+    for name in NEW_TEACHERS:
+        frames += [run_interpolation(config, reading, seed, name), run_extrapolation(config, reading, seed, name),
+                   run_frozen(config, reading, seed, name)]
     return pd.concat(frames, ignore_index=True)
 
 
@@ -250,9 +272,12 @@ def _n_baseline_tasks(config: RunConfig) -> int:
     return len(baseline_tasks(config))
 
 
+def _frozen_rows(config: RunConfig) -> int:
+    return config.extrapolation_train_episodes + config.zero_shot_tasks
+
+
 def _zero_shot_rows(config: RunConfig) -> int:
-    learned = len(ZERO_SHOT_TEACHERS) * (config.extrapolation_train_episodes + config.zero_shot_tasks)
-    return learned + len(ZERO_SHOT_FIXED) * config.zero_shot_tasks
+    return len(ZERO_SHOT_TEACHERS) * _frozen_rows(config) + len(ZERO_SHOT_FIXED) * config.zero_shot_tasks
 
 
 @dataclass(frozen=True)

@@ -352,6 +352,62 @@ def shares_table(results: Path) -> str:
     return "\n".join(lines)
 
 
+GOALS = {("goal-reward", "interpolation"): (0.60, 300), ("goal-reward", "zero-shot"): (0.60, None)}
+"""Issue 13's marks under the goal-reward reading: (highest ratio to target-only, latest crossing episode or
+None); under the literal reading the mark of every run is an interval wholly below 1."""
+
+
+def goal_met(reading: str, run: str, ratio: Interval, cross: int | None) -> str:
+    """'met' or 'not met' for issue 13's mark of (reading, run), '-' where there is none (extrapolation under
+    the goal-reward reading)."""
+    if reading == "literal":
+        return "met" if ratio.high < 1 else "not met"
+    if (reading, run) not in GOALS:
+        return "-"
+    highest, latest = GOALS[(reading, run)]
+    crossed = latest is None or (cross is not None and cross <= latest)
+    return "met" if ratio.estimate <= highest and crossed else "not met"
+
+
+def _teacher_runs(results: Path) -> pd.DataFrame:
+    """The rows of every learned teacher and of the natural curriculum on the three tests: teachers.csv, and the
+    paper's teacher and natural curriculum from the main runs on the same seeds."""
+    new = _curriculum(results, "teachers")
+    seeds = set(new["seed"])
+    frames = [new]
+    for experiment in ("interpolation", "extrapolation", "natural", "zero-shot"):
+        rows = _curriculum(results, experiment)
+        frames.append(rows[rows["teacher"].isin(["paper", "natural"]) & rows["seed"].isin(seeds)])
+    return pd.concat(frames, ignore_index=True)
+
+
+def teachers_table(results: Path) -> str:
+    """Every teacher of issue 13 beside the paper's teacher and the natural curriculum, per reading and test:
+    crossing, ratio to target-only (last 500 episodes; extrapolation: of the test phase; zero-shot: every unseen
+    test task, frozen), verdict, share of the attainable saving, and whether issue 13's mark is met."""
+    df = _teacher_runs(results)
+    lines = ["| reading | test | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only [95% CI] | "
+             "verdict | share of attainable saving | mark |", "|---|---|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        for run in ("interpolation", "extrapolation", "zero-shot"):
+            at = df[(df["reading"] == reading) & (df["experiment"] == run)]
+            for teacher in in_registry_order(at["teacher"]):
+                part = at[at["teacher"] == teacher]
+                if run == "zero-shot":
+                    c, rows = None, part[part["phase"] == "zero-shot"]
+                else:
+                    c, rows = crossing(part[part["phase"] == "test"] if run == "extrapolation" else part), None
+                    rows = last_episodes(part, run)
+                r = paired_ratio(rows)
+                limit = CROSSING_LIMIT if run == "interpolation" else None
+                cross = None if c is None else c.episode
+                lines.append(f"| {reading} | {run} | {teacher} | {part['seed'].nunique()} | "
+                             f"{'-' if c is None else _crossing_text(c)} | {_ci(r, digits=3)} | "
+                             f"{verdict(r, cross, limit)} | {_share(results, reading, run, r)} | "
+                             f"{goal_met(reading, run, r, cross)} |")
+    return "\n".join(lines)
+
+
 def runs_table(results: Path) -> str:
     """The runs behind results/, from manifest.json: command, backend, code, start, end and duration."""
     from datetime import datetime

@@ -13,35 +13,15 @@ from figures.style import (
     READING_TITLES,
     SMOOTHING,
     effective_window,
-    plt,
-    ratio_curve,
+    plot_ratio_curves,
     read_curricula,
     save_per_reading,
 )
 
-COLORS = ("#c44e52", "#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#937860")
-
 
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
     """Two panels (interpolation, extrapolation test phase) of one reading's rows; returns the axes."""
-    if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
-    for ax, experiment in zip(axes, ("interpolation", "extrapolation"), strict=True):
-        rows = df[df["experiment"] == experiment]
-        if experiment == "extrapolation":
-            rows = rows[rows["phase"] == "test"]
-        for color, teacher in zip(COLORS, dict.fromkeys(rows["teacher"]), strict=False):
-            part = rows[rows["teacher"] == teacher]
-            used = effective_window(part["episode"].nunique(), window)
-            episodes, ratio = ratio_curve(part, used)
-            ax.plot(episodes, ratio, color=color, linewidth=1.5 if teacher == "paper" else 1.1, label=teacher)
-        ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
-        ax.set_title(f"{experiment}{' (test phase)' if experiment == 'extrapolation' else ''}", fontsize=10)
-        ax.set_xlabel("CMDP episode")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("teacher cost / target-only cost\n(trailing moving averages, mean over seeds)")
-    axes[0].legend(fontsize=8, loc="upper right", framealpha=0.9)
-    return axes
+    return plot_ratio_curves(df, axes, window)
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:

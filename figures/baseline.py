@@ -44,9 +44,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
                        y=1.04)
     ax.figure.text(0.5, -0.1, "box: quartiles; whiskers: 1.5 IQR; diamond: mean; log scale", ha="center",
                    fontsize=9)
-    path = Path(figures_dir) / "baseline.png"
-    save(ax.figure, path)
-    return [path]
+    return save(ax.figure, Path(figures_dir) / "baseline.png")
 
 
 if __name__ == "__main__":

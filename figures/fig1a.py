@@ -87,9 +87,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     del results_dir
     ax = plot()
     ax.set_title("Figure 1(a): a target task in the four-room gridworld", fontsize=10, pad=8)
-    path = Path(figures_dir) / "fig1a.png"
-    save(ax.figure, path)
-    return [path]
+    return save(ax.figure, Path(figures_dir) / "fig1a.png")
 
 
 if __name__ == "__main__":

@@ -55,9 +55,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     axes[0].figure.suptitle(f"Longer run of the best ablation variant ({', '.join(dict.fromkeys(long['teacher']))}) "
                             f"on interpolation; trailing {window}-episode averages (below 1: cheaper than "
                             "target-only)", fontsize=11, y=1.03)
-    path = Path(figures_dir) / "long_run.png"
-    save(axes[0].figure, path)
-    return [path]
+    return save(axes[0].figure, Path(figures_dir) / "long_run.png")
 
 
 if __name__ == "__main__":

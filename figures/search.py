@@ -61,9 +61,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
              "curricula, tasks weighted by their room pair's share of the 9900;\nper-task best: the best of each "
              "task's stage-1 top 3, chosen on the other half of the seeds; whiskers: 95% percentile bootstrap over "
              "seeds; below 1: cheaper than the target alone", ha="center", fontsize=8)
-    path = Path(figures_dir) / "search.png"
-    save(fig, path)
-    return [path]
+    return save(fig, Path(figures_dir) / "search.png")
 
 
 if __name__ == "__main__":

@@ -76,9 +76,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
         f"Reward sensitivity \u2014 natural and random curricula on {tasks:,} tasks, seeds "
         f"{', '.join(map(str, seeds))}; 95% percentile bootstrap over seeds (below 1: cheaper than target-only)",
         fontsize=11, y=1.03)
-    path = Path(figures_dir) / "sensitivity.png"
-    save(axes[0].figure, path)
-    return [path]
+    return save(axes[0].figure, Path(figures_dir) / "sensitivity.png")
 
 
 if __name__ == "__main__":

@@ -31,12 +31,14 @@ RELATION_COLORS = {"same": "#4c72b0", "adjacent": "#dd8452", "diagonal": "#55a86
 READING_TITLES = {"literal": "literal reading (goal reward 0)", "goal-reward": "goal-reward reading (+10 at goal)"}
 
 
-def save(fig: plt.Figure, path) -> None:
-    """Write a figure as PNG with fixed metadata, so redrawing the same CSV gives the same bytes."""
+def save(fig: plt.Figure, path) -> list[Path]:
+    """Write a figure as PNG with fixed metadata, so redrawing the same CSV gives the same bytes; returns
+    [path], what a figure module's main returns."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120, bbox_inches="tight", metadata={"Software": None})
     plt.close(fig)
     write_atomic(path, buffer.getvalue())
+    return [Path(path)]
 
 
 def save_per_reading(df, figures_dir, prefix: str, draw) -> list[Path]:
@@ -214,3 +216,29 @@ def ratio_curve(part: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray
     _, episodes, cost = seed_matrix(part, "cost")
     _, _, base = seed_matrix(part, "baseline_cost")
     return episodes, moving_average(cost.mean(0), window) / moving_average(base.mean(0), window)
+
+
+CURVE_COLORS = ("#c44e52", "#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#937860")
+
+
+def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
+    """Two panels (interpolation, extrapolation test phase) of one reading's rows: each teacher's smoothed cost over
+    the paired target-only cost (`ratio_curve`), the paper's teacher drawn thicker; returns the axes."""
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    for ax, experiment in zip(axes, ("interpolation", "extrapolation"), strict=True):
+        rows = df[df["experiment"] == experiment]
+        if experiment == "extrapolation":
+            rows = rows[rows["phase"] == "test"]
+        for color, teacher in zip(CURVE_COLORS, dict.fromkeys(rows["teacher"]), strict=False):
+            part = rows[rows["teacher"] == teacher]
+            used = effective_window(part["episode"].nunique(), window)
+            episodes, ratio = ratio_curve(part, used)
+            ax.plot(episodes, ratio, color=color, linewidth=1.5 if teacher == "paper" else 1.1, label=teacher)
+        ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
+        ax.set_title(f"{experiment}{' (test phase)' if experiment == 'extrapolation' else ''}", fontsize=10)
+        ax.set_xlabel("CMDP episode")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("teacher cost / target-only cost\n(trailing moving averages, mean over seeds)")
+    axes[0].legend(fontsize=8, loc="upper right", framealpha=0.9)
+    return axes

@@ -54,9 +54,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
                  fontsize=11, y=1.04)
     fig.text(0.5, -0.04, "bars: mean cost over mean paired target-only cost; whiskers: 95% percentile bootstrap "
              "over seeds; below 1: cheaper than training on the target alone", ha="center", fontsize=8)
-    path = Path(figures_dir) / "zero_shot.png"
-    save(fig, path)
-    return [path]
+    return save(fig, Path(figures_dir) / "zero_shot.png")
 
 
 if __name__ == "__main__":
