@@ -1,0 +1,89 @@
+"""Tuning runs of the issue-13 teachers on seeds 100..104 (never the reported 0..9): one teacher, one set of
+hyperparameters, the three runs, both readings, one process. Prints one line per (reading, run) with the
+numbers notes/teachers-tuning.md records, and the teacher's wall time per CMDP episode.
+
+    nice -n 10 python notes/teachers_tuning.py curriculum-bandit --set max_length=2 --seeds 100 101
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import importlib
+import time
+
+import numpy as np
+import pandas as pd
+import torch
+
+from curgen.config import RunConfig
+from curgen.report import _last, crossing
+from curgen.stats import paired_ratio
+from curgen.teachers.runs import MODULES, RUNS, run_teacher
+
+CONFIG_CLASS = {"tscl": "TSCLConfig", "curriculum-bandit": "BanditConfig", "retrieval": "RetrievalConfig",
+                "dqn-mc": "DQNMCConfig"}
+CONFIG_ARG = {"tscl": "tscl", "curriculum-bandit": "bandit", "retrieval": "retrieval", "dqn-mc": "dqn"}
+
+
+def summary(df: pd.DataFrame) -> dict:
+    out = {}
+    for (reading, run), part in df.groupby(["reading", "experiment"], sort=False):
+        if run == "interpolation":
+            c = crossing(part)
+            r = paired_ratio(_last(part, "interpolation"))
+            last = _last(part, "interpolation")
+        elif run == "extrapolation":
+            c = crossing(part[part["phase"] == "test"])
+            last = _last(part, "extrapolation")
+            r = paired_ratio(last)
+        else:
+            c = (None, np.nan, np.nan, np.nan)
+            last = part[part["phase"] == "zero-shot"]
+            r = paired_ratio(last)
+        out[(reading, run)] = (r, c[0], last["n_sources"].mean())
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("teacher", choices=list(MODULES))
+    parser.add_argument("--set", nargs="*", default=[], help="field=value overrides of the teacher's config")
+    parser.add_argument("--seeds", nargs="*", type=int, default=[100, 101, 102, 103, 104])
+    parser.add_argument("--readings", nargs="*", default=["goal-reward", "literal"])
+    parser.add_argument("--runs", nargs="*", default=list(RUNS))
+    parser.add_argument("--episodes", type=int, default=2000, help="interpolation episodes")
+    parser.add_argument("--csv", default=None, help="write the rows here")
+    args = parser.parse_args()
+    if min(args.seeds) < 10:
+        raise SystemExit("tuning runs on seeds 0..9 are not allowed: those are the reported seeds")
+    torch.set_num_threads(1)
+    module = importlib.import_module(MODULES[args.teacher])
+    overrides = {k: ast.literal_eval(v) for k, v in (s.split("=", 1) for s in args.set)}
+    hyper = dataclasses.replace(getattr(module, CONFIG_CLASS[args.teacher])(), **overrides)
+
+    def make(config, planned, seed):
+        return module.make(config, planned, seed, **{CONFIG_ARG[args.teacher]: hyper})
+
+    config = RunConfig(interpolation_episodes=args.episodes)
+    frames, seconds, episodes = [], 0.0, 0
+    for reading in args.readings:
+        for seed in args.seeds:
+            t0 = time.perf_counter()
+            frames.append(run_teacher(args.teacher, config, reading, seed, tuple(args.runs), make=make))
+            seconds += time.perf_counter() - t0
+            episodes += len(frames[-1])
+    df = pd.concat(frames, ignore_index=True)
+    if args.csv:
+        df.to_csv(args.csv, index=False)
+    print(f"{args.teacher} {hyper}")
+    for (reading, run), (r, cross, sources) in summary(df).items():
+        print(f"  {reading:11s} {run:13s} ratio {r[0]:.3f} [{r[1]:.3f}, {r[2]:.3f}]  crossing {cross}  "
+              f"sources {sources:.2f}")
+    print(f"  wall {seconds:.0f} s, {1000 * seconds / episodes:.2f} ms per CMDP episode (student and paired "
+          f"baseline included)")
+
+
+if __name__ == "__main__":
+    main()
