@@ -1,0 +1,229 @@
+"""A retrieval teacher in the spirit of AGAIN (Portelas et al. 2020, "Meta Automatic Curriculum Learning"):
+it remembers every curriculum it has itself run, for which target and at what CMDP cost, and for a new target
+replays the best curriculum of the most similar remembered targets, exploring around it.
+
+Portelas et al. keep a "classroom" of past learners, find the k nearest to a new learner and replay the
+curriculum of the best of them (`get_k_experts` in flowersteam/meta-acl), mixed with exploration. Here a past
+learner is one CMDP episode of this teacher's own run: (key of its target, the curriculum it ran, the cost
+of that curriculum). Nothing else enters the memory: not another seed's run, not the search table, not the
+natural curriculum.
+
+Features it uses: the key of a target is its start and goal cells in its canonical frame
+(`curgen.teachers.frame`), (x, y, x, y) / 9, and its room relation; remembered curricula are stored as
+canonical sources and mapped back to the world for each new target. Neighbours are searched among the
+remembered targets of the same relation only, by Euclidean distance of the keys. With ``canonical = False``
+the key is the world coordinates and neighbours must share the (start room, goal room) pair. It never reads
+the student's Q-table.
+
+Choosing a curriculum for target x (`choose`): take the ``k`` remembered targets nearest to x; group them by
+curriculum; score each curriculum by its shrunk mean log cost over its entries among the k,
+(sum of log costs + prior_count * mean log cost of all k) / (entries + prior_count), so one lucky episode
+does not outrank a curriculum that was cheap several times; replay the curriculum of least score. While
+exploring, with probability epsilon (linear from ``explore_initial`` to ``explore_final`` over
+``explore_episodes`` episodes) the replayed curriculum is first mutated once: a source substituted, inserted
+or deleted at a random position (uniformly among the edits that keep it within 0..max_length sources), the
+new source uniform over the 9. With an empty neighbourhood the curriculum is target-only. Acting without
+exploration replays the best curriculum unmutated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from curgen import gridworld as gw
+from curgen.config import RunConfig
+from curgen.teachers import frame
+
+N_SOURCES = frame.DYNAMIC + 1
+SEED_KEY = (13, 3)
+"""Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
+
+
+@dataclass(frozen=True)
+class RetrievalConfig:
+    """Hyperparameters of `RetrievalTeacher` (chosen on tuning seeds 100..104: notes/teachers-tuning.md)."""
+
+    k: int = 20
+    """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts)."""
+    prior_count: float = 1.0
+    """Pseudo-entries at the neighbourhood's mean log cost added to each curriculum's mean (shrinkage)."""
+    max_length: int = 3
+    """Most sources a mutation may leave in a curriculum."""
+    explore_initial: float = 1.0
+    """Mutation probability at the first episode."""
+    explore_final: float = 0.1
+    """Mutation probability after ``explore_episodes`` episodes."""
+    explore_episodes: int = 300
+    """Episodes over which the mutation probability falls linearly."""
+    canonical: bool = True
+    """Key targets and store curricula in the target's canonical frame (False: world coordinates and actions)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.k, int) and not isinstance(self.k, bool) and self.k > 0):
+            raise ValueError(f"k = {self.k!r} is not allowed: it must be a positive integer")
+        if not (isinstance(self.prior_count, int | float) and math.isfinite(self.prior_count)
+                and self.prior_count >= 0):
+            raise ValueError(f"prior_count = {self.prior_count!r} is not allowed: it must be a number >= 0")
+        if not (isinstance(self.max_length, int) and not isinstance(self.max_length, bool)
+                and 0 <= self.max_length <= 5):
+            raise ValueError(f"max_length = {self.max_length!r} is not allowed: it must be an integer in 0..5")
+        for name in ("explore_initial", "explore_final"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
+                raise ValueError(f"{name} = {value!r} is not allowed: it must lie in [0, 1]")
+        if not (isinstance(self.explore_episodes, int) and not isinstance(self.explore_episodes, bool)
+                and self.explore_episodes > 0):
+            raise ValueError(f"explore_episodes = {self.explore_episodes!r} is not allowed: it must be a positive "
+                             "integer")
+
+
+def shrunk_scores(curricula: list[tuple[int, ...]], log_costs: np.ndarray, prior_count: float
+                  ) -> dict[tuple[int, ...], float]:
+    """Score of each distinct curriculum among neighbours with these curricula and log costs (n,):
+    (sum of its log costs + prior_count * mean of all) / (its entries + prior_count)."""
+    overall = float(np.mean(log_costs))
+    sums: dict[tuple[int, ...], list[float]] = {}
+    for curriculum, y in zip(curricula, log_costs, strict=True):
+        entry = sums.setdefault(curriculum, [0.0, 0.0])
+        entry[0] += float(y)
+        entry[1] += 1.0
+    return {c: (s + prior_count * overall) / (n + prior_count) for c, (s, n) in sums.items()}
+
+
+def mutate(curriculum: tuple[int, ...], max_length: int, rng: np.random.Generator) -> tuple[int, ...]:
+    """One random edit of ``curriculum`` (sources 0..8): substitute, insert or delete one source, uniformly
+    among the edits that keep 0..max_length sources (a position uniform, a new source uniform over 9)."""
+    edits = []
+    if curriculum:
+        edits += ["substitute", "delete"]
+    if len(curriculum) < max_length:
+        edits.append("insert")
+    if not edits:
+        return curriculum
+    edit = edits[int(rng.integers(len(edits)))]
+    c = list(curriculum)
+    if edit == "insert":
+        c.insert(int(rng.integers(len(c) + 1)), int(rng.integers(N_SOURCES)))
+    elif edit == "delete":
+        del c[int(rng.integers(len(c)))]
+    else:
+        c[int(rng.integers(len(c)))] = int(rng.integers(N_SOURCES))
+    return tuple(c)
+
+
+class RetrievalTeacher:
+    """See the module docstring. ``seed``: the run seed; the generator is
+    `numpy.random.SeedSequence(seed, spawn_key=SEED_KEY)`'s.
+
+    Memory (grown only while ``learning``): ``keys`` float64 (n, 4), ``groups`` int (n,) (relation, or room
+    pair), ``curricula`` (n tuples of own-frame sources), ``log_costs`` float64 (n,). ``episodes``: episodes
+    learned from (the exploration schedule's clock)."""
+
+    label = "retrieval"
+
+    def __init__(self, config: RetrievalConfig, seed: int) -> None:
+        self.config = config
+        self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=SEED_KEY))
+        self.keys: list[np.ndarray] = []
+        self.groups: list[int] = []
+        self.curricula: list[tuple[int, ...]] = []
+        self.log_costs: list[float] = []
+        self.episodes = 0
+        self.learning = True
+        self.plan: list[int] = []
+        self.sources: list[int] = []
+        self.cost = 0
+
+    @property
+    def epsilon(self) -> float:
+        """Probability that the next episode's retrieved curriculum is mutated."""
+        c = self.config
+        fraction = min(self.episodes / c.explore_episodes, 1.0)
+        return c.explore_initial + fraction * (c.explore_final - c.explore_initial)
+
+    def key(self, task: int) -> tuple[np.ndarray, int]:
+        """(key float64 (4,), group) of target ``task``."""
+        if self.config.canonical:
+            cells, group = frame.canonical_cells(task), frame.relation_of(task)
+        else:
+            start, goal = (int(c) for c in gw.TASKS[task])
+            cells, group = (start, goal), int(4 * gw.ROOM_OF[start] + gw.ROOM_OF[goal])
+        (sx, sy), (gx, gy) = gw.coords(cells[0]), gw.coords(cells[1])
+        return np.array([sx, sy, gx, gy], dtype=np.float64) / (gw.SIZE - 1), group
+
+    def neighbours(self, task: int) -> np.ndarray:
+        """Indices into the memory of the (at most) k remembered targets nearest to ``task`` in its group,
+        nearest first (ties: earlier episodes first)."""
+        if not self.keys:
+            return np.zeros(0, dtype=np.int64)
+        key, group = self.key(task)
+        same = np.flatnonzero(np.asarray(self.groups) == group)
+        if same.size == 0:
+            return same
+        distances = np.linalg.norm(np.asarray(self.keys)[same] - key, axis=1)
+        order = np.argsort(distances, kind="stable")[: self.config.k]
+        return same[order]
+
+    def best(self, task: int) -> tuple[int, ...]:
+        """The retrieved curriculum (own-frame sources) for ``task``: least shrunk score among its k nearest
+        remembered targets (ties: the shorter, then the first met); target-only if none is remembered."""
+        near = self.neighbours(task)
+        if near.size == 0:
+            return ()
+        scores = shrunk_scores([self.curricula[i] for i in near], np.asarray(self.log_costs)[near],
+                               self.config.prior_count)
+        return min(scores, key=lambda c: (scores[c], len(c)))
+
+    def choose(self, task: int, explore: bool) -> tuple[int, ...]:
+        curriculum = self.best(task)
+        if explore and self.rng.random() < self.epsilon:
+            curriculum = mutate(curriculum, self.config.max_length, self.rng)
+        return curriculum
+
+    def _world(self, task: int, action: int) -> int:
+        return frame.to_world(task, action) if self.config.canonical else action
+
+    def _own(self, task: int, action: int) -> int:
+        return frame.to_canonical(task, action) if self.config.canonical else action
+
+    def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
+        task, n = int(info["target"]), int(info["n_sources"])
+        if n == 0:
+            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [frame.TARGET]
+            self.sources, self.cost = [], 0
+        return self.plan[min(n, len(self.plan) - 1)]
+
+    def observe(self, obs, info, action, reward, next_obs, next_info, done) -> float | None:
+        """Accumulate the step's student steps; at the episode's end remember (key, curriculum executed, log
+        cost). Returns the log cost remembered, else None."""
+        if not self.learning:
+            return None
+        task = int(info["target"])
+        self.cost += int(next_info["steps"])
+        if not done:
+            self.sources.append(self._own(task, int(action)))
+            return None
+        key, group = self.key(task)
+        y = math.log(max(self.cost, 1))
+        self.keys.append(key)
+        self.groups.append(group)
+        self.curricula.append(tuple(self.sources))
+        self.log_costs.append(y)
+        self.episodes += 1
+        return y
+
+
+def make(config: RunConfig, planned_episodes: int, seed: int, retrieval: RetrievalConfig | None = None
+         ) -> RetrievalTeacher:
+    """A fresh `RetrievalTeacher` with run seed ``seed``. ``retrieval``: its hyperparameters (default
+    `RetrievalConfig()`)."""
+    retrieval = retrieval or RetrievalConfig()
+    if retrieval.max_length > config.cmdp.max_sources:
+        raise ValueError(f"max_length = {retrieval.max_length} is not allowed: the CMDP caps curricula at "
+                         f"{config.cmdp.max_sources} sources")
+    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
+        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+    return RetrievalTeacher(retrieval, seed)

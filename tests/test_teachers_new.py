@@ -1,0 +1,390 @@
+"""Tests of the issue-13 teachers (curgen/teachers/{tscl,bandit,retrieval,dqn_mc}.py) and what they share
+(curgen/teachers/frame.py, curgen/teachers/runs.py): hand-checkable updates, seeded determinism, and that each
+learns on a toy CMDP where one action is plainly best."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from curgen import gridworld as gw
+from curgen.config import RunConfig
+from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
+from curgen.teachers.base import CurriculumPolicy
+
+TINY = RunConfig(seeds=1, interpolation_episodes=8, extrapolation_train_episodes=4, extrapolation_test_episodes=4,
+                 zero_shot_tasks=3)
+
+
+# --------------------------------------------------------------------------------------------------------
+# A toy CMDP with the curriculum MDP's conventions
+
+
+def _geodesic() -> np.ndarray:
+    """Shortest-path lengths between cells with every door open, int (100, 100), by breadth-first search."""
+    distances = np.full((gw.N_CELLS, gw.N_CELLS), -1)
+    for source in range(gw.N_CELLS):
+        distances[source, source], frontier = 0, [source]
+        while frontier:
+            nxt = sorted({int(n) for c in frontier for n in gw.SUCCESSORS[c] if distances[source, n] < 0})
+            distances[source, nxt] = distances[source, frontier[0]] + 1
+            frontier = nxt
+    return distances
+
+
+GEODESIC = _geodesic()
+
+
+class ToyCMDP(gym.Env):
+    """The curriculum MDP's interface with made-up costs: obs float32 (404,), Discrete(10), info with
+    "target", "n_sources", "action_mask", and after a step "executed", "steps", "task", "forced".
+
+    One target task. One world action, ``good``, is plainly best: played before the target it cuts the
+    target's cost from 1000 to 100 student steps, and it costs 50, as does every other source (which does
+    nothing). Its effect on the student is visible in the observation as a real student's would be: the
+    Q-table (obs[:400]) becomes one whose greedy policy walks the target's shortest path. After 5 sources
+    the target is forced."""
+
+    max_sources = 5
+
+    def __init__(self, task: int, good: int) -> None:
+        self.task, self.good = task, good
+        self.start, self.goal = (int(c) for c in gw.TASKS[task])
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (404,), np.float32)
+        self.action_space = gym.spaces.Discrete(10)
+        self.path_q = np.zeros((gw.N_CELLS, gw.N_ACTIONS), dtype=np.float32)
+        for c in range(gw.N_CELLS):
+            nearer = [GEODESIC[gw.SUCCESSORS[c, a], self.goal] for a in range(gw.N_ACTIONS)]
+            self.path_q[c, int(np.argmin(nearer))] = 1.0
+
+    def _info(self, **extra) -> dict:
+        mask = np.ones(10, dtype=bool)
+        if self.n_sources >= self.max_sources:
+            mask[:9] = False
+        return {"target": self.task, "n_sources": self.n_sources, "action_mask": mask, **extra}
+
+    def _obs(self) -> np.ndarray:
+        q = self.path_q if self.learned else np.zeros_like(self.path_q)
+        (sx, sy), (gx, gy) = gw.coords(self.start), gw.coords(self.goal)
+        return np.concatenate([q.reshape(-1), np.array([sx, sy, gx, gy], dtype=np.float32) / 9])
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self.n_sources, self.learned = 0, False
+        return self._obs(), self._info()
+
+    def step(self, action):
+        action = int(action)
+        forced = self.n_sources >= self.max_sources and action != 9
+        executed = 9 if forced else action
+        if executed == 9:
+            steps = 100 if self.learned else 1000
+            return self._obs(), -steps / 1000, True, False, self._info(executed=9, steps=steps, task="T",
+                                                                         forced=forced)
+        self.n_sources += 1
+        self.learned = self.learned or executed == self.good
+        return self._obs(), -0.05, False, False, self._info(executed=executed, steps=50, task=str(executed),
+                                                          forced=False)
+
+
+def episode(env: gym.Env, policy, learn: bool = True, explore: bool = True) -> tuple[list[int], int]:
+    """One episode of ``policy`` on ``env``: (executed actions, cost in student steps)."""
+    obs, info = env.reset()
+    actions, cost = [], 0
+    while True:
+        action = policy.act(obs, info, explore=explore)
+        next_obs, reward, done, _, next_info = env.step(action)
+        if learn:
+            policy.observe(obs, info, next_info["executed"], reward, next_obs, next_info, done)
+        actions.append(next_info["executed"])
+        cost += next_info["steps"]
+        if done:
+            return actions, cost
+        obs, info = next_obs, next_info
+
+
+ADJACENT_TASK = gw.task_id(gw.cell(1, 7), gw.cell(7, 8))  # BL -> BR
+GOOD = frame.to_world(ADJACENT_TASK, 5)
+"""The toy's plainly best action: S(TL>TR), a source away from the target's rooms, the 6th of the 9 in the
+target's canonical frame, so no teacher meets it first by the order in which it tries sources."""
+
+
+def learned(policy, episodes: int) -> tuple[list[list[int]], list[int]]:
+    env = ToyCMDP(ADJACENT_TASK, GOOD)
+    runs = [episode(env, policy) for _ in range(episodes)]
+    return [a for a, _ in runs], [c for _, c in runs]
+
+
+# --------------------------------------------------------------------------------------------------------
+# The target's frame
+
+
+def test_every_symmetry_is_an_automorphism_of_the_world():
+    for g in range(8):
+        cells, moves = frame.CELL_MAP[g], frame.STUDENT_ACTION_MAP[g]
+        assert sorted(cells) == list(range(gw.N_CELLS))
+        for c in range(gw.N_CELLS):
+            for a in range(gw.N_ACTIONS):
+                assert cells[gw.SUCCESSORS[c, a]] == gw.SUCCESSORS[cells[c], moves[a]]
+        for a in range(8):  # a static source maps to the source between the image rooms
+            room, other = gw.STATIC_SOURCES[a]
+            assert gw.STATIC_SOURCES[frame.ACTION_MAP[g, a]] == (frame.ROOM_MAP[g, room], frame.ROOM_MAP[g, other])
+
+
+def test_canonical_frame_puts_start_in_tl_and_goal_by_relation():
+    for task in range(0, len(gw.TASKS), 7):
+        start, goal = frame.canonical_cells(task)
+        rel = frame.relation_of(task)
+        assert gw.RELATIONS[rel] == gw.relation(*(int(c) for c in gw.TASKS[task]))
+        assert (gw.ROOM_OF[start], gw.ROOM_OF[goal]) == (0, frame.CANONICAL_GOAL_ROOM[rel])
+        for a in range(10):
+            assert frame.to_world(task, frame.to_canonical(task, a)) == a
+    # The extrapolation test tasks are already canonical up to the diagonal reflection.
+    for task in gw.split()[1][:50]:
+        assert frame.frame_of(int(task)) in (0, 4)
+        assert frame.to_canonical(int(task), 9) == 9 and frame.to_canonical(int(task), 8) == 8
+
+
+def test_canonical_q_moves_each_entry_to_its_image():
+    task = gw.task_id(gw.cell(8, 8), gw.cell(1, 2))  # BR -> TL
+    g = frame.frame_of(task)
+    q = np.arange(400, dtype=np.float64)
+    seen = frame.canonical_q(task, q)
+    for c, a in ((0, 0), (37, 2), (88, 3)):
+        assert seen[frame.CELL_MAP[g, c] * 4 + frame.STUDENT_ACTION_MAP[g, a]] == q[c * 4 + a]
+
+
+# --------------------------------------------------------------------------------------------------------
+# The contextual bandit
+
+
+def test_nig_posterior_after_two_rewards_by_hand():
+    # One feature, x = 1 twice, y = 2 and 4; prior mean 0, precision 1, InvGamma(2, 1).
+    stats = bandit.NIGStats.empty(1)
+    stats.add(np.array([1.0]), 2.0)
+    stats.add(np.array([1.0]), 4.0)
+    post = bandit.nig_posterior(stats, np.zeros(1), np.ones(1), 2.0, 1.0)
+    assert post.precision[0, 0] == pytest.approx(3.0)  # 1 + 2
+    assert post.mean[0] == pytest.approx(2.0)  # (2 + 4) / 3
+    assert post.shape == pytest.approx(3.0)  # 2 + 2 / 2
+    assert post.scale == pytest.approx(1.0 + 0.5 * (20.0 - 2.0 * 3.0 * 2.0))  # b0 + (y'y - m P m) / 2 = 5
+    # A prior mean of 1 with precision 2: mean = (2 * 1 + 6) / 4 = 2, scale = 1 + (20 + 2 - 16) / 2 = 4.
+    post = bandit.nig_posterior(stats, np.ones(1), np.full(1, 2.0), 2.0, 1.0)
+    assert post.mean[0] == pytest.approx(2.0)
+    assert post.scale == pytest.approx(4.0)
+
+
+def test_bandit_learns_its_stats_from_two_episodes_by_hand():
+    teacher = bandit.make(TINY, 10, seed=0, bandit=bandit.BanditConfig(max_length=2))
+    env = ToyCMDP(ADJACENT_TASK, GOOD)
+    xs, ys, kinds = [], [], []
+    for _ in range(2):
+        actions, _ = episode(env, teacher)
+        sources = [frame.to_canonical(ADJACENT_TASK, a) for a in actions[:-1]]
+        xs.append(np.concatenate([[1.0, math.log(7)], bandit.arm_features(sources)]))  # ||start - goal|| = 7
+        ys.append(math.log(100 if GOOD in actions else 1000))  # the target's steps, apart from the sources'
+        kinds += bandit.source_kinds(sources, len(sources))
+    context = frame.relation_of(ADJACENT_TASK)
+    stats = teacher.stats[context]
+    assert stats.n == 2
+    np.testing.assert_allclose(stats.xtx, np.outer(xs[0], xs[0]) + np.outer(xs[1], xs[1]))
+    np.testing.assert_allclose(stats.xty, ys[0] * xs[0] + ys[1] * xs[1])
+    assert stats.yty == pytest.approx(ys[0] ** 2 + ys[1] ** 2)
+    table = teacher.source_steps[context]
+    assert table[:, 1].sum() == len(kinds) and table[:, 0].sum() == 50 * len(kinds)
+    # Every source step cost 50, so every arm's expected source steps is 50 per source.
+    expected = teacher.expected_source_steps(context)
+    np.testing.assert_allclose(expected, [50.0 * len(a) for a in teacher.arms])
+
+
+def test_arm_features_count_pairs_and_repeats():
+    x = bandit.arm_features([0, 8, 0])
+    assert x[:9].tolist() == [1, 0, 0, 0, 0, 0, 0, 0, 1]
+    pairs = dict(zip(bandit.PAIRS, x[9:], strict=True))
+    assert pairs[(0, 0)] == 1 and pairs[(0, 8)] == 1 and pairs[(8, 8)] == 0 and sum(pairs.values()) == 2
+    assert len(bandit.all_arms(3)) == 1 + 9 + 81 + 729
+
+
+# --------------------------------------------------------------------------------------------------------
+# The retrieval teacher
+
+
+def test_retrieval_on_a_tiny_memory_by_hand():
+    teacher = retrieval.make(TINY, 10, seed=0, retrieval=retrieval.RetrievalConfig(k=3, prior_count=1.0))
+    task = ADJACENT_TASK
+    key, group = teacher.key(task)
+    near, far = key + np.array([0.1, 0, 0, 0]), key + np.array([0.5, 0, 0, 0])
+    # (key, curriculum, cost): the nearest three are two runs of (0,) and one of (0, 8).
+    for k, curriculum, cost in ((key, (0,), 100), (near, (0,), 400), (near, (0, 8), 150), (far, (), 10)):
+        teacher.keys.append(k)
+        teacher.groups.append(group)
+        teacher.curricula.append(curriculum)
+        teacher.log_costs.append(math.log(cost))
+    assert teacher.neighbours(task).tolist() == [0, 1, 2]
+    overall = (math.log(100) + math.log(400) + math.log(150)) / 3
+    scores = retrieval.shrunk_scores([(0,), (0,), (0, 8)], np.log([100, 400, 150]), 1.0)
+    assert scores[(0,)] == pytest.approx((math.log(100) + math.log(400) + overall) / 3)
+    assert scores[(0, 8)] == pytest.approx((math.log(150) + overall) / 2)
+    assert teacher.best(task) == (0, 8)  # (0,) averages 200, (0, 8) was 150 once: shrunk, still better
+    assert teacher.neighbours(gw.task_id(gw.cell(1, 1), gw.cell(2, 2))).size == 0  # other relation: none
+
+
+def test_mutation_makes_one_edit_within_the_length_cap():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        c = tuple(int(a) for a in rng.integers(9, size=int(rng.integers(0, 4))))
+        m = retrieval.mutate(c, 3, rng)
+        assert len(m) <= 3 and abs(len(m) - len(c)) <= 1 and all(0 <= a < 9 for a in m)
+        if len(m) == len(c):
+            assert sum(x != y for x, y in zip(m, c, strict=True)) <= 1
+    assert retrieval.mutate((), 0, rng) == ()
+
+
+# --------------------------------------------------------------------------------------------------------
+# TSCL
+
+
+def test_expected_steps_by_hand_and_against_a_dense_solve():
+    start, goal = gw.cell(0, 0), gw.cell(3, 0)
+    q = np.zeros((100, 4))
+    q[[gw.cell(x, 0) for x in range(3)], 3] = 1.0  # 'right' along the top row
+    assert tscl.expected_steps(q, start, goal, 1e-12) == pytest.approx(3.0)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        q = rng.normal(size=(100, 4)) * (rng.random((100, 4)) < 0.6)
+        s, g = (int(c) for c in rng.choice(100, 2, replace=False))
+        best = q == q.max(axis=1, keepdims=True)
+        policy = 0.1 / 4 + 0.9 * best / best.sum(axis=1, keepdims=True)
+        p = np.zeros((100, 100))
+        for c in range(100):
+            for a in range(4):
+                p[c, gw.SUCCESSORS[c, a]] += policy[c, a]
+        keep = np.arange(100) != g
+        t = np.linalg.solve(np.eye(99) - p[np.ix_(keep, keep)], np.ones(99))
+        assert tscl.expected_steps(q, s, g, 0.1) == pytest.approx(t[s - (s > g)], rel=1e-9)
+
+
+def test_progress_scale_after_two_targets_by_hand():
+    scale = tscl.ProgressScale(ridge=1.0, prior_slope=1.0)
+    assert scale.saved(1, 5.0, 3.0) == 0.0  # nothing learned yet: no source is worth anything
+    scale.add(1, 2.0, int(round(math.exp(3.0))))
+    scale.add(1, 4.0, int(round(math.exp(6.0))))
+    # Minimise (y1 - a - 2b)^2 + (y2 - a - 4b)^2 + (b - 1)^2 with y = log of the rounded steps.
+    y1, y2 = math.log(round(math.exp(3.0))), math.log(round(math.exp(6.0)))
+    a, b = np.linalg.solve([[2, 6], [6, 21]], [y1 + y2, 2 * y1 + 4 * y2 + 1])
+    assert scale.weights(1) == pytest.approx((a, b), rel=1e-6)
+    assert scale.saved(1, 5.0, 3.0) == pytest.approx(math.exp(a + 5 * b) - math.exp(a + 3 * b), rel=1e-6)
+
+
+def test_tscl_rates_after_two_pulls_by_hand():
+    teacher = tscl.make(TINY, 10, seed=0, tscl=tscl.TSCLConfig(variant="window"))
+    teacher.scale.add(1, 2.0, 100)
+    teacher.scale.add(1, 4.0, 300)
+    context = (1, 1)
+    teacher.pulls[(context, 0)] = deque([(4.0, 2.0, 50), (4.0, 3.0, 25)], maxlen=10)
+    saved = teacher.scale.saved(1, 4.0, 2.0) + teacher.scale.saved(1, 4.0, 3.0)
+    rates = teacher.rates(context, explore=True)
+    assert rates[0] == pytest.approx(saved / 75)
+    assert np.isinf(rates[1:]).all() and (rates[1:] > 0).all()  # never pulled: first while exploring
+    assert (teacher.rates(context, explore=False)[1:] == -np.inf).all()
+
+
+# --------------------------------------------------------------------------------------------------------
+# DQN with Monte-Carlo returns
+
+
+def test_monte_carlo_returns_by_hand():
+    assert dqn_mc.monte_carlo_returns([-0.1, -0.2, -1.0]).tolist() == pytest.approx([-1.3, -1.2, -1.0])
+
+
+def test_dqn_mc_masks_the_forced_step_and_regresses_on_returns(one_thread):
+    teacher = dqn_mc.make(TINY, 10, seed=0)
+    env = ToyCMDP(ADJACENT_TASK, GOOD)
+    obs, info = env.reset()
+    info = dict(info, n_sources=5, action_mask=np.eye(10, dtype=bool)[9])
+    assert all(teacher.act(obs, info, explore=True) == 9 for _ in range(20))
+    assert teacher.act(obs, info, explore=False) == 9
+    task = np.tile(dqn_mc.task_features(ADJACENT_TASK, 0, True), (64, 1))
+    q = np.zeros((64, 400), dtype=np.float32)
+    action, ret = np.full(64, 2), np.full(64, -1.5, dtype=np.float32)
+    losses = [teacher.learn_step(q, task, action, ret) for _ in range(300)]
+    assert losses[-1] < 0.01 * losses[0]
+    assert teacher.q_values(obs, dict(info, n_sources=0))[2] == pytest.approx(-1.5, abs=0.05)
+
+
+def test_dqn_mc_task_features_tell_rooms_apart():
+    a = dqn_mc.task_features(gw.task_id(gw.cell(1, 1), gw.cell(2, 2)), 0, canonical=False)
+    b = dqn_mc.task_features(gw.task_id(gw.cell(6, 1), gw.cell(7, 2)), 0, canonical=False)
+    assert a[4:12].tolist() == [1, 0, 0, 0, 1, 0, 0, 0] and b[4:12].tolist() == [0, 1, 0, 0, 0, 1, 0, 0]
+    c = dqn_mc.task_features(gw.task_id(gw.cell(1, 1), gw.cell(8, 8)), 3, canonical=True)
+    assert c[4:7].tolist() == [0, 0, 1] and c[7] == pytest.approx(0.6)
+
+
+# --------------------------------------------------------------------------------------------------------
+# Every teacher: interface, validation, determinism, learning on the toy CMDP
+
+
+FACTORIES = {
+    "tscl": lambda seed: tscl.make(TINY, 300, seed),
+    "curriculum-bandit": lambda seed: bandit.make(TINY, 300, seed),
+    "retrieval": lambda seed: retrieval.make(TINY, 300, seed),
+    "dqn-mc": lambda seed: dqn_mc.make(TINY, 300, seed),
+}
+CONFIGS = {"tscl": (tscl.TSCLConfig, {"window": 0}), "curriculum-bandit": (bandit.BanditConfig, {"max_length": 6}),
+           "retrieval": (retrieval.RetrievalConfig, {"explore_final": 1.5}),
+           "dqn-mc": (dqn_mc.DQNMCConfig, {"exploration_episodes": 0})}
+
+
+@pytest.mark.parametrize("name", FACTORIES)
+def test_teacher_implements_the_interface_and_validates_its_config(name):
+    teacher = FACTORIES[name](0)
+    assert isinstance(teacher, CurriculumPolicy)
+    assert teacher.label == name and teacher.learning is True and 0.0 <= teacher.epsilon <= 1.0
+    cls, bad = CONFIGS[name]
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        cls(**bad)
+
+
+@pytest.mark.parametrize("name", FACTORIES)
+def test_teacher_is_deterministic_given_its_seed(name, one_thread):
+    first, second, other = (learned(FACTORIES[name](seed), 40)[0] for seed in (3, 3, 4))
+    assert first == second
+    assert first != other
+
+
+@pytest.mark.parametrize("name", FACTORIES)
+def test_teacher_learns_the_plainly_best_action(name, one_thread):
+    teacher = FACTORIES[name](0)
+    _, costs = learned(teacher, 300)
+    teacher.learning = False
+    actions, cost = episode(ToyCMDP(ADJACENT_TASK, GOOD), teacher, learn=False, explore=False)
+    assert GOOD in actions and cost <= 100 + 50 * 3  # the good source, and at most two useless ones
+    assert np.mean(costs[-50:]) < min(300, np.mean(costs[:20]))  # target-only costs 1000, random ~1100
+
+
+@pytest.mark.parametrize("name", FACTORIES)
+def test_frozen_teacher_learns_nothing(name, one_thread):
+    teacher = FACTORIES[name](0)
+    teacher.learning = False
+    env = ToyCMDP(ADJACENT_TASK, GOOD)
+    before = [episode(env, teacher, learn=True, explore=False)[0] for _ in range(5)]
+    assert all(a == before[0] for a in before)  # observe changed nothing
+
+
+def test_run_teacher_rows_and_determinism(one_thread):
+    """The three runs through the real harness and student, on a tiny budget."""
+    from curgen.teachers.runs import run_teacher
+
+    df = run_teacher("curriculum-bandit", TINY, "goal-reward", 100)
+    counts = df.groupby("experiment").size().to_dict()
+    assert counts == {"interpolation": 8, "extrapolation": 8, "zero-shot": 4 + 3}
+    assert set(df["teacher"]) == {"curriculum-bandit"}
+    assert (df[df["phase"] == "zero-shot"]["epsilon"] == 0.0).all()
+    again = run_teacher("curriculum-bandit", TINY, "goal-reward", 100)
+    assert df.equals(again)
+    with pytest.raises(ValueError, match="unknown"):
+        run_teacher("nope", TINY, "goal-reward", 100)
