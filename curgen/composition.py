@@ -200,11 +200,13 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def load(results_dir: Path) -> pd.DataFrame:
-    """The interpolation rows (experiment 'interpolation') of results_dir/interpolation.csv (the paper's
-    teacher), ablation.csv (its variants) and natural.csv (the hand-designed curriculum; skipped when absent,
-    as in a run without the baselines), concatenated in that order. Raises curgen.results.ResultsError when
-    interpolation.csv or ablation.csv is missing or damaged."""
+    """The interpolation rows (experiment 'interpolation') of results_dir's interpolation (the paper's
+    teacher), ablation (its variants), teachers (those from the literature) and natural (the hand-designed
+    curriculum) CSVs, concatenated in that order; teachers and natural are skipped when absent, as in a run
+    without those studies. Raises curgen.results.ResultsError when interpolation or ablation is missing or
+    damaged."""
     results_dir = Path(results_dir)
-    names = ["interpolation", "ablation"] + (["natural"] if results.csv_path(results_dir, "natural").exists() else [])
+    names = ["interpolation", "ablation"] + [name for name in ("teachers", "natural")
+                                             if results.csv_path(results_dir, name).exists()]
     frames = [results.load(results_dir, name) for name in names]
     return pd.concat([f[f["experiment"] == "interpolation"] for f in frames], ignore_index=True)

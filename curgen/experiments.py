@@ -229,7 +229,7 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-NEW_TEACHERS: tuple[str, ...] = ()
+NEW_TEACHERS: tuple[str, ...] = ("tscl", "curriculum-bandit", "retrieval", "dqn-mc")
 """The teachers beyond the paper's (issue 13; names in `curgen.teachers.REGISTRY`), run by `run_teachers`."""
 
 
@@ -346,6 +346,9 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True),
+    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks"),
+               lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)), ("teachers",),
+               ("teachers", "baselines", "zero-shot", "composition")),
     Experiment("search", search.run_search, ("search",), search.expected_rows, ("search",),
                ("search", "search-long", "shares", "claims", "baselines", "ablation", "zero-shot", "long-run"),
                seeds_field=None, schema="search"),

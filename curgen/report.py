@@ -77,6 +77,12 @@ def _curriculum(results: Path, experiment: str) -> pd.DataFrame:
     return load(results, experiment)
 
 
+def _optional(results: Path, experiment: str) -> list[pd.DataFrame]:
+    """[the rows of ``experiment``] if results holds its CSV, else []: for the studies a table includes when
+    they were run."""
+    return [_curriculum(results, experiment)] if csv_path(results, experiment).exists() else []
+
+
 def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
     """Per-seed series of a column, float64 (n_seeds, n_episodes)."""
     return df.pivot(index="seed", columns="episode", values=column).to_numpy(dtype=np.float64)
@@ -229,6 +235,7 @@ def baselines_table(results: Path) -> str:
         frames.append(_curriculum(results, name))
     ablation = _curriculum(results, "ablation")
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
+    frames += _optional(results, "teachers")
     df = pd.concat(frames, ignore_index=True)
     lines = ["| experiment | reading | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only, "
              "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
@@ -316,7 +323,7 @@ def composition_table(results: Path) -> str:
 def zero_shot_table(results: Path) -> str:
     """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
     and paired student seeds, with the verdict of "the curriculum is cheaper than target-only" (`verdict`)."""
-    df = _curriculum(results, "zero-shot")
+    df = pd.concat([_curriculum(results, "zero-shot"), *_optional(results, "teachers")], ignore_index=True)
     df = df[df["phase"] == "zero-shot"]
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
              "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
@@ -430,7 +437,8 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
                                              "zero-shot": zero_shot_table, "ablation": ablation_table,
                                              "baselines": baselines_table, "long-run": long_run_table,
                                              "sensitivity": sensitivity_table, "composition": composition_table}
-BLOCKS.update(CLAIM_BLOCKS, search=search_table, shares=shares_table, **{"search-long": long_table})
+BLOCKS.update(CLAIM_BLOCKS, search=search_table, shares=shares_table, teachers=teachers_table,
+              **{"search-long": long_table})
 """Block name -> function of the results folder giving the block's markdown; which experiments' CSVs each reads
 is declared with the experiments (`sources`)."""
 

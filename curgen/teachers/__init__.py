@@ -61,6 +61,16 @@ def uniform(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPo
     return RandomCurriculum(curriculum_seed(seed))
 
 
+def lazy(module: str) -> Factory:
+    """The ``make`` factory of a teacher module, imported when a teacher is first built (so the registry loads
+    no teacher's dependencies, torch for one, until they are used)."""
+
+    def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
+        return importlib.import_module(module).make(config, planned_episodes, seed)
+
+    return factory
+
+
 REGISTRY: dict[str, Factory] = {
     "paper": dqn(),
     "mask-forced": dqn(mask_forced=True),
@@ -69,11 +79,17 @@ REGISTRY: dict[str, Factory] = {
     "slow-exploration": dqn(exploration_steps=3000),
     "learning-starts-1000": dqn(learning_starts=1000),
     "goal-blind": dqn(goal_blind=True),
+    "tscl": lazy("curgen.teachers.tscl"),
+    "curriculum-bandit": lazy("curgen.teachers.bandit"),
+    "retrieval": lazy("curgen.teachers.retrieval"),
+    "dqn-mc": lazy("curgen.teachers.dqn_mc"),
     "natural": natural,
     "random": uniform,
 }
 """Teacher name -> factory. The DQN variants after "paper" are the ablation's (paper.md, "Teacher ablation");
-"goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises."""
+"goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises.
+Then the teachers from the literature (issue 13; paper.md, "Can any teacher do what the paper claims?"), and
+the curricula that are not learned."""
 
 
 def make(name: str, config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
