@@ -82,9 +82,10 @@ def _shape(part: pd.DataFrame) -> str:
     return f"{part['seed'].nunique()} seeds x {part['episode'].nunique()} episodes"
 
 
-def _compare(reference_results: Path, other_results: Path) -> tuple[str, bool]:
+def _compare(reference_results: Path, other_results: Path,
+             labels: tuple[str, str] = ("reference", "other")) -> tuple[str, bool]:
     """`compare`'s table and whether every measure agrees."""
-    lines = ["| claim | reading | measure | reference [95% CI] | other [95% CI] | agree |",
+    lines = [f"| claim | reading | measure | {labels[0]} [95% CI] | {labels[1]} [95% CI] | agree |",
              "|---|---|---|---|---|---|"]
     agreed = total = 0
     for experiment in CLAIMS:
@@ -114,7 +115,7 @@ def _compare(reference_results: Path, other_results: Path) -> tuple[str, bool]:
     return "\n".join(lines), agreed == total
 
 
-def compare(reference_results: Path, other_results: Path) -> str:
+def compare(reference_results: Path, other_results: Path, labels: tuple[str, str] = ("reference", "other")) -> str:
     """A markdown table: per claim and reading, each measure of both runs with its 95% CI and whether they
     agree (the module docstring's rule), then one line counting the agreements.
 
@@ -123,7 +124,7 @@ def compare(reference_results: Path, other_results: Path) -> str:
     different number of episodes in the two runs (a ratio over other episodes is another quantity); the
     numbers of seeds may differ, the intervals account for them.
     """
-    return _compare(reference_results, other_results)[0]
+    return _compare(reference_results, other_results, labels)[0]
 
 
 def main(argv: list[str] | None = None) -> int:

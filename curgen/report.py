@@ -359,6 +359,23 @@ def shares_table(results: Path) -> str:
     return "\n".join(lines)
 
 
+EARLIER_CPU = "epyc"
+"""Subfolder of results/ holding the main runs of the earlier canonical run on another CPU type (an AMD EPYC),
+kept so that what is reproducible across CPU types is a number of this report, not a claim."""
+
+
+def cross_cpu_table(results: Path) -> str:
+    """`curgen.compare.compare` of the main runs against the same runs made on another CPU type (results/epyc):
+    per claim and reading, both runs' crossing and ratio with their intervals, and whether they agree."""
+    from curgen.compare import compare
+
+    def cpu(folder: Path) -> str:
+        entry = json.loads((Path(folder) / "manifest.json").read_text())["experiments"]["interpolation"]
+        return str(entry.get("machine", {}).get("cpu_model") or "AMD EPYC (model not recorded then)")
+
+    return compare(Path(results), Path(results) / EARLIER_CPU, (cpu(results), cpu(Path(results) / EARLIER_CPU)))
+
+
 GOALS = {("goal-reward", "interpolation"): (0.60, 300), ("goal-reward", "zero-shot"): (0.60, None)}
 """Issue 13's marks under the goal-reward reading: (highest ratio to target-only, latest crossing episode or
 None); under the literal reading the mark of every run is an interval wholly below 1."""
@@ -438,7 +455,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": base
                                              "baselines": baselines_table, "long-run": long_run_table,
                                              "sensitivity": sensitivity_table, "composition": composition_table}
 BLOCKS.update(CLAIM_BLOCKS, search=search_table, shares=shares_table, teachers=teachers_table,
-              **{"search-long": long_table})
+              **{"search-long": long_table, "cross-cpu": cross_cpu_table})
 """Block name -> function of the results folder giving the block's markdown; which experiments' CSVs each reads
 is declared with the experiments (`sources`)."""
 
