@@ -165,30 +165,33 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
-def _limits(results: Path) -> dict[tuple[str, str], float]:
-    """(reading, scope) -> the rooms-only limit of the search study (`curgen.limits.attainable`): the lowest
-    ratio to target-only a teacher that knows only the target's rooms could reach, over every task ('all') or on
-    the test pair ('test'). Empty when results holds no search study."""
+def _limits(results: Path) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> the rooms-only limit of the search study with its interval: the lowest ratio to
+    target-only a teacher that knows only the target's rooms could reach (`curgen.limits`), over every task
+    ('all') or on the test pair ('test'). Empty when results holds no search study."""
     if not csv_path(results, "search").exists():
         return {}
-    df = limits.load(results)
-    return {(reading, scope): limits.attainable(results, reading, scope)["rooms-only"]
-            for reading in dict.fromkeys(df["reading"]) for scope in ("all", "test")}
+    table = limits.ratios(limits.load(results))
+    table = table[table["kind"] == limits.LIMITS["rooms-only"]]
+    return {(row.reading, row.scope): Interval(row.ratio, row.low, row.high) for row in table.itertuples()
+            if row.scope in ("all", "test")}
 
 
 def _share(results: Path, reading: str, experiment: str, ratio: Interval) -> str:
     """The share of the attainable saving (issue 12) of a curriculum whose cost over target-only is ``ratio`` on
     ``experiment``'s targets: (1 - ratio) / (1 - rooms-only limit), against every task's limit for interpolation
-    and the test pair's for the runs whose ratio is taken on test tasks; '-' without a limit."""
+    and the test pair's for the runs whose ratio is taken on test tasks. '-' without a limit, or when the
+    limit's interval reaches 1: where no saving is shown to be attainable there is none to share."""
     found = _cached_limits(results).get((reading, "all" if experiment in ("interpolation", "long-run") else "test"))
-    share = np.nan if found is None else limits.share_of_saving(ratio.estimate, found)
-    return "-" if np.isnan(share) else f"{share:.0%}"
+    if found is None or not found.high < 1:
+        return "-"
+    return f"{limits.share_of_saving(ratio.estimate, found.estimate):.0%}"
 
 
 _LIMITS: dict[tuple[str, float], dict] = {}
 
 
-def _cached_limits(results: Path) -> dict[tuple[str, str], float]:
+def _cached_limits(results: Path) -> dict[tuple[str, str], Interval]:
     # Every teacher table asks for the same limits, and computing them bootstraps every search ratio: once per
     # version of the search CSV.
     path = csv_path(results, "search")
@@ -346,14 +349,14 @@ def shares_table(results: Path) -> str:
     frames = [_curriculum(results, e) for e in ("interpolation", "extrapolation")]
     natural = _curriculum(results, "natural")
     lines = ["| reading | curriculum | run | curriculum / target-only, last 500 episodes [95% CI] | "
-             "rooms-only limit | share of attainable saving |", "|---|---|---|---|---|---|"]
+             "rooms-only limit [95% CI] | share of attainable saving |", "|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(frames[0]["reading"]):
         for name, rows in (("paper", pd.concat(frames)), ("natural", natural)):
             for experiment in ("interpolation", "extrapolation"):
                 part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
                 r = paired_ratio(last_episodes(part, experiment))
                 limit = _cached_limits(results).get((reading, "all" if experiment == "interpolation" else "test"))
-                shown = "-" if limit is None else f"{limit:.3f}"
+                shown = "-" if limit is None else _ci(limit, digits=3)
                 lines.append(f"| {reading} | {name} | {experiment} | {_ci(r, digits=3)} | {shown} | "
                              f"{_share(results, reading, experiment, r)} |")
     return "\n".join(lines)
