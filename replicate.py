@@ -99,6 +99,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--test-episodes", type=_count(MAX_EPISODES), default=None, metavar="N",
                         help="extrapolation episodes on the test set "
                              f"(default {defaults.extrapolation_test_episodes})")
+    parser.add_argument("--teachers-seeds", type=_count(MAX_SEEDS), default=None, metavar="N",
+                        help=f"seeds of the teachers study (default {defaults.teachers_seeds}; at most --seeds)")
     parser.add_argument("--teacher", metavar="NAME|FILE.py:FACTORY", default=None,
                         help=f"the teacher of interpolation and extrapolation (default {defaults.policy}): one of "
                              f"{', '.join(REGISTRY)}, or a factory in a file of your own (README, 'Add your own "
@@ -149,7 +151,8 @@ def build_config(args: argparse.Namespace):
     config = QUICK if args.quick else RunConfig()
     overrides = {"seeds": args.seeds, "interpolation_episodes": args.interpolation_episodes,
                  "extrapolation_train_episodes": args.train_episodes,
-                 "extrapolation_test_episodes": args.test_episodes, "policy": args.teacher}
+                 "extrapolation_test_episodes": args.test_episodes, "policy": args.teacher,
+                 "teachers_seeds": args.teachers_seeds}
     return replace(config, readings=tuple(args.readings), **{k: v for k, v in overrides.items() if v is not None})
 
 

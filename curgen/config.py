@@ -281,6 +281,9 @@ class RunConfig:
     """Goal rewards at which the sweep also runs the best teacher variant on interpolation."""
     sensitivity_seeds: int = 3
     """Seeds 0..sensitivity_seeds-1 of the reward-sensitivity sweep."""
+    teachers_seeds: int = 3
+    """Seeds 0..teachers_seeds-1 of the teachers from the literature (issue 13 asks for 10; one seed of the four
+    takes about 6 minutes on one core here, so 3 is what keeps `--all` near its hour; `--teachers-seeds 10`)."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()
@@ -296,7 +299,7 @@ class RunConfig:
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
                      "extrapolation_test_episodes", "zero_shot_tasks", "ablation_seeds", "long_episodes",
-                     "sensitivity_seeds"):
+                     "sensitivity_seeds", "teachers_seeds"):
             _check_positive_int(name, getattr(self, name))
         rewards = self.sensitivity_rewards
         if (not rewards or len(set(rewards)) != len(rewards)
@@ -331,5 +334,5 @@ class RunConfig:
 QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
                   extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1, long_episodes=15,
                   sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1,
-                  search=QUICK_SEARCH)
+                  teachers_seeds=1, search=QUICK_SEARCH)
 """A tiny budget for a smoke run (`--quick`)."""

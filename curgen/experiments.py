@@ -349,7 +349,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True),
     Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks"),
                lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)), ("teachers",),
-               ("teachers", "baselines", "zero-shot", "composition")),
+               ("teachers", "baselines", "zero-shot", "composition"), seeds_field="teachers_seeds"),
     Experiment("search", search.run_search, ("search",), search.expected_rows, ("search",),
                ("search", "search-long", "shares", "claims", "baselines", "ablation", "zero-shot", "long-run"),
                seeds_field=None, schema="search"),

@@ -436,19 +436,27 @@ def teachers_table(results: Path) -> str:
 
 
 def runs_table(results: Path) -> str:
-    """The runs behind results/, from manifest.json: command, backend, code, start, end and duration."""
+    """The runs behind results/, from manifest.json: command, backend, code, machine, start, duration, and how
+    many of its units it computed and how many it reused from an earlier, interrupted invocation (whose time the
+    duration does not include)."""
     from datetime import datetime
 
     entries = json.loads((Path(results) / "manifest.json").read_text())["experiments"]
     runs: dict[tuple, list[str]] = {}
+    units: dict[tuple, list[dict]] = {}
     for experiment, entry in entries.items():
-        key = (entry["command"], entry["backend"], entry["code_version"], entry["started"], entry["finished"])
+        cpu = entry.get("machine", {}).get("cpu_model") or "not recorded"
+        key = (entry["command"], entry["backend"], entry["code_version"], cpu, entry["started"], entry["finished"])
         runs.setdefault(key, []).append(experiment)
-    lines = ["| experiments | command | backend | code | started (UTC) | took |", "|---|---|---|---|---|---|"]
-    for (command, backend, code, started, finished), experiments in runs.items():
+        units.setdefault(key, []).extend(entry.get("units", []))
+    lines = ["| experiments | command | backend | code | CPU | started (UTC) | took | units computed, reused |",
+             "|---|---|---|---|---|---|---|---|"]
+    for (command, backend, code, cpu, started, finished), experiments in runs.items():
         took = datetime.fromisoformat(finished) - datetime.fromisoformat(started)
-        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {started} | "
-                     f"{took.total_seconds() / 60:.1f} min |")
+        reused = sum(bool(u.get("reused")) for u in units[(command, backend, code, cpu, started, finished)])
+        total = len(units[(command, backend, code, cpu, started, finished)])
+        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {cpu} | {started} | "
+                     f"{took.total_seconds() / 60:.1f} min | {total - reused}, {reused} |")
     return "\n".join(lines)
 
 
