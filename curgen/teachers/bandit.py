@@ -62,7 +62,7 @@ these alone, to save time)."""
 
 @dataclass(frozen=True)
 class BanditConfig:
-    """Hyperparameters of `CurriculumBandit`, chosen on tuning seeds 100..109 (notes/teachers-tuning.md)."""
+    """Hyperparameters of `CurriculumBandit`, chosen on tuning seeds 100..109 (scripts/teachers-tuning.md)."""
 
     max_length: int = 3
     """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that

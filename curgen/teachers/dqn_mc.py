@@ -54,7 +54,7 @@ SEED_KEY = (13, 4)
 
 @dataclass(frozen=True)
 class DQNMCConfig:
-    """Hyperparameters of `DQNMCTeacher` (chosen on tuning seeds 100..104: notes/teachers-tuning.md); the
+    """Hyperparameters of `DQNMCTeacher` (chosen on tuning seeds 100..104: scripts/teachers-tuning.md); the
     paper's values where the paper's teacher has them."""
 
     hidden: int = 128

@@ -44,7 +44,7 @@ SEED_KEY = (13, 3)
 
 @dataclass(frozen=True)
 class RetrievalConfig:
-    """Hyperparameters of `RetrievalTeacher` (chosen on tuning seeds 100..104: notes/teachers-tuning.md)."""
+    """Hyperparameters of `RetrievalTeacher` (chosen on tuning seeds 100..104: scripts/teachers-tuning.md)."""
 
     k: int = 20
     """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts)."""

@@ -58,7 +58,7 @@ episode, far outside anything the progress scale is fitted on."""
 
 @dataclass(frozen=True)
 class TSCLConfig:
-    """Hyperparameters of `TSCLTeacher` (chosen on tuning seeds 100..104: notes/teachers-tuning.md)."""
+    """Hyperparameters of `TSCLTeacher` (chosen on tuning seeds 100..104: scripts/teachers-tuning.md)."""
 
     variant: str = "sampling"
     """'sampling' (Matiisen's Sampling: one of each arm's last ``window`` rewards drawn, the largest played) or
