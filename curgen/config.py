@@ -19,9 +19,18 @@ def _check_unit_interval(name: str, value: float) -> None:
         raise ValueError(f"{name} = {value!r} is not allowed: it must lie in [0, 1]")
 
 
+def _check_int(name: str, value, low: int, high: int | None = None, why: str = "") -> None:
+    """One line naming the value and what is allowed unless ``value`` is an integer in low..high."""
+    ok = isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= low
+    ok = ok and (high is None or value <= high)
+    if not ok:
+        allowed = ("a positive integer" if low == 1 and high is None else f"an integer >= {low}" if high is None
+                   else f"an integer in {low}..{high}")
+        raise ValueError(f"{name} = {value!r} is not allowed: it must be {allowed}{why}")
+
+
 def _check_positive_int(name: str, value: int) -> None:
-    if not (isinstance(value, int) and not isinstance(value, bool) and value > 0):
-        raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive integer")
+    _check_int(name, value, 1)
 
 
 @dataclass(frozen=True)
@@ -178,14 +187,6 @@ STAGE1_SEEDS = (0, 1, 2)
 """Study seeds of the search that select curricula (stage 1 and the beam search)."""
 STAGE2_SEEDS = tuple(range(1000, 1030))
 """Study seeds of the search that measure the selected curricula (stage 2), a block far from the stage-1 seeds."""
-
-
-def _check_int(name: str, value, low: int, high: int | None = None, why: str = "") -> None:
-    ok = isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= low
-    ok = ok and (high is None or value <= high)
-    if not ok:
-        allowed = f"an integer >= {low}" if high is None else f"an integer in {low}..{high}"
-        raise ValueError(f"{name} = {value!r} is not allowed: it must be {allowed}{why}")
 
 
 def _check_seeds(name: str, seeds, at_least: int) -> None:

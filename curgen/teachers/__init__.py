@@ -136,7 +136,7 @@ def load(spec: str) -> str:
     factory = getattr(module, name, None)
     if not callable(factory):
         raise ValueError(f"teacher {spec!r}: {str(path)!r} defines no callable {name!r}")
-    if name in REGISTRY and REGISTRY[name] is not factory and name in _BUILT_IN:
+    if name in _BUILT_IN:
         raise ValueError(f"teacher {spec!r}: {name!r} is a built-in teacher's name; rename the factory")
     REGISTRY[name] = factory
     return name
