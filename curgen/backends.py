@@ -19,26 +19,34 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 
 from curgen.config import RunConfig
 from curgen.results import ResultsError, to_csv_bytes
-from curgen.units import Unit, schema_of, unit_key
+from curgen.units import Unit, batches, schema_of, unit_key
 
 Finish = Callable[[Unit, bytes], None]
 
 
-def compute(unit: Unit, config: RunConfig) -> tuple[Unit, bytes]:
-    """CSV bytes of one unit (runs in a worker process, local or on a cluster)."""
-    from curgen import teachers
+def compute(batch: tuple[Unit, ...], config: RunConfig) -> list[tuple[Unit, bytes]]:
+    """CSV bytes of each unit of a batch (`curgen.units.batches`; runs in a worker process, local or on a
+    cluster): one unit alone, or several side by side (`curgen.lockstep.run`), which gives the same bytes."""
+    from curgen import lockstep, teachers
     from curgen.experiments import EXPERIMENTS
     from curgen.results import conform, stored
 
     teachers.resolve(config.policy)  # a user's teacher file is loaded in every worker that runs it
-    df = EXPERIMENTS[unit.experiment].run(config, unit.reading, unit.seed)
-    return unit, to_csv_bytes(conform(df, stored(schema_of(unit.experiment))))
+    experiment = EXPERIMENTS[batch[0].experiment]
+
+    def one(unit: Unit):
+        return experiment.run(config, unit.reading, unit.seed)
+
+    frames = [one(batch[0])] if len(batch) == 1 else lockstep.run(one, batch)
+    columns = stored(schema_of(experiment.name))
+    return [(unit, to_csv_bytes(conform(df, columns))) for unit, df in zip(batch, frames, strict=True)]
 
 
 def run_here(todo: list[Unit], config: RunConfig, finish: Finish) -> None:
     """Run units one after another in this process."""
-    for unit in todo:
-        finish(*compute(unit, config))
+    for batch in batches(todo, config, workers=1):
+        for done in compute(batch, config):
+            finish(*done)
 
 
 def _end_with_parent(parent: int) -> None:
@@ -65,6 +73,20 @@ def _end_with_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+def _start_worker(parent: int, started, workers: int) -> None:
+    """Worker initializer: `_end_with_parent`, then, when there are no more workers than usable cores, pin
+    this worker to a core of its own (the i-th started takes the i-th core). Pinned, the threads of units run
+    side by side (`curgen.lockstep`) stay on one core and keep its caches warm: unpinned, the scheduler moves
+    them between cores and a batched gradient step took 45% longer (issue 14)."""
+    _end_with_parent(parent)
+    with started.get_lock():
+        index = started.value
+        started.value += 1
+    cores = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    if 1 < workers <= len(cores):
+        os.sched_setaffinity(0, {cores[index % len(cores)]})
+
+
 def run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish: Finish) -> None:
     """Run units over ``workers`` local processes. If anything interrupts (Ctrl-C, SIGTERM turned into an
     exception by the caller, a failing unit), the workers are terminated at once, not after their units."""
@@ -72,14 +94,15 @@ def run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish: Finis
     # an undefined state.
     context = multiprocessing.get_context("spawn")
     before = set(multiprocessing.active_children())
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_end_with_parent,
-                               initargs=(os.getpid(),))
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
+                               initargs=(os.getpid(), context.Value("i", 0), workers))
     try:
-        pending: set[Future] = {pool.submit(compute, unit, config) for unit in todo}
+        pending: set[Future] = {pool.submit(compute, batch, config) for batch in batches(todo, config, workers)}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in finished:
-                finish(*future.result())
+                for done in future.result():
+                    finish(*done)
     except BaseException:
         for process in set(multiprocessing.active_children()) - before:
             process.terminate()
@@ -100,11 +123,14 @@ def run_on_cluster(todo: list[Unit], config: RunConfig, address: str, finish: Fi
         raise ResultsError(f"--cluster {address!r}: cannot reach a Dask scheduler there ({error})") from None
     with client:
         # pure=False: two units are never the same task, and Dask must not cache a result by its arguments.
-        futures = [client.submit(compute, unit, config, pure=False, key=f"curgen-{unit.experiment}-"
-                                 f"{unit.reading}-{unit.seed}-{unit_key(unit, config)}") for unit in todo]
+        workers = max(1, sum(client.nthreads().values()))
+        futures = [client.submit(compute, batch, config, pure=False, key=f"curgen-{batch[0].experiment}-"
+                                 f"{batch[0].reading}-{batch[0].seed}-{unit_key(batch[0], config)}-{len(batch)}")
+                   for batch in batches(todo, config, workers)]
         try:
             for future in as_completed(futures):
-                finish(*future.result())
+                for done in future.result():
+                    finish(*done)
         except BaseException:
             client.cancel(futures)
             raise

@@ -305,6 +305,9 @@ class Experiment:
     """Its CSV's schema, a key of curgen.results.SCHEMAS."""
     sweep: bool = False
     """Runs every goal reward of the sensitivity sweep as its readings, instead of the config's readings."""
+    lockstep: bool = False
+    """Its units of one reading may run side by side in one process (`curgen.lockstep`), their DQN teachers'
+    gradient steps batched: set where the paper's DQN or a variant of it does most of the work."""
 
     def seeds(self, config: RunConfig) -> range:
         """The seeds it runs: 0..n-1, n its seeds_field's value, at most ``config.seeds``."""
@@ -327,26 +330,26 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                lambda c, r: c.interpolation_episodes, ("fig1a", "fig1b"),
                ("claims", "curricula", "ablation", "composition", "baselines", "repeats", "time-feature", "drift",
                 "shares", "cross-cpu"),
-               paper=True),
+               paper=True, lockstep=True),
     Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
                lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes, ("fig1c",),
                ("claims", "ablation", "baselines", "selection", "time-feature", "first-visits", "shares",
                 "cross-cpu"),
-               paper=True),
+               paper=True, lockstep=True),
     Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), blocks=("baselines",)),
     Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
-               ("zero_shot",), ("zero-shot", "selection")),
+               ("zero_shot",), ("zero-shot", "selection"), lockstep=True),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
                ("ablation", "curriculum_map"),
                ("ablation", "composition", "baselines", "long-run", "selection", "repeats", "time-feature",
                 "first-visits"),
-               seeds_field="ablation_seeds"),
+               seeds_field="ablation_seeds", lockstep=True),
     Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes, ("long_run",),
-               ("long-run",), seeds_field="ablation_seeds"),
+               ("long-run",), seeds_field="ablation_seeds", lockstep=True),
     Experiment("sensitivity", run_sensitivity,
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
-               ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True),
+               ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True, lockstep=True),
     Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks"),
                lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)), ("teachers",),
                ("teachers", "baselines", "zero-shot", "composition"), seeds_field="teachers_seeds"),

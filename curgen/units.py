@@ -45,6 +45,42 @@ def plan(config: RunConfig, experiments) -> list[Unit]:
             for reading in EXPERIMENTS[name].readings(config) for seed in EXPERIMENTS[name].seeds(config)]
 
 
+MAX_LOCKSTEP = 10
+"""Most units run side by side in one process: the gain per added teacher is small past ten (issue 14's
+benchmark), and memory grows with each (a 5000-transition replay buffer is 16 MB)."""
+
+
+def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Unit, ...]]:
+    """``todo`` cut into what one worker computes at a time: the units of one (experiment, reading) of a
+    `curgen.experiments.Experiment.lockstep` experiment together (`curgen.lockstep.run`), in as few batches of
+    consecutive seeds as keep ``workers`` busy and none above MAX_LOCKSTEP; every other unit alone. Batches
+    side by side first (they are the long ones), each in plan order. A user's teacher file never runs side by
+    side: nothing promises that its code is safe in threads."""
+    groups: dict[tuple[str, str], list[Unit]] = {}
+    single = []
+    for unit in todo:
+        experiment = EXPERIMENTS[unit.experiment]
+        own_teacher = "policy" in experiment.fields and ":" in config.policy
+        if experiment.lockstep and not own_teacher:
+            groups.setdefault((unit.experiment, unit.reading), []).append(unit)
+        else:
+            single.append((unit,))
+    per_experiment: dict[str, int] = {}
+    for experiment, _ in groups:
+        per_experiment[experiment] = per_experiment.get(experiment, 0) + 1
+    together = []
+    for (experiment, _), units in groups.items():
+        parts = max(-(-len(units) // MAX_LOCKSTEP), -(-workers // per_experiment[experiment]))
+        parts = min(parts, len(units))
+        size, extra = divmod(len(units), parts)
+        start = 0
+        for part in range(parts):
+            end = start + size + (part < extra)
+            together.append(tuple(units[start:end]))
+            start = end
+    return together + single
+
+
 @cache
 def code_version() -> str:
     """Hash of every ``.py`` file of the curgen package (relative path and bytes), 12 hex digits. The whole

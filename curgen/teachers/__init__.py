@@ -39,14 +39,16 @@ def dqn(**overrides) -> Factory:
     def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
         import torch
 
-        from curgen.teachers.dqn import DQNTeacher
+        from curgen.teachers.stacked import dqn_teacher
 
         # One thread: at these sizes a second one only adds overhead, the runner's worker processes are the
         # parallelism, and a teacher's arithmetic then cannot depend on the machine's core count.
         torch.set_num_threads(1)
         max_sources = config.cmdp.max_sources
-        return DQNTeacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
-                          seed=teacher_seed(seed), max_sources=max_sources)
+        # Inside curgen.lockstep.run a slot of a stack shared with the other seeds' teachers, else alone: the
+        # same teacher, bit for bit, either way.
+        return dqn_teacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
+                           seed=teacher_seed(seed), max_sources=max_sources)
 
     return factory
 

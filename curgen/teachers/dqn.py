@@ -163,7 +163,8 @@ def double_q_target(
 
     reward, done: float (B,), done 1 for terminal next states; q_next_online, q_next_target: float (B, 10),
     the online and target networks' values of the next states (q_next_online may be None without
-    double_q); next_mask: optional bool (B, 10), the actions allowed in the next states.
+    double_q); next_mask: optional bool (B, 10), the actions allowed in the next states. Any leading
+    dimensions (T, B, ...) work the same (`curgen.teachers.stacked` passes T teachers' batches).
 
     target = reward + gamma (1 - done) q_next_target[a*], with a* = argmax of q_next_online (double Q,
     van Hasselt et al. 2016) or of q_next_target (plain DQN), over the allowed actions when next_mask is
@@ -171,14 +172,14 @@ def double_q_target(
     """
     mask = None
     if next_mask is not None:
-        mask = next_mask | ~next_mask.any(dim=1, keepdim=True)
+        mask = next_mask | ~next_mask.any(dim=-1, keepdim=True)
     scores = q_next_online if double_q else q_next_target
     if scores is None:
         raise ValueError("double_q needs q_next_online")
     if mask is not None:
         scores = scores.masked_fill(~mask, -torch.inf)
-    best = scores.argmax(dim=1, keepdim=True)
-    q_best = q_next_target.gather(1, best).squeeze(1)
+    best = scores.argmax(dim=-1, keepdim=True)
+    q_best = q_next_target.gather(-1, best).squeeze(-1)
     return torch.addcmul(reward, 1.0 - done, q_best, value=gamma)
 
 
