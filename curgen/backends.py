@@ -9,6 +9,7 @@ SIGTERM before its handler runs, leaves no worker computing for nobody.
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -44,6 +45,7 @@ def compute(batch: tuple[Unit, ...], config: RunConfig) -> list[tuple[Unit, byte
 
 def run_here(todo: list[Unit], config: RunConfig, finish: Finish) -> None:
     """Run units one after another in this process."""
+    keep_freed_memory()
     for batch in batches(todo, config, workers=1):
         for done in compute(batch, config):
             finish(*done)
@@ -57,8 +59,6 @@ def _end_with_parent(parent: int) -> None:
     if os.getppid() != parent:  # orphaned before this ran
         os._exit(1)
     if sys.platform.startswith("linux"):
-        import ctypes
-
         pr_set_pdeathsig = 1
         ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
         if os.getppid() != parent:  # the parent died before prctl took effect
@@ -73,12 +73,31 @@ def _end_with_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+def keep_freed_memory() -> bool:
+    """Ask glibc's malloc to keep the memory a process frees instead of handing it back to the kernel; returns
+    whether it could (glibc only).
+
+    Why: by default, a freed block above the (dynamic) mmap threshold is unmapped and the top of a heap above
+    the trim threshold is returned, and touching that memory again costs a page fault per 4 KiB. The stacked
+    tensors of ten teachers (1-2 MB each, `curgen.lockstep`) crossed those thresholds on every gradient step:
+    a 400-episode interpolation on 2 workers took 11 million page faults and 20 s of system time, against
+    0.2 million and 1.7 s with these settings (issue 14)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    largest_mmap_threshold = 32 << 20  # glibc refuses more on 64-bit systems
+    return bool(libc.mallopt(m_mmap_threshold, largest_mmap_threshold) and libc.mallopt(m_trim_threshold, 1 << 30))
+
+
 def _start_worker(parent: int, started, workers: int) -> None:
     """Worker initializer: `_end_with_parent`, then, when there are no more workers than usable cores, pin
     this worker to a core of its own (the i-th started takes the i-th core). Pinned, the threads of units run
     side by side (`curgen.lockstep`) stay on one core and keep its caches warm: unpinned, the scheduler moves
     them between cores and a batched gradient step took 45% longer (issue 14)."""
     _end_with_parent(parent)
+    keep_freed_memory()
     with started.get_lock():
         index = started.value
         started.value += 1

@@ -305,6 +305,8 @@ class Experiment:
     """Its CSV's schema, a key of curgen.results.SCHEMAS."""
     sweep: bool = False
     """Runs every goal reward of the sensitivity sweep as its readings, instead of the config's readings."""
+    torch: bool = False
+    """Its teachers compute with torch, whose CPU kernel choices the manifest then records (`curgen.machine`)."""
     lockstep: bool = False
     """Its units of one reading may run side by side in one process (`curgen.lockstep`), their DQN teachers'
     gradient steps batched: set where the paper's DQN or a variant of it does most of the work."""
@@ -330,29 +332,30 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                lambda c, r: c.interpolation_episodes, ("fig1a", "fig1b"),
                ("claims", "curricula", "ablation", "composition", "baselines", "repeats", "time-feature", "drift",
                 "shares", "cross-cpu"),
-               paper=True, lockstep=True),
+               paper=True, torch=True, lockstep=True),
     Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
                lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes, ("fig1c",),
                ("claims", "ablation", "baselines", "selection", "time-feature", "first-visits", "shares",
                 "cross-cpu"),
-               paper=True, lockstep=True),
+               paper=True, torch=True, lockstep=True),
     Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), blocks=("baselines",)),
     Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
-               ("zero_shot",), ("zero-shot", "selection"), lockstep=True),
+               ("zero_shot",), ("zero-shot", "selection"), torch=True, lockstep=True),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
                ("ablation", "curriculum_map"),
                ("ablation", "composition", "baselines", "long-run", "selection", "repeats", "time-feature",
                 "first-visits"),
-               seeds_field="ablation_seeds", lockstep=True),
+               seeds_field="ablation_seeds", torch=True, lockstep=True),
     Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes, ("long_run",),
-               ("long-run",), seeds_field="ablation_seeds", lockstep=True),
+               ("long-run",), seeds_field="ablation_seeds", torch=True, lockstep=True),
     Experiment("sensitivity", run_sensitivity,
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
-               ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True, lockstep=True),
+               ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True, torch=True,
+               lockstep=True),
     Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks"),
                lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)), ("teachers",),
-               ("teachers", "baselines", "zero-shot", "composition"), seeds_field="teachers_seeds"),
+               ("teachers", "baselines", "zero-shot", "composition"), seeds_field="teachers_seeds", torch=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows, ("search",),
                ("search", "search-long", "shares", "claims", "baselines", "ablation", "zero-shot", "long-run"),
                seeds_field=None, schema="search"),

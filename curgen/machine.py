@@ -55,8 +55,10 @@ def _library_versions(config: str) -> dict:
     return versions
 
 
-def machine_info() -> dict:
-    """A JSON-ready description of this machine's CPU and numeric libraries.
+def machine_info(torch_facts: bool = True) -> dict:
+    """A JSON-ready description of this machine's CPU and numeric libraries; without ``torch_facts`` (a run
+    none of whose experiments uses torch) the torch keys are left out and torch is not imported, which costs
+    seconds.
 
     Keys: ``cpu_model`` (/proc/cpuinfo's model name, else `platform.processor()`), and where /proc/cpuinfo
     says so ``cpu_vendor``, ``cpu_family``, ``cpu_model_number``, ``cpu_stepping``, ``isa_flags``;
@@ -66,14 +68,17 @@ def machine_info() -> dict:
     NUMERIC_ENV that are set).
     """
     import llvmlite.binding as llvm
-    import torch
 
     cpuinfo = Path("/proc/cpuinfo")
     info = parse_cpuinfo(cpuinfo.read_text()) if cpuinfo.is_file() else {}
     info.setdefault("cpu_model", platform.processor() or platform.machine())
-    info.update(machine=platform.machine(), os=platform.platform(), torch=torch.__version__,
-                torch_cpu_capability=torch.backends.cpu.get_cpu_capability(), torch_threads=torch.get_num_threads())
-    info.update(_library_versions(torch.__config__.show()))
+    info.update(machine=platform.machine(), os=platform.platform())
+    if torch_facts:
+        import torch
+
+        info.update(torch=torch.__version__, torch_cpu_capability=torch.backends.cpu.get_cpu_capability(),
+                    torch_threads=torch.get_num_threads())
+        info.update(_library_versions(torch.__config__.show()))
     info["llvm_cpu"] = llvm.get_host_cpu_name()
     info["numeric_env"] = {name: os.environ[name] for name in NUMERIC_ENV if name in os.environ}
     return info

@@ -14,6 +14,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from curgen.config import RunConfig
+from curgen.experiments import EXPERIMENTS
 from curgen.machine import machine_info
 from curgen.results import write_atomic
 from curgen.units import Unit, code_version, unit_key
@@ -74,7 +75,8 @@ def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summ
         "command": " ".join(["python", "replicate.py", *argv]),
         "git_commit": commit, "git_dirty": None if status is None else bool(status),
         "code_version": code_version(), "versions": _versions(),
-        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(), **machine_info()},
+        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(),
+                    **machine_info(torch_facts=any(EXPERIMENTS[u.experiment].torch for u in units))},
         "backend": backend, "started": summary.started, "finished": summary.finished,
         "config": json.loads(json.dumps(asdict(config))),
     }

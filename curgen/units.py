@@ -45,9 +45,10 @@ def plan(config: RunConfig, experiments) -> list[Unit]:
             for reading in EXPERIMENTS[name].readings(config) for seed in EXPERIMENTS[name].seeds(config)]
 
 
-MAX_LOCKSTEP = 10
-"""Most units run side by side in one process: the gain per added teacher is small past ten (issue 14's
-benchmark), and memory grows with each (a 5000-transition replay buffer is 16 MB)."""
+MAX_LOCKSTEP = 5
+"""Most units run side by side in one process. A 400-episode interpolation of 20 units on 2 workers took
+50.6 s one unit at a time, and 41.6, 40.0 and 43.3 s with at most 3, 5 and 10 side by side (issue 14): past a
+few, the stacked tensors no longer fit the caches, and each added unit costs 16 MB of replay buffer."""
 
 
 def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Unit, ...]]:
