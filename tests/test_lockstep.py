@@ -203,8 +203,10 @@ def test_units_of_a_reading_go_together_and_the_rest_alone():
     config = RunConfig()
     todo = units("baseline") + units("interpolation")
     got = batches(todo, config, workers=2)
-    assert got[:2] == [tuple(units("interpolation", ("literal",))), tuple(units("interpolation", ("goal-reward",)))]
-    assert got[2:] == [(u,) for u in units("baseline")]
+    halves = [tuple(units("interpolation", (reading,), seeds)) for reading in ("literal", "goal-reward")
+              for seeds in (range(5), range(5, 10))]
+    assert got[:4] == halves  # at most MAX_LOCKSTEP each
+    assert got[4:] == [(u,) for u in units("baseline")]
 
 
 def test_batches_split_to_keep_the_workers_busy_and_stay_small():

@@ -146,7 +146,8 @@ def adam_step(params: Params, grads: Params, exp_avg: Params, exp_avg_sq: Params
 class Stack:
     """The online and target parameters and Adam's moments of ``size`` DQN teachers of one configuration,
     stacked; it serves their requests (`curgen.lockstep.Hub.serve`) of kind ``("learn", step)``: one gradient
-    step each, Adam's ``step``-th."""
+    step each, Adam's ``step``-th, on the payload's batch, and then the action-values of the payload's next
+    state (q features (400,), task features) under the updated network."""
 
     def __init__(self, config: TeacherConfig, size: int, template: nn.Module, max_sources: int) -> None:
         self.config, self.max_sources = config, max_sources
@@ -169,9 +170,13 @@ class Stack:
         _, step = kind
         online, target, exp_avg, exp_avg_sq = ([p[a:b] for p in state] for state in (
             self.online, self.target, self.exp_avg, self.exp_avg_sq))
-        losses = self.learn(online, target, exp_avg, exp_avg_sq, [r.payload for r in requests], step)
-        for r, loss in zip(requests, losses.tolist(), strict=True):
-            r.result = loss
+        losses = self.learn(online, target, exp_avg, exp_avg_sq, [r.payload[0] for r in requests], step)
+        # The updated networks' values of the states the teachers act in next (StackedDQN.q_values).
+        q_feat = torch.from_numpy(np.stack([r.payload[1][0] for r in requests]))[:, None]
+        task_feat = torch.from_numpy(np.stack([r.payload[1][1] for r in requests]))[:, None]
+        values, _ = forward(online, q_feat, task_feat)
+        for r, loss, v in zip(requests, losses.tolist(), values[:, 0], strict=True):
+            r.result = (loss, v.numpy())
 
     def learn(self, online: Params, target: Params, exp_avg: Params, exp_avg_sq: Params, batches: list[Batch],
               step: int) -> torch.Tensor:
@@ -208,8 +213,11 @@ class StackedDQN(DQNTeacher):
 
     Acting is not a request: then each thread makes exactly one request per CMDP step once learning has
     started, so the threads fall into step and every round serves all of them together. (Greedy actions as
-    requests too would interleave with the gradient steps of threads that explored instead, and the rounds
-    would split into ones of a single teacher.)"""
+    requests of their own would interleave with the gradient steps of threads that explored instead, and the
+    rounds would split into ones of a single teacher.) Instead, a gradient step's request also carries the
+    state the teacher acts in next, and the round returns the updated network's values of it, batched: the
+    next greedy action then needs no network call of its own (`q_values` checks that it is that state).
+    """
 
     def __init__(self, config: TeacherConfig, planned_steps: int, seed: int, max_sources: int, hub: Hub,
                  slot: int) -> None:
@@ -220,10 +228,28 @@ class StackedDQN(DQNTeacher):
                                lambda: Stack(config, hub.size, self.online, self.max_sources))
         self.stack.adopt(slot, self)
         self.optimizer = None  # the stack holds Adam's state
+        self._upcoming: tuple[np.ndarray, int] | None = None
+        self._prefetched: tuple[np.ndarray, int, np.ndarray] | None = None
+
+    def observe(self, obs, info, action, reward, next_obs, next_info, done):
+        self._upcoming = (next_obs, int(next_info["n_sources"]))
+        try:
+            return super().observe(obs, info, action, reward, next_obs, next_info, done)
+        finally:
+            self._upcoming = None
+
+    def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        prefetched, self._prefetched = self._prefetched, None
+        if prefetched is not None and prefetched[0] is obs and prefetched[1] == info["n_sources"]:
+            return prefetched[2]
+        return super().q_values(obs, info)
 
     def learn_step(self, batch: Batch) -> float:
-        loss = self.hub.serve(self.stack, ("learn", self.n_updates + 1), self.slot, batch)
+        next_obs, n_sources = self._upcoming
+        upcoming = features(next_obs, n_sources, self.config, self.max_sources)
+        loss, values = self.hub.serve(self.stack, ("learn", self.n_updates + 1), self.slot, (batch, upcoming))
         self.n_updates += 1
+        self._prefetched = (next_obs, n_sources, values)
         return loss
 
 

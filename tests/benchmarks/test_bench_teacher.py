@@ -1,6 +1,8 @@
-"""Benchmarks of the teacher: one DQN update at the paper's batch size, and one action choice.
+"""Benchmarks of the teacher: one DQN update at the paper's batch size, the same update for T teachers stacked
+(`curgen.teachers.stacked`, per teacher and as a ratio to the one-teacher update of the same session), one
+action choice, and CMDP training with units alone and side by side (`curgen.lockstep`).
 
-Run with ``pytest tests/benchmarks/test_bench_teacher.py --benchmark-enable``; in the default run they are a
+Run with ``pytest tests/benchmarks/test_bench_teacher.py --benchmark-enable -s``; in the default run they are a
 one-round smoke test. Torch runs on one thread, as in a replication that runs one seed per core.
 """
 
@@ -13,6 +15,16 @@ import torch
 from curgen.cmdp import N_ACTIONS, OBS_DIM
 from curgen.config import TeacherConfig
 from curgen.teachers.dqn import DQNTeacher
+from curgen.teachers.stacked import Stack
+
+MEANS: dict[str, float] = {}
+"""Mean seconds of the benchmarks that ran in this session, by name: the stacked update's ratio reads the
+one-teacher update's."""
+
+
+def _mean(benchmark) -> float | None:
+    stats = getattr(benchmark, "stats", None)
+    return None if stats is None or getattr(stats, "stats", None) is None else stats.stats.mean
 
 
 class _TorchAdam(torch.optim.Adam):
@@ -52,6 +64,42 @@ def test_bench_update(benchmark, one_thread, optimizer, mask_forced):
         update()
     loss = benchmark(update)
     assert np.isfinite(loss)
+    if _mean(benchmark) is not None:
+        MEANS[f"update-{optimizer}-{'masked' if mask_forced else 'unmasked'}"] = _mean(benchmark)
+
+
+@pytest.mark.parametrize("teachers", [2, 5, 10])
+def test_bench_stacked_update(benchmark, one_thread, teachers):
+    """One gradient step for each of T teachers stacked (each on its own batch of 64), the per-teacher share,
+    and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (issue 14's goal: at most
+    0.9 ms per teacher)."""
+    members = [filled_teacher(TeacherConfig()) for _ in range(teachers)]
+    for slot, teacher in enumerate(members):
+        teacher.buffer.rng = np.random.default_rng(slot)
+    stack = Stack(TeacherConfig(), teachers, members[0].online, max_sources=5)
+    for slot, teacher in enumerate(members):
+        stack.adopt(slot, teacher)
+    step = [0]
+
+    def update():
+        step[0] += 1
+        batches = [t.buffer.sample(64) for t in members]
+        return stack.learn(stack.online, stack.target, stack.exp_avg, stack.exp_avg_sq, batches, step[0])
+
+    for _ in range(20):
+        update()
+    losses = benchmark(update)
+    assert losses.shape == (teachers,) and bool(np.isfinite(losses.numpy()).all())
+    mean = _mean(benchmark)
+    if mean is not None:
+        per_teacher = mean / teachers
+        benchmark.extra_info["ms_per_teacher"] = round(per_teacher * 1e3, 4)
+        single = MEANS.get("update-fused-call-unmasked")
+        line = f"\n{teachers} teachers stacked: {mean * 1e3:.3f} ms, {per_teacher * 1e3:.3f} ms per teacher"
+        if single is not None:
+            benchmark.extra_info["ratio_to_one_teacher"] = round(per_teacher / single, 4)
+            line += f" = {per_teacher / single:.3f} of one teacher's update ({single * 1e3:.3f} ms)"
+        print(line)
 
 
 @pytest.mark.parametrize("explore", [False, True], ids=["greedy", "epsilon-greedy"])
@@ -104,6 +152,32 @@ def test_bench_one_cmdp_episode(benchmark, one_thread):
     run_episode(env, teacher)
     records = benchmark(run_episode, env, teacher)
     assert records[-1]["terminated"]
+
+
+def _interpolations(seeds: int, episodes: int, side_by_side: bool) -> None:
+    from dataclasses import replace
+
+    from curgen import lockstep
+    from curgen.config import RunConfig
+    from curgen.experiments import run_interpolation
+
+    config = replace(RunConfig(), interpolation_episodes=episodes)
+    if side_by_side:
+        lockstep.run(lambda seed: run_interpolation(config, "goal-reward", seed), list(range(seeds)))
+    else:
+        for seed in range(seeds):
+            run_interpolation(config, "goal-reward", seed)
+
+
+@pytest.mark.parametrize("side_by_side", [False, True], ids=["alone", "side-by-side"])
+def test_bench_interpolation_of_three_seeds(benchmark, one_thread, side_by_side):
+    """Three seeds' 150-episode interpolation, one after another or side by side (`curgen.lockstep`): the
+    whole unit, student and loop included, on one core."""
+    from curgen.backends import keep_freed_memory
+
+    keep_freed_memory()
+    _interpolations(1, 2, side_by_side)  # warm-up: numba's and torch's first calls
+    benchmark.pedantic(_interpolations, args=(3, 150, side_by_side), rounds=1, iterations=1)
 
 
 def test_bench_100_cmdp_episodes_of_training(benchmark, one_thread):
