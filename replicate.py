@@ -10,6 +10,7 @@ import argparse
 import os
 import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -164,6 +165,16 @@ def _terminate(signum, frame):
     raise Terminated
 
 
+def _import_figures(names: list[str]) -> None:
+    import importlib
+
+    try:
+        for name in dict.fromkeys(names):
+            importlib.import_module(f"figures.{name}")
+    except Exception:  # noqa: S110 - drawing imports them again and reports a failure in one line
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
@@ -178,6 +189,10 @@ def main(argv: list[str] | None = None) -> int:
 
     config = build_config(args)
     results_dir, figures_dir = args.out / "results", args.out / "figures"
+    names = [name for experiment in args.only for name in EXPERIMENTS[experiment].figures]
+    # matplotlib and the figure modules take about a second to import: do it while the units compute (the
+    # student's kernel releases the GIL, and with worker processes this one only waits).
+    threading.Thread(target=_import_figures, args=(names,), daemon=True).start()
     signal.signal(signal.SIGTERM, _terminate)
     try:
         if not args.figures_only:
@@ -203,7 +218,6 @@ def main(argv: list[str] | None = None) -> int:
             print_line(f"wrote {manifest}")
             print_line(f"experiments took {time.perf_counter() - began:.1f} s "
                        f"({len(summary.computed)} units computed, {len(summary.reused)} reused)")
-        names = [name for experiment in args.only for name in EXPERIMENTS[experiment].figures]
         for path in draw(names, results_dir, figures_dir):
             print_line(f"drew {path}")
     except ResultsError as error:

@@ -43,7 +43,9 @@ def _choose(q, s, epsilon):
     return 3  # unreachable: some action always ties with the max
 
 
-@numba.njit(cache=True)
+# nogil: the kernel touches only its arguments, so other threads may run meanwhile (replicate.py imports the
+# plotting modules during a run; units side by side in curgen.lockstep interleave without waiting on it).
+@numba.njit(cache=True, nogil=True)
 def _train_kernel(q, successors, terminal, starts, reference, delta, goal_reward, epsilon, alpha, gamma, lam,
                   convergence_episodes, max_steps, trace_horizon, seed):
     """Sarsa(lambda) with replacing traces on one task until Eq. 2 holds or ``max_steps`` steps are taken.
