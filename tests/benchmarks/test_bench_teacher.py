@@ -171,13 +171,20 @@ def _interpolations(seeds: int, episodes: int, side_by_side: bool) -> None:
 
 @pytest.mark.parametrize("side_by_side", [False, True], ids=["alone", "side-by-side"])
 def test_bench_interpolation_of_three_seeds(benchmark, one_thread, side_by_side):
-    """Three seeds' 150-episode interpolation, one after another or side by side (`curgen.lockstep`): the
-    whole unit, student and loop included, on one core."""
+    """Three seeds' 300-episode interpolation, one after another or side by side (`curgen.lockstep`): the
+    whole units, student and loop included, pinned to one core as a worker process of a run is."""
+    import os
+
     from curgen.backends import keep_freed_memory
 
     keep_freed_memory()
-    _interpolations(1, 2, side_by_side)  # warm-up: numba's and torch's first calls
-    benchmark.pedantic(_interpolations, args=(3, 150, side_by_side), rounds=1, iterations=1)
+    cores = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(cores)})  # this thread, and the threads it starts
+    try:
+        _interpolations(1, 2, side_by_side)  # warm-up: numba's and torch's first calls
+        benchmark.pedantic(_interpolations, args=(3, 300, side_by_side), rounds=1, iterations=1)
+    finally:
+        os.sched_setaffinity(0, cores)
 
 
 def test_bench_100_cmdp_episodes_of_training(benchmark, one_thread):
