@@ -231,6 +231,11 @@ def test_retrieval_on_a_tiny_memory_by_hand():
     assert scores[(0,)] == pytest.approx((math.log(100) + math.log(400) + overall) / 3)
     assert scores[(0, 8)] == pytest.approx((math.log(150) + overall) / 2)
     assert teacher.best(task) == (0, 8)  # (0,) averages 200, (0, 8) was 150 once: shrunk, still better
+    # Pessimism 1 adds sd(all 3) / sqrt(entries + 1): (0,) gains less than (0, 8), which was run once.
+    spread = float(np.std(np.log([100, 400, 150])))
+    pessimistic = retrieval.shrunk_scores([(0,), (0,), (0, 8)], np.log([100, 400, 150]), 1.0, pessimism=1.0)
+    assert pessimistic[(0,)] == pytest.approx(scores[(0,)] + spread / math.sqrt(3))
+    assert pessimistic[(0, 8)] == pytest.approx(scores[(0, 8)] + spread / math.sqrt(2))
     assert teacher.neighbours(gw.task_id(gw.cell(1, 1), gw.cell(2, 2))).size == 0  # other relation: none
 
 

@@ -18,7 +18,8 @@ the student's Q-table.
 Choosing a curriculum for target x (`choose`): take the ``k`` remembered targets nearest to x; group them by
 curriculum; score each curriculum by its shrunk mean log cost over its entries among the k,
 (sum of log costs + prior_count * mean log cost of all k) / (entries + prior_count), so one lucky episode
-does not outrank a curriculum that was cheap several times; replay the curriculum of least score. While
+does not outrank a curriculum that was cheap several times (plus an optional ``pessimism`` term, off by
+default); replay the curriculum of least score (ties: the shorter). While
 exploring, with probability epsilon (linear from ``explore_initial`` to ``explore_final`` over
 ``explore_episodes`` episodes) the replayed curriculum is first mutated once: a source substituted, inserted
 or deleted at a random position (uniformly among the edits that keep it within 0..max_length sources), the
@@ -44,20 +45,27 @@ SEED_KEY = (13, 3)
 
 @dataclass(frozen=True)
 class RetrievalConfig:
-    """Hyperparameters of `RetrievalTeacher` (chosen on tuning seeds 100..104: scripts/teachers-tuning.md)."""
+    """Hyperparameters of `RetrievalTeacher`, chosen on tuning seeds 100..109 (scripts/teachers-tuning.md)."""
 
     k: int = 20
-    """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts)."""
+    """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts; tuned: 20 against 10
+    and 40)."""
     prior_count: float = 1.0
-    """Pseudo-entries at the neighbourhood's mean log cost added to each curriculum's mean (shrinkage)."""
+    """Pseudo-entries at the neighbourhood's mean log cost added to each curriculum's mean (shrinkage; tuned:
+    1 against 0.5 and 3)."""
+    pessimism: float = 0.0
+    """A curriculum's score is raised by pessimism x s / sqrt(entries + prior_count), s the sd of the k
+    neighbours' log costs: one seldom run must look clearly better to be replayed (the winner's curse of
+    taking the least of many noisy means). Tuned: 1 and 2 brought the literal ratio nearer 1 but cost
+    goal-reward more, so 0."""
     max_length: int = 3
     """Most sources a mutation may leave in a curriculum."""
     explore_initial: float = 1.0
     """Mutation probability at the first episode."""
-    explore_final: float = 0.1
-    """Mutation probability after ``explore_episodes`` episodes."""
+    explore_final: float = 0.05
+    """Mutation probability after ``explore_episodes`` episodes (tuned: 0.05 beat 0.1 and 0.2)."""
     explore_episodes: int = 300
-    """Episodes over which the mutation probability falls linearly."""
+    """Episodes over which the mutation probability falls linearly (tuned: 300 beat 600 and 1000)."""
     canonical: bool = True
     """Key targets and store curricula in the target's canonical frame (False: world coordinates and actions)."""
 
@@ -67,6 +75,8 @@ class RetrievalConfig:
         if not (isinstance(self.prior_count, int | float) and math.isfinite(self.prior_count)
                 and self.prior_count >= 0):
             raise ValueError(f"prior_count = {self.prior_count!r} is not allowed: it must be a number >= 0")
+        if not (isinstance(self.pessimism, int | float) and math.isfinite(self.pessimism) and self.pessimism >= 0):
+            raise ValueError(f"pessimism = {self.pessimism!r} is not allowed: it must be a number >= 0")
         if not (isinstance(self.max_length, int) and not isinstance(self.max_length, bool)
                 and 0 <= self.max_length <= 5):
             raise ValueError(f"max_length = {self.max_length!r} is not allowed: it must be an integer in 0..5")
@@ -80,17 +90,20 @@ class RetrievalConfig:
                              "integer")
 
 
-def shrunk_scores(curricula: list[tuple[int, ...]], log_costs: np.ndarray, prior_count: float
-                  ) -> dict[tuple[int, ...], float]:
+def shrunk_scores(curricula: list[tuple[int, ...]], log_costs: np.ndarray, prior_count: float,
+                  pessimism: float = 0.0) -> dict[tuple[int, ...], float]:
     """Score of each distinct curriculum among neighbours with these curricula and log costs (n,):
-    (sum of its log costs + prior_count * mean of all) / (its entries + prior_count)."""
+    (sum of its log costs + prior_count * mean of all) / (its entries + prior_count), plus
+    pessimism * sd of all / sqrt(its entries + prior_count)."""
     overall = float(np.mean(log_costs))
+    spread = float(np.std(log_costs))
     sums: dict[tuple[int, ...], list[float]] = {}
     for curriculum, y in zip(curricula, log_costs, strict=True):
         entry = sums.setdefault(curriculum, [0.0, 0.0])
         entry[0] += float(y)
         entry[1] += 1.0
-    return {c: (s + prior_count * overall) / (n + prior_count) for c, (s, n) in sums.items()}
+    return {c: (s + prior_count * overall) / (n + prior_count) + pessimism * spread / math.sqrt(n + prior_count)
+            for c, (s, n) in sums.items()}
 
 
 def mutate(curriculum: tuple[int, ...], max_length: int, rng: np.random.Generator) -> tuple[int, ...]:
@@ -174,7 +187,7 @@ class RetrievalTeacher:
         if near.size == 0:
             return ()
         scores = shrunk_scores([self.curricula[i] for i in near], np.asarray(self.log_costs)[near],
-                               self.config.prior_count)
+                               self.config.prior_count, self.config.pessimism)
         return min(scores, key=lambda c: (scores[c], len(c)))
 
     def choose(self, task: int, explore: bool) -> tuple[int, ...]:

@@ -15,11 +15,13 @@ Both are here (``TSCLConfig.variant``). What has to change for the CMDP:
   policy evaluation. It is the student's greedy path length on the target, averaged over its exploration.
 - **In target steps per source step.** `ProgressScale` turns the proxy into the target's training cost: a
   ridge regression, per room relation, of log(target's cost) on log(expected steps) just before the target
-  was trained, fitted online on this teacher's own episodes (slope floored at 0), so a source's progress is
-  C(before) - C(after), the target steps it is predicted to save. A pull's reward is that divided by the
-  source's student steps (signed: Matiisen's absolute value would reward a source that makes the target
-  harder, which the CMDP charges for). Training the target gains its own cost at its own cost, a rate of
-  exactly 1: so the target arm's value is 1, and a source is played only if its estimated rate exceeds 1.
+  was trained, fitted online on this teacher's own episodes, its slope shrunk toward ``prior_slope`` (1: the
+  target's cost proportional to the expected episode length) with weight ``ridge`` and floored at 0. A
+  source's progress is C(before) - C(after), the target steps it is predicted to save, and a pull's reward
+  is that divided by the source's student steps (signed: Matiisen's absolute value would reward a source
+  that makes the target harder, which the CMDP charges for). Training the target gains its own cost at its
+  own cost, a rate of exactly 1: so the target arm's value is 1, and a source is played only if its
+  estimated rate exceeds 1.
 - **Context.** Matiisen's bandit has one student and no context; here each episode starts a new student for
   a new target, and what a source does depends on what the student already knows, so each arm's last
   measurements are kept per context: the target's room relation and the set of rooms in which the student's
@@ -58,22 +60,22 @@ episode, far outside anything the progress scale is fitted on."""
 
 @dataclass(frozen=True)
 class TSCLConfig:
-    """Hyperparameters of `TSCLTeacher` (chosen on tuning seeds 100..104: scripts/teachers-tuning.md)."""
+    """Hyperparameters of `TSCLTeacher`, chosen on tuning seeds 100..109 (scripts/teachers-tuning.md)."""
 
     variant: str = "sampling"
     """'sampling' (Matiisen's Sampling: one of each arm's last ``window`` rewards drawn, the largest played) or
-    'window' (the arm of largest rate over its last ``window`` pulls)."""
+    'window' (the arm of largest rate over its last ``window`` pulls); tuned: sampling beat window."""
     window: int = 10
-    """Pulls of an arm, in a context, that its estimate uses (Matiisen's K)."""
-    epsilon: float = 0.05
+    """Pulls of an arm, in a context, that its estimate uses (Matiisen's K; tuned: 10 against 20)."""
+    epsilon: float = 0.02
     """Probability of a uniformly random source instead of the bandit's choice (both variants: one poor pull
-    must not retire a source for good)."""
-    ridge: float = 10.0
+    must not retire a source for good; tuned: 0.02 against 0.05)."""
+    ridge: float = 100.0
     """Weight of the progress scale's prior on its slope, in squared log steps of the proxy (about that many
-    pseudo-episodes one log step apart); the intercept is free."""
+    pseudo-episodes one log step apart); the intercept is free (tuned: 100 against 10)."""
     prior_slope: float = 1.0
     """Prior mean of the progress scale's slope b (1: the target's cost proportional to the student's expected
-    episode length on it, until the teacher's own episodes say otherwise)."""
+    episode length on it, until the teacher's own episodes say otherwise; tuned: 1 against 0.5)."""
     room_context: bool = True
     """Keep arms' measurements per (relation, rooms the student has learned in) rather than per relation."""
 
