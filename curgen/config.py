@@ -282,9 +282,9 @@ class RunConfig:
     """Goal rewards at which the sweep also runs the best teacher variant on interpolation."""
     sensitivity_seeds: int = 3
     """Seeds 0..sensitivity_seeds-1 of the reward-sensitivity sweep."""
-    teachers_seeds: int = 3
-    """Seeds 0..teachers_seeds-1 of the teachers from the literature (issue 13 asks for 10; one seed of the four
-    takes about 6 minutes on one core here, so 3 is what keeps `--all` near its hour; `--teachers-seeds 10`)."""
+    teachers_seeds: int = 10
+    """Seeds 0..teachers_seeds-1 of the teachers from the literature (one seed of all four, one reading, takes
+    about a minute on one core)."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()
