@@ -310,11 +310,20 @@ class FusedAdam:
 
     @torch.no_grad()
     def step(self) -> None:
-        grads = [p.grad for p in self.params]
         torch._foreach_add_(self.steps, 1.0)
-        torch._fused_adam_(self.params, grads, self.exp_avg, self.exp_avg_sq, [], self.steps, lr=self.lr,
-                           beta1=self.betas[0], beta2=self.betas[1], weight_decay=0.0, eps=self.eps,
-                           amsgrad=False, maximize=False, grad_scale=None, found_inf=None)
+        fused_adam(self.params, [p.grad for p in self.params], self.exp_avg, self.exp_avg_sq, self.steps, self.lr,
+                   self.betas, self.eps)
+
+
+@torch.no_grad()
+def fused_adam(params: list[torch.Tensor], grads: list[torch.Tensor], exp_avg: list[torch.Tensor],
+               exp_avg_sq: list[torch.Tensor], steps: list[torch.Tensor], lr: float,
+               betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8) -> None:
+    """One Adam step in place, torch's fused CPU kernel over the lists; ``steps`` (one float32 scalar tensor per
+    parameter) hold the step number, already counting this one. Shared by `FusedAdam` and the stacked
+    teachers (`curgen.teachers.stacked.adam_step`), so both run the same arithmetic."""
+    torch._fused_adam_(params, grads, exp_avg, exp_avg_sq, [], steps, lr=lr, beta1=betas[0], beta2=betas[1],
+                       weight_decay=0.0, eps=eps, amsgrad=False, maximize=False, grad_scale=None, found_inf=None)
 
 
 

@@ -31,7 +31,7 @@ from torch import nn
 from curgen import lockstep
 from curgen.config import TeacherConfig
 from curgen.lockstep import Hub
-from curgen.teachers.dqn import Batch, DQNTeacher, double_q_target, features
+from curgen.teachers.dqn import Batch, DQNTeacher, double_q_target, features, fused_adam
 
 Params = list[torch.Tensor]
 _tanh_backward = torch.ops.aten.tanh_backward  # what TanhBackward0 runs: grad * (1 - output**2)
@@ -127,16 +127,12 @@ def _by_teacher(tensors: Params) -> list[torch.Tensor]:
     return out
 
 
-@torch.no_grad()
-def adam_step(params: Params, grads: Params, exp_avg: Params, exp_avg_sq: Params, step: int, lr: float,
-              betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8) -> None:
-    """Adam's step number ``step`` (1-based; every slice has taken step - 1 before it) in place: torch's fused
-    CPU kernel, elementwise, as `curgen.teachers.dqn.FusedAdam`."""
+def adam_step(params: Params, grads: Params, exp_avg: Params, exp_avg_sq: Params, step: int, lr: float) -> None:
+    """Adam's step number ``step`` (1-based; every slice has taken step - 1 before it) in place: the fused
+    kernel `curgen.teachers.dqn.FusedAdam` runs, elementwise."""
     params = _by_teacher(params)
-    steps = [torch.tensor(float(step)) for _ in params]
-    torch._fused_adam_(params, _by_teacher(grads), _by_teacher(exp_avg), _by_teacher(exp_avg_sq), [], steps,
-                       lr=lr, beta1=betas[0], beta2=betas[1], weight_decay=0.0, eps=eps, amsgrad=False,
-                       maximize=False, grad_scale=None, found_inf=None)
+    fused_adam(params, _by_teacher(grads), _by_teacher(exp_avg), _by_teacher(exp_avg_sq),
+               [torch.tensor(float(step)) for _ in params], lr)
 
 
 # --------------------------------------------------------------------------------------------------------
