@@ -50,6 +50,7 @@ import numpy as np
 from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame, linalg
+from curgen.teachers.base import check_max_length, check_planned
 
 N_SOURCES = frame.DYNAMIC + 1
 """Sources an arm chooses from: the 8 static sources and the dynamic one (CMDP actions 0..8)."""
@@ -339,9 +340,6 @@ def make(config: RunConfig, planned_episodes: int, seed: int, bandit: BanditConf
     """A fresh `CurriculumBandit` for a run of ``planned_episodes`` episodes with run seed ``seed``.
     ``bandit``: its hyperparameters (default `BanditConfig()`)."""
     bandit = bandit or BanditConfig()
-    if bandit.max_length > config.cmdp.max_sources:
-        raise ValueError(f"max_length = {bandit.max_length} is not allowed: the CMDP caps curricula at "
-                         f"{config.cmdp.max_sources} sources")
-    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
-        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+    check_max_length(bandit.max_length, config.cmdp.max_sources)
+    check_planned(planned_episodes)
     return CurriculumBandit(bandit, planned_episodes, seed)

@@ -52,3 +52,16 @@ class CurriculumPolicy(Protocol):
         """Learn from one transition: ``action`` is the executed action, ``done`` the CMDP's ``terminated``.
         The return value is ignored by the loop (the DQN returns its minibatch loss, for tests)."""
         ...
+
+
+def check_planned(planned_episodes: int) -> None:
+    """The check every teacher factory makes of the episodes its run plans: a positive integer."""
+    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
+        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+
+
+def check_max_length(max_length: int, max_sources: int) -> None:
+    """A teacher's longest curriculum must fit the CMDP's source cap (`CMDPConfig.max_sources`)."""
+    if max_length > max_sources:
+        raise ValueError(f"max_length = {max_length} is not allowed: the CMDP caps curricula at {max_sources} "
+                         "sources")

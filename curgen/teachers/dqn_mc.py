@@ -44,6 +44,7 @@ import torch
 from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame
+from curgen.teachers.base import check_planned
 from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tensor, huber_loss
 
 Q_DIM = gw.N_CELLS * gw.N_MOVES
@@ -239,6 +240,5 @@ class DQNMCTeacher:
 
 def make(config: RunConfig, planned_episodes: int, seed: int, dqn: DQNMCConfig | None = None) -> DQNMCTeacher:
     """A fresh `DQNMCTeacher` with run seed ``seed``. ``dqn``: its hyperparameters (default `DQNMCConfig()`)."""
-    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
-        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+    check_planned(planned_episodes)
     return DQNMCTeacher(dqn or DQNMCConfig(), seed, config.cmdp.max_sources)

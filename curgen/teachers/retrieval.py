@@ -37,6 +37,7 @@ import numpy as np
 from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame
+from curgen.teachers.base import check_max_length, check_planned
 
 N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 3)
@@ -234,9 +235,6 @@ def make(config: RunConfig, planned_episodes: int, seed: int, retrieval: Retriev
     """A fresh `RetrievalTeacher` with run seed ``seed``. ``retrieval``: its hyperparameters (default
     `RetrievalConfig()`)."""
     retrieval = retrieval or RetrievalConfig()
-    if retrieval.max_length > config.cmdp.max_sources:
-        raise ValueError(f"max_length = {retrieval.max_length} is not allowed: the CMDP caps curricula at "
-                         f"{config.cmdp.max_sources} sources")
-    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
-        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+    check_max_length(retrieval.max_length, config.cmdp.max_sources)
+    check_planned(planned_episodes)
     return RetrievalTeacher(retrieval, seed)

@@ -48,6 +48,7 @@ import numpy as np
 from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame
+from curgen.teachers.base import check_planned
 
 N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 1)
@@ -286,6 +287,5 @@ class TSCLTeacher:
 
 def make(config: RunConfig, planned_episodes: int, seed: int, tscl: TSCLConfig | None = None) -> TSCLTeacher:
     """A fresh `TSCLTeacher` with run seed ``seed``. ``tscl``: its hyperparameters (default `TSCLConfig()`)."""
-    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
-        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+    check_planned(planned_episodes)
     return TSCLTeacher(tscl or TSCLConfig(), seed, config.student.epsilon)
