@@ -48,7 +48,7 @@ def test_a_stack_of_teachers_updates_each_exactly_as_it_would_alone(cfg):
     for step in range(1, 8):
         batches_ = [t.buffer.sample(cfg.batch_size) for t in stacked]
         expected = [t.learn_step(t.buffer.sample(cfg.batch_size)) for t in alone]
-        losses = stack.learn(stack.online, stack.target, stack.exp_avg, stack.exp_avg_sq, batches_, step)
+        losses = stack.learn(stack.online, stack.target_t, stack.exp_avg, stack.exp_avg_sq, batches_, step)
         assert losses.tolist() == expected
         for slot, teacher in enumerate(alone):
             assert same(stacked_slot(stack, slot), params(teacher.online))

@@ -358,6 +358,14 @@ class DQNTeacher:
             self.online = TwoStreamQNetwork(task_dim(config), config.hidden, generator=generator)
         self.target = copy.deepcopy(self.online)
         self.target.requires_grad_(False)
+        # The target network's weights are stored transposed, (in, out) contiguous, and seen as (out, in) views.
+        # Its one use is the forward pass over a batch of next states, where sgemm runs about a fifth faster on
+        # a contiguous (in, out) operand than on the transposed view of an (out, in) one; at the paper's shapes
+        # the bits are the same either way. (Not the online network: its batch-of-one forward when acting gives
+        # other bits in that layout.) `curgen.teachers.stacked.Stack` stores it so too, so the two agree.
+        for p in self.target.parameters():
+            if p.dim() == 2:
+                p.data = p.data.t().contiguous().t()
         self.optimizer = FusedAdam(self.online.parameters(), config.lr)
         self.rng = np.random.default_rng(explore_seq)
         self.buffer = ReplayBuffer(config.buffer_size, buffer_seq)

@@ -48,15 +48,22 @@ class Activations(NamedTuple):
     hidden: torch.Tensor  # the head's hidden layer's output
 
 
-def _linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
-    """x (T, B, in) times weight (T, out, in) transposed plus bias (T, out): F.linear per slice, bit for bit."""
-    return torch.baddbmm(bias.unsqueeze(1), x, weight.transpose(1, 2))
+def _linear(x: torch.Tensor, weight_t: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+    """x (T, B, in) times weight_t (T, in, out), a weight transposed, plus bias (T, out): F.linear per slice,
+    bit for bit, whether weight_t is a transposed view or contiguous."""
+    return torch.baddbmm(bias.unsqueeze(1), x, weight_t)
 
 
-def forward(params: Params, q_in: torch.Tensor, task_in: torch.Tensor) -> tuple[torch.Tensor, Activations]:
+def transposed(params: Params) -> Params:
+    """The parameters as `forward` takes them: every weight (T, out, in) as a (T, in, out) view."""
+    return [p.transpose(1, 2) if p.dim() == 3 else p for p in params]
+
+
+def forward(params_t: Params, q_in: torch.Tensor, task_in: torch.Tensor) -> tuple[torch.Tensor, Activations]:
     """Action-values float32 (T, B, 10) of T networks on their own inputs q_in (T, B, 400), task_in
-    (T, B, task_dim), with the activations for `backward`."""
-    wt, bt, w1, b1, w2, b2, w3, b3, wh, bh, wo, bo = params
+    (T, B, task_dim), with the activations for `backward`. params_t: the parameters with every weight
+    transposed, (T, in, out) (`transposed`, or `Stack.target_t`)."""
+    wt, bt, w1, b1, w2, b2, w3, b3, wh, bh, wo, bo = params_t
     task_out = torch.tanh(_linear(task_in, wt, bt))
     q1 = torch.tanh(_linear(q_in, w1, b1))
     q2 = torch.tanh(_linear(q1, w2, b2))
@@ -143,41 +150,49 @@ class Stack:
     """The online and target parameters and Adam's moments of ``size`` DQN teachers of one configuration,
     stacked; it serves their requests (`curgen.lockstep.Hub.serve`) of kind ``("learn", step)``: one gradient
     step each, Adam's ``step``-th, on the payload's batch, and then the action-values of the payload's next
-    state (q features (400,), task features) under the updated network."""
+    state (q features (400,), task features) under the updated network.
+
+    The target network is held as `forward` takes it, ``target_t``: each weight transposed, (T, in, out)
+    contiguous, the teachers' own target weights (out, in) views of it, as `DQNTeacher` stores its target
+    network alone (why: `DQNTeacher.__init__`)."""
 
     def __init__(self, config: TeacherConfig, size: int, template: nn.Module, max_sources: int) -> None:
         self.config, self.max_sources = config, max_sources
         self.online = [torch.zeros(size, *p.shape) for p in template.parameters()]
-        self.target = [torch.zeros_like(p) for p in self.online]
+        self.target_t = [torch.zeros(size, *p.shape[::-1]) for p in template.parameters()]
         self.exp_avg = [torch.zeros_like(p) for p in self.online]
         self.exp_avg_sq = [torch.zeros_like(p) for p in self.online]
 
     @torch.no_grad()
     def adopt(self, slot: int, teacher: DQNTeacher) -> None:
         """Make ``teacher``'s networks live in ``slot``: its values copied in, its parameters then views."""
-        for stacked, network in ((self.online, teacher.online), (self.target, teacher.target)):
-            for whole, p in zip(stacked, network.parameters(), strict=True):
-                whole[slot].copy_(p)
-                p.data = whole[slot]
+        for whole, p in zip(self.online, teacher.online.parameters(), strict=True):
+            whole[slot].copy_(p)
+            p.data = whole[slot]
+        for whole_t, p in zip(self.target_t, teacher.target.parameters(), strict=True):
+            view = whole_t[slot].t()  # a weight's (out, in) view of its (in, out) slice; a bias's itself
+            view.copy_(p)
+            p.data = view
 
     @torch.no_grad()
     def serve(self, kind, requests: list) -> None:
         a, b = requests[0].slot, requests[-1].slot + 1
         _, step = kind
-        online, target, exp_avg, exp_avg_sq = ([p[a:b] for p in state] for state in (
-            self.online, self.target, self.exp_avg, self.exp_avg_sq))
-        losses = self.learn(online, target, exp_avg, exp_avg_sq, [r.payload[0] for r in requests], step)
+        online, target_t, exp_avg, exp_avg_sq = ([p[a:b] for p in state] for state in (
+            self.online, self.target_t, self.exp_avg, self.exp_avg_sq))
+        losses = self.learn(online, target_t, exp_avg, exp_avg_sq, [r.payload[0] for r in requests], step)
         # The updated networks' values of the states the teachers act in next (StackedDQN.q_values).
         q_feat = torch.from_numpy(np.stack([r.payload[1][0] for r in requests]))[:, None]
         task_feat = torch.from_numpy(np.stack([r.payload[1][1] for r in requests]))[:, None]
-        values, _ = forward(online, q_feat, task_feat)
+        values, _ = forward(transposed(online), q_feat, task_feat)
         for r, loss, v in zip(requests, losses.tolist(), values[:, 0], strict=True):
             r.result = (loss, v.numpy())
 
-    def learn(self, online: Params, target: Params, exp_avg: Params, exp_avg_sq: Params, batches: list[Batch],
+    def learn(self, online: Params, target_t: Params, exp_avg: Params, exp_avg_sq: Params, batches: list[Batch],
               step: int) -> torch.Tensor:
         """`DQNTeacher.learn_step` for every slice at once: Adam's ``step``-th step, each teacher on its own
-        batch. Returns the per-teacher losses before the step, float32 (T,)."""
+        batch; target_t is the target network as `forward` takes it (a slice of ``target_t``). Returns the
+        per-teacher losses before the step, float32 (T,)."""
         cfg = self.config
 
         def stacked(name: str) -> np.ndarray:
@@ -187,12 +202,13 @@ class Stack:
                                                                    self.max_sources))
         next_q_feat, next_task_feat = (torch.from_numpy(a) for a in features(
             stacked("next_obs"), stacked("next_n_sources"), cfg, self.max_sources))
-        q_next_target, _ = forward(target, next_q_feat, next_task_feat)
-        q_next_online = forward(online, next_q_feat, next_task_feat)[0] if cfg.double_q else None
+        online_t = transposed(online)
+        q_next_target, _ = forward(target_t, next_q_feat, next_task_feat)
+        q_next_online = forward(online_t, next_q_feat, next_task_feat)[0] if cfg.double_q else None
         next_mask = torch.from_numpy(stacked("next_mask")) if cfg.mask_forced else None
         td_target = double_q_target(torch.from_numpy(stacked("reward")), torch.from_numpy(stacked("done")),
                                     q_next_online, q_next_target, cfg.gamma, next_mask, cfg.double_q)
-        values, acts = forward(online, q_feat, task_feat)
+        values, acts = forward(online_t, q_feat, task_feat)
         action = torch.from_numpy(stacked("action"))[..., None]
         losses, grad_taken = huber_grad(values.gather(-1, action).squeeze(-1), td_target)
         grads = backward(online, acts, torch.zeros_like(values).scatter_add_(-1, action, grad_taken[..., None]))

@@ -84,7 +84,7 @@ def test_bench_stacked_update(benchmark, one_thread, teachers):
     def update():
         step[0] += 1
         batches = [t.buffer.sample(64) for t in members]
-        return stack.learn(stack.online, stack.target, stack.exp_avg, stack.exp_avg_sq, batches, step[0])
+        return stack.learn(stack.online, stack.target_t, stack.exp_avg, stack.exp_avg_sq, batches, step[0])
 
     for _ in range(20):
         update()
