@@ -218,7 +218,16 @@ def main(argv: list[str] | None = None) -> int:
             print_line(f"wrote {manifest}")
             print_line(f"experiments took {time.perf_counter() - began:.1f} s "
                        f"({len(summary.computed)} units computed, {len(summary.reused)} reused)")
-        for path in draw(names, results_dir, figures_dir):
+        def skipped(name: str, missing: Exception) -> None:
+            # The experiments asked for ran and were written; a figure that also reads another experiment's
+            # CSV is skipped, not failed, when that CSV is not in this --out.
+            needed = missing.path.name.split(".")[0]
+            print_line(f"replicate.py: did not draw figures/{name}.py's figures: they also read {missing.path}, "
+                       f"which `python replicate.py --only {needed} --out {args.out}` writes; then "
+                       f"`python replicate.py --figures-only --only {','.join(args.only)} --out {args.out}` "
+                       "draws them")
+
+        for path in draw(names, results_dir, figures_dir, on_missing=None if args.figures_only else skipped):
             print_line(f"drew {path}")
     except ResultsError as error:
         print_line(f"replicate.py: error: {error}")

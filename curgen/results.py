@@ -108,6 +108,14 @@ class ResultsError(ValueError):
     """A results file is missing, damaged or does not match its schema."""
 
 
+class MissingResults(ResultsError):
+    """A results file is not there (``path``)."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__(f"{path}: file not found (run `python replicate.py` to create it)")
+        self.path = path
+
+
 def conform(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
     """``df`` with exactly the schema's columns, in order, cast to their types."""
     missing = [c for c in schema if c not in df.columns]
@@ -159,7 +167,7 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
     """Read and validate a results CSV; ``rows``, if given, is the row count it must have."""
     path = Path(path)
     if not path.is_file():
-        raise ResultsError(f"{path}: file not found (run `python replicate.py` to create it)")
+        raise MissingResults(path)
     full, schema = schema, stored(schema)
     try:
         df = pd.read_csv(path, keep_default_na=False, dtype={c: str for c, k in schema.items() if k == "s"})

@@ -76,6 +76,22 @@ def test_figures_only_on_missing_csv(repo, tmp_path):
     assert run.returncode == 2 and "file not found" in run.stderr and len(run.stderr.splitlines()) == 1
 
 
+def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tmp_path):
+    """`--only ablation --out DIR` writes the ablation's CSV; its figures also read the main runs' CSVs, which
+    are not in DIR: each skipped module gets one line saying what to run, and the exit code is 0. Redrawing
+    with --figures-only still fails on the missing file, in one line."""
+    run = replicate(repo, "--quick", "--only", "ablation", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    from curgen.units import schema_of
+
+    read_csv(csv_path(tmp_path / "results", "ablation"), schema_of("ablation"))
+    skipped = [line for line in run.stderr.splitlines() if "did not draw" in line]
+    assert len(skipped) == 2 and all("--only interpolation --out" in line for line in skipped)
+    assert "Traceback" not in run.stderr
+    redraw = replicate(repo, "--figures-only", "--only", "ablation", "--out", str(tmp_path))
+    assert redraw.returncode == 2 and "file not found" in redraw.stderr and len(redraw.stderr.splitlines()) == 1
+
+
 def test_quick_all_runs_the_studies_too(repo, tmp_path):
     """`--quick --all` runs every study too, and its CSVs do not depend on the number of workers either."""
     from curgen.experiments import EXPERIMENTS
