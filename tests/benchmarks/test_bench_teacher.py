@@ -68,11 +68,39 @@ def test_bench_update(benchmark, one_thread, optimizer, mask_forced):
         MEANS[f"update-{optimizer}-{'masked' if mask_forced else 'unmasked'}"] = _mean(benchmark)
 
 
+PAIRS, BLOCK = 15, 10
+"""The interleaved ratio (`_interleaved_ratio`) alternates PAIRS pairs of blocks: BLOCK stacked rounds, then
+BLOCK times T single-teacher updates."""
+
+
+def _interleaved_ratio(stacked_round, single_update, teachers: int) -> tuple[float, float, float]:
+    """Median over PAIRS back-to-back pairs of blocks of (time per teacher stacked) / (time of one single-teacher
+    update), with the medians of both (seconds). Taken pair by pair because this machine's speed drifts by up to
+    2x within minutes, which makes a ratio of two benchmarks run a minute apart unreliable; the two blocks of a
+    pair see the same machine, and each is long enough that its caches are warm for all but its first call."""
+    import time
+
+    ratios, stacked, single = [], [], []
+    for _ in range(PAIRS):
+        began = time.perf_counter()
+        for _ in range(BLOCK):
+            stacked_round()
+        middle = time.perf_counter()
+        for _ in range(BLOCK * teachers):
+            single_update()
+        ended = time.perf_counter()
+        stacked.append((middle - began) / (BLOCK * teachers))
+        single.append((ended - middle) / (BLOCK * teachers))
+        ratios.append(stacked[-1] / single[-1])
+    return float(np.median(ratios)), float(np.median(stacked)), float(np.median(single))
+
+
 @pytest.mark.parametrize("teachers", [2, 5, 10])
 def test_bench_stacked_update(benchmark, one_thread, teachers):
     """One gradient step for each of T teachers stacked (each on its own batch of 64), the per-teacher share,
     and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (issue 14's goal: at most
-    0.9 ms per teacher)."""
+    0.9 ms per teacher); then the same ratio measured pair by pair, stacked round and single updates
+    alternating (`_interleaved_ratio`)."""
     members = [filled_teacher(TeacherConfig()) for _ in range(teachers)]
     for slot, teacher in enumerate(members):
         teacher.buffer.rng = np.random.default_rng(slot)
@@ -99,6 +127,16 @@ def test_bench_stacked_update(benchmark, one_thread, teachers):
         if single is not None:
             benchmark.extra_info["ratio_to_one_teacher"] = round(per_teacher / single, 4)
             line += f" = {per_teacher / single:.3f} of one teacher's update ({single * 1e3:.3f} ms)"
+        alone = filled_teacher(TeacherConfig())
+        for _ in range(20):
+            alone.learn_step(alone.buffer.sample(64))
+        ratio, stacked_median, single_median = _interleaved_ratio(
+            update, lambda: alone.learn_step(alone.buffer.sample(64)), teachers)
+        benchmark.extra_info.update(interleaved_ratio=round(ratio, 4),
+                                    interleaved_ms_per_teacher=round(stacked_median * 1e3, 4),
+                                    interleaved_ms_one_teacher=round(single_median * 1e3, 4))
+        line += (f"\n  interleaved, {PAIRS} pairs of blocks: ratio {ratio:.3f} (medians "
+                 f"{stacked_median * 1e3:.3f} ms per teacher stacked, {single_median * 1e3:.3f} ms alone)")
         print(line)
 
 
