@@ -138,8 +138,8 @@ def adam_step(params: Params, grads: Params, exp_avg: Params, exp_avg_sq: Params
     """Adam's step number ``step`` (1-based; every slice has taken step - 1 before it) in place: the fused
     kernel `curgen.teachers.dqn.FusedAdam` runs, elementwise."""
     params = _by_teacher(params)
-    fused_adam(params, _by_teacher(grads), _by_teacher(exp_avg), _by_teacher(exp_avg_sq),
-               [torch.tensor(float(step)) for _ in params], lr)
+    steps = [torch.tensor(float(step))] * len(params)  # the kernel only reads them: one tensor serves all
+    fused_adam(params, _by_teacher(grads), _by_teacher(exp_avg), _by_teacher(exp_avg_sq), steps, lr)
 
 
 # --------------------------------------------------------------------------------------------------------
