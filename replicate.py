@@ -182,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
     from curgen.backends import usable_cores
     from curgen.experiments import EXPERIMENTS
     from curgen.provenance import write_manifest
-    from curgen.results import ResultsError
+    from curgen.results import MissingResults, ResultsError
     from curgen.runner import assemble, print_line, run_units
     from curgen.units import plan
     from figures import draw
@@ -218,10 +218,10 @@ def main(argv: list[str] | None = None) -> int:
             print_line(f"wrote {manifest}")
             print_line(f"experiments took {time.perf_counter() - began:.1f} s "
                        f"({len(summary.computed)} units computed, {len(summary.reused)} reused)")
-        def skipped(name: str, missing: Exception) -> None:
+        def skipped(name: str, missing: MissingResults) -> None:
             # The experiments asked for ran and were written; a figure that also reads another experiment's
             # CSV is skipped, not failed, when that CSV is not in this --out.
-            needed = missing.path.name.split(".")[0]
+            needed = missing.path.name.removesuffix(".csv.gz")  # curgen.results.csv_path's naming
             print_line(f"replicate.py: did not draw figures/{name}.py's figures: they also read {missing.path}, "
                        f"which `python replicate.py --only {needed} --out {args.out}` writes; then "
                        f"`python replicate.py --figures-only --only {','.join(args.only)} --out {args.out}` "

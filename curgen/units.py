@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections import Counter
 from dataclasses import asdict, dataclass, is_dataclass
 from functools import cache
 from pathlib import Path
@@ -66,9 +67,7 @@ def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Uni
             groups.setdefault((unit.experiment, unit.reading), []).append(unit)
         else:
             single.append((unit,))
-    per_experiment: dict[str, int] = {}
-    for experiment, _ in groups:
-        per_experiment[experiment] = per_experiment.get(experiment, 0) + 1
+    per_experiment = Counter(experiment for experiment, _ in groups)
     together = []
     for (experiment, _), units in groups.items():
         parts = max(-(-len(units) // MAX_LOCKSTEP), -(-workers // per_experiment[experiment]))

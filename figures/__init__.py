@@ -8,9 +8,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from curgen.results import MissingResults
+
 
 def draw(names: Iterable[str], results_dir: Path, figures_dir: Path,
-         on_missing: Callable[[str, Exception], None] | None = None) -> list[Path]:
+         on_missing: Callable[[str, MissingResults], None] | None = None) -> list[Path]:
     """Draw the figure modules ``names`` (modules of this package, each once, in order) from the CSVs in
     results_dir into figures_dir; returns the PNGs written. Modules are imported only when drawn: matplotlib is
     slow to import, and a run draws only what it asked for.
@@ -19,8 +21,6 @@ def draw(names: Iterable[str], results_dir: Path, figures_dir: Path,
     skipped instead and ``on_missing(name, error)`` told (the ablation's figure, say, also needs the main
     runs' CSVs, which a ``--only ablation --out DIR`` run does not write)."""
     import importlib
-
-    from curgen.results import MissingResults
 
     figures_dir = Path(figures_dir)
     figures_dir.mkdir(parents=True, exist_ok=True)
