@@ -9,13 +9,14 @@ SIGTERM before its handler runs, leaves no worker computing for nobody.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import multiprocessing
 import os
 import signal
 import sys
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
 from curgen.config import RunConfig
@@ -106,6 +107,35 @@ def _start_worker(parent: int, started, workers: int) -> None:
         os.sched_setaffinity(0, {cores[index % len(cores)]})
 
 
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block ends, then act on the first one that came, with the handler it
+    would have met (in the main thread only; elsewhere Python delivers no signals).
+
+    Why: `ProcessPoolExecutor.submit` spawns the workers, writing each its start-up data down a pipe. A
+    handler that raises in the middle of that write (replicate.py's SIGTERM handler does) leaves a child
+    reading a truncated pickle, and its traceback lands on the user's terminal."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[tuple[int, object]] = []
+    held = (signal.SIGINT, signal.SIGTERM)
+    previous = {signum: signal.signal(signum, lambda signum, frame: caught.append((signum, frame)))
+                for signum in held}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if caught:
+            signum, frame = caught[0]
+            handler = previous[signum]
+            if callable(handler):
+                handler(signum, frame)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(signum)
+
+
 def run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish: Finish) -> None:
     """Run units over ``workers`` local processes. If anything interrupts (Ctrl-C, SIGTERM turned into an
     exception by the caller, a failing unit), the workers are terminated at once, not after their units."""
@@ -116,7 +146,9 @@ def run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish: Finis
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
                                initargs=(os.getpid(), context.Value("i", 0), workers))
     try:
-        pending: set[Future] = {pool.submit(compute, batch, config) for batch in batches(todo, config, workers)}
+        with _signals_held():  # the submissions spawn the workers (_signals_held says why)
+            pending: set[Future] = {pool.submit(compute, batch, config)
+                                    for batch in batches(todo, config, workers)}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in finished:

@@ -171,6 +171,31 @@ def start_long_run(repo, out):
     return process, children_of(process.pid)
 
 
+class _Stopped(Exception):
+    pass
+
+
+def test_a_signal_while_the_workers_spawn_waits_for_the_block_to_end():
+    """`backends._signals_held`: a SIGTERM inside the block reaches its handler only after the block, once;
+    the handler in place before is back afterwards."""
+    from curgen.backends import _signals_held
+
+    def stop(signum, frame):
+        raise _Stopped
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    reached_end = False
+    try:
+        with pytest.raises(_Stopped), _signals_held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)  # Python runs handlers between bytecodes: give it the chance
+            reached_end = True
+        assert reached_end and signal.getsignal(signal.SIGTERM) is stop
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigterm_ends_the_workers_and_says_how_to_resume(repo, tmp_path):
     process, children = start_long_run(repo, tmp_path / "terminated")
