@@ -74,7 +74,7 @@ def _check_out(parser: argparse.ArgumentParser, out: Path) -> None:
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     from curgen.config import READINGS, RunConfig
-    from curgen.experiments import EXPERIMENTS, PAPER
+    from curgen.studies.experiments import EXPERIMENTS, PAPER
     from curgen.teachers import REGISTRY
 
     defaults = RunConfig()
@@ -179,12 +179,12 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
 
-    from curgen.backends import usable_cores
-    from curgen.experiments import EXPERIMENTS
-    from curgen.provenance import write_manifest
     from curgen.results import MissingResults, ResultsError
-    from curgen.runner import assemble, print_line, run_units
-    from curgen.units import plan
+    from curgen.run.backends import usable_cores
+    from curgen.run.provenance import write_manifest
+    from curgen.run.runner import assemble, print_line, run_units
+    from curgen.run.units import plan
+    from curgen.studies.experiments import EXPERIMENTS
     from figures import draw
 
     config = build_config(args)

@@ -38,10 +38,10 @@ from typing import TYPE_CHECKING
 import gymnasium as gym
 import numpy as np
 
-from curgen import gridworld as gw
 from curgen.config import READINGS, CMDPConfig, StudentConfig
 from curgen.seeding import student_seed, task_rng
-from curgen.student import Student
+from curgen.world import gridworld as gw
+from curgen.world.student import Student
 
 if TYPE_CHECKING:
     from curgen.teachers.base import CurriculumPolicy

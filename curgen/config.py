@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from curgen.gridworld import ADJACENT, DELTA, STATIC_SOURCES
+from curgen.world.gridworld import ADJACENT, DELTA, STATIC_SOURCES
 
 # The two readings of the student's reward (paper.md, "Two readings of the student's reward").
 READINGS: dict[str, float] = {"literal": 0.0, "goal-reward": 10.0}
@@ -292,7 +292,7 @@ class RunConfig:
     cmdp: CMDPConfig = CMDPConfig()
     """The curriculum MDP."""
     search: SearchConfig = SearchConfig()
-    """Sizes of the search study (curgen.search)."""
+    """Sizes of the search study (curgen.studies.search)."""
     policy: str = "paper"
     """The teacher of interpolation and extrapolation: a name in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY
     for a teacher of your own (README, "Add your own teacher")."""

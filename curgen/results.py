@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen import gridworld as gw
 from curgen.config import goal_reward_of
+from curgen.world import gridworld as gw
 
 # Column -> dtype kind: "i" integer, "f" float, "b" bool, "s" string.
 _TASK_COLUMNS = {"task": "i", "start_x": "i", "start_y": "i", "goal_x": "i", "goal_y": "i", "relation": "s"}
@@ -38,7 +38,7 @@ SCHEMAS: dict[str, dict[str, str]] = {
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
-    # The curriculum search (curgen/search.py, which documents each column). It lives here, beside the others,
+    # The curriculum search (curgen/studies/search.py, which documents each column). It lives here, beside the others,
     # so that figures/search.py can read the CSV without importing the student.
     "search": {
         "reading": "s", "goal_reward": "f", "stage": "s", "kind": "s", "task": "i", "relation": "s", "pair": "s",

@@ -1,7 +1,7 @@
 """Plotting modules. Each reads CSVs from results/ and never imports the experiments, so every figure can be
 redrawn from committed results alone. Every module has ``plot(df, ax or axes)`` and
 ``main(results_dir, figures_dir) -> list[Path]``; what they share lives in `figures.style`. Which figures an
-experiment draws is declared with the experiment (`curgen.experiments.Experiment.figures`)."""
+experiment draws is declared with the experiment (`curgen.studies.experiments.Experiment.figures`)."""
 
 from __future__ import annotations
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.gridworld import RELATIONS
 from curgen.results import load
+from curgen.world.gridworld import RELATIONS
 from figures.style import READING_TITLES, RELATION_COLORS, plt, save
 
 

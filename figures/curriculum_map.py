@@ -1,5 +1,5 @@
 """What the teacher teaches: for each curriculum (the paper's teacher, each ablation variant, the natural
-curriculum) the share of episodes with each kind of task (curgen.composition.KINDS) at each position of the
+curriculum) the share of episodes with each kind of task (curgen.analysis.composition.KINDS) at each position of the
 curriculum, by the target's room relation, early and late in training; one PNG per reading, from the
 interpolation rows of interpolation.csv, ablation.csv and natural.csv."""
 
@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import PercentFormatter
 
-from curgen import composition
-from curgen.gridworld import RELATIONS
+from curgen.analysis import composition
+from curgen.world.gridworld import RELATIONS
 from figures.style import READING_TITLES, plt, save_per_reading
 
 CMAP = "YlGnBu"

@@ -1,4 +1,4 @@
-"""Figure 1(a): one target task in the four-room gridworld, drawn from the layout in `curgen.gridworld`.
+"""Figure 1(a): one target task in the four-room gridworld, drawn from the layout in `curgen.world.gridworld`.
 
 Cells are unit squares, cell (x, y) spanning [x, x + 1] x [y, y + 1], with y growing downwards as in the
 gridworld's coordinates (row 0 at the top). Walls are thin: they lie on the lines between rooms, with a
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from matplotlib.lines import Line2D
 
-from curgen.gridworld import DOORS, ROOM, ROOM_NAMES, SIZE, cell, relation, room_of
+from curgen.world.gridworld import DOORS, ROOM, ROOM_NAMES, SIZE, cell, relation, room_of
 from figures.style import plt, save
 
 START = (1, 1)
@@ -82,7 +82,7 @@ def plot(ax=None, start: tuple[int, int] = START, goal: tuple[int, int] = GOAL):
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/fig1a.png. ``results_dir`` is unused (the layout comes from curgen.gridworld); it keeps
+    """Draw figures_dir/fig1a.png. ``results_dir`` is unused (the layout comes from curgen.world.gridworld); it keeps
     the signature every figure module shares."""
     del results_dir
     ax = plot()

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.limits import SCOPES, load, ratios
+from curgen.analysis.limits import SCOPES, load, ratios
 from figures.style import READING_TITLES, plt, save
 
 SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best", "#dd8452"),

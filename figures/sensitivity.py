@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.stats import LAST, paired_ratio, sweep_parts
+from curgen.analysis.stats import LAST, paired_ratio, sweep_parts
 from figures.style import plt, read_curricula, save
 
 RELATIONS = ("all", "same", "adjacent", "diagonal")
@@ -22,7 +22,7 @@ READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """One row per (teacher, relation, goal_reward): the paired ratio and its CI over seeds, on the rows
-    `curgen.stats.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
+    `curgen.analysis.stats.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
     rows = []
     for teacher, reward, part in sweep_parts(df):
         for relation in RELATIONS:

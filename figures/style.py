@@ -3,7 +3,7 @@ Figure 1(b), 1(c) and the studies (smoothing, the per-seed pivot, bootstrap band
 
 A curve is drawn in three steps: pivot a column to one row per seed (`seed_matrix`), smooth each seed's row
 with a trailing moving average (`moving_average`), then take the mean over seeds with a percentile bootstrap
-band that resamples whole seeds (`band`), as `curgen.stats` does: episodes within a seed share one teacher and
+band that resamples whole seeds (`band`), as `curgen.analysis.stats` does: episodes within a seed share one teacher and
 are not independent, so the seed is the unit of replication.
 
 Every figure module has ``plot(df, ax or axes)``, which draws on given or new axes and returns them, and
@@ -24,8 +24,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from curgen.analysis.stats import CI_SEED, CURVE_RESAMPLES, LEVEL, SMOOTHING, moving_average, resample_seeds  # noqa: E402
 from curgen.results import SCHEMAS, csv_path, load, read_csv, write_atomic  # noqa: E402
-from curgen.stats import CI_SEED, CURVE_RESAMPLES, LEVEL, SMOOTHING, moving_average, resample_seeds  # noqa: E402
 
 RELATION_COLORS = {"same": "#4c72b0", "adjacent": "#dd8452", "diagonal": "#55a868"}
 READING_TITLES = {"literal": "literal reading (goal reward 0)", "goal-reward": "goal-reward reading (+10 at goal)"}
@@ -98,7 +98,7 @@ def band(matrix, level: float = LEVEL, n_resamples: int = CURVE_RESAMPLES,
     percentile bootstrap interval at ``level``. Each of ``n_resamples`` resamples draws n_seeds rows with
     replacement (one draw of seeds shared by every episode, so a resampled curve is a mean of whole seed
     curves); low and high are the (1 - level)/2 and (1 + level)/2 quantiles of the resampled means, episode by
-    episode. The resamples are `curgen.stats.resample_seeds` of ``seed``, so a band, and the PNG it is drawn
+    episode. The resamples are `curgen.analysis.stats.resample_seeds` of ``seed``, so a band, and the PNG it is drawn
     in, are reproducible.
     With one seed there is nothing to resample: low == high == mean."""
     matrix = np.asarray(matrix, dtype=np.float64)

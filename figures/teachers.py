@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.analysis.stats import paired_ratio
 from curgen.results import csv_path
-from curgen.stats import paired_ratio
 from figures.style import (
     CURVE_COLORS,
     READING_TITLES,

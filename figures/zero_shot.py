@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.stats import paired_ratio
+from curgen.analysis.stats import paired_ratio
 from figures.style import READING_TITLES, plt, read_curricula, save
 
 

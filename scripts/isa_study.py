@@ -119,8 +119,8 @@ def worker(args: argparse.Namespace) -> None:
     if setting.get("float64"):
         _float64_network()
     from curgen.config import RunConfig
-    from curgen.experiments import run_interpolation
-    from curgen.machine import machine_info
+    from curgen.run.machine import machine_info
+    from curgen.studies.experiments import run_interpolation
 
     out: dict = {"machine": machine_info()}
     if args.episodes:

@@ -17,12 +17,12 @@ import numpy as np
 import pandas as pd
 import torch
 
-from curgen import experiments as ex
 from curgen import teachers
+from curgen.analysis.stats import last_episodes as _last
+from curgen.analysis.stats import paired_ratio
 from curgen.config import RunConfig
-from curgen.report import crossing
-from curgen.stats import last_episodes as _last
-from curgen.stats import paired_ratio
+from curgen.report.tables import crossing
+from curgen.studies import experiments as ex
 
 MODULES = {"tscl": "curgen.teachers.tscl", "curriculum-bandit": "curgen.teachers.bandit",
            "retrieval": "curgen.teachers.retrieval", "dqn-mc": "curgen.teachers.dqn_mc"}
@@ -30,7 +30,7 @@ RUNS = ("interpolation", "extrapolation", "zero-shot")
 
 
 def run_teacher(name: str, config: RunConfig, reading: str, seed: int, runs: tuple[str, ...], make) -> pd.DataFrame:
-    """The ``runs`` of `curgen.experiments.run_teachers` for one teacher built by ``make`` (registered under a
+    """The ``runs`` of `curgen.studies.experiments.run_teachers` for one teacher built by ``make`` (registered under a
     tuning name, so the harness builds it as it builds every teacher)."""
     teachers.REGISTRY[f"tuning-{name}"] = make
     functions = {"interpolation": ex.run_interpolation, "extrapolation": ex.run_extrapolation,

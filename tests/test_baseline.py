@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from curgen.config import RunConfig
-from curgen.experiments import run_baseline
 from curgen.results import SCHEMAS, conform
+from curgen.studies.experiments import run_baseline
 
 CONFIG = replace(RunConfig(), baseline_stride=199)
 

@@ -1,4 +1,4 @@
-"""The claim blocks of paper.md (curgen.claims) on small results folders whose right answers are known by hand."""
+"""The claim blocks of paper.md (curgen.report.claims) on small results folders whose right answers are known by hand."""
 
 from __future__ import annotations
 
@@ -8,10 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import claims, report
-from curgen import gridworld as gw
-from curgen.gridworld import RELATIONS
+from curgen.report import claims
+from curgen.report import tables as report
 from curgen.results import SCHEMAS, csv_path, write_csv
+from curgen.world import gridworld as gw
+from curgen.world.gridworld import RELATIONS
 
 RELATION_CELLS = {"same": (0, 0, 1, 1), "adjacent": (0, 0, 7, 2), "diagonal": (0, 0, 9, 9)}
 """A (start x, start y, goal x, goal y) of each room relation: TL to TL, TL to TR, TL to BR."""
@@ -254,7 +255,7 @@ def test_every_claim_block_is_registered_with_its_sources():
 def test_every_block_reads_declared_sources():
     """Each block of the report is declared by at least one experiment, except the runs table, which reads the
     manifest; and every block an experiment declares exists."""
-    from curgen.experiments import EXPERIMENTS
+    from curgen.studies.experiments import EXPERIMENTS
 
     declared = {b for e in EXPERIMENTS.values() for b in e.blocks}
     assert declared <= set(report.BLOCKS) and set(report.BLOCKS) - declared == {"runs"}

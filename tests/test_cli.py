@@ -52,8 +52,8 @@ def test_quick_baseline_end_to_end(repo, tmp_path):
 def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
     """`--quick` runs every experiment under a minute into --out; then every CSV has its schema and every
     figure exists; `--workers 1` gives the same bytes as `--workers 2`."""
-    from curgen.experiments import PAPER
-    from curgen.units import schema_of
+    from curgen.run.units import schema_of
+    from curgen.studies.experiments import PAPER
 
     outs = {}
     for workers in ("2", "1"):
@@ -82,7 +82,7 @@ def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tm
     with --figures-only still fails on the missing file, in one line."""
     run = replicate(repo, "--quick", "--only", "ablation", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
-    from curgen.units import schema_of
+    from curgen.run.units import schema_of
 
     read_csv(csv_path(tmp_path / "results", "ablation"), schema_of("ablation"))
     skipped = [line for line in run.stderr.splitlines() if "did not draw" in line]
@@ -94,8 +94,8 @@ def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tm
 
 def test_quick_all_runs_the_studies_too(repo, tmp_path):
     """`--quick --all` runs every study too, and its CSVs do not depend on the number of workers either."""
-    from curgen.experiments import EXPERIMENTS
-    from curgen.units import schema_of
+    from curgen.run.units import schema_of
+    from curgen.studies.experiments import EXPERIMENTS
 
     outs = {}
     for workers in ("2", "1"):

@@ -8,13 +8,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import curgen  # noqa: F401  (registers the environments)
-from curgen import gridworld as gw
-from curgen import reference
 from curgen.cmdp import DYNAMIC, N_ACTIONS, TARGET, CurriculumEnv
 from curgen.config import StudentConfig
-from curgen.fourrooms import FourRoomsEnv
 from curgen.seeding import student_seed
-from curgen.student import Student
+from curgen.world import gridworld as gw
+from curgen.world import reference
+from curgen.world.fourrooms import FourRoomsEnv
+from curgen.world.student import Student
 
 TASK = (gw.cell(1, 1), gw.cell(8, 8))
 
@@ -178,7 +178,7 @@ def test_bad_step_and_options():
 @pytest.mark.parametrize("options", [{"task": TASK}, {"task": 123}, {"source": 5}, {"source": 8, "goal": 77}])
 def test_fourrooms_dynamics_equal_the_kernel(options, goal_reward):
     """Sarsa(lambda) stepping through FourRoomsEnv reproduces the kernel's run bit for bit."""
-    from curgen.fourrooms import task_from_options
+    from curgen.world.fourrooms import task_from_options
 
     config = StudentConfig(goal_reward=goal_reward)
     task = task_from_options(options)

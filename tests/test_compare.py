@@ -1,4 +1,4 @@
-"""curgen.compare and `python -m curgen.report --compare DIR`: two reruns of the same quick run agree on every
+"""curgen.report.compare and `python -m curgen.report --compare DIR`: two reruns of the same quick run agree on every
 claim; a doctored copy, whose teacher costs three times as much in one reading, does not."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from curgen import report
-from curgen.compare import compare, crossings_agree, main, ratios_agree
+from curgen.report import tables as report
+from curgen.report.compare import compare, crossings_agree, main, ratios_agree
 from curgen.results import SCHEMAS, csv_path, load, write_csv
 from tests.conftest import replicate
 
@@ -78,7 +78,7 @@ def test_bad_input_is_one_line_and_exit_2(runs, tmp_path, capsys, case):
         write_csv(df[df["episode"] < df["episode"].max()], csv_path(other, "interpolation"), SCHEMAS["curriculum"])
     assert main([str(other), "--reference", str(runs / "a" / "results")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("curgen.compare: error:") and str(other) in err[0] + str(other)
+    assert len(err) == 1 and err[0].startswith("curgen.report.compare: error:") and str(other) in err[0] + str(other)
 
 
 def test_ratio_rule():

@@ -10,9 +10,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import composition as cp
-from curgen import gridworld as gw
+from curgen.analysis import composition as cp
 from curgen.results import SCHEMAS, csv_path, write_csv
+from curgen.world import gridworld as gw
 
 TL, TR, BL, BR = range(4)
 STATIC = [f"S({gw.ROOM_NAMES[a]}>{gw.ROOM_NAMES[b]})" for a, b in gw.STATIC_SOURCES]
@@ -234,9 +234,9 @@ def test_curriculum_map_axes_and_captions(tmp_path):
 
 
 def test_composition_and_figure_import_no_experiment_code(repo):
-    running = ("curgen.experiments", "curgen.cmdp", "curgen.teachers", "curgen.student", "curgen.runner", "torch")
-    # composition is pure pandas/numpy: not even matplotlib, so curgen.report can use it cheaply.
-    for module, banned in (("curgen.composition", (*running, "matplotlib")), ("figures.curriculum_map", running)):
+    running = ("curgen.studies.experiments", "curgen.cmdp", "curgen.teachers", "curgen.world.student", "curgen.run.runner", "torch")
+    # composition is pure pandas/numpy: not even matplotlib, so curgen.report.tables can use it cheaply.
+    for module, banned in (("curgen.analysis.composition", (*running, "matplotlib")), ("figures.curriculum_map", running)):
         code = (f"import sys; sys.path.insert(0, {str(repo)!r}); import {module}; "
                 f"print([m for m in sys.modules if m.startswith({banned!r})])")
         run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=repo, check=True)

@@ -9,16 +9,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import experiments as ex
-from curgen import gridworld as gw
 from curgen import teachers
 from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig
-from curgen.gridworld import room_path
 from curgen.results import SCHEMAS, conform
 from curgen.seeding import curriculum_seed, student_seed, task_rng
-from curgen.student import Student
+from curgen.studies import experiments as ex
 from curgen.teachers.fixed import RandomCurriculum, natural_actions
+from curgen.world import gridworld as gw
+from curgen.world.gridworld import room_path
+from curgen.world.student import Student
 
 SMALL = replace(RunConfig(), interpolation_episodes=20, extrapolation_train_episodes=10,
                 extrapolation_test_episodes=10)

@@ -22,7 +22,7 @@ MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").g
 HELPERS = ("style",)
 """Modules of figures/ that draw no figure of their own."""
 # Modules that run (or build) experiments: a figure must be redrawable from committed CSVs alone.
-RUNNING = ("curgen.experiments", "curgen.cmdp", "curgen.teachers", "curgen.student", "curgen.runner", "torch")
+RUNNING = ("curgen.studies.experiments", "curgen.cmdp", "curgen.teachers", "curgen.world.student", "curgen.run.runner", "torch")
 
 
 def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_train: int | None = None):
@@ -203,7 +203,7 @@ def test_figure_modules_import_no_experiment_code(repo):
 
 
 def test_every_figure_module_is_registered():
-    from curgen.experiments import EXPERIMENTS
+    from curgen.studies.experiments import EXPERIMENTS
 
     registered = [name for e in EXPERIMENTS.values() for name in e.figures]
     assert sorted(registered) == sorted(set(MODULES) - set(HELPERS))
@@ -211,7 +211,7 @@ def test_every_figure_module_is_registered():
 
 def test_figure_modules_keep_the_contract_and_import_no_other_figure_or_the_report(repo):
     """Every figure module has plot and main(results_dir, figures_dir); none imports another figure module or
-    curgen.report (what they share is figures.style)."""
+    curgen.report.tables (what they share is figures.style)."""
     import importlib
     import inspect
 

@@ -7,7 +7,7 @@ from collections import deque
 import numpy as np
 import pytest
 
-from curgen import gridworld as gw
+from curgen.world import gridworld as gw
 
 
 def shortest_path(successors: np.ndarray, start: int, terminal: np.ndarray) -> int:

@@ -1,4 +1,4 @@
-"""Tests of curgen/teachers/stacked.py and curgen/lockstep.py: T teachers stacked compute, bit for bit, what each
+"""Tests of curgen/teachers/stacked.py and curgen/teachers/lockstep.py: T teachers stacked compute, bit for bit, what each
 computes alone; a seed's rows do not depend on how many seeds ran beside it; the hub serves requests only when
 every thread waits and survives a failing thread; units are batched as documented."""
 
@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 import torch
 
-from curgen import lockstep
 from curgen.config import RunConfig, TeacherConfig
-from curgen.experiments import EXPERIMENTS, run_frozen
+from curgen.run.units import MAX_LOCKSTEP, Unit, batches
+from curgen.studies.experiments import EXPERIMENTS, run_frozen
+from curgen.teachers import lockstep
 from curgen.teachers.dqn import DQNTeacher
 from curgen.teachers.stacked import Stack, StackedDQN, dqn_teacher
-from curgen.units import MAX_LOCKSTEP, Unit, batches
 from tests.test_dqn import SMALL, fake_transitions, params, same
 
 pytestmark = pytest.mark.usefixtures("one_thread")

@@ -1,4 +1,4 @@
-"""curgen.machine: what the manifest records about the CPU and the numeric libraries."""
+"""curgen.run.machine: what the manifest records about the CPU and the numeric libraries."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import torch
 
-from curgen.machine import ISA_FLAGS, _library_versions, machine_info, parse_cpuinfo
+from curgen.run.machine import ISA_FLAGS, _library_versions, machine_info, parse_cpuinfo
 
 CPUINFO = """processor	: 0
 vendor_id	: AuthenticAMD

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from curgen import report
+from curgen.report import tables as report
 
 
 def test_every_block_matches_the_committed_results(repo):

@@ -8,10 +8,10 @@ from dataclasses import replace
 
 import pytest
 
-from curgen import gridworld as gw
 from curgen.config import RunConfig, StudentConfig
-from curgen.experiments import run_baseline
-from curgen.student import Student
+from curgen.studies.experiments import run_baseline
+from curgen.world import gridworld as gw
+from curgen.world.student import Student
 
 # (start, goal, student seed) -> (steps, episodes) under each goal reward.
 GOLDEN_STEPS = {

@@ -8,8 +8,8 @@ import gzip
 import pandas as pd
 import pytest
 
-from curgen import gridworld as gw
 from curgen.results import SCHEMAS, ResultsError, csv_path, load, read_csv, stored, write_csv
+from curgen.world import gridworld as gw
 
 SCHEMA = SCHEMAS["baseline"]
 ROW = {"reading": "literal", "goal_reward": 0.0, "seed": 0, "task": 1, "start_x": 0, "start_y": 0,

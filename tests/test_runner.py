@@ -17,9 +17,9 @@ from dataclasses import replace
 import pytest
 
 from curgen.config import QUICK, RunConfig
-from curgen.experiments import EXPERIMENTS
 from curgen.results import csv_path, load
-from curgen.units import Unit, check_unit, expected_rows, plan, unit_key, unit_path
+from curgen.run.units import Unit, check_unit, expected_rows, plan, unit_key, unit_path
+from curgen.studies.experiments import EXPERIMENTS
 from tests.conftest import replicate
 
 QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
@@ -178,7 +178,7 @@ class _Stopped(Exception):
 def test_a_signal_while_the_workers_spawn_waits_for_the_block_to_end():
     """`backends._signals_held`: a SIGTERM inside the block reaches its handler only after the block, once;
     the handler in place before is back afterwards."""
-    from curgen.backends import _signals_held
+    from curgen.run.backends import _signals_held
 
     def stop(signum, frame):
         raise _Stopped
@@ -291,7 +291,7 @@ def test_out_that_cannot_be_created(repo, out):
 
 
 def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
-    from curgen.backends import usable_cores
+    from curgen.run.backends import usable_cores
 
     run = replicate(repo, "--quick", "--only", "baseline", "--workers", "64", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr

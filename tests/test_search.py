@@ -12,13 +12,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import gridworld as gw
-from curgen import search
 from curgen.config import RunConfig, StudentConfig
-from curgen.experiments import run_baseline, target_only
-from curgen.gridworld import room_path
 from curgen.results import SCHEMAS, csv_path, read_csv, write_csv
-from curgen.search import (
+from curgen.seeding import student_seed
+from curgen.studies import search
+from curgen.studies.experiments import run_baseline, target_only
+from curgen.studies.search import (
     QUICK_SEARCH,
     ROOM_PAIRS,
     STRATA,
@@ -40,9 +39,10 @@ from curgen.search import (
     sample_tasks,
     symmetries_between,
 )
-from curgen.seeding import student_seed
-from curgen.student import Student
 from curgen.teachers.fixed import natural_actions
+from curgen.world import gridworld as gw
+from curgen.world.gridworld import room_path
+from curgen.world.student import Student
 
 TINY = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0, 1), stage2_seeds=(1000, 1001, 1002),
                     max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3)
@@ -362,7 +362,7 @@ def test_curriculum_names_match_the_other_csvs():
 # --- the report and the figure ---
 
 def test_share_of_saving_by_hand():
-    from curgen.limits import share_of_saving
+    from curgen.analysis.limits import share_of_saving
 
     assert share_of_saving(0.8, 0.6) == pytest.approx(0.5)
     assert share_of_saving(0.6, 0.6) == pytest.approx(1.0)
@@ -372,7 +372,7 @@ def test_share_of_saving_by_hand():
 
 
 def test_weighting_and_cross_fitting_by_hand():
-    from curgen.limits import cross_fitted_best, per_seed
+    from curgen.analysis.limits import cross_fitted_best, per_seed
 
     # Two same-room tasks of one pair and one adjacent task: weights 300, 300, 625.
     frame = pd.DataFrame({"task": [1, 2, 3], "pair": ["TL>TL", "TL>TL", "TL>TR"], "seed": 0,
@@ -395,7 +395,7 @@ def test_weighting_and_cross_fitting_by_hand():
 
 
 def test_report_tables_and_limits(results_dir):
-    from curgen.limits import attainable, long_table, ratios, search_table
+    from curgen.analysis.limits import attainable, long_table, ratios, search_table
 
     table = search_table(results_dir)
     assert table.count("| goal-reward |") == 5 + 3 and table.count("| literal |") == 5 + 3
@@ -418,9 +418,9 @@ def test_report_tables_and_limits(results_dir):
 def test_share_of_attainable_saving_in_the_teacher_tables(results_dir, tmp_path):
     """A teacher table's share column is (1 - ratio) / (1 - the rooms-only limit of its targets): every task's for
     interpolation, the test pair's for the runs taken on test tasks; '-' where there is no search study."""
-    from curgen import report
-    from curgen.limits import attainable
-    from curgen.stats import Interval
+    from curgen.analysis.limits import attainable
+    from curgen.analysis.stats import Interval
+    from curgen.report import tables as report
 
     everything, test = (attainable(results_dir, "goal-reward", s)["rooms-only"] for s in ("all", "test"))
     assert everything < 1 and test < 1

@@ -1,4 +1,4 @@
-"""curgen.stats against cases computed by hand: the bootstrap, the paired ratio, the crossing episode and the
+"""curgen.analysis.stats against cases computed by hand: the bootstrap, the paired ratio, the crossing episode and the
 verdict rule."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.stats import (
+from curgen.analysis.stats import (
     Interval,
     bootstrap_ci,
     bootstrap_means,

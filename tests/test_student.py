@@ -7,10 +7,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from curgen import gridworld as gw
-from curgen import reference
 from curgen.config import StudentConfig
-from curgen.student import Student
+from curgen.world import gridworld as gw
+from curgen.world import reference
+from curgen.world.student import Student
 
 CASES = [(0, 99, 0), (0, 1, 1), (23, 77, 2), (44, 55, 3), (90, 9, 5)]
 

@@ -12,10 +12,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
 from curgen.teachers.base import CurriculumPolicy
+from curgen.world import gridworld as gw
 
 TINY = RunConfig(seeds=1, interpolation_episodes=8, extrapolation_train_episodes=4, extrapolation_test_episodes=4,
                  zero_shot_tasks=3)
@@ -382,8 +382,8 @@ def test_frozen_teacher_learns_nothing(name, one_thread):
 
 
 def run_teacher(name: str, config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
-    """The three tests of `curgen.experiments.run_teachers`, for one teacher."""
-    from curgen import experiments as ex
+    """The three tests of `curgen.studies.experiments.run_teachers`, for one teacher."""
+    from curgen.studies import experiments as ex
 
     return pd.concat([ex.run_interpolation(config, reading, seed, name),
                       ex.run_extrapolation(config, reading, seed, name), ex.run_frozen(config, reading, seed, name)],
@@ -392,7 +392,7 @@ def run_teacher(name: str, config: RunConfig, reading: str, seed: int) -> pd.Dat
 
 def test_run_teacher_rows_and_determinism(one_thread):
     """The three runs through the real harness and student, on a tiny budget."""
-    from curgen import experiments as ex
+    from curgen.studies import experiments as ex
 
     df = run_teacher("curriculum-bandit", TINY, "goal-reward", 100)
     counts = df.groupby("experiment").size().to_dict()

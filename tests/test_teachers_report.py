@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import report
-from curgen.stats import Interval
+from curgen.analysis.stats import Interval
+from curgen.report import tables as report
 from tests.test_claims import extrapolation_run, run, write
 
 
@@ -64,7 +64,7 @@ def test_teachers_table_sets_each_teacher_beside_the_paper_and_natural(results):
 
 
 def test_the_teachers_join_the_baselines_zero_shot_and_composition_tables(results):
-    from curgen import composition
+    from curgen.analysis import composition
 
     write(results, "ablation", run("interpolation", "goal-blind", "literal", 0, [100] * 600),
           extrapolation_run("extrapolation", "goal-blind", "literal", 0, 100))

@@ -45,7 +45,7 @@ def dqn(**overrides) -> Factory:
         # parallelism, and a teacher's arithmetic then cannot depend on the machine's core count.
         torch.set_num_threads(1)
         max_sources = config.cmdp.max_sources
-        # Inside curgen.lockstep.run a slot of a stack shared with the other seeds' teachers, else alone: the
+        # Inside curgen.teachers.lockstep.run a slot of a stack shared with the other seeds' teachers, else alone: the
         # same teacher, bit for bit, either way.
         return dqn_teacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
                            seed=teacher_seed(seed), max_sources=max_sources)

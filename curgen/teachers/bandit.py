@@ -47,10 +47,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame, linalg
 from curgen.teachers.base import check_max_length, check_planned
+from curgen.world import gridworld as gw
 
 N_SOURCES = frame.DYNAMIC + 1
 """Sources an arm chooses from: the 8 static sources and the dynamic one (CMDP actions 0..8)."""

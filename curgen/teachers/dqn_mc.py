@@ -41,11 +41,11 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_planned
 from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tensor, huber_loss
+from curgen.world import gridworld as gw
 
 Q_DIM = gw.N_CELLS * gw.N_MOVES
 N_ACTIONS = frame.N_ACTIONS

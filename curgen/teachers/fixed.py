@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from curgen import gridworld as gw
 from curgen.cmdp import DYNAMIC, N_ACTIONS, TARGET
+from curgen.world import gridworld as gw
 
 
 def natural_actions(task_id: int) -> list[int]:

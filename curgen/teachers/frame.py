@@ -1,7 +1,7 @@
 """The target's frame: the symmetries of the four-room world, used by teachers to see a target and the
 sources relative to it.
 
-The world (`curgen.gridworld`) is invariant under the 8 symmetries of the square (the dihedral group D4):
+The world (`curgen.world.gridworld`) is invariant under the 8 symmetries of the square (the dihedral group D4):
 the 10x10 grid, the room split and the doors in the middle of each shared edge all map onto themselves. A
 symmetry maps rooms to rooms, so it maps each static source S(a>b) to the static source S(g(a)>g(b)); it
 leaves the dynamic source and the target as they are (both are defined by the target). Under a symmetry the
@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from curgen import gridworld as gw
 from curgen.cmdp import DYNAMIC, N_ACTIONS, TARGET  # noqa: F401  (the frame's actions are the CMDP's)
+from curgen.world import gridworld as gw
 
 RELATION_INDEX = {name: i for i, name in enumerate(gw.RELATIONS)}
 CANONICAL_GOAL_ROOM = (0, 1, 3)

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_max_length, check_planned
+from curgen.world import gridworld as gw
 
 N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 3)

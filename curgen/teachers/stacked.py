@@ -28,10 +28,10 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from curgen import lockstep
 from curgen.config import TeacherConfig
-from curgen.lockstep import Hub
+from curgen.teachers import lockstep
 from curgen.teachers.dqn import Batch, DQNTeacher, double_q_target, features, fused_adam
+from curgen.teachers.lockstep import Hub
 
 Params = list[torch.Tensor]
 _tanh_backward = torch.ops.aten.tanh_backward  # what TanhBackward0 runs: grad * (1 - output**2)
@@ -148,7 +148,7 @@ def adam_step(params: Params, grads: Params, exp_avg: Params, exp_avg_sq: Params
 
 class Stack:
     """The online and target parameters and Adam's moments of ``size`` DQN teachers of one configuration,
-    stacked; it serves their requests (`curgen.lockstep.Hub.serve`) of kind ``("learn", step)``: one gradient
+    stacked; it serves their requests (`curgen.teachers.lockstep.Hub.serve`) of kind ``("learn", step)``: one gradient
     step each, Adam's ``step``-th, on the payload's batch, and then the action-values of the payload's next
     state (q features (400,), task features) under the updated network.
 
@@ -218,7 +218,7 @@ class Stack:
 
 
 class StackedDQN(DQNTeacher):
-    """A `DQNTeacher` living in one slot of a `Stack`, inside `curgen.lockstep.run`: its gradient steps are
+    """A `DQNTeacher` living in one slot of a `Stack`, inside `curgen.teachers.lockstep.run`: its gradient steps are
     served batched with the other slots', and are bit for bit what `DQNTeacher` computes
     (tests/test_lockstep.py). Everything else (acting, exploration draws, replay, target syncs, the step
     convention) is DQNTeacher's own code, run in its own thread on its own slot's views.
@@ -266,7 +266,7 @@ class StackedDQN(DQNTeacher):
 
 
 def dqn_teacher(config: TeacherConfig, planned_steps: int, seed: int, max_sources: int = 5) -> DQNTeacher:
-    """A `StackedDQN` in the calling thread's slot inside `curgen.lockstep.run`, else a plain `DQNTeacher`:
+    """A `StackedDQN` in the calling thread's slot inside `curgen.teachers.lockstep.run`, else a plain `DQNTeacher`:
     the same teacher either way."""
     here = lockstep.current()
     if here is None:

@@ -45,10 +45,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from curgen import gridworld as gw
 from curgen.config import RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_planned
+from curgen.world import gridworld as gw
 
 N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 1)

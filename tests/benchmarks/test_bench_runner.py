@@ -9,10 +9,10 @@ from __future__ import annotations
 import time
 
 from curgen.config import QUICK
-from curgen.experiments import PAPER
-from curgen.provenance import write_manifest
-from curgen.runner import assemble, run_units
-from curgen.units import plan, unit_path, write_unit
+from curgen.run.provenance import write_manifest
+from curgen.run.runner import assemble, run_units
+from curgen.run.units import plan, unit_path, write_unit
+from curgen.studies.experiments import PAPER
 from tests.conftest import replicate
 
 

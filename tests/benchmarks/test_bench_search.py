@@ -8,7 +8,7 @@ task (all 820 curricula of at most 3 sources), against training every curriculum
 from __future__ import annotations
 
 from curgen.config import RunConfig
-from curgen.search import QUICK_SEARCH, all_curricula, build_trie, run_reference, run_trie, study
+from curgen.studies.search import QUICK_SEARCH, all_curricula, build_trie, run_reference, run_trie, study
 from tests.benchmarks.conftest import report_rate
 
 STUDENT = RunConfig().student_for("goal-reward")

@@ -10,11 +10,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from curgen import gridworld as gw
-from curgen import reference
 from curgen.config import RunConfig, StudentConfig
-from curgen.experiments import run_baseline
-from curgen.student import Student
+from curgen.studies.experiments import run_baseline
+from curgen.world import gridworld as gw
+from curgen.world import reference
+from curgen.world.student import Student
 from tests.benchmarks.conftest import report_rate
 
 # Five target tasks of every relation, each from a fresh student: about 33,000 env steps.

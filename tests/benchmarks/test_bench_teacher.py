@@ -1,6 +1,6 @@
 """Benchmarks of the teacher: one DQN update at the paper's batch size, the same update for T teachers stacked
 (`curgen.teachers.stacked`, per teacher and as a ratio to the one-teacher update of the same session), one
-action choice, and CMDP training with units alone and side by side (`curgen.lockstep`).
+action choice, and CMDP training with units alone and side by side (`curgen.teachers.lockstep`).
 
 Run with ``pytest tests/benchmarks/test_bench_teacher.py --benchmark-enable -s``; in the default run they are a
 one-round smoke test. Torch runs on one thread, as in a replication that runs one seed per core.
@@ -195,9 +195,9 @@ def test_bench_one_cmdp_episode(benchmark, one_thread):
 def _interpolations(seeds: int, episodes: int, side_by_side: bool) -> None:
     from dataclasses import replace
 
-    from curgen import lockstep
     from curgen.config import RunConfig
-    from curgen.experiments import run_interpolation
+    from curgen.studies.experiments import run_interpolation
+    from curgen.teachers import lockstep
 
     config = replace(RunConfig(), interpolation_episodes=episodes)
     if side_by_side:
@@ -209,11 +209,11 @@ def _interpolations(seeds: int, episodes: int, side_by_side: bool) -> None:
 
 @pytest.mark.parametrize("side_by_side", [False, True], ids=["alone", "side-by-side"])
 def test_bench_interpolation_of_three_seeds(benchmark, one_thread, side_by_side):
-    """Three seeds' 300-episode interpolation, one after another or side by side (`curgen.lockstep`): the
+    """Three seeds' 300-episode interpolation, one after another or side by side (`curgen.teachers.lockstep`): the
     whole units, student and loop included, pinned to one core as a worker process of a run is."""
     import os
 
-    from curgen.backends import keep_freed_memory
+    from curgen.run.backends import keep_freed_memory
 
     keep_freed_memory()
     cores = os.sched_getaffinity(0)

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from curgen.config import MAX_SEED, StudentConfig
-from curgen.gridworld import N_CELLS, N_MOVES, Task
+from curgen.world.gridworld import N_CELLS, N_MOVES, Task
 
 
 @numba.njit(cache=True, inline="always")
@@ -44,7 +44,7 @@ def _choose(q, s, epsilon):
 
 
 # nogil: the kernel touches only its arguments, so other threads may run meanwhile (replicate.py imports the
-# plotting modules during a run; units side by side in curgen.lockstep interleave without waiting on it).
+# plotting modules during a run; units side by side in curgen.teachers.lockstep interleave without waiting on it).
 @numba.njit(cache=True, nogil=True)
 def _train_kernel(q, successors, terminal, starts, reference, delta, goal_reward, epsilon, alpha, gamma, lam,
                   convergence_episodes, max_steps, trace_horizon, seed):

@@ -1,9 +1,9 @@
 """The blocks of paper.md behind its prose claims: each computes, from the committed CSVs alone, the number or the
 verdict a sentence of the report rests on, so that the sentence stays checked when the results change.
 
-Every block is ``name_table(results) -> str`` (markdown) and is listed in `CLAIM_BLOCKS`; `curgen.report`
-registers them beside its own. Verdicts are `curgen.report.verdict`'s one rule throughout: "holds" when a ratio's 95% CI
-lies wholly below 1 (and, where the claim has one, the crossing comes by `curgen.report.CROSSING_LIMIT`), "does
+Every block is ``name_table(results) -> str`` (markdown) and is listed in `CLAIM_BLOCKS`; `curgen.report.tables`
+registers them beside its own. Verdicts are `curgen.report.tables.verdict`'s one rule throughout: "holds" when a ratio's 95% CI
+lies wholly below 1 (and, where the claim has one, the crossing comes by `curgen.report.tables.CROSSING_LIMIT`), "does
 not hold" when it lies at or above 1, "partly" between. A comparison of two curricula or of two spans of a run is
 judged on the ratio of their two cost ratios (`ratio_of_ratios`), by the same rule.
 """
@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-# curgen.report is imported inside the functions that use it: it may import this module to register the
+# curgen.report.tables is imported inside the functions that use it: it may import this module to register the
 # blocks, and an import at the top would then be circular.
-from curgen import composition
+from curgen.analysis import composition
+from curgen.analysis.stats import LAST, SMOOTHING, bootstrap_ci, last_episodes, moving_average, paired_ratio
 from curgen.config import CMDPConfig
-from curgen.gridworld import RELATIONS
 from curgen.results import load
-from curgen.stats import LAST, SMOOTHING, bootstrap_ci, last_episodes, moving_average, paired_ratio
+from curgen.world.gridworld import RELATIONS
 
 MAX_SOURCES = CMDPConfig().max_sources
 """The cap on sources per curriculum: an exact repeat of one source is this many copies of it."""
@@ -37,7 +37,7 @@ def _read(results: Path, experiment: str) -> pd.DataFrame:
 
 
 def _ratio(r: tuple[float, float, float]) -> str:
-    from curgen import report
+    from curgen.report import tables as report
     return report._ci(r, digits=3)
 
 
@@ -58,7 +58,7 @@ def ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> tuple[float, float,
 
 
 def _verdict(r: tuple[float, float, float], cross: int | None = None, limit: int | None = None) -> str:
-    from curgen import report
+    from curgen.report import tables as report
     return report.verdict(r, cross, limit)
 
 
@@ -169,7 +169,7 @@ def natural_crossing_table(results: Path) -> str:
     """When the natural curriculum's moving average drops below target-only's for good, with its interval, on
     both runs' targets (extrapolation: the test phase, averages restarting there, as Figure 1(c)); the share of
     episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict."""
-    from curgen import report
+    from curgen.report import tables as report
 
     df = _read(results, "natural")
     lines = ["| experiment | reading | seeds | crossing episode [95% CI] | episodes with its moving average below "
@@ -238,7 +238,7 @@ def per_task_table(results: Path) -> str:
     """The natural curriculum on interpolation's targets, by room relation: its ratio to target-only and verdict,
     and the share of distinct targets on which its mean cost over the seeds that ran the target is below the mean
     paired target-only cost."""
-    from curgen import report
+    from curgen.report import tables as report
 
     lines = ["| reading | relation | tasks | runs per task, mean | tasks on which it is cheaper than target-only | "
              "natural / target-only [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
@@ -257,4 +257,4 @@ CLAIM_BLOCKS: dict[str, Callable[[Path], str]] = {
     "per-task": per_task_table,
 }
 """Block name -> function of the results folder giving the block's markdown; the experiments each block reads
-declare it in `curgen.experiments.Experiment.blocks`."""
+declare it in `curgen.studies.experiments.Experiment.blocks`."""

@@ -1,6 +1,6 @@
 """A plain-Python Sarsa(lambda) student: the test oracle for the numba kernel and its speed reference.
 
-It is written independently of `curgen.student` (explicit trace dictionary, multiplicative decay) but
+It is written independently of `curgen.world.student` (explicit trace dictionary, multiplicative decay) but
 implements the same algorithm and consumes the same random stream: NumPy's legacy Mersenne Twister, which
 numba's generator reproduces draw for draw. Never used by the experiments.
 """
@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from curgen.config import StudentConfig
-from curgen.gridworld import Task
-from curgen.student import TrainResult
+from curgen.world.gridworld import Task
+from curgen.world.student import TrainResult
 
 
 def epsilon_greedy(q: np.ndarray, s: int, epsilon: float, rng: np.random.RandomState) -> int:
@@ -29,7 +29,7 @@ def epsilon_greedy(q: np.ndarray, s: int, epsilon: float, rng: np.random.RandomS
 def train(q: np.ndarray, task: Task, config: StudentConfig, seed: int, env=None, env_options=None) -> TrainResult:
     """Train q (float64 (100, 4), updated in place) on ``task`` exactly as `Student.train` does.
 
-    With ``env`` (a `curgen.fourrooms.FourRoomsEnv`) every transition and reward comes from the Gymnasium env,
+    With ``env`` (a `curgen.world.fourrooms.FourRoomsEnv`) every transition and reward comes from the Gymnasium env,
     reset with ``env_options`` and the episode's start, instead of from the task's arrays.
     """
     rng = np.random.RandomState(seed)

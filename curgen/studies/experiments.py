@@ -14,13 +14,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from curgen import gridworld as gw
-from curgen import search, teachers
+from curgen import teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
 from curgen.seeding import student_seed, task_rng
-from curgen.student import Student, TrainResult
+from curgen.studies import search
 from curgen.teachers.base import CurriculumPolicy
+from curgen.world import gridworld as gw
+from curgen.world.student import Student, TrainResult
 
 
 def task_columns(task_id: int) -> dict:
@@ -295,7 +296,7 @@ class Experiment:
     figures: tuple[str, ...] = ()
     """Modules of figures/ drawn from its CSV (each ``main(results_dir, figures_dir)``)."""
     blocks: tuple[str, ...] = ()
-    """Report blocks of paper.md (curgen.report.BLOCKS) that read its CSV."""
+    """Report blocks of paper.md (curgen.report.tables.BLOCKS) that read its CSV."""
     paper: bool = False
     """Part of the default run (the paper's figures); otherwise a study of ``--all``."""
     seeds_field: str | None = "seeds"
@@ -306,9 +307,9 @@ class Experiment:
     sweep: bool = False
     """Runs every goal reward of the sensitivity sweep as its readings, instead of the config's readings."""
     torch: bool = False
-    """Its teachers compute with torch, whose CPU kernel choices the manifest then records (`curgen.machine`)."""
+    """Its teachers compute with torch, whose CPU kernel choices the manifest then records (`curgen.run.machine`)."""
     lockstep: bool = False
-    """Its units of one reading may run side by side in one process (`curgen.lockstep`), their DQN teachers'
+    """Its units of one reading may run side by side in one process (`curgen.teachers.lockstep`), their DQN teachers'
     gradient steps batched: set where the paper's DQN or a variant of it does most of the work."""
 
     def seeds(self, config: RunConfig) -> range:

@@ -1,11 +1,11 @@
 """Does a rerun agree with the committed results? Per claim, the statistics of two runs side by side.
 
     python -m curgen.report --compare DIR          # DIR from `python replicate.py --out DIR`, against results/
-    python -m curgen.compare DIR --reference REF   # against another run
+    python -m curgen.report.compare DIR --reference REF   # against another run
 
 A rerun on the same CPU type and build gives byte-identical CSVs; on another CPU the teacher's runs leave
 the reference ones after some episodes (paper.md, "What is reproducible where"), so what can be checked
-there is whether the two runs tell the same story: the claims of `curgen.report.claims_table`
+there is whether the two runs tell the same story: the claims of `curgen.report.tables.claims_table`
 (interpolation and extrapolation, per reading), each by its crossing episode and its last-500 ratio.
 
 Rule: two runs agree on a measure when their 95% intervals overlap. For the ratio the interval is
@@ -28,9 +28,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.report import REPO, _ci, _crossing_text, _curriculum, crossing
+from curgen.analysis.stats import last_episodes, paired_ratio
+from curgen.report.tables import REPO, _ci, _crossing_text, _curriculum, crossing
 from curgen.results import ResultsError, csv_path
-from curgen.stats import last_episodes, paired_ratio
 
 CLAIMS = ("interpolation", "extrapolation")
 NEVER_SHARE = 0.025
@@ -128,7 +128,7 @@ def compare(reference_results: Path, other_results: Path, labels: tuple[str, str
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m curgen.compare",
+    parser = argparse.ArgumentParser(prog="python -m curgen.report.compare",
                                      description="Check a run's claims against a reference run's.")
     parser.add_argument("other", type=Path, metavar="DIR", help="the run to check: its results folder or --out folder")
     parser.add_argument("--reference", type=Path, default=REPO / "results",
@@ -137,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         table, all_agree = _compare(results_folder(args.reference), results_folder(args.other))
     except (ResultsError, ValueError) as error:
-        print(f"curgen.compare: error: {error}", file=sys.stderr)
+        print(f"curgen.report.compare: error: {error}", file=sys.stderr)
         return 2
     print(table)
     return 0 if all_agree else 1

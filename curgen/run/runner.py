@@ -1,7 +1,7 @@
 """Runs a plan of units and assembles the experiments' CSVs; resumes where an interrupted run stopped.
 
-The jobs around it live in their own modules: `curgen.units` (the plan, unit keys, integrity of unit files),
-`curgen.backends` (this process, local worker processes, Dask) and `curgen.provenance` (the manifest).
+The jobs around it live in their own modules: `curgen.run.units` (the plan, unit keys, integrity of unit files),
+`curgen.run.backends` (this process, local worker processes, Dask) and `curgen.run.provenance` (the manifest).
 
 - A unit's CSV is written atomically under ``results/units/``, named by its key; a rerun skips a unit whose file
   is there and valid, and ``fresh`` ignores what is there.
@@ -18,11 +18,11 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from curgen import backends
 from curgen.config import RunConfig
-from curgen.provenance import RunSummary, utc_now
 from curgen.results import ResultsError, csv_path, gzip_bytes, write_atomic
-from curgen.units import Unit, check_unit, remove_stale_temporaries, unit_path, write_unit
+from curgen.run import backends
+from curgen.run.provenance import RunSummary, utc_now
+from curgen.run.units import Unit, check_unit, remove_stale_temporaries, unit_path, write_unit
 
 
 def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: int, fresh: bool = False,

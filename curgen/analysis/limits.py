@@ -4,7 +4,7 @@ that saving a teacher attains.
 
 Every number is a stage-2 number: measured on seeds that took no part in selecting the curricula. A ratio is the
 mean over stage-2 seeds of each seed's mean curriculum cost over the mean of its mean paired target-only cost,
-with a 95% percentile bootstrap over seeds (`curgen.stats`). Means over tasks are weighted: a task weighs its
+with a 95% percentile bootstrap over seeds (`curgen.analysis.stats`). Means over tasks are weighted: a task weighs its
 (start room, goal room) pair's number of tasks (600 same-room, 625 otherwise) over the pair's sampled tasks, so
 each relation weighs its share of the 9900 tasks (same 2400, adjacent 5000, diagonal 2500) although the sample
 holds equally many tasks of each, and the test pair (top-left to bottom-right) weighs 625 of the diagonal 2500.
@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.analysis.stats import bootstrap_means
 from curgen.results import load as results_load
-from curgen.stats import bootstrap_means
 
 SCOPES: dict[str, str] = {"same": "same rooms (2400)", "adjacent": "adjacent rooms (5000)",
                           "diagonal": "diagonal rooms (2500)", "all": "all 9900", "test": "test, TL>BR (625)"}

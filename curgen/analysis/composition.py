@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen import gridworld as gw
 from curgen import results
+from curgen.analysis.stats import LAST
 from curgen.config import CMDPConfig
-from curgen.stats import LAST
+from curgen.world import gridworld as gw
 
 KINDS = ("on path", "off path", "dynamic", "target")
 """The kinds of task in a curriculum, relative to the episode's target; a kind's code is its index here."""

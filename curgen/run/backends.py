@@ -21,17 +21,18 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 
 from curgen.config import RunConfig
 from curgen.results import ResultsError, to_csv_bytes
-from curgen.units import Unit, batches, schema_of, unit_key
+from curgen.run.units import Unit, batches, schema_of, unit_key
 
 Finish = Callable[[Unit, bytes], None]
 
 
 def compute(batch: tuple[Unit, ...], config: RunConfig) -> list[tuple[Unit, bytes]]:
-    """CSV bytes of each unit of a batch (`curgen.units.batches`; runs in a worker process, local or on a
-    cluster): one unit alone, or several side by side (`curgen.lockstep.run`), which gives the same bytes."""
-    from curgen import lockstep, teachers
-    from curgen.experiments import EXPERIMENTS
+    """CSV bytes of each unit of a batch (`curgen.run.units.batches`; runs in a worker process, local or on a
+    cluster): one unit alone, or several side by side (`curgen.teachers.lockstep.run`), which gives the same bytes."""
+    from curgen import teachers
     from curgen.results import conform, stored
+    from curgen.studies.experiments import EXPERIMENTS
+    from curgen.teachers import lockstep
 
     teachers.resolve(config.policy)  # a user's teacher file is loaded in every worker that runs it
     experiment = EXPERIMENTS[batch[0].experiment]
@@ -80,7 +81,7 @@ def keep_freed_memory() -> bool:
 
     Why: by default, a freed block above the (dynamic) mmap threshold is unmapped and the top of a heap above
     the trim threshold is returned, and touching that memory again costs a page fault per 4 KiB. The stacked
-    tensors of ten teachers (1-2 MB each, `curgen.lockstep`) crossed those thresholds on every gradient step:
+    tensors of ten teachers (1-2 MB each, `curgen.teachers.lockstep`) crossed those thresholds on every gradient step:
     a 400-episode interpolation on 2 workers took 11 million page faults and 20 s of system time, against
     0.2 million and 1.7 s with these settings (issue 14)."""
     try:
@@ -95,7 +96,7 @@ def keep_freed_memory() -> bool:
 def _start_worker(parent: int, started, workers: int) -> None:
     """Worker initializer: `_end_with_parent`, then, when there are no more workers than usable cores, pin
     this worker to a core of its own (the i-th started takes the i-th core). Pinned, the threads of units run
-    side by side (`curgen.lockstep`) stay on one core and keep its caches warm: unpinned, the scheduler moves
+    side by side (`curgen.teachers.lockstep`) stay on one core and keep its caches warm: unpinned, the scheduler moves
     them between cores and a batched gradient step took 45% longer (issue 14)."""
     _end_with_parent(parent)
     keep_freed_memory()

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from curgen import gridworld as gw
+from curgen.world import gridworld as gw
 
 
 def task_from_options(options: dict, deltas: tuple[int, int, int] = gw.DELTA) -> gw.Task:

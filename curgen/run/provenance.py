@@ -1,7 +1,7 @@
 """Provenance of a run: results/manifest.json records, per experiment, the command, git commit and whether the
 tree was dirty, the code version, package versions, the resolved config, the seeds, each unit's key, start and
 end times, the backend and the machine: its CPU model and the instruction-set choices of torch, MKL and LLVM
-(`curgen.machine`), on which the teacher's numbers depend bit for bit."""
+(`curgen.run.machine`), on which the teacher's numbers depend bit for bit."""
 
 from __future__ import annotations
 
@@ -14,12 +14,12 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from curgen.config import RunConfig
-from curgen.experiments import EXPERIMENTS
-from curgen.machine import machine_info
 from curgen.results import write_atomic
-from curgen.units import Unit, code_version, unit_key
+from curgen.run.machine import machine_info
+from curgen.run.units import Unit, code_version, unit_key
+from curgen.studies.experiments import EXPERIMENTS
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 @dataclass

@@ -21,7 +21,7 @@ which never took part in a selection. Only stage-2 numbers measure a curriculum.
 
 Seeds. The k-th task of a curriculum (k = 0 its first source, or the target if it has none) for target task id
 t under study seed s trains with ``student_seed(s, t, k)``: the CMDP's rule with the task id as the episode. So
-the empty curriculum on seed s costs exactly what `curgen.experiments.run_baseline` records for task t and seed
+the empty curriculum on seed s costs exactly what `curgen.studies.experiments.run_baseline` records for task t and seed
 s, every curriculum is paired with target-only on the same student seed, and a prefix's trainings do not depend
 on what follows it, which makes prefix sharing exact: the numba driver `_trie_kernel` trains each distinct
 prefix once and copies the student's Q-table (400 float64) before each continuation.
@@ -45,13 +45,13 @@ import numba
 import numpy as np
 import pandas as pd
 
-from curgen import gridworld as gw
 from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET
 from curgen.config import QUICK_SEARCH, RunConfig, SearchConfig, StudentConfig
 from curgen.results import SCHEMAS, conform, to_csv_bytes, write_atomic
 from curgen.seeding import student_seed
-from curgen.student import Student, _train_kernel
 from curgen.teachers.fixed import natural_actions
+from curgen.world import gridworld as gw
+from curgen.world.student import Student, _train_kernel
 
 SEARCH_SCHEMA: dict[str, str] = SCHEMAS["search"]
 """Columns of search.csv, one row per
@@ -608,7 +608,7 @@ def main(argv: list[str] | None = None) -> int:
     readings = args.readings.split(",")
     unknown = [r for r in readings if r not in READINGS]
     if unknown:
-        print(f"curgen.search: error: readings {unknown} are unknown: choose from {list(READINGS)}", file=sys.stderr)
+        print(f"curgen.studies.search: error: readings {unknown} are unknown: choose from {list(READINGS)}", file=sys.stderr)
         return 2
     search = QUICK_SEARCH if args.quick else SearchConfig()
     frames = []

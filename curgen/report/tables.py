@@ -20,13 +20,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen import limits
-from curgen.claims import CLAIM_BLOCKS
-from curgen.config import StudentConfig
-from curgen.gridworld import RELATIONS
-from curgen.limits import long_table, search_table
-from curgen.results import ResultsError, csv_path, load, write_atomic
-from curgen.stats import (
+from curgen.analysis import limits
+from curgen.analysis.limits import long_table, search_table
+from curgen.analysis.stats import (
     LAST,
     Crossing,
     Interval,
@@ -36,9 +32,13 @@ from curgen.stats import (
     sweep_parts,
     verdict,
 )
-from curgen.stats import crossing as crossing_of
+from curgen.analysis.stats import crossing as crossing_of
+from curgen.config import StudentConfig
+from curgen.report.claims import CLAIM_BLOCKS
+from curgen.results import ResultsError, csv_path, load, write_atomic
+from curgen.world.gridworld import RELATIONS
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
 
@@ -89,7 +89,7 @@ def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
 
 
 def crossing(df: pd.DataFrame) -> Crossing:
-    """`curgen.stats.crossing` of a run's rows (one reading, one curriculum): the episode from which its
+    """`curgen.analysis.stats.crossing` of a run's rows (one reading, one curriculum): the episode from which its
     smoothed cost stays below the paired target-only cost. Episode numbers are the CSV's."""
     return crossing_of(_matrix(df, "cost"), _matrix(df, "baseline_cost"), np.sort(df["episode"].unique()))
 
@@ -167,7 +167,7 @@ def curricula_table(results: Path, top: int = 3) -> str:
 
 def _limits(results: Path) -> dict[tuple[str, str], Interval]:
     """(reading, scope) -> the rooms-only limit of the search study with its interval: the lowest ratio to
-    target-only a teacher that knows only the target's rooms could reach (`curgen.limits`), over every task
+    target-only a teacher that knows only the target's rooms could reach (`curgen.analysis.limits`), over every task
     ('all') or on the test pair ('test'). Empty when results holds no search study."""
     if not csv_path(results, "search").exists():
         return {}
@@ -307,8 +307,8 @@ def sensitivity_table(results: Path) -> str:
 
 def composition_table(results: Path) -> str:
     """What each curriculum is made of on interpolation, by reading and room relation: curriculum length and
-    target-first share early and late in training, and the late sources by kind (curgen.composition)."""
-    from curgen import composition
+    target-first share early and late in training, and the late sources by kind (curgen.analysis.composition)."""
+    from curgen.analysis import composition
 
     table = composition.summary(composition.load(results)).set_index(["reading", "teacher", "relation", "span"])
     lines = [f"| reading | curriculum | relation | mean sources, first {composition.EARLY} \u2192 last "
@@ -368,9 +368,9 @@ kept so that what is reproducible across CPU types is a number of this report, n
 
 
 def cross_cpu_table(results: Path) -> str:
-    """`curgen.compare.compare` of the main runs against the same runs made on another CPU type (results/epyc):
+    """`curgen.report.compare.compare` of the main runs against the same runs made on another CPU type (results/epyc):
     per claim and reading, both runs' crossing and ratio with their intervals, and whether they agree."""
-    from curgen.compare import compare
+    from curgen.report.compare import compare
 
     def cpu(folder: Path) -> str:
         entry = json.loads((Path(folder) / "manifest.json").read_text())["experiments"]["interpolation"]
@@ -473,8 +473,8 @@ is declared with the experiments (`sources`)."""
 
 def sources(name: str) -> tuple[str, ...]:
     """The experiments whose CSVs block ``name`` reads, in run order: those that list it in their
-    `curgen.experiments.Experiment.blocks`."""
-    from curgen.experiments import EXPERIMENTS
+    `curgen.studies.experiments.Experiment.blocks`."""
+    from curgen.studies.experiments import EXPERIMENTS
 
     return tuple(e.name for e in EXPERIMENTS.values() if name in e.blocks)
 
@@ -527,12 +527,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--results", type=Path, default=REPO / "results", help="folder of the CSVs")
     parser.add_argument("--write", type=Path, metavar="MARKDOWN", help="rewrite the blocks of this file in place")
     parser.add_argument("--compare", type=Path, metavar="DIR",
-                        help="check the claims of the run in DIR against --results' (curgen.compare); exit 1 if not")
+                        help="check the claims of the run in DIR against --results' (curgen.report.compare); exit 1 if not")
     args = parser.parse_args(argv)
     if args.compare:
         if args.write or args.names:
             parser.error("--compare cannot be combined with --write or block names")
-        from curgen.compare import main as compare_main
+        from curgen.report.compare import main as compare_main
 
         return compare_main([str(args.compare), "--reference", str(args.results)])
     try:

@@ -19,10 +19,10 @@ from functools import cache
 from pathlib import Path
 
 from curgen.config import RunConfig
-from curgen.experiments import EXPERIMENTS
 from curgen.results import SCHEMAS, stored, write_atomic
+from curgen.studies.experiments import EXPERIMENTS
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]
 
 
 @dataclass(frozen=True, order=True)
@@ -54,7 +54,7 @@ few, the stacked tensors no longer fit the caches, and each added unit costs 16 
 
 def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Unit, ...]]:
     """``todo`` cut into what one worker computes at a time: the units of one (experiment, reading) of a
-    `curgen.experiments.Experiment.lockstep` experiment together (`curgen.lockstep.run`), in as few batches of
+    `curgen.studies.experiments.Experiment.lockstep` experiment together (`curgen.teachers.lockstep.run`), in as few batches of
     consecutive seeds as keep ``workers`` busy and none above MAX_LOCKSTEP; every other unit alone. Batches
     side by side first (they are the long ones), each in plan order. A user's teacher file never runs side by
     side: nothing promises that its code is safe in threads."""

@@ -1,0 +1,5 @@
+import sys
+
+from curgen.report.tables import main
+
+sys.exit(main())
