@@ -41,16 +41,17 @@ import numpy as np
 from curgen.config import READINGS, CMDPConfig, StudentConfig
 from curgen.seeding import student_seed, task_rng
 from curgen.world import gridworld as gw
+from curgen.world.gridworld import resolve_task
 from curgen.world.student import Student
 
 if TYPE_CHECKING:
     from curgen.teachers.base import CurriculumPolicy
 
 N_STATIC = len(gw.STATIC_SOURCES)
-DYNAMIC = N_STATIC
-TARGET = N_STATIC + 1
-N_ACTIONS = N_STATIC + 2
-"""CMDP actions: the static sources, the dynamic source, the target."""
+DYNAMIC = gw.DYNAMIC
+TARGET = gw.TARGET
+N_ACTIONS = gw.N_TASK_KINDS
+"""CMDP actions: the static sources, the dynamic source, the target (the world's tasks, in its order)."""
 Q_DIM = gw.N_CELLS * gw.N_MOVES
 """Q-table features of an observation: 100 cells x 4 student moves."""
 TASK_DIM = 4
@@ -58,17 +59,6 @@ TASK_DIM = 4
 OBS_DIM = Q_DIM + TASK_DIM
 ACTION_NAMES = gw.TASK_NAMES
 """Readable label of each CMDP action, e.g. 'S(TL>TR)', 'D', 'T'."""
-
-
-def resolve_task(task) -> int:
-    """A target task id from an id or a (start, goal) pair of cells."""
-    if isinstance(task, int | np.integer) and not isinstance(task, bool):
-        if not 0 <= task < len(gw.TASKS):
-            raise ValueError(f"task {task!r} is out of range: a task id must lie in 0..{len(gw.TASKS) - 1}")
-        return int(task)
-    if isinstance(task, Sequence | np.ndarray) and len(task) == 2:
-        return gw.task_id(int(task[0]), int(task[1]))
-    raise ValueError(f"task {task!r} is not allowed: give a task id or a (start, goal) pair of cells")
 
 
 class CurriculumEnv(gym.Env):

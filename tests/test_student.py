@@ -117,7 +117,7 @@ def test_start_next_to_goal_learns_the_direct_move():
 
 def test_eq2_equality_counts_as_converged():
     """Gap = 1 - 1 = 0 each episode with delta 0: '<=' converges after exactly 5 episodes."""
-    assert Student().train(one_cell_task(1, 0), 0).episodes == 5
+    assert Student(StudentConfig()).train(one_cell_task(1, 0), 0).episodes == 5
 
 
 def test_eq2_gap_above_delta_never_converges():
@@ -127,7 +127,7 @@ def test_eq2_gap_above_delta_never_converges():
 
 
 def test_eq2_gap_equal_to_delta_converges():
-    assert Student().train(one_cell_task(0, 1), 0).episodes == 5
+    assert Student(StudentConfig()).train(one_cell_task(0, 1), 0).episodes == 5
 
 
 def test_eq2_averages_the_last_convergence_episodes():
@@ -141,7 +141,7 @@ def test_cap_mid_episode():
 
 def test_same_seed_same_result_other_seed_differs():
     task = gw.target_task(12, 87)
-    a, b, c = Student(), Student(), Student()
+    a, b, c = Student(StudentConfig()), Student(StudentConfig()), Student(StudentConfig())
     a_result = a.train(task, 5)
     assert a_result == b.train(task, 5)
     assert np.array_equal(a.q, b.q)
@@ -176,4 +176,4 @@ def test_bad_config(field, value, message):
 @pytest.mark.parametrize("seed", [-1, 2**32, 1.5])
 def test_bad_seed(seed):
     with pytest.raises(ValueError, match="student seed"):
-        Student().train(gw.target_task(0, 1), seed)
+        Student(StudentConfig()).train(gw.target_task(0, 1), seed)

@@ -1,11 +1,8 @@
 """The target's frame: the symmetries of the four-room world, used by teachers to see a target and the
 sources relative to it.
 
-The world (`curgen.world.gridworld`) is invariant under the 8 symmetries of the square (the dihedral group D4):
-the 10x10 grid, the room split and the doors in the middle of each shared edge all map onto themselves. A
-symmetry maps rooms to rooms, so it maps each static source S(a>b) to the static source S(g(a)>g(b)); it
-leaves the dynamic source and the target as they are (both are defined by the target). Under a symmetry the
-student's cost is the same in distribution (its ties and exploration draws are uniform over actions).
+The world is invariant under the 8 symmetries of the square (`curgen.world.symmetry`, the one implementation
+of them, which says what each does to cells, rooms, moves and the tasks a curriculum trains).
 
 `frame_of(task)` picks, for a target, the symmetry that carries it to its *canonical* orientation: the start
 room to TL, and the goal room to TL (same room), TR (adjacent) or BR (diagonal). Where two symmetries do that
@@ -21,43 +18,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from curgen.cmdp import DYNAMIC, N_ACTIONS, TARGET  # noqa: F401  (the frame's actions are the CMDP's)
 from curgen.world import gridworld as gw
+from curgen.world.gridworld import DYNAMIC, N_TASK_KINDS, TARGET  # noqa: F401  (the frame's actions are the CMDP's)
+from curgen.world.symmetry import (  # noqa: F401  (the frame's maps are the world's symmetries)
+    ACTION_MAP,
+    CELL_MAP,
+    INVERSE_ACTION_MAP,
+    N_SYMMETRIES,
+    Q_PERMUTATION,
+    ROOM_MAP,
+)
+from curgen.world.symmetry import MOVE_MAP as STUDENT_ACTION_MAP  # noqa: F401
 
+N_ACTIONS = N_TASK_KINDS
 RELATION_INDEX = {name: i for i, name in enumerate(gw.RELATIONS)}
 CANONICAL_GOAL_ROOM = (0, 1, 3)
 """Goal room of a canonical target for each relation (index of gw.RELATIONS): TL, TR, BR; start room TL."""
-
-
-def _transform(g: int, x: int, y: int) -> tuple[int, int]:
-    """Symmetry g (0..7) of the square applied to cell (x, y): bit 2 transposes, bit 0 mirrors x, bit 1 y."""
-    last = gw.SIZE - 1
-    if g & 4:
-        x, y = y, x
-    if g & 1:
-        x = last - x
-    if g & 2:
-        y = last - y
-    return x, y
-
-
-def _cell_maps() -> np.ndarray:
-    maps = np.empty((8, gw.N_CELLS), dtype=np.int64)
-    for g in range(8):
-        for c in range(gw.N_CELLS):
-            maps[g, c] = gw.cell(*_transform(g, *gw.coords(c)))
-    return maps
-
-
-CELL_MAP = _cell_maps()
-"""int64 (8, 100): CELL_MAP[g, c] is the image of cell c under symmetry g."""
-ROOM_MAP = np.array([[gw.ROOM_OF[CELL_MAP[g, gw.room_cells(r)[0]]] for r in range(4)] for g in range(8)])
-"""int64 (8, 4): ROOM_MAP[g, r] is the image of room r under symmetry g."""
-ACTION_MAP = np.array([[gw.STATIC_SOURCES.index((int(ROOM_MAP[g, a]), int(ROOM_MAP[g, b])))
-                        for a, b in gw.STATIC_SOURCES] + [DYNAMIC, TARGET] for g in range(8)])
-"""int64 (8, 10): ACTION_MAP[g, a] is the CMDP action that symmetry g maps action a to."""
-INVERSE_ACTION_MAP = np.argsort(ACTION_MAP, axis=1)
-"""int64 (8, 10): the inverse permutation of each row of ACTION_MAP."""
 
 
 def _frames() -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +42,7 @@ def _frames() -> tuple[np.ndarray, np.ndarray]:
     for task, (start, goal) in enumerate(gw.TASKS):
         rel = RELATION_INDEX[gw.relation(int(start), int(goal))]
         best = None
-        for g in range(8):
+        for g in range(N_SYMMETRIES):
             s, t = CELL_MAP[g, start], CELL_MAP[g, goal]
             if gw.ROOM_OF[s] != 0 or gw.ROOM_OF[t] != CANONICAL_GOAL_ROOM[rel]:
                 continue
@@ -107,26 +83,6 @@ def canonical_cells(task: int) -> tuple[int, int]:
     start, goal = gw.TASKS[task]
     g = TASK_FRAME[task]
     return int(CELL_MAP[g, start]), int(CELL_MAP[g, goal])
-
-
-def _student_action_maps() -> np.ndarray:
-    maps = np.empty((8, gw.N_MOVES), dtype=np.int64)
-    for g in range(8):
-        for a, (dx, dy) in enumerate(gw.MOVES):
-            # The image of a move is the difference of the images of its two ends (away from the border).
-            x0, y0 = _transform(g, 4, 4)
-            x1, y1 = _transform(g, 4 + dx, 4 + dy)
-            maps[g, a] = gw.MOVES.index((x1 - x0, y1 - y0))
-    return maps
-
-
-STUDENT_ACTION_MAP = _student_action_maps()
-"""int64 (8, 4): STUDENT_ACTION_MAP[g, a] is the student action (up, down, left, right) that symmetry g maps
-move a to."""
-Q_PERMUTATION = np.array([np.argsort((CELL_MAP[g][:, None] * gw.N_MOVES + STUDENT_ACTION_MAP[g][None, :])
-                                     .reshape(-1)) for g in range(8)])
-"""int64 (8, 400): a Q-table flattened cell-major, ``q``, seen in frame g is ``q[Q_PERMUTATION[g]]``: entry
-(g(c), g(a)) of the result is entry (c, a) of ``q``."""
 
 
 def canonical_q(task: int, q: np.ndarray) -> np.ndarray:

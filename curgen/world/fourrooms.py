@@ -19,19 +19,17 @@ from curgen.world import gridworld as gw
 
 def task_from_options(options: dict, deltas: tuple[int, int, int] = gw.DELTA) -> gw.Task:
     """The `gridworld.Task` that FourRoomsEnv.reset's options describe."""
-    from curgen.cmdp import DYNAMIC, resolve_task
-
     unknown = set(options) - {"task", "source", "goal", "start"}
     if unknown:
         raise ValueError(f"reset options {sorted(unknown)} are unknown: use task, source, goal, start")
     if "source" in options:
         source = options["source"]
-        if source == DYNAMIC:
+        if source == gw.DYNAMIC:
             if "goal" not in options:
                 raise ValueError("source 8 (the dynamic source) needs a 'goal' cell")
             return gw.dynamic_source(int(options["goal"]), deltas)
         return gw.static_source(source, deltas)
-    start, goal = (int(c) for c in gw.TASKS[resolve_task(options.get("task", 0))])
+    start, goal = (int(c) for c in gw.TASKS[gw.resolve_task(options.get("task", 0))])
     return gw.target_task(start, goal, deltas)
 
 

@@ -10,6 +10,7 @@ A task, whatever its kind, is the same five arrays (`Task`), which is all the st
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 
@@ -141,6 +142,14 @@ def _is_open_door(a: int, b: int, open_doors: frozenset[frozenset[int]]) -> bool
     return False
 
 
+DYNAMIC = len(STATIC_SOURCES)
+"""Index of the dynamic source among the tasks a curriculum trains (the CMDP's action 8)."""
+TARGET = DYNAMIC + 1
+"""Index of the target task among them (the CMDP's action 9): training it ends a curriculum."""
+N_SOURCES = DYNAMIC + 1
+"""Source tasks a curriculum draws from: the 8 static sources and the dynamic source (indices 0..8)."""
+N_TASK_KINDS = TARGET + 1
+"""Every task a curriculum can train: the sources and the target (the CMDP's 10 actions)."""
 SOURCE_NAMES: tuple[str, ...] = tuple(f"S({ROOM_NAMES[a]}>{ROOM_NAMES[b]})" for a, b in STATIC_SOURCES)
 """Name of each static source, in STATIC_SOURCES order, e.g. 'S(TL>TR)'."""
 TASK_NAMES: tuple[str, ...] = (*SOURCE_NAMES, "D", "T")
@@ -258,8 +267,55 @@ def task_id(start: int, goal: int) -> int:
     return start * (N_CELLS - 1) + (goal if goal < start else goal - 1)
 
 
+ROOM_PAIRS: tuple[tuple[int, int], ...] = tuple((a, b) for a in range(4) for b in range(4))
+"""Every (start room, goal room) of a target task, start-major: 4 same-room, 8 adjacent and 4 diagonal pairs."""
+TEST_PAIR = (0, 3)
+"""The rooms of the extrapolation test set: start in the top-left room, goal in the bottom-right room (paper)."""
+
+
+def pair_name(pair: tuple[int, int]) -> str:
+    """A room pair as the results write it: 'TL>BR' for (0, 3)."""
+    return f"{ROOM_NAMES[pair[0]]}>{ROOM_NAMES[pair[1]]}"
+
+
+def pair_relation(pair: tuple[int, int]) -> str:
+    """Room relation of a (start room, goal room) pair: one of RELATIONS."""
+    return RELATIONS[room_distance(*pair)]
+
+
+@cache
+def pair_tasks(pair: tuple[int, int]) -> np.ndarray:
+    """Ids of every target task from room pair[0] to room pair[1], ascending, read-only int64: (600,) within one
+    room (a start never equals its goal), (625,) between two."""
+    rooms = ROOM_OF[TASKS]
+    ids = np.flatnonzero((rooms[:, 0] == pair[0]) & (rooms[:, 1] == pair[1]))
+    ids.flags.writeable = False
+    return ids
+
+
+def pair_population(pair: tuple[int, int] | str) -> int:
+    """Target tasks of a room pair, given as rooms or by its `pair_name`: 600 within one room, 625 between two."""
+    if isinstance(pair, str):
+        names = {pair_name(p): p for p in ROOM_PAIRS}
+        if pair not in names:
+            raise ValueError(f"room pair {pair!r} is unknown: choose from {list(names)}")
+        pair = names[pair]
+    return len(pair_tasks(tuple(pair)))
+
+
+def resolve_task(task) -> int:
+    """A target task id from an id or a (start, goal) pair of cells."""
+    if isinstance(task, int | np.integer) and not isinstance(task, bool):
+        if not 0 <= task < len(TASKS):
+            raise ValueError(f"task {task!r} is out of range: a task id must lie in 0..{len(TASKS) - 1}")
+        return int(task)
+    if isinstance(task, Sequence | np.ndarray) and len(task) == 2:
+        return task_id(int(task[0]), int(task[1]))
+    raise ValueError(f"task {task!r} is not allowed: give a task id or a (start, goal) pair of cells")
+
+
 def split() -> tuple[np.ndarray, np.ndarray]:
     """Task ids of the extrapolation split: (train (9275,), test (625,)), each ascending int64. The test set
-    is every task that starts in the top-left room and ends in the bottom-right room (paper)."""
-    test = (ROOM_OF[TASKS[:, 0]] == 0) & (ROOM_OF[TASKS[:, 1]] == 3)
+    is every task of TEST_PAIR: it starts in the top-left room and ends in the bottom-right room (paper)."""
+    test = (ROOM_OF[TASKS[:, 0]] == TEST_PAIR[0]) & (ROOM_OF[TASKS[:, 1]] == TEST_PAIR[1])
     return np.flatnonzero(~test), np.flatnonzero(test)

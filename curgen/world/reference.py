@@ -7,11 +7,15 @@ numba's generator reproduces draw for draw. Never used by the experiments.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from curgen.config import StudentConfig
 from curgen.world.gridworld import Task
 from curgen.world.student import TrainResult
+
+if TYPE_CHECKING:  # the configs sit above the world; the reference reads the student settings' fields
+    from curgen.config import StudentConfig
 
 
 def epsilon_greedy(q: np.ndarray, s: int, epsilon: float, rng: np.random.RandomState) -> int:

@@ -7,12 +7,16 @@ The Q-table carries from task to task (value-function transfer): `Student.train`
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
-from curgen.config import MAX_SEED, StudentConfig
 from curgen.world.gridworld import N_CELLS, N_MOVES, Task
+from curgen.world.rng import MAX_SEED
+
+if TYPE_CHECKING:  # the student reads its settings' fields; the configs sit above the world
+    from curgen.config import StudentConfig
 
 
 @numba.njit(cache=True, inline="always")
@@ -145,8 +149,8 @@ class TrainResult:
 class Student:
     """A Sarsa(lambda) student whose Q-table (float64 (100, 4), cell-major) carries across tasks."""
 
-    def __init__(self, config: StudentConfig | None = None):
-        self.config = config if config is not None else StudentConfig()
+    def __init__(self, config: StudentConfig):
+        self.config = config
         self.q = np.zeros((N_CELLS, N_MOVES), dtype=np.float64)
 
     def train(self, task: Task, seed: int) -> TrainResult:
