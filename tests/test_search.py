@@ -1,6 +1,6 @@
-"""The curriculum search (issue 12): the empty curriculum is the baseline, the search's stage-1 table equals a
-plain loop over curricula, prefix sharing equals training from scratch, the stage-2 seeds never selected, the
-square's symmetries map the world onto itself, and the report's arithmetic by hand. Tiny sizes: seconds."""
+"""The curriculum search: the empty curriculum is the baseline, the search's stage-1 table equals a
+plain loop over curricula, prefix sharing equals training from scratch, the stage-2 seeds never selected, and
+the report's arithmetic by hand. Tiny sizes: seconds."""
 
 from __future__ import annotations
 
@@ -12,36 +12,26 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.config import RunConfig, StudentConfig
+from curgen.config import QUICK_SEARCH, RunConfig, SearchConfig, StudentConfig
 from curgen.results import SCHEMAS, csv_path, read_csv, write_csv
 from curgen.seeding import student_seed
 from curgen.studies import search
 from curgen.studies.experiments import run_baseline, target_only
 from curgen.studies.search import (
-    QUICK_SEARCH,
-    ROOM_PAIRS,
     STRATA,
-    SYMMETRIES,
-    TEST_PAIR,
-    SearchConfig,
     all_curricula,
     build_trie,
     curriculum_name,
     expected_rows,
-    map_action,
-    map_cell,
-    map_curriculum,
-    map_move,
-    map_room,
     run_reference,
     run_search,
     run_trie,
     sample_tasks,
-    symmetries_between,
 )
 from curgen.teachers.fixed import natural_actions
 from curgen.world import gridworld as gw
-from curgen.world.gridworld import room_path
+from curgen.world import symmetry
+from curgen.world.gridworld import ROOM_PAIRS, TEST_PAIR
 from curgen.world.student import Student
 
 TINY = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0, 1), stage2_seeds=(1000, 1001, 1002),
@@ -237,66 +227,7 @@ def test_sample_is_stratified_by_room_pair_and_nested():
 def test_strata_cover_the_9900_tasks():
     pairs = [p for stratum in STRATA.values() for p in stratum]
     assert sorted(pairs) == sorted(ROOM_PAIRS)
-    assert sum(len(search.pair_tasks(p)) for p in ROOM_PAIRS) == 9900
-
-
-# --- the square's symmetries ---
-
-def test_symmetries_are_bijections_and_a_group():
-    assert len({tuple(map_cell(g, c) for c in range(100)) for g in SYMMETRIES}) == 8
-    for g in SYMMETRIES:
-        assert sorted(map_cell(g, c) for c in range(100)) == list(range(100))
-        assert sorted(map_room(g, r) for r in range(4)) == [0, 1, 2, 3]
-        assert sorted(map_action(g, a) for a in range(10)) == list(range(10))
-        assert sorted(map_move(g, a) for a in range(4)) == [0, 1, 2, 3]
-        h = search.inverse(g)
-        assert all(map_cell(h, map_cell(g, c)) == c for c in range(100))
-        for c in range(100):
-            assert gw.room_of(map_cell(g, c)) == map_room(g, gw.room_of(c))
-        for other in SYMMETRIES:  # closed under composition
-            image = [map_cell(other, map_cell(g, c)) for c in range(100)]
-            assert any(image == [map_cell(k, c) for c in range(100)] for k in SYMMETRIES)
-
-
-def test_every_task_maps_onto_its_image():
-    for g in SYMMETRIES:
-        for action in range(8):
-            task, image = gw.static_source(action), gw.static_source(map_action(g, action))
-            for c in range(100):
-                for a in range(4):
-                    assert map_cell(g, int(task.successors[c, a])) == image.successors[map_cell(g, c), map_move(g, a)]
-                assert image.terminal[map_cell(g, c)] == task.terminal[c]
-                assert image.reference[map_cell(g, c)] == task.reference[c]
-            assert sorted(map_cell(g, int(c)) for c in task.starts) == sorted(image.starts.tolist())
-        for c in range(100):
-            for a in range(4):
-                assert map_cell(g, int(gw.SUCCESSORS[c, a])) == gw.SUCCESSORS[map_cell(g, c), map_move(g, a)]
-
-
-def test_symmetry_maps_natural_curricula_onto_natural_curricula_where_the_path_is_unique():
-    for g in SYMMETRIES:
-        for a, b in ROOM_PAIRS:
-            if search.pair_relation((a, b)) == "diagonal":
-                continue  # two shortest room paths: natural_actions breaks the tie, a symmetry need not
-            task = int(search.pair_tasks((a, b))[0])
-            image = gw.task_id(map_cell(g, int(gw.TASKS[task, 0])), map_cell(g, int(gw.TASKS[task, 1])))
-            assert map_curriculum(g, tuple(natural_actions(task))) == tuple(natural_actions(image))
-    # on diagonal pairs the image of a natural curriculum is one of the two shortest room paths
-    for g in SYMMETRIES:
-        for a, b in (p for p in ROOM_PAIRS if search.pair_relation(p) == "diagonal"):
-            image = map_curriculum(g, tuple(natural_actions(int(search.pair_tasks((a, b))[0]))))
-            ga, gb = map_room(g, a), map_room(g, b)
-            paths = [room_path(ga, gb), [ga, ga ^ 2, gb]]
-            assert list(image[:2]) in [[gw.STATIC_SOURCES.index((p[0], p[1])), gw.STATIC_SOURCES.index((p[1], p[2]))]
-                                       for p in paths]
-
-
-def test_two_symmetries_take_each_diagonal_pair_to_the_test_pair():
-    for pair in STRATA["diagonal"]:
-        found = symmetries_between(pair, TEST_PAIR)
-        assert len(found) == 2
-        assert all((map_room(g, pair[0]), map_room(g, pair[1])) == TEST_PAIR for g in found)
-    assert symmetries_between(TEST_PAIR, TEST_PAIR) == ["identity", "transpose"]
+    assert sum(len(gw.pair_tasks(p)) for p in ROOM_PAIRS) == 9900
 
 
 def test_transfer_picks_the_image_of_what_the_other_pairs_favour():
@@ -306,8 +237,8 @@ def test_transfer_picks_the_image_of_what_the_other_pairs_favour():
     pair_cost = {}
     for pair in STRATA["diagonal"]:
         cost = np.full(len(curricula), 100, dtype=np.int64)
-        for h in symmetries_between(TEST_PAIR, pair):
-            cost[index[map_curriculum(h, favourite)]] = 10
+        for h in symmetry.between(TEST_PAIR, pair):
+            cost[index[symmetry.map_curriculum(h, favourite)]] = 10
         pair_cost[pair] = cost
     pair_cost[TEST_PAIR] = np.zeros(len(curricula), dtype=np.int64)  # the test pair's own data must be ignored
     assert search.transfer(pair_cost, curricula) == favourite
