@@ -22,7 +22,7 @@ from curgen.config import RunConfig
 from curgen.results import ResultsError, csv_path, gzip_bytes, write_atomic
 from curgen.run import backends
 from curgen.run.provenance import RunSummary, utc_now
-from curgen.run.units import Unit, check_unit, remove_stale_temporaries, unit_path, write_unit
+from curgen.run.units import Unit, check_unit, expected_cost, remove_stale_temporaries, unit_path, write_unit
 
 
 def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: int, fresh: bool = False,
@@ -53,12 +53,19 @@ def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: 
     bar = tqdm(total=len(units), initial=len(summary.reused), unit="unit", file=sys.stderr, leave=False,
                disable=report is None or not sys.stderr.isatty(), dynamic_ncols=True)
 
+    # Units differ in size by a factor of a hundred (a baseline seed against a teacher's run): the time left is
+    # the elapsed time scaled by the expected cost still to compute over the cost computed so far.
+    cost = {unit: expected_cost(unit, config) for unit in todo}
+    remaining = [sum(cost.values())]
+
     def finish(unit: Unit, data: bytes) -> None:
         write_unit(unit_path(results_dir, unit, config), data)
         summary.computed.append(unit)
         bar.update(1)
         elapsed = time.monotonic() - began
-        left = elapsed / len(summary.computed) * (len(todo) - len(summary.computed))
+        remaining[0] -= cost[unit]
+        done_cost = sum(cost.values()) - remaining[0]
+        left = elapsed / done_cost * max(remaining[0], 0.0) if done_cost > 0 else 0.0
         done = len(summary.reused) + len(summary.computed)  # a disabled bar does not count
         line = (f"[{done}/{len(units)}] {unit.label} done; elapsed {tqdm.format_interval(elapsed)}, "
                 f"about {tqdm.format_interval(left)} left")

@@ -3,24 +3,30 @@ its file.
 
 - A unit's key hashes everything that determines its CSV: experiment, reading, seed, the student, teacher and
   CMDP configs, the RunConfig fields the experiment reads (`Experiment.fields`), and the code version, a hash of
-  every source file of the curgen package (and of a user's teacher file, if the unit runs one). So a run with
-  other settings or other code never reuses stale results.
+  the code that computes rows (`code_version`: every module but the report's, the analysis' and the runner's,
+  docstrings and comments left out, and the stored schema), and of a user's teacher file if the unit runs one.
+  So a run with other settings or other computing code never reuses stale results, and a change to how results
+  are read, reported or drawn never recomputes them.
 - A unit file is valid only with the schema's header, the row count its config implies and the SHA-256
   recorded beside it when it was written; anything else is reported in one line and recomputed.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
+import inspect
 import json
 from collections import Counter
 from dataclasses import asdict, dataclass, is_dataclass
 from functools import cache
 from pathlib import Path
 
+from curgen import results
 from curgen.config import RunConfig
 from curgen.results import SCHEMAS, stored, write_atomic
 from curgen.studies.experiments import EXPERIMENTS
+from curgen.studies.search import n_curricula
 
 PACKAGE = Path(__file__).resolve().parents[1]
 
@@ -81,13 +87,59 @@ def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Uni
     return together + single
 
 
+PRESENTATION = ("analysis", "report", "run")
+"""Folders of the package whose code never enters a unit's rows: they read results (analysis, report) or schedule
+and record the computing (run). What the runner does to a frame's bytes is the stored schema's, hashed below."""
+
+
+def _code_text(path: Path) -> bytes:
+    """A module's code without its docstrings and comments: the dump of its syntax tree with every docstring
+    removed, so that editing prose never recomputes a unit while any change to what runs does."""
+    tree = ast.parse(path.read_bytes())
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef) and body
+                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+        if isinstance(node, ast.Module | ast.ClassDef):  # attribute docstrings: a string after an assignment
+            node.body = [s for s in node.body
+                         if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
+                                 and isinstance(s.value.value, str))] or [ast.Pass()]
+    return ast.dump(tree).encode()
+
+
+def computing_modules(package: Path = PACKAGE) -> list[Path]:
+    """The modules whose code a unit's rows depend on: every ``.py`` of the package (world, cmdp, teachers,
+    studies, config, seeding, and any module added later) but those of PRESENTATION and `curgen.results`, whose
+    part is its stored schema (`schema_code`), sorted."""
+    package = Path(package)
+    return [path for path in sorted(package.rglob("*.py"))
+            if path.relative_to(package).parts[0] not in PRESENTATION and path.name != "__main__.py"
+            and path.relative_to(package).as_posix() != "results.py"]
+
+
+def schema_code() -> bytes:
+    """What of `curgen.results` shapes a unit's bytes: the schemas and the code that conforms a frame to them and
+    writes it."""
+    parts = [json.dumps(SCHEMAS, sort_keys=True)]
+    parts += [inspect.getsource(f) for f in (results.derived, results.stored, results.conform, results.to_csv_bytes)]
+    return "\0".join(parts).encode()
+
+
+def code_version(package: Path = PACKAGE) -> str:
+    """Hash of the code a unit's rows depend on, 12 hex digits: `computing_modules` (relative path and code without
+    docstrings or comments) and `schema_code`. Editing the report, the analysis, the figures, a docstring or the
+    CLI's help recomputes nothing; editing the student, a teacher or an experiment recomputes what it touches."""
+    return _cached_code_version(str(Path(package).resolve()))
+
+
 @cache
-def code_version() -> str:
-    """Hash of every ``.py`` file of the curgen package (relative path and bytes), 12 hex digits. The whole
-    package, not a chosen list: a module nobody remembered to list can never serve stale units."""
+def _cached_code_version(package: str) -> str:
     digest = hashlib.sha256()
-    for path in sorted(PACKAGE.rglob("*.py")):
-        digest.update(path.relative_to(PACKAGE).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in computing_modules(Path(package)):
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + _code_text(path) + b"\0")
+    digest.update(schema_code())
     return digest.hexdigest()[:12]
 
 
@@ -125,6 +177,30 @@ def unit_path(results_dir: Path, unit: Unit, config: RunConfig) -> Path:
 def expected_rows(unit: Unit, config: RunConfig) -> int:
     """Rows a complete CSV of ``unit`` has."""
     return EXPERIMENTS[unit.experiment].rows(config, unit.reading)
+
+
+TRAININGS_PER_EPISODE = 5
+"""Student trainings of a CMDP episode, roughly: a few sources, the target and the paired target-only run."""
+TEACHER_STEP_COST = 20
+"""What a torch teacher's steps and gradient steps add to an episode, in student trainings (about 7.5 ms against
+about 0.4 ms per training on one core of this project's machines)."""
+
+
+def expected_cost(unit: Unit, config: RunConfig) -> float:
+    """A unit's expected computing time in student trainings, for the time left that a run's progress shows: a
+    baseline row is one training, a curriculum row one episode (TRAININGS_PER_EPISODE, plus TEACHER_STEP_COST
+    where the experiment's teachers are torch networks), and the search's its trainings: every curriculum prefix
+    and target of stage 1 on every stage-1 seed, and its candidates on every stage-2 seed. Only ratios matter."""
+    experiment = EXPERIMENTS[unit.experiment]
+    rows = expected_rows(unit, config)
+    if experiment.schema == "baseline":
+        return float(rows)
+    if experiment.schema == "search":
+        s = config.search
+        tasks = 3 * s.tasks_per_relation + s.test_tasks
+        stage1 = tasks * len(s.stage1_seeds) * 2 * n_curricula(s.max_sources)
+        return float(stage1 + len(s.stage2_seeds) * tasks * (3 + s.top) * TRAININGS_PER_EPISODE)
+    return rows * (TRAININGS_PER_EPISODE + (TEACHER_STEP_COST if experiment.torch else 0))
 
 
 def schema_of(experiment: str) -> dict[str, str]:
