@@ -8,9 +8,11 @@ request and waits; when every thread is waiting, the last one to arrive serves e
 batched call per (stack, kind) for each run of consecutive slots, and wakes the others.
 
 Why threads: the experiments are plain sequential code (`run_frozen` freezes a teacher half way, `run_ablation`
-builds six in turn); a thread per seed keeps them so. Threads only interleave, never run arithmetic at once:
-the student's kernel holds the GIL, and a request is served only when all threads wait; so a worker process
-still uses one core, and nothing here depends on thread timing.
+builds six in turn); a thread per seed keeps them so. The student's kernel releases the GIL (numba's
+``nogil``), so two threads' students may train at the same moment; that cannot change a result: each student
+owns its Q-table, and numba's generator keeps its state per thread and is seeded inside the kernel at every
+training. The worker process is pinned to one core, so its threads share that core. A request is served only
+when all threads wait, in slot order, so nothing here depends on thread timing.
 
 Why the results cannot depend on who else is in the batch: a request's result is, bit for bit, what its teacher
 would compute alone (the stack's contract, tests/test_lockstep.py), and a thread's requests are served in the
