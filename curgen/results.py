@@ -38,15 +38,23 @@ SCHEMAS: dict[str, dict[str, str]] = {
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
-    # The curriculum search (curgen/studies/search.py, which documents each column). It lives here, beside the others,
-    # so that figures/search.py can read the CSV without importing the student.
+    # The curriculum search (curgen/studies/search/study.py documents each column). It lives here, beside the
+    # others, so that figures/search.py can read the CSV without importing the student.
     "search": {
         "reading": "s", "goal_reward": "f", "stage": "s", "kind": "s", "task": "i", "relation": "s", "pair": "s",
         "seed": "i", "runs": "i", "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b",
     },
 }
-"""Schema of each kind of CSV. Every experiment's CSV has the schema of its kind (`Experiment.schema`)."""
+"""Schema of each kind of CSV."""
+SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search"}
+"""The kind of CSV (a key of SCHEMAS) of the experiments whose rows are not curricula; every other experiment's
+rows are curriculum rows. The experiment registry (`curgen.studies.experiments.Experiment.schema`) reads it."""
+
+
+def schema_name(experiment: str) -> str:
+    """The kind of CSV (a key of SCHEMAS) that experiment ``experiment`` writes."""
+    return SCHEMA_OF.get(experiment, "curriculum")
 
 TASK_DERIVED = ("start_x", "start_y", "goal_x", "goal_y", "relation")
 """A task's columns that follow from its id (in a schema whose rows are each one target task)."""
@@ -158,8 +166,12 @@ def write_csv(df: pd.DataFrame, path: Path, schema: dict[str, str]) -> None:
     write_atomic(path, gzip_bytes(data) if Path(path).suffix == ".gz" else data)
 
 
-def load(results_dir: Path, experiment: str, kind: str = "curriculum") -> pd.DataFrame:
-    """The results of ``experiment`` in ``results_dir``, whole (every column of SCHEMAS[kind]), validated."""
+def load(results_dir: Path, experiment: str, kind: str | None = None) -> pd.DataFrame:
+    """The results of ``experiment`` in ``results_dir``, whole (every column of its schema), validated. ``kind``:
+    the schema (a key of SCHEMAS), by default the experiment's own (`schema_name`)."""
+    kind = schema_name(experiment) if kind is None else kind
+    if kind not in SCHEMAS:
+        raise ValueError(f"kind {kind!r} is unknown: choose from {list(SCHEMAS)}")
     return read_csv(csv_path(results_dir, experiment), SCHEMAS[kind])
 
 

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from curgen.results import SCHEMAS, ResultsError, csv_path, load, read_csv, stored, write_csv
+from curgen.studies.experiments import EXPERIMENTS
 from curgen.world import gridworld as gw
 
 SCHEMA = SCHEMAS["baseline"]
@@ -88,3 +89,12 @@ def test_row_count(tmp_path):
     write_csv(pd.DataFrame([ROW]), tmp_path / "b.csv", SCHEMA)
     with pytest.raises(ResultsError, match="1 rows, expected 2"):
         read_csv(tmp_path / "b.csv", SCHEMA, rows=2)
+
+
+def test_load_knows_each_experiments_schema(repo):
+    for name in ("baseline", "search", "interpolation"):
+        df = load(repo / "results", name)
+        assert list(df.columns) == list(SCHEMAS[EXPERIMENTS[name].schema])
+        pd.testing.assert_frame_equal(df, load(repo / "results", name, EXPERIMENTS[name].schema))
+    with pytest.raises(ValueError, match="kind 'nope' is unknown"):
+        load(repo / "results", "baseline", "nope")
