@@ -15,14 +15,12 @@ from __future__ import annotations
 
 import ast
 import hashlib
-import inspect
 import json
 from collections import Counter
 from dataclasses import asdict, dataclass, is_dataclass
 from functools import cache
 from pathlib import Path
 
-from curgen import results
 from curgen.config import RunConfig
 from curgen.results import SCHEMAS, stored, write_atomic
 from curgen.studies.experiments import EXPERIMENTS
@@ -60,10 +58,10 @@ few, the stacked tensors no longer fit the caches, and each added unit costs 16 
 
 def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Unit, ...]]:
     """``todo`` cut into what one worker computes at a time: the units of one (experiment, reading) of a
-    `curgen.studies.experiments.Experiment.lockstep` experiment together (`curgen.teachers.lockstep.run`), in as few batches of
-    consecutive seeds as keep ``workers`` busy and none above MAX_LOCKSTEP; every other unit alone. Batches
-    side by side first (they are the long ones), each in plan order. A user's teacher file never runs side by
-    side: nothing promises that its code is safe in threads."""
+    `curgen.studies.experiments.Experiment.lockstep` experiment together (`curgen.teachers.lockstep.run`), in as
+    few batches of consecutive seeds as keep ``workers`` busy and none above MAX_LOCKSTEP; every other unit alone.
+    Batches side by side first (they are the long ones), each in plan order. A user's teacher file never runs side
+    by side: nothing promises that its code is safe in threads."""
     groups: dict[tuple[str, str], list[Unit]] = {}
     single = []
     for unit in todo:
@@ -92,21 +90,21 @@ PRESENTATION = ("analysis", "report", "run")
 and record the computing (run). What the runner does to a frame's bytes is the stored schema's, hashed below."""
 
 
-def _code_text(path: Path) -> bytes:
-    """A module's code without its docstrings and comments: the dump of its syntax tree with every docstring
-    removed, so that editing prose never recomputes a unit while any change to what runs does."""
+def _code_source(path: Path) -> str:
+    """A module's source with every docstring removed (module, class, function and attribute docstrings), as
+    code: comments are gone with the syntax tree."""
     tree = ast.parse(path.read_bytes())
     for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef) and body
-                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-        if isinstance(node, ast.Module | ast.ClassDef):  # attribute docstrings: a string after an assignment
-            node.body = [s for s in node.body
-                         if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
-                                 and isinstance(s.value.value, str))] or [ast.Pass()]
-    return ast.dump(tree).encode()
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            node.body = [s for s in node.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
+                                                      and isinstance(s.value.value, str))] or [ast.Pass()]
+    return ast.unparse(tree)
+
+
+def _code_text(path: Path) -> bytes:
+    """A module's code without its docstrings and comments (the dump of its syntax tree), so that editing prose
+    never recomputes a unit while any change to what runs does."""
+    return ast.dump(ast.parse(_code_source(path))).encode()
 
 
 def computing_modules(package: Path = PACKAGE) -> list[Path]:
@@ -119,27 +117,44 @@ def computing_modules(package: Path = PACKAGE) -> list[Path]:
             and path.relative_to(package).as_posix() != "results.py"]
 
 
-def schema_code() -> bytes:
-    """What of `curgen.results` shapes a unit's bytes: the schemas and the code that conforms a frame to them and
-    writes it."""
-    parts = [json.dumps(SCHEMAS, sort_keys=True)]
-    parts += [inspect.getsource(f) for f in (results.derived, results.stored, results.conform, results.to_csv_bytes)]
-    return "\0".join(parts).encode()
+SCHEMA_NAMES = ("_TASK_COLUMNS", "SCHEMAS", "TASK_DERIVED", "SCHEMA_OF", "derived", "stored", "conform",
+                "to_csv_bytes")
+"""What of `curgen.results` shapes a unit's bytes: the schemas, and the code that conforms a frame to them and
+writes it."""
 
 
-def code_version(package: Path = PACKAGE) -> str:
+def schema_code(package: Path = PACKAGE) -> bytes:
+    """The code of SCHEMA_NAMES in ``package``/results.py, docstrings left out, in file order."""
+    tree = ast.parse(_code_source(Path(package) / "results.py"))
+    kept = [node for node in tree.body
+            if (isinstance(node, ast.FunctionDef) and node.name in SCHEMA_NAMES)
+            or (isinstance(node, ast.Assign | ast.AnnAssign) and _target(node) in SCHEMA_NAMES)]
+    return ast.dump(ast.Module(body=kept, type_ignores=[])).encode()
+
+
+def _target(node: ast.Assign | ast.AnnAssign) -> str | None:
+    target = node.targets[0] if isinstance(node, ast.Assign) else node.target
+    return target.id if isinstance(target, ast.Name) else None
+
+
+def code_version(package: Path | None = None) -> str:
     """Hash of the code a unit's rows depend on, 12 hex digits: `computing_modules` (relative path and code without
     docstrings or comments) and `schema_code`. Editing the report, the analysis, the figures, a docstring or the
-    CLI's help recomputes nothing; editing the student, a teacher or an experiment recomputes what it touches."""
-    return _cached_code_version(str(Path(package).resolve()))
+    CLI's help recomputes nothing; editing the student, a teacher or an experiment recomputes what it touches.
+    ``package``: a copy of the package to hash (default: this one, hashed once per process)."""
+    return _installed_code_version() if package is None else _hash_code(Path(package))
 
 
 @cache
-def _cached_code_version(package: str) -> str:
+def _installed_code_version() -> str:
+    return _hash_code(PACKAGE)
+
+
+def _hash_code(package: Path) -> str:
     digest = hashlib.sha256()
-    for path in computing_modules(Path(package)):
+    for path in computing_modules(package):
         digest.update(path.relative_to(package).as_posix().encode() + b"\0" + _code_text(path) + b"\0")
-    digest.update(schema_code())
+    digest.update(schema_code(package))
     return digest.hexdigest()[:12]
 
 
