@@ -1,5 +1,5 @@
-"""Tests of curgen/teachers/stacked.py and curgen/teachers/lockstep.py: T teachers stacked compute, bit for bit, what each
-computes alone; a seed's rows do not depend on how many seeds ran beside it; the hub serves requests only when
+"""Tests of curgen/teachers/stacked.py and curgen/teachers/lockstep.py: T teachers stacked compute, bit for bit,
+what each computes alone; a seed's rows do not depend on how many seeds ran beside it; the hub serves requests only when
 every thread waits and survives a failing thread; units are batched as documented."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from curgen.studies.experiments import EXPERIMENTS, run_frozen
 from curgen.teachers import lockstep
 from curgen.teachers.dqn import DQNTeacher
 from curgen.teachers.stacked import Stack, StackedDQN, dqn_teacher
-from tests.test_dqn import SMALL, fake_transitions, params, same
+from tests.dqn_helpers import SMALL, fake_transitions, params, same
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
