@@ -105,7 +105,7 @@ def tiny() -> RunConfig:
 
 @pytest.mark.parametrize("experiment", ["interpolation", "zero-shot"])
 def test_seed_3_alone_and_among_ten_give_identical_rows(experiment):
-    """The issue's test: seed 3's unit computed alone, and side by side with nine other seeds."""
+    """Seed 3's unit computed alone, and side by side with nine other seeds."""
     config = tiny()
     fn = EXPERIMENTS[experiment].run
     alone = fn(config, "goal-reward", 3)

@@ -61,7 +61,7 @@ def rows(df: pd.DataFrame, **where) -> pd.DataFrame:
     return df
 
 
-# --- the tests ---
+# --- the study's guarantees ---
 
 @pytest.mark.parametrize("reading", ["literal", "goal-reward"])
 def test_empty_curriculum_costs_the_baseline_task_by_task(reading):

@@ -83,7 +83,7 @@ def keep_freed_memory() -> bool:
     the trim threshold is returned, and touching that memory again costs a page fault per 4 KiB. The stacked
     tensors of ten teachers (1-2 MB each, `curgen.teachers.lockstep`) crossed those thresholds on every gradient step:
     a 400-episode interpolation on 2 workers took 11 million page faults and 20 s of system time, against
-    0.2 million and 1.7 s with these settings (issue 14)."""
+    0.2 million and 1.7 s with these settings."""
     try:
         libc = ctypes.CDLL("libc.so.6")
     except OSError:
@@ -97,7 +97,7 @@ def _start_worker(parent: int, started, workers: int) -> None:
     """Worker initializer: `_end_with_parent`, then, when there are no more workers than usable cores, pin
     this worker to a core of its own (the i-th started takes the i-th core). Pinned, the threads of units run
     side by side (`curgen.teachers.lockstep`) stay on one core and keep its caches warm: unpinned, the scheduler moves
-    them between cores and a batched gradient step took 45% longer (issue 14)."""
+    them between cores and a batched gradient step took 45% longer."""
     _end_with_parent(parent)
     keep_freed_memory()
     with started.get_lock():

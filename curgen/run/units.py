@@ -52,7 +52,7 @@ def plan(config: RunConfig, experiments) -> list[Unit]:
 
 MAX_LOCKSTEP = 5
 """Most units run side by side in one process. A 400-episode interpolation of 20 units on 2 workers took
-50.6 s one unit at a time, and 41.6, 40.0 and 43.3 s with at most 3, 5 and 10 side by side (issue 14): past a
+50.6 s one unit at a time, and 41.6, 40.0 and 43.3 s with at most 3, 5 and 10 side by side: past a
 few, the stacked tensors no longer fit the caches, and each added unit costs 16 MB of replay buffer."""
 
 

@@ -90,7 +90,7 @@ REGISTRY: dict[str, Factory] = {
 }
 """Teacher name -> factory. The DQN variants after "paper" are the ablation's (paper.md, "Teacher ablation");
 "goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises.
-Then the teachers from the literature (issue 13; paper.md, "Can any teacher do what the paper claims?"), and
+Then the teachers from the literature (paper.md, "Can any teacher do what the paper claims?"), and
 the curricula that are not learned."""
 
 

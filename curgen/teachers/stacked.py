@@ -1,7 +1,7 @@
 """The paper's DQN update for T teachers at once: their parameters stacked on a leading axis, every operation
 one batched call.
 
-Why (issue 14): one gradient step of one teacher at batch 64 does about 0.6 ms of arithmetic and about 1 ms
+Why: one gradient step of one teacher at batch 64 does about 0.6 ms of arithmetic and about 1 ms
 of per-operation overhead (dispatch, autograd bookkeeping, Python). Stacked, T teachers pay that overhead once.
 
 The contract is exact: slice i of every result is, bit for bit, what `curgen.teachers.dqn.DQNTeacher.learn_step`

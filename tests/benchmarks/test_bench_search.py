@@ -1,4 +1,4 @@
-"""Speed of the curriculum search (issue 12): student steps per second of the prefix-sharing driver on one stage-1
+"""Speed of the curriculum search: student steps per second of the prefix-sharing driver on one stage-1
 task (all 820 curricula of at most 3 sources), against training every curriculum from scratch, and the tiny
 `--quick` study end to end.
 
