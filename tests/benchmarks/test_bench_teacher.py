@@ -98,8 +98,8 @@ def _interleaved_ratio(stacked_round, single_update, teachers: int) -> tuple[flo
 @pytest.mark.parametrize("teachers", [2, 5, 10])
 def test_bench_stacked_update(benchmark, one_thread, teachers):
     """One gradient step for each of T teachers stacked (each on its own batch of 64), the per-teacher share,
-    and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (0.9 ms per teacher
-    would bring the default run to about 4 minutes); then the same ratio measured pair by pair, stacked round and single updates
+    and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (the speed
+    work aimed at 0.9 ms per teacher); then the same ratio measured pair by pair, stacked round and single updates
     alternating (`_interleaved_ratio`)."""
     members = [filled_teacher(TeacherConfig()) for _ in range(teachers)]
     for slot, teacher in enumerate(members):
