@@ -4,33 +4,28 @@ and in paper.md ("Assumptions")."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+import types
+import typing
+from dataclasses import dataclass, fields, is_dataclass, replace
 
-import numpy as np
-
-from curgen.world.gridworld import ADJACENT, DELTA, STATIC_SOURCES
+from curgen.checks import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_names,
+    check_number,
+    check_seeds,
+    check_str,
+    check_tuple,
+    check_unit_interval,
+    is_int,
+    is_number,
+)
+from curgen.world.gridworld import ADJACENT, DELTA, N_SOURCES
+from curgen.world.rng import MAX_SEED
 
 # The two readings of the student's reward (paper.md, "Two readings of the student's reward").
 READINGS: dict[str, float] = {"literal": 0.0, "goal-reward": 10.0}
-
-
-def _check_unit_interval(name: str, value: float) -> None:
-    if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
-        raise ValueError(f"{name} = {value!r} is not allowed: it must lie in [0, 1]")
-
-
-def _check_int(name: str, value, low: int, high: int | None = None, why: str = "") -> None:
-    """One line naming the value and what is allowed unless ``value`` is an integer in low..high."""
-    ok = isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= low
-    ok = ok and (high is None or value <= high)
-    if not ok:
-        allowed = ("a positive integer" if low == 1 and high is None else f"an integer >= {low}" if high is None
-                   else f"an integer in {low}..{high}")
-        raise ValueError(f"{name} = {value!r} is not allowed: it must be {allowed}{why}")
-
-
-def _check_positive_int(name: str, value: int) -> None:
-    _check_int(name, value, 1)
 
 
 @dataclass(frozen=True)
@@ -60,18 +55,14 @@ class StudentConfig:
     tests/test_student.py shows the costs do not change measurably against a horizon of 2048."""
 
     def __post_init__(self) -> None:
-        _check_unit_interval("epsilon", self.epsilon)
-        _check_unit_interval("gamma", self.gamma)
-        _check_unit_interval("lam", self.lam)
-        if not (isinstance(self.alpha, int | float) and 0.0 < self.alpha <= 1.0):
-            raise ValueError(f"alpha = {self.alpha!r} is not allowed: it must lie in (0, 1]")
-        if not (isinstance(self.goal_reward, int | float) and math.isfinite(self.goal_reward)):
-            raise ValueError(f"goal_reward = {self.goal_reward!r} is not allowed: it must be a finite number")
-        _check_positive_int("max_steps", self.max_steps)
-        _check_positive_int("convergence_episodes", self.convergence_episodes)
-        _check_positive_int("trace_horizon", self.trace_horizon)
-        if len(self.delta) != 3 or any(not isinstance(d, int) or d < 0 for d in self.delta):
-            raise ValueError(f"delta = {self.delta!r} is not allowed: it must be three non-negative integers")
+        for name in ("epsilon", "gamma", "lam"):
+            check_unit_interval(name, getattr(self, name))
+        check_number("alpha", self.alpha, 0.0, 1.0, low_open=True)
+        check_number("goal_reward", self.goal_reward)
+        for name in ("max_steps", "convergence_episodes", "trace_horizon"):
+            check_int(name, getattr(self, name), 1)
+        check_tuple("delta", self.delta, lambda d: is_int(d) and d >= 0, "non-negative integers", length=3,
+                    why=" (same, adjacent and diagonal rooms)")
 
 
 @dataclass(frozen=True)
@@ -118,23 +109,18 @@ class TeacherConfig:
     """Zero the task stream's input (a baseline: a teacher that cannot see the target)."""
 
     def __post_init__(self) -> None:
-        _check_positive_int("hidden", self.hidden)
-        _check_positive_int("buffer_size", self.buffer_size)
-        _check_positive_int("batch_size", self.batch_size)
-        _check_positive_int("target_network_update_freq", self.target_network_update_freq)
-        _check_positive_int("train_freq", self.train_freq)
-        _check_unit_interval("exploration_fraction", self.exploration_fraction)
-        _check_unit_interval("exploration_initial_eps", self.exploration_initial_eps)
-        _check_unit_interval("exploration_final_eps", self.exploration_final_eps)
-        _check_unit_interval("gamma", self.gamma)
+        for name in ("hidden", "buffer_size", "batch_size", "target_network_update_freq", "train_freq"):
+            check_int(name, getattr(self, name), 1)
+        for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps", "gamma"):
+            check_unit_interval(name, getattr(self, name))
         if self.exploration_steps is not None:
-            _check_positive_int("exploration_steps", self.exploration_steps)
-        if not (isinstance(self.learning_starts, int) and self.learning_starts >= 0):
-            raise ValueError(f"learning_starts = {self.learning_starts!r} is not allowed: it must be >= 0")
+            check_int("exploration_steps", self.exploration_steps, 1,
+                      why=" or None (the decay then lasts exploration_fraction x planned steps)")
+        check_int("learning_starts", self.learning_starts, 0)
         for name in ("lr", "grad_norm_clipping"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and value > 0 and math.isfinite(value)):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
+            check_number(name, getattr(self, name), 0.0, low_open=True)
+        for name in ("double_q", "mask_forced", "time_aware", "goal_blind"):
+            check_bool(name, getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -153,11 +139,9 @@ class CMDPConfig:
     """Task coordinates are divided by this in the observation (assumption: maps 0..9 to [0, 1])."""
 
     def __post_init__(self) -> None:
-        _check_positive_int("max_sources", self.max_sources)
+        check_int("max_sources", self.max_sources, 1)
         for name in ("reward_scale", "q_scale", "coord_scale"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and value > 0 and math.isfinite(value)):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
+            check_number(name, getattr(self, name), 0.0, low_open=True)
 
 
 def sweep_reading(goal_reward: float) -> str:
@@ -179,28 +163,17 @@ def goal_reward_of(reading: str) -> float:
     raise ValueError(f"reading {reading!r} is unknown: choose from {list(READINGS)} or a sweep point 'R=<r>'")
 
 
-MAX_SEED = 2**32 - 1
-"""Largest seed of numba's generator (the student's)."""
-N_SOURCES = len(STATIC_SOURCES) + 1
-"""Source tasks a curriculum draws from: the static sources and the dynamic source."""
 STAGE1_SEEDS = (0, 1, 2)
 """Study seeds of the search that select curricula (stage 1 and the beam search)."""
 STAGE2_SEEDS = tuple(range(1000, 1030))
 """Study seeds of the search that measure the selected curricula (stage 2), a block far from the stage-1 seeds."""
 
 
-def _check_seeds(name: str, seeds, at_least: int) -> None:
-    ok = (isinstance(seeds, tuple) and len(seeds) >= at_least and len(set(seeds)) == len(seeds)
-          and all(isinstance(s, int | np.integer) and not isinstance(s, bool) and 0 <= s <= MAX_SEED for s in seeds))
-    if not ok:
-        raise ValueError(f"{name} = {seeds!r} is not allowed: it must be a tuple of at least {at_least} distinct "
-                         f"integers in 0..{MAX_SEED}")
-
-
 @dataclass(frozen=True)
 class SearchConfig:
-    """Sizes of the `search` study (issue 12). Defaults are the issue's minimums; every size is an assumption of
-    ours, the paper runs no such search."""
+    """Sizes of the `search` study. Every size is an assumption of ours (the paper runs no such search); the
+    defaults are the minimums the study was specified with (48 tasks per relation and 48 test tasks, every
+    curriculum of at most 3 sources, 30 measuring seeds), which fit its run in `--all`'s hour."""
 
     tasks_per_relation: int = 48
     """Train tasks sampled per room relation (same, adjacent, diagonal), split evenly over its room pairs (the
@@ -225,21 +198,21 @@ class SearchConfig:
     """The beam grows curricula up to this many sources (the CMDP's cap is 5)."""
 
     def __post_init__(self) -> None:
-        _check_int("tasks_per_relation", self.tasks_per_relation, 2 * len(ADJACENT), 3 * 625,
-                   " (at least one task per room pair; the 3 diagonal train pairs have 625 tasks each)")
-        _check_int("test_tasks", self.test_tasks, 1, 625, " (there are 625 test tasks)")
-        _check_seeds("stage1_seeds", self.stage1_seeds, 1)
-        _check_seeds("stage2_seeds", self.stage2_seeds, 2)
+        check_int("tasks_per_relation", self.tasks_per_relation, 2 * len(ADJACENT), 3 * 625,
+                  " (at least one task per room pair; the 3 diagonal train pairs have 625 tasks each)")
+        check_int("test_tasks", self.test_tasks, 1, 625, " (there are 625 test tasks)")
+        check_seeds("stage1_seeds", self.stage1_seeds, 1, MAX_SEED)
+        check_seeds("stage2_seeds", self.stage2_seeds, 2, MAX_SEED)
         shared = sorted(set(self.stage1_seeds) & set(self.stage2_seeds))
         if shared:
             raise ValueError(f"stage2_seeds {shared} are also stage1_seeds: the seeds that measure must never "
                              f"have selected")
-        _check_int("max_sources", self.max_sources, 1, 4, " (9**4 = 6561 curricula of 4 sources)")
-        _check_int("top", self.top, 1, sum(N_SOURCES ** k for k in range(self.max_sources + 1)))
-        _check_int("beam_tasks", self.beam_tasks, 0, min(self.tasks_per_relation, self.test_tasks),
-                   " (a subset of every stratum of the sample)")
-        _check_int("beam_width", self.beam_width, 1, N_SOURCES ** self.max_sources)
-        _check_int("long_max_sources", self.long_max_sources, self.max_sources)
+        check_int("max_sources", self.max_sources, 1, 4, " (9**4 = 6561 curricula of 4 sources)")
+        check_int("top", self.top, 1, sum(N_SOURCES ** k for k in range(self.max_sources + 1)))
+        check_int("beam_tasks", self.beam_tasks, 0, min(self.tasks_per_relation, self.test_tasks),
+                  " (a subset of every stratum of the sample)")
+        check_int("beam_width", self.beam_width, 1, N_SOURCES ** self.max_sources)
+        check_int("long_max_sources", self.long_max_sources, self.max_sources)
 
     @property
     def long_lengths(self) -> tuple[int, ...]:
@@ -250,6 +223,165 @@ class SearchConfig:
 QUICK_SEARCH = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0,), stage2_seeds=(1000, 1001),
                             max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3)
 """A tiny version of the study (seconds) for `--quick` and the tests."""
+
+
+# The teachers from the literature (curgen/teachers/{bandit,tscl,retrieval,dqn_mc}.py). Their defaults were
+# tuned on seeds 100..109 (100..104 for dqn-mc), never the reported 0..9 (scripts/teachers-tuning.md).
+
+
+@dataclass(frozen=True)
+class BanditConfig:
+    """Hyperparameters of `curgen.teachers.bandit.CurriculumBandit`, chosen on tuning seeds 100..109
+    (scripts/teachers-tuning.md)."""
+
+    max_length: int = 3
+    """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that
+    diagonal targets need; 4 would make 7381 arms)."""
+    prior_precision: float = 1.0
+    """Prior precision of the arm features' weights, in units of 1 / sigma^2."""
+    intercept_precision: float = 0.01
+    """Prior precision of the intercept and distance weights (nearly flat)."""
+    source_prior_mean: float = 0.3
+    """Prior mean of each source's presence weight on log target steps (tuned: 0.3 beat 0, 0.6 and 1.0)."""
+    exploration_scale: float = 1.0
+    """Thompson scale at the first episode (1: exact posterior sampling)."""
+    exploration_fraction: float = 0.5
+    """Fraction of the planned episodes over which the Thompson scale falls linearly to 0 (tuned: 1000 of
+    2000 interpolation episodes beat 500, 700, 1500 and no decay)."""
+    pessimism: float = 3.0
+    """Posterior sd of a mean log target cost added in greedy choices (tuned: 3 beat 0, 1 and 2)."""
+    noise_shape: float = 2.0
+    """Shape a0 of the inverse-gamma prior on the noise variance of log target steps."""
+    noise_scale: float = 1.0
+    """Scale b0 of that prior (prior mean of sigma^2: b0 / (a0 - 1) = 1)."""
+    pairs: bool = True
+    """Include the 45 pair features (False: presence only, additive in log target cost)."""
+    canonical: bool = True
+    """Key contexts and arms on the target's canonical frame (False: on its (start room, goal room) pair)."""
+
+    def __post_init__(self) -> None:
+        check_int("max_length", self.max_length, 0, 5)
+        check_number("source_prior_mean", self.source_prior_mean)
+        check_unit_interval("exploration_fraction", self.exploration_fraction)
+        for name in ("pessimism", "exploration_scale"):
+            check_number(name, getattr(self, name), 0.0)
+        for name in ("prior_precision", "intercept_precision", "noise_shape", "noise_scale"):
+            check_number(name, getattr(self, name), 0.0, low_open=True)
+        for name in ("pairs", "canonical"):
+            check_bool(name, getattr(self, name))
+
+
+TSCL_VARIANTS = ("sampling", "window")
+"""The two bandits of Matiisen et al.'s TSCL that `curgen.teachers.tscl.TSCLTeacher` implements."""
+
+
+@dataclass(frozen=True)
+class TSCLConfig:
+    """Hyperparameters of `curgen.teachers.tscl.TSCLTeacher`, chosen on tuning seeds 100..109
+    (scripts/teachers-tuning.md)."""
+
+    variant: str = "sampling"
+    """'sampling' (Matiisen's Sampling: one of each arm's last ``window`` rewards drawn, the largest played) or
+    'window' (the arm of largest rate over its last ``window`` pulls); tuned: sampling beat window."""
+    window: int = 10
+    """Pulls of an arm, in a context, that its estimate uses (Matiisen's K; tuned: 10 against 20)."""
+    epsilon: float = 0.02
+    """Probability of a uniformly random source instead of the bandit's choice (both variants: one poor pull
+    must not retire a source for good; tuned: 0.02 against 0.05)."""
+    ridge: float = 100.0
+    """Weight of the progress scale's prior on its slope, in squared log steps of the proxy (about that many
+    pseudo-episodes one log step apart); the intercept is free (tuned: 100 against 10)."""
+    prior_slope: float = 1.0
+    """Prior mean of the progress scale's slope b (1: the target's cost proportional to the student's expected
+    episode length on it, until the teacher's own episodes say otherwise; tuned: 1 against 0.5)."""
+    room_context: bool = True
+    """Keep arms' measurements per (relation, rooms the student has learned in) rather than per relation."""
+
+    def __post_init__(self) -> None:
+        check_choice("variant", self.variant, TSCL_VARIANTS)
+        check_int("window", self.window, 1)
+        check_unit_interval("epsilon", self.epsilon)
+        check_number("ridge", self.ridge, 0.0, low_open=True)
+        check_number("prior_slope", self.prior_slope, 0.0)
+        check_bool("room_context", self.room_context)
+
+
+@dataclass(frozen=True)
+class RetrievalConfig:
+    """Hyperparameters of `curgen.teachers.retrieval.RetrievalTeacher`, chosen on tuning seeds 100..109
+    (scripts/teachers-tuning.md)."""
+
+    k: int = 20
+    """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts; tuned: 20 against 10
+    and 40)."""
+    prior_count: float = 1.0
+    """Pseudo-entries at the neighbourhood's mean log cost added to each curriculum's mean (shrinkage; tuned:
+    1 against 0.5 and 3)."""
+    pessimism: float = 0.0
+    """A curriculum's score is raised by pessimism x s / sqrt(entries + prior_count), s the sd of the k
+    neighbours' log costs: one seldom run must look clearly better to be replayed (the winner's curse of
+    taking the least of many noisy means). Tuned: 1 and 2 brought the literal ratio nearer 1 but cost
+    goal-reward more, so 0."""
+    max_length: int = 3
+    """Most sources a mutation may leave in a curriculum."""
+    explore_initial: float = 1.0
+    """Mutation probability at the first episode."""
+    explore_final: float = 0.05
+    """Mutation probability after ``explore_episodes`` episodes (tuned: 0.05 beat 0.1 and 0.2)."""
+    explore_episodes: int = 300
+    """Episodes over which the mutation probability falls linearly (tuned: 300 beat 600 and 1000)."""
+    canonical: bool = True
+    """Key targets and store curricula in the target's canonical frame (False: world coordinates and actions)."""
+
+    def __post_init__(self) -> None:
+        check_int("k", self.k, 1)
+        for name in ("prior_count", "pessimism"):
+            check_number(name, getattr(self, name), 0.0)
+        check_int("max_length", self.max_length, 0, 5)
+        for name in ("explore_initial", "explore_final"):
+            check_unit_interval(name, getattr(self, name))
+        check_int("explore_episodes", self.explore_episodes, 1)
+        check_bool("canonical", self.canonical)
+
+
+@dataclass(frozen=True)
+class DQNMCConfig:
+    """Hyperparameters of `curgen.teachers.dqn_mc.DQNMCTeacher` (chosen on tuning seeds 100..104:
+    scripts/teachers-tuning.md); the paper's values where the paper's teacher has them. The deviations named
+    are those of curgen/teachers/dqn_mc.py's docstring."""
+
+    hidden: int = 128
+    """Units of every hidden layer (paper)."""
+    lr: float = 5e-4
+    """Adam learning rate (paper)."""
+    buffer_size: int = 5000
+    """Replay memory, in steps (paper)."""
+    batch_size: int = 64
+    """Minibatch size (paper)."""
+    updates_per_episode: int = 4
+    """Gradient steps after each episode (deviation 5; the paper's DQN takes one per step, up to 6)."""
+    exploration_episodes: int = 100
+    """Episodes over which epsilon falls linearly from 1 to final_epsilon (deviation 6)."""
+    final_epsilon: float = 0.02
+    """Epsilon after the decay (Baselines' default, as the paper's teacher)."""
+    grad_norm_clipping: float = 10.0
+    """Each parameter tensor's gradient is clipped to this norm (as the paper's teacher)."""
+    canonical: bool = True
+    """Work in the target's canonical frame (deviation 4; False: world frame with room one-hots)."""
+
+    def __post_init__(self) -> None:
+        for name in ("hidden", "buffer_size", "batch_size", "exploration_episodes"):
+            check_int(name, getattr(self, name), 1)
+        check_int("updates_per_episode", self.updates_per_episode, 0)
+        check_unit_interval("final_epsilon", self.final_epsilon)
+        for name in ("lr", "grad_norm_clipping"):
+            check_number(name, getattr(self, name), 0.0, low_open=True)
+        check_bool("canonical", self.canonical)
+
+    @property
+    def task_dim(self) -> int:
+        """Width of the task stream's input: 4 coordinates + 3 relation (or 8 room) one-hots + 1 time."""
+        return 4 + (3 if self.canonical else 8) + 1
 
 
 @dataclass(frozen=True)
@@ -293,30 +425,35 @@ class RunConfig:
     """The curriculum MDP."""
     search: SearchConfig = SearchConfig()
     """Sizes of the search study (curgen.studies.search)."""
+    bandit: BanditConfig = BanditConfig()
+    """The contextual bandit of the teachers study (`curgen.teachers.bandit`)."""
+    tscl: TSCLConfig = TSCLConfig()
+    """The TSCL teacher of the teachers study (`curgen.teachers.tscl`)."""
+    retrieval: RetrievalConfig = RetrievalConfig()
+    """The retrieval teacher of the teachers study (`curgen.teachers.retrieval`)."""
+    dqn_mc: DQNMCConfig = DQNMCConfig()
+    """The DQN with Monte-Carlo returns of the teachers study (`curgen.teachers.dqn_mc`)."""
     policy: str = "paper"
     """The teacher of interpolation and extrapolation: a name in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY
     for a teacher of your own (README, "Add your own teacher")."""
 
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
-                     "extrapolation_test_episodes", "zero_shot_tasks", "ablation_seeds", "long_episodes",
-                     "sensitivity_seeds", "teachers_seeds"):
-            _check_positive_int(name, getattr(self, name))
+                     "extrapolation_test_episodes", "ablation_seeds", "long_episodes", "sensitivity_seeds",
+                     "teachers_seeds"):
+            check_int(name, getattr(self, name), 1)
+        check_int("zero_shot_tasks", self.zero_shot_tasks, 1, 625, " (there are 625 test tasks)")
         rewards = self.sensitivity_rewards
-        if (not rewards or len(set(rewards)) != len(rewards)
-                or not all(isinstance(r, int | float) and math.isfinite(r) for r in rewards)):
-            raise ValueError(f"sensitivity_rewards = {rewards!r} is not allowed: it must be distinct finite numbers")
+        check_tuple("sensitivity_rewards", rewards, is_number, "finite numbers", distinct=True)
+        check_tuple("sensitivity_teacher_rewards", self.sensitivity_teacher_rewards, is_number, "finite numbers",
+                    at_least=0)
+        # Named in a list of their own: the teacher's points must be points of the sweep.
         stray = [r for r in self.sensitivity_teacher_rewards if r not in rewards]
         if stray:
             raise ValueError(f"sensitivity_teacher_rewards {stray!r} are not allowed: each must be one of "
                              f"sensitivity_rewards {list(rewards)!r}")
-        if self.zero_shot_tasks > 625:
-            raise ValueError(f"zero_shot_tasks = {self.zero_shot_tasks} is not allowed: there are 625 test tasks")
-        if not (isinstance(self.policy, str) and self.policy):
-            raise ValueError(f"policy = {self.policy!r} is not allowed: give a teacher's name or FILE.py:FACTORY")
-        unknown = [r for r in self.readings if r not in READINGS]
-        if unknown or not self.readings:
-            raise ValueError(f"readings {list(self.readings)!r} are not allowed: choose from {list(READINGS)}")
+        check_str("policy", self.policy, " (a teacher's name or FILE.py:FACTORY)")
+        check_names("readings", self.readings, READINGS)
 
     @property
     def sweep_readings(self) -> dict[str, float]:
@@ -337,3 +474,102 @@ QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrap
                   sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1,
                   teachers_seeds=1, search=QUICK_SEARCH)
 """A tiny budget for a smoke run (`--quick`)."""
+
+
+# --------------------------------------------------------------------------------------------------------
+# Setting one field of the config tree from text (`python replicate.py --set KEY=VALUE`)
+
+SET_ELSEWHERE: dict[str, str] = {
+    "student.goal_reward": "each reading sets it (--readings; the sensitivity study sweeps it)",
+}
+"""Dotted paths `override` refuses, and why: setting them would change nothing."""
+
+
+class _Unparsable(Exception):
+    """Text that is not a value of the field's type; the argument says what is allowed."""
+
+
+def _parse(text: str, hint):
+    """``text`` as a value of type ``hint``: int, float, bool, str, a tuple of them, or one of them | None."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (types.UnionType, typing.Union) and type(None) in args:
+        (inner,) = [a for a in args if a is not type(None)]
+        if text.strip().lower() == "none":
+            return None
+        try:
+            return _parse(text, inner)
+        except _Unparsable as error:
+            raise _Unparsable(f"{error} or none") from None
+    if origin is tuple:
+        items = [item.strip() for item in text.split(",")] if text.strip() else []
+        homogeneous = len(args) == 2 and args[1] is Ellipsis
+        kinds = [args[0]] * len(items) if homogeneous else list(args)
+        plural = {int: "integers", float: "numbers", bool: "true/false values", str: "names"}
+        what = (f"comma-separated {plural.get(args[0], 'values')}" if homogeneous
+                else f"{len(args)} comma-separated {plural.get(args[0], 'values')}")
+        if len(kinds) != len(items):
+            raise _Unparsable(what)
+        try:
+            return tuple(_parse(item, kind) for item, kind in zip(items, kinds, strict=True))
+        except _Unparsable:
+            raise _Unparsable(what) from None
+    if hint is bool:
+        if text.strip().lower() not in ("true", "false"):
+            raise _Unparsable("true or false")
+        return text.strip().lower() == "true"
+    if hint is int:
+        try:
+            return int(text)
+        except ValueError:
+            raise _Unparsable("an integer") from None
+    if hint is float:
+        try:
+            return float(text)
+        except ValueError:
+            raise _Unparsable("a number") from None
+    if hint is str:
+        return text
+    raise _Unparsable(f"a value of a type the command line cannot write ({hint})")
+
+
+def override(config, path: str, text: str):
+    """``config`` (a `RunConfig`, or any config dataclass) with the field at the dotted ``path`` (e.g.
+    'bandit.pessimism', 'student.alpha', 'seeds') set to ``text`` parsed by the field's declared type: an int,
+    a float, a bool as 'true'/'false', a str as is, a tuple as comma-separated items ('' is the empty tuple),
+    None as 'none' where the type allows it. Every config on the path is rebuilt with `dataclasses.replace`,
+    so each one's own checks judge the new value.
+
+    Raises ValueError, one line, for a key that names no field (naming the fields at that level), a key that
+    names a group of fields rather than one, a path in SET_ELSEWHERE, or a value not allowed."""
+    names = path.split(".")
+    if path in SET_ELSEWHERE:
+        raise ValueError(f"key {path!r} cannot be set: {SET_ELSEWHERE[path]}")
+    return _override(config, names, 0, text)
+
+
+def _override(config, names: list[str], depth: int, text: str):
+    path, here = ".".join(names), ".".join(names[:depth])
+    declared = {f.name: f for f in fields(config)}
+    name = names[depth]
+    if name not in declared:
+        level = f"{here} has" if here else "the run config has"
+        raise ValueError(f"key {path!r} is unknown: {level} the fields {', '.join(declared)}")
+    value = getattr(config, name)
+    full = ".".join(names[:depth + 1])
+    if depth + 1 < len(names):
+        if not is_dataclass(value):
+            raise ValueError(f"key {path!r} is unknown: {full} is a single setting and has no fields")
+        return replace(config, **{name: _override(value, names, depth + 1, text)})
+    if is_dataclass(value):
+        raise ValueError(f"key {path!r} is a group of settings, not one: give one of "
+                         f"{', '.join(f'{full}.{f.name}' for f in fields(value))}")
+    try:
+        parsed = _parse(text, typing.get_type_hints(type(config))[name])
+    except _Unparsable as error:
+        raise ValueError(f"{full} = {text!r} is not allowed: it must be {error}") from None
+    try:
+        return replace(config, **{name: parsed})
+    except ValueError as error:
+        # The config's own check names the field as it knows it; name it by its whole path.
+        message = str(error)
+        raise ValueError(f"{here}.{message}" if here and message.startswith(f"{name} = ") else message) from None

@@ -9,13 +9,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from curgen.checks import check_int
+
 # Distinct spawn keys keep the streams of a run's parts apart even when their integer keys coincide.
 STUDENT, TEACHER, TASK_ORDER, CURRICULUM = 0, 1, 2, 3
 
 
 def _check_seed(seed: int) -> None:
-    if not (isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0):
-        raise ValueError(f"seed {seed!r} is not allowed: a seed must be a non-negative integer")
+    check_int("seed", seed, 0)
 
 
 def student_seed(run_seed: int, episode: int, step: int) -> int:

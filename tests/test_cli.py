@@ -26,6 +26,43 @@ def test_bad_flags_one_line_exit_2(repo, args, message):
     assert "Traceback" not in run.stderr
 
 
+@pytest.mark.parametrize(("setting", "message"), [
+    ("nope=1", "--set 'nope=1': key 'nope' is unknown: the run config has the fields seeds, "),
+    ("bandit.nope=1", "key 'bandit.nope' is unknown: bandit has the fields max_length, "),
+    ("bandit=1", "key 'bandit' is a group of settings, not one: give one of bandit.max_length, "),
+    ("bandit.pessimism=-1", "--set 'bandit.pessimism=-1': bandit.pessimism = -1.0 is not allowed: it must be a "
+                            "number >= 0"),
+    ("seeds=two", "seeds = 'two' is not allowed: it must be an integer"),
+    ("tscl.variant=best", "tscl.variant = 'best' is not allowed: it must be one of ['sampling', 'window']"),
+    ("bandit.pessimism", "give KEY=VALUE"),
+    ("policy=paper", "set the teacher with --teacher"),
+])
+def test_bad_set_one_line_exit_2_nothing_written(repo, tmp_path, setting, message):
+    out = tmp_path / "out"
+    run = replicate(repo, "--set", setting, "--quick", "--out", str(out))
+    assert run.returncode == 2 and run.stdout == "" and not out.exists()
+    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr, run.stderr
+    assert run.stderr.startswith("replicate.py: error: ") and "Traceback" not in run.stderr
+
+
+def test_set_reaches_the_run_and_its_manifest(repo, tmp_path):
+    """--set applies after --quick and the other flags; the manifest records the command and the resolved
+    config, the teachers' settings included."""
+    import json
+
+    run = replicate(repo, "--only", "baseline", "--quick", "--readings", "literal", "--set", "baseline_stride=990",
+                    "--set", "seeds=1", "--set", "bandit.pessimism=1", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    df = read_csv(csv_path(tmp_path / "results", "baseline"), SCHEMAS["baseline"])
+    assert len(df) == 10 and set(df["seed"]) == {0} and set(df["reading"]) == {"literal"}
+    entry = json.loads((tmp_path / "results" / "manifest.json").read_text())["experiments"]["baseline"]
+    assert "--set baseline_stride=990" in entry["command"]
+    config = entry["config"]
+    assert (config["baseline_stride"], config["seeds"], config["readings"]) == (990, 1, ["literal"])
+    assert config["bandit"]["pessimism"] == 1.0 and config["tscl"]["window"] == 10
+    assert {"retrieval", "dqn_mc"} <= set(config)
+
+
 def test_out_is_a_file(repo, tmp_path):
     path = tmp_path / "file"
     path.write_text("x")

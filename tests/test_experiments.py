@@ -188,6 +188,24 @@ def test_a_variant_overrides_the_runs_teacher_config():
     assert variant.label == "mask-forced+time-aware" and teachers.make("paper", SMALL, 20, 0).config == SMALL.teacher
 
 
+def test_a_literature_teachers_setting_enters_the_teachers_unit_key_alone():
+    """The teachers study runs the four teachers from the literature, so their settings are part of its units'
+    keys; no other experiment runs them, so its keys stay. Setting a default back gives the same key (the key
+    is of values, not of how they were set)."""
+    from curgen.config import override
+    from curgen.run.units import Unit, unit_key
+
+    changed = override(SMALL, "bandit.prior_precision", "2")
+    for name, experiment in ex.EXPERIMENTS.items():
+        unit = Unit(name, experiment.readings(SMALL)[0], 0)
+        assert (unit_key(unit, changed) != unit_key(unit, SMALL)) == (name == "teachers"), name
+    unit = Unit("teachers", "literal", 0)
+    for key, text in (("tscl.window", "20"), ("retrieval.k", "7"), ("dqn_mc.lr", "0.001")):
+        assert unit_key(unit, override(SMALL, key, text)) != unit_key(unit, SMALL), key
+    assert unit_key(unit, override(changed, "bandit.prior_precision", "1")) == unit_key(unit, SMALL)
+    assert {"bandit", "tscl", "retrieval", "dqn_mc"} <= set(ex.EXPERIMENTS["teachers"].fields)
+
+
 def test_long_run_extends_the_variants_interpolation():
     long = ex.run_long(replace(SMALL, long_episodes=60), "literal", 0)
     assert len(long) == 60 and set(long["teacher"]) == {ex.LONG_RUN_TEACHER}

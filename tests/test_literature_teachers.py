@@ -1,18 +1,19 @@
-"""Tests of the issue-13 teachers (curgen/teachers/{tscl,bandit,retrieval,dqn_mc}.py) and what they share
-(curgen/teachers/frame.py, curgen/teachers/runs.py): hand-checkable updates, seeded determinism, and that each
-learns on a toy CMDP where one action is plainly best."""
+"""Tests of the teachers from the literature (curgen/teachers/{tscl,bandit,retrieval,dqn_mc}.py) and the frame
+they share (curgen/teachers/frame.py): hand-checkable updates, seeded determinism, that each learns on a toy CMDP
+where one action is plainly best, and that each reads its hyperparameters from the run's config."""
 
 from __future__ import annotations
 
 import math
 from collections import deque
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.config import RunConfig
+from curgen.config import BanditConfig, DQNMCConfig, RetrievalConfig, RunConfig, TSCLConfig, override
 from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
 from curgen.teachers.base import CurriculumPolicy
 from curgen.world import gridworld as gw
@@ -180,7 +181,7 @@ def test_nig_posterior_after_two_rewards_by_hand():
 
 
 def test_bandit_learns_its_stats_from_two_episodes_by_hand():
-    teacher = bandit.make(TINY, 10, seed=0, bandit=bandit.BanditConfig(max_length=2))
+    teacher = bandit.make(replace(TINY, bandit=BanditConfig(max_length=2)), 10, seed=0)
     env = ToyCMDP(ADJACENT_TASK, GOOD)
     xs, ys, kinds = [], [], []
     for _ in range(2):
@@ -215,7 +216,7 @@ def test_arm_features_count_pairs_and_repeats():
 
 
 def test_retrieval_on_a_tiny_memory_by_hand():
-    teacher = retrieval.make(TINY, 10, seed=0, retrieval=retrieval.RetrievalConfig(k=3, prior_count=1.0))
+    teacher = retrieval.make(replace(TINY, retrieval=RetrievalConfig(k=3, prior_count=1.0)), 10, seed=0)
     task = ADJACENT_TASK
     key, group = teacher.key(task)
     near, far = key + np.array([0.1, 0, 0, 0]), key + np.array([0.5, 0, 0, 0])
@@ -287,7 +288,7 @@ def test_progress_scale_after_two_targets_by_hand():
 
 
 def test_tscl_rates_after_two_pulls_by_hand():
-    teacher = tscl.make(TINY, 10, seed=0, tscl=tscl.TSCLConfig(variant="window"))
+    teacher = tscl.make(replace(TINY, tscl=TSCLConfig(variant="window")), 10, seed=0)
     teacher.scale.add(1, 2.0, 100)
     teacher.scale.add(1, 4.0, 300)
     context = (1, 1)
@@ -340,9 +341,8 @@ FACTORIES = {
     "retrieval": lambda seed: retrieval.make(TINY, 300, seed),
     "dqn-mc": lambda seed: dqn_mc.make(TINY, 300, seed),
 }
-CONFIGS = {"tscl": (tscl.TSCLConfig, {"window": 0}), "curriculum-bandit": (bandit.BanditConfig, {"max_length": 6}),
-           "retrieval": (retrieval.RetrievalConfig, {"explore_final": 1.5}),
-           "dqn-mc": (dqn_mc.DQNMCConfig, {"exploration_episodes": 0})}
+CONFIGS = {"tscl": (TSCLConfig, {"window": 0}), "curriculum-bandit": (BanditConfig, {"max_length": 6}),
+           "retrieval": (RetrievalConfig, {"explore_final": 1.5}), "dqn-mc": (DQNMCConfig, {"exploration_episodes": 0})}
 
 
 @pytest.mark.parametrize("name", FACTORIES)
@@ -353,6 +353,35 @@ def test_teacher_implements_the_interface_and_validates_its_config(name):
     cls, bad = CONFIGS[name]
     with pytest.raises(ValueError, match=next(iter(bad))):
         cls(**bad)
+
+
+SETTINGS = {"tscl": ("tscl.window", "20", "window", 20),
+            "curriculum-bandit": ("bandit.prior_precision", "2", "prior_precision", 2.0),
+            "retrieval": ("retrieval.k", "7", "k", 7), "dqn-mc": ("dqn_mc.canonical", "false", "canonical", False)}
+"""Per teacher: a --set key, its text, and the field and value its teacher must then be built with."""
+
+
+@pytest.mark.parametrize("name", SETTINGS)
+def test_a_setting_of_the_run_config_reaches_the_teacher(name):
+    """`override` (what `replicate.py --set` calls) changes the run's config, and the registry's factory builds
+    the teacher from that config: the teacher holds the new value and nothing else changed."""
+    from curgen import teachers
+
+    key, text, field, value = SETTINGS[name]
+    config = override(TINY, key, text)
+    teacher = teachers.make(name, config, 10, 0)
+    assert getattr(teacher.config, field) == value != getattr(teachers.make(name, TINY, 10, 0).config, field)
+    assert teacher.config == replace(getattr(TINY, key.split(".")[0]), **{field: value})
+
+
+@pytest.mark.parametrize("module", [bandit, retrieval])
+def test_a_curriculum_longer_than_the_cmdp_allows_is_refused(module):
+    config = override(TINY, "cmdp.max_sources", "2")
+    with pytest.raises(ValueError, match=r"max_length = 3 is not allowed: it must be an integer in 0\.\.2 \(the CMDP "
+                                         r"caps curricula at 2 sources\)"):
+        module.make(config, 10, 0)
+    with pytest.raises(ValueError, match="planned_episodes = 0 is not allowed: it must be a positive integer"):
+        module.make(TINY, 0, 0)
 
 
 @pytest.mark.parametrize("name", FACTORIES)

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from curgen.config import RunConfig
+from curgen.config import BanditConfig, RunConfig
 from curgen.teachers import frame, linalg
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
@@ -59,55 +59,6 @@ SEED_KEY = (13, 2)
 CANDIDATES = 32
 """Arms of least predicted cost among which a pessimistic greedy choice is made (the penalty is computed for
 these alone, to save time)."""
-
-
-@dataclass(frozen=True)
-class BanditConfig:
-    """Hyperparameters of `CurriculumBandit`, chosen on tuning seeds 100..109 (scripts/teachers-tuning.md)."""
-
-    max_length: int = 3
-    """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that
-    diagonal targets need; 4 would make 7381 arms)."""
-    prior_precision: float = 1.0
-    """Prior precision of the arm features' weights, in units of 1 / sigma^2."""
-    intercept_precision: float = 0.01
-    """Prior precision of the intercept and distance weights (nearly flat)."""
-    source_prior_mean: float = 0.3
-    """Prior mean of each source's presence weight on log target steps (tuned: 0.3 beat 0, 0.6 and 1.0)."""
-    exploration_scale: float = 1.0
-    """Thompson scale at the first episode (1: exact posterior sampling)."""
-    exploration_fraction: float = 0.5
-    """Fraction of the planned episodes over which the Thompson scale falls linearly to 0 (tuned: 1000 of
-    2000 interpolation episodes beat 500, 700, 1500 and no decay)."""
-    pessimism: float = 3.0
-    """Posterior sd of a mean log target cost added in greedy choices (tuned: 3 beat 0, 1 and 2)."""
-    noise_shape: float = 2.0
-    """Shape a0 of the inverse-gamma prior on the noise variance of log target steps."""
-    noise_scale: float = 1.0
-    """Scale b0 of that prior (prior mean of sigma^2: b0 / (a0 - 1) = 1)."""
-    pairs: bool = True
-    """Include the 45 pair features (False: presence only, additive in log target cost)."""
-    canonical: bool = True
-    """Key contexts and arms on the target's canonical frame (False: on its (start room, goal room) pair)."""
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.max_length, int) and not isinstance(self.max_length, bool)
-                and 0 <= self.max_length <= 5):
-            raise ValueError(f"max_length = {self.max_length!r} is not allowed: it must be an integer in 0..5")
-        if not (isinstance(self.source_prior_mean, int | float) and math.isfinite(self.source_prior_mean)):
-            raise ValueError(f"source_prior_mean = {self.source_prior_mean!r} is not allowed: it must be a finite "
-                             "number")
-        if not (isinstance(self.exploration_fraction, int | float) and 0.0 <= self.exploration_fraction <= 1.0):
-            raise ValueError(f"exploration_fraction = {self.exploration_fraction!r} is not allowed: it must lie "
-                             "in [0, 1]")
-        for name in ("pessimism", "exploration_scale"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must be a number >= 0")
-        for name in ("prior_precision", "intercept_precision", "noise_shape", "noise_scale"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
 
 
 PAIRS = tuple(itertools.combinations_with_replacement(range(N_SOURCES), 2))
@@ -335,11 +286,9 @@ class CurriculumBandit:
         return y
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int, bandit: BanditConfig | None = None
-         ) -> CurriculumBandit:
-    """A fresh `CurriculumBandit` for a run of ``planned_episodes`` episodes with run seed ``seed``.
-    ``bandit``: its hyperparameters (default `BanditConfig()`)."""
-    bandit = bandit or BanditConfig()
-    check_max_length(bandit.max_length, config.cmdp.max_sources)
+def make(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumBandit:
+    """A fresh `CurriculumBandit` with the hyperparameters ``config.bandit``, for a run of ``planned_episodes``
+    episodes with run seed ``seed``."""
+    check_max_length(config.bandit.max_length, config.cmdp.max_sources)
     check_planned(planned_episodes)
-    return CurriculumBandit(bandit, planned_episodes, seed)
+    return CurriculumBandit(config.bandit, planned_episodes, seed)

@@ -24,6 +24,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from curgen.checks import check_int
+
 
 @runtime_checkable
 class CurriculumPolicy(Protocol):
@@ -56,12 +58,9 @@ class CurriculumPolicy(Protocol):
 
 def check_planned(planned_episodes: int) -> None:
     """The check every teacher factory makes of the episodes its run plans: a positive integer."""
-    if not (isinstance(planned_episodes, int) and planned_episodes > 0):
-        raise ValueError(f"planned_episodes = {planned_episodes!r} is not allowed: it must be a positive integer")
+    check_int("planned_episodes", planned_episodes, 1)
 
 
 def check_max_length(max_length: int, max_sources: int) -> None:
     """A teacher's longest curriculum must fit the CMDP's source cap (`CMDPConfig.max_sources`)."""
-    if max_length > max_sources:
-        raise ValueError(f"max_length = {max_length} is not allowed: the CMDP caps curricula at {max_sources} "
-                         "sources")
+    check_int("max_length", max_length, 0, max_sources, f" (the CMDP caps curricula at {max_sources} sources)")

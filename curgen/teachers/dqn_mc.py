@@ -1,6 +1,6 @@
 """A DQN for this CMDP as an RL engineer would build it: the paper's two-stream network kept, with what
 paper.md found and what the CMDP's shape suggests changed. Each change is a named deviation from the paper's
-teacher (`curgen.teachers.dqn.DQNTeacher`), with the field of `DQNMCConfig` that controls it:
+teacher (`curgen.teachers.dqn.DQNTeacher`), with the field of `curgen.config.DQNMCConfig` that controls it:
 
 1. **The forced step masked** (always on). After the 5th source the teacher acts, and its returns are
    computed, as the environment executes: only the target is allowed (`info["action_mask"]`). paper.md
@@ -35,13 +35,10 @@ target's cells and rooms (or relation, canonical), the sources used so far.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 import torch
 
-from curgen.config import RunConfig
+from curgen.config import DQNMCConfig, RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_planned
 from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tensor, huber_loss
@@ -51,52 +48,6 @@ Q_DIM = gw.N_CELLS * gw.N_MOVES
 N_ACTIONS = frame.N_ACTIONS
 SEED_KEY = (13, 4)
 """Spawn key of the teacher's generators under the run seed (distinct from curgen.seeding's keys)."""
-
-
-@dataclass(frozen=True)
-class DQNMCConfig:
-    """Hyperparameters of `DQNMCTeacher` (chosen on tuning seeds 100..104: scripts/teachers-tuning.md); the
-    paper's values where the paper's teacher has them."""
-
-    hidden: int = 128
-    """Units of every hidden layer (paper)."""
-    lr: float = 5e-4
-    """Adam learning rate (paper)."""
-    buffer_size: int = 5000
-    """Replay memory, in steps (paper)."""
-    batch_size: int = 64
-    """Minibatch size (paper)."""
-    updates_per_episode: int = 4
-    """Gradient steps after each episode (deviation 5; the paper's DQN takes one per step, up to 6)."""
-    exploration_episodes: int = 100
-    """Episodes over which epsilon falls linearly from 1 to final_epsilon (deviation 6)."""
-    final_epsilon: float = 0.02
-    """Epsilon after the decay (Baselines' default, as the paper's teacher)."""
-    grad_norm_clipping: float = 10.0
-    """Each parameter tensor's gradient is clipped to this norm (as the paper's teacher)."""
-    canonical: bool = True
-    """Work in the target's canonical frame (deviation 4; False: world frame with room one-hots)."""
-
-    def __post_init__(self) -> None:
-        for name in ("hidden", "buffer_size", "batch_size", "exploration_episodes"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and not isinstance(value, bool) and value > 0):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive integer")
-        if not (isinstance(self.updates_per_episode, int) and not isinstance(self.updates_per_episode, bool)
-                and self.updates_per_episode >= 0):
-            raise ValueError(f"updates_per_episode = {self.updates_per_episode!r} is not allowed: it must be an "
-                             "integer >= 0")
-        if not (isinstance(self.final_epsilon, int | float) and 0.0 <= self.final_epsilon <= 1.0):
-            raise ValueError(f"final_epsilon = {self.final_epsilon!r} is not allowed: it must lie in [0, 1]")
-        for name in ("lr", "grad_norm_clipping"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must be a positive number")
-
-    @property
-    def task_dim(self) -> int:
-        """Width of the task stream's input: 4 coordinates + 3 relation (or 8 room) one-hots + 1 time."""
-        return 4 + (3 if self.canonical else 8) + 1
 
 
 def monte_carlo_returns(rewards) -> np.ndarray:
@@ -238,7 +189,7 @@ class DQNMCTeacher:
         return loss.item()
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int, dqn: DQNMCConfig | None = None) -> DQNMCTeacher:
-    """A fresh `DQNMCTeacher` with run seed ``seed``. ``dqn``: its hyperparameters (default `DQNMCConfig()`)."""
+def make(config: RunConfig, planned_episodes: int, seed: int) -> DQNMCTeacher:
+    """A fresh `DQNMCTeacher` with the hyperparameters ``config.dqn_mc`` and run seed ``seed``."""
     check_planned(planned_episodes)
-    return DQNMCTeacher(dqn or DQNMCConfig(), seed, config.cmdp.max_sources)
+    return DQNMCTeacher(config.dqn_mc, seed, config.cmdp.max_sources)

@@ -30,11 +30,10 @@ exploration replays the best curriculum unmutated.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from curgen.config import RunConfig
+from curgen.config import RetrievalConfig, RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
@@ -42,53 +41,6 @@ from curgen.world import gridworld as gw
 N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 3)
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
-
-
-@dataclass(frozen=True)
-class RetrievalConfig:
-    """Hyperparameters of `RetrievalTeacher`, chosen on tuning seeds 100..109 (scripts/teachers-tuning.md)."""
-
-    k: int = 20
-    """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts; tuned: 20 against 10
-    and 40)."""
-    prior_count: float = 1.0
-    """Pseudo-entries at the neighbourhood's mean log cost added to each curriculum's mean (shrinkage; tuned:
-    1 against 0.5 and 3)."""
-    pessimism: float = 0.0
-    """A curriculum's score is raised by pessimism x s / sqrt(entries + prior_count), s the sd of the k
-    neighbours' log costs: one seldom run must look clearly better to be replayed (the winner's curse of
-    taking the least of many noisy means). Tuned: 1 and 2 brought the literal ratio nearer 1 but cost
-    goal-reward more, so 0."""
-    max_length: int = 3
-    """Most sources a mutation may leave in a curriculum."""
-    explore_initial: float = 1.0
-    """Mutation probability at the first episode."""
-    explore_final: float = 0.05
-    """Mutation probability after ``explore_episodes`` episodes (tuned: 0.05 beat 0.1 and 0.2)."""
-    explore_episodes: int = 300
-    """Episodes over which the mutation probability falls linearly (tuned: 300 beat 600 and 1000)."""
-    canonical: bool = True
-    """Key targets and store curricula in the target's canonical frame (False: world coordinates and actions)."""
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.k, int) and not isinstance(self.k, bool) and self.k > 0):
-            raise ValueError(f"k = {self.k!r} is not allowed: it must be a positive integer")
-        if not (isinstance(self.prior_count, int | float) and math.isfinite(self.prior_count)
-                and self.prior_count >= 0):
-            raise ValueError(f"prior_count = {self.prior_count!r} is not allowed: it must be a number >= 0")
-        if not (isinstance(self.pessimism, int | float) and math.isfinite(self.pessimism) and self.pessimism >= 0):
-            raise ValueError(f"pessimism = {self.pessimism!r} is not allowed: it must be a number >= 0")
-        if not (isinstance(self.max_length, int) and not isinstance(self.max_length, bool)
-                and 0 <= self.max_length <= 5):
-            raise ValueError(f"max_length = {self.max_length!r} is not allowed: it must be an integer in 0..5")
-        for name in ("explore_initial", "explore_final"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
-                raise ValueError(f"{name} = {value!r} is not allowed: it must lie in [0, 1]")
-        if not (isinstance(self.explore_episodes, int) and not isinstance(self.explore_episodes, bool)
-                and self.explore_episodes > 0):
-            raise ValueError(f"explore_episodes = {self.explore_episodes!r} is not allowed: it must be a positive "
-                             "integer")
 
 
 def shrunk_scores(curricula: list[tuple[int, ...]], log_costs: np.ndarray, prior_count: float,
@@ -230,11 +182,8 @@ class RetrievalTeacher:
         return y
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int, retrieval: RetrievalConfig | None = None
-         ) -> RetrievalTeacher:
-    """A fresh `RetrievalTeacher` with run seed ``seed``. ``retrieval``: its hyperparameters (default
-    `RetrievalConfig()`)."""
-    retrieval = retrieval or RetrievalConfig()
-    check_max_length(retrieval.max_length, config.cmdp.max_sources)
+def make(config: RunConfig, planned_episodes: int, seed: int) -> RetrievalTeacher:
+    """A fresh `RetrievalTeacher` with the hyperparameters ``config.retrieval`` and run seed ``seed``."""
+    check_max_length(config.retrieval.max_length, config.cmdp.max_sources)
     check_planned(planned_episodes)
-    return RetrievalTeacher(retrieval, seed)
+    return RetrievalTeacher(config.retrieval, seed)

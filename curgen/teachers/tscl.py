@@ -40,12 +40,12 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from curgen.config import RunConfig
+from curgen.checks import check_number
+from curgen.config import RunConfig, TSCLConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_planned
 from curgen.world import gridworld as gw
@@ -53,45 +53,9 @@ from curgen.world import gridworld as gw
 N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 1)
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
-VARIANTS = ("sampling", "window")
 MAX_EXPECTED_STEPS = 1e5
 """The proxy is clipped to [1, this]: a student trapped by its values can expect millions of steps in one
 episode, far outside anything the progress scale is fitted on."""
-
-
-@dataclass(frozen=True)
-class TSCLConfig:
-    """Hyperparameters of `TSCLTeacher`, chosen on tuning seeds 100..109 (scripts/teachers-tuning.md)."""
-
-    variant: str = "sampling"
-    """'sampling' (Matiisen's Sampling: one of each arm's last ``window`` rewards drawn, the largest played) or
-    'window' (the arm of largest rate over its last ``window`` pulls); tuned: sampling beat window."""
-    window: int = 10
-    """Pulls of an arm, in a context, that its estimate uses (Matiisen's K; tuned: 10 against 20)."""
-    epsilon: float = 0.02
-    """Probability of a uniformly random source instead of the bandit's choice (both variants: one poor pull
-    must not retire a source for good; tuned: 0.02 against 0.05)."""
-    ridge: float = 100.0
-    """Weight of the progress scale's prior on its slope, in squared log steps of the proxy (about that many
-    pseudo-episodes one log step apart); the intercept is free (tuned: 100 against 10)."""
-    prior_slope: float = 1.0
-    """Prior mean of the progress scale's slope b (1: the target's cost proportional to the student's expected
-    episode length on it, until the teacher's own episodes say otherwise; tuned: 1 against 0.5)."""
-    room_context: bool = True
-    """Keep arms' measurements per (relation, rooms the student has learned in) rather than per relation."""
-
-    def __post_init__(self) -> None:
-        if self.variant not in VARIANTS:
-            raise ValueError(f"variant = {self.variant!r} is not allowed: choose from {list(VARIANTS)}")
-        if not (isinstance(self.window, int) and not isinstance(self.window, bool) and self.window > 0):
-            raise ValueError(f"window = {self.window!r} is not allowed: it must be a positive integer")
-        if not (isinstance(self.epsilon, int | float) and 0.0 <= self.epsilon <= 1.0):
-            raise ValueError(f"epsilon = {self.epsilon!r} is not allowed: it must lie in [0, 1]")
-        if not (isinstance(self.ridge, int | float) and math.isfinite(self.ridge) and self.ridge > 0):
-            raise ValueError(f"ridge = {self.ridge!r} is not allowed: it must be a positive number")
-        if not (isinstance(self.prior_slope, int | float) and math.isfinite(self.prior_slope)
-                and self.prior_slope >= 0):
-            raise ValueError(f"prior_slope = {self.prior_slope!r} is not allowed: it must be a number >= 0")
 
 
 @numba.njit(cache=True)
@@ -141,8 +105,7 @@ def expected_steps(q: np.ndarray, start: int, goal: int, epsilon: float) -> floa
     learning: each step a uniform action with probability epsilon, else one of the best actions uniformly.
     Exact: t solves (I - P) t = 1 off the goal, t(goal) = 0, P the policy's transitions. Finite for
     epsilon > 0 (every cell then reaches the goal)."""
-    if not 0.0 < epsilon <= 1.0:
-        raise ValueError(f"epsilon = {epsilon!r} is not allowed: it must lie in (0, 1]")
+    check_number("epsilon", epsilon, 0.0, 1.0, low_open=True)
     values = np.ascontiguousarray(np.asarray(q, dtype=np.float64).reshape(gw.N_CELLS, gw.N_MOVES))
     return float(_expected_steps(values, gw.SUCCESSORS, int(start), int(goal), float(epsilon)))
 
@@ -285,7 +248,8 @@ class TSCLTeacher:
         return self.rate(context[0], pull)
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int, tscl: TSCLConfig | None = None) -> TSCLTeacher:
-    """A fresh `TSCLTeacher` with run seed ``seed``. ``tscl``: its hyperparameters (default `TSCLConfig()`)."""
+def make(config: RunConfig, planned_episodes: int, seed: int) -> TSCLTeacher:
+    """A fresh `TSCLTeacher` with the hyperparameters ``config.tscl`` and run seed ``seed``; its proxy reads
+    the student's exploration rate ``config.student.epsilon``."""
     check_planned(planned_episodes)
-    return TSCLTeacher(tscl or TSCLConfig(), seed, config.student.epsilon)
+    return TSCLTeacher(config.tscl, seed, config.student.epsilon)

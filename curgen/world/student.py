@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
+from curgen.checks import check_int
 from curgen.world.gridworld import N_CELLS, N_MOVES, Task
 from curgen.world.rng import MAX_SEED
 
@@ -156,8 +157,7 @@ class Student:
     def train(self, task: Task, seed: int) -> TrainResult:
         """Train on ``task`` until convergence (Eq. 2) or the safety cap; numba's generator is seeded with
         ``seed`` (0..2**32-1) inside the kernel."""
-        if not (isinstance(seed, int | np.integer) and 0 <= seed <= MAX_SEED):
-            raise ValueError(f"student seed {seed!r} is not allowed: it must be an integer in 0..{MAX_SEED}")
+        check_int("student seed", seed, 0, MAX_SEED)
         c = self.config
         steps, episodes, capped = _train_kernel(
             self.q.reshape(-1), task.successors.reshape(-1), task.terminal, task.starts, task.reference,
