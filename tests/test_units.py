@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from curgen.config import QUICK, RunConfig
-from curgen.run.units import PACKAGE, Unit, code_version, computing_modules, expected_cost
+from curgen.config import QUICK, RunConfig, override
+from curgen.run.units import PACKAGE, Unit, code_version, computing_modules, expected_cost, unit_key
 
 FUTURE = "from __future__ import annotations\n"
 """A line every module has, after its docstring: code added after it is code."""
@@ -101,3 +101,11 @@ def test_expected_cost_ranks_units_as_their_sizes():
     assert cost["natural"] < cost["interpolation"] < cost["teachers"] < cost["search"]
     assert cost["baseline"] < cost["interpolation"]
     assert expected_cost(Unit("interpolation", "literal", 0), QUICK) < cost["interpolation"]
+
+
+def test_a_literature_teacher_as_the_policy_keys_its_own_settings():
+    unit = Unit("interpolation", "literal", 0)
+    bandit = RunConfig(policy="curriculum-bandit")
+    assert unit_key(unit, bandit) != unit_key(unit, override(bandit, "bandit.pessimism", "2"))
+    assert unit_key(unit, RunConfig()) == unit_key(unit, override(RunConfig(), "bandit.pessimism", "2"))
+    assert unit_key(unit, RunConfig()) != unit_key(unit, bandit)

@@ -25,6 +25,7 @@ from curgen.config import RunConfig
 from curgen.results import SCHEMAS, stored, write_atomic
 from curgen.studies.experiments import EXPERIMENTS
 from curgen.studies.search import n_curricula
+from curgen.teachers import SETTINGS, source_hash
 
 PACKAGE = Path(__file__).resolve().parents[1]
 
@@ -165,10 +166,12 @@ def unit_settings(unit: Unit, config: RunConfig) -> dict:
                 "student": asdict(config.student_for(unit.reading)), "teacher": asdict(config.teacher),
                 "cmdp": asdict(config.cmdp), **{f: _plain(getattr(config, f)) for f in experiment.fields},
                 "code": code_version()}
-    if "policy" in experiment.fields and ":" in config.policy:
-        from curgen.teachers import source_hash
-
-        settings["policy_source"] = source_hash(Path(config.policy.rpartition(":")[0]))
+    if "policy" in experiment.fields:
+        field = SETTINGS.get(config.policy)
+        if field is not None:  # a teacher from the literature as the policy: its own settings are inputs too
+            settings[field] = asdict(getattr(config, field))
+        elif ":" in config.policy:
+            settings["policy_source"] = source_hash(Path(config.policy.rpartition(":")[0]))
     return settings
 
 

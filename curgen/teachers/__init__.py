@@ -94,6 +94,11 @@ Then the teachers from the literature (paper.md, "Can any teacher do what the pa
 the curricula that are not learned."""
 
 
+SETTINGS: dict[str, str] = {"tscl": "tscl", "curriculum-bandit": "bandit", "retrieval": "retrieval", "dqn-mc": "dqn_mc"}
+"""Teacher name -> the RunConfig field holding its settings, for the teachers whose settings are not the DQN's
+(`RunConfig.teacher`): a run of one of them is keyed by that field too (`curgen.run.units.unit_settings`)."""
+
+
 def make(name: str, config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
     """A fresh teacher ``name`` for a run of ``planned_episodes`` CMDP episodes under run seed ``seed``,
     labelled ``name``."""
