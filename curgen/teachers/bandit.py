@@ -51,8 +51,8 @@ from curgen.config import BanditConfig, RunConfig
 from curgen.teachers import frame, linalg
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
+from curgen.world.gridworld import N_SOURCES
 
-N_SOURCES = frame.DYNAMIC + 1
 """Sources an arm chooses from: the 8 static sources and the dynamic one (CMDP actions 0..8)."""
 SEED_KEY = (13, 2)
 """Spawn key of the bandit's generator under the run seed (distinct from curgen.seeding's keys)."""

@@ -45,7 +45,7 @@ from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tens
 from curgen.world import gridworld as gw
 
 Q_DIM = gw.N_CELLS * gw.N_MOVES
-N_ACTIONS = frame.N_ACTIONS
+N_ACTIONS = gw.N_TASK_KINDS
 SEED_KEY = (13, 4)
 """Spawn key of the teacher's generators under the run seed (distinct from curgen.seeding's keys)."""
 

@@ -37,8 +37,8 @@ from curgen.config import RetrievalConfig, RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
+from curgen.world.gridworld import N_SOURCES
 
-N_SOURCES = frame.DYNAMIC + 1
 SEED_KEY = (13, 3)
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
 
