@@ -119,6 +119,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--figures-only", action="store_true",
                         help="redraw the figures of the --only experiments from the CSVs already in DIR/results; "
                              "run nothing")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="settings",
+                        help="set any field of the run's config (curgen/config.py) by its dotted path, after the "
+                             "other flags, e.g. --set bandit.pessimism=2 --set student.alpha=0.2; repeatable; "
+                             "tuples are comma-separated, booleans true or false")
     args = parser.parse_args(argv)
     if args.all and args.only is not None:
         parser.error("--all and --only cannot be combined: --all runs everything")
@@ -127,8 +131,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     args.readings = _names(parser, "--readings", args.readings, tuple(READINGS))
     if args.cluster is not None and not args.cluster.strip():
         parser.error("--cluster '': give a scheduler address such as tcp://127.0.0.1:8786")
-    if args.figures_only and (args.fresh or args.cluster or args.teacher):
-        parser.error("--figures-only runs nothing; it cannot be combined with --fresh, --cluster or --teacher")
+    if args.figures_only and (args.fresh or args.cluster or args.teacher or args.settings):
+        parser.error("--figures-only runs nothing; it cannot be combined with --fresh, --cluster, --teacher or --set")
     if args.teacher is not None:
         from curgen.teachers import resolve
 
@@ -139,22 +143,40 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
             resolve(args.teacher)
         except ValueError as error:
             parser.error(f"--teacher: {error}")
+    for item in args.settings:
+        key, sep, _ = item.partition("=")
+        if not sep or not key:
+            parser.error(f"--set {item!r}: give KEY=VALUE, e.g. --set bandit.pessimism=2")
+        if key == "policy":  # --teacher resolves a teacher file's path for the workers and checks the factory
+            parser.error(f"--set {item!r}: set the teacher with --teacher NAME|FILE.py:FACTORY")
+    try:  # every --set is judged here, before anything in --out is touched
+        build_config(args)
+    except ValueError as error:
+        parser.error(str(error))
     _check_out(parser, args.out)
     return args
 
 
 def build_config(args: argparse.Namespace):
-    """The RunConfig the flags describe."""
+    """The RunConfig the flags describe: --quick's or the default budget, the other flags, then each --set in
+    order. Raises ValueError, one line, for a --set not allowed."""
     from dataclasses import replace
 
-    from curgen.config import QUICK, RunConfig
+    from curgen.config import QUICK, RunConfig, override
 
     config = QUICK if args.quick else RunConfig()
     overrides = {"seeds": args.seeds, "interpolation_episodes": args.interpolation_episodes,
                  "extrapolation_train_episodes": args.train_episodes,
                  "extrapolation_test_episodes": args.test_episodes, "policy": args.teacher,
                  "teachers_seeds": args.teachers_seeds}
-    return replace(config, readings=tuple(args.readings), **{k: v for k, v in overrides.items() if v is not None})
+    config = replace(config, readings=tuple(args.readings), **{k: v for k, v in overrides.items() if v is not None})
+    for item in args.settings:
+        key, _, text = item.partition("=")
+        try:
+            config = override(config, key, text)
+        except ValueError as error:
+            raise ValueError(f"--set {item!r}: {error}") from None
+    return config
 
 
 class Terminated(BaseException):
@@ -184,12 +206,11 @@ def main(argv: list[str] | None = None) -> int:
     from curgen.run.provenance import write_manifest
     from curgen.run.runner import assemble, print_line, run_units
     from curgen.run.units import plan
-    from curgen.studies.experiments import EXPERIMENTS
-    from figures import draw
+    from figures import draw, for_experiments
 
     config = build_config(args)
     results_dir, figures_dir = args.out / "results", args.out / "figures"
-    names = [name for experiment in args.only for name in EXPERIMENTS[experiment].figures]
+    names = for_experiments(args.only)
     # matplotlib and the figure modules take about a second to import: do it while the units compute (the
     # student's kernel releases the GIL, and with worker processes this one only waits).
     threading.Thread(target=_import_figures, args=(names,), daemon=True).start()

@@ -1,14 +1,42 @@
 """Plotting modules. Each reads CSVs from results/ and never imports the experiments, so every figure can be
-redrawn from committed results alone. Every module has ``plot(df, ax or axes)`` and
-``main(results_dir, figures_dir) -> list[Path]``; what they share lives in `figures.style`. Which figures an
-experiment draws is declared with the experiment (`curgen.studies.experiments.Experiment.figures`)."""
+redrawn from committed results alone. Every module has ``plot(df, ax or axes)``,
+``main(results_dir, figures_dir) -> list[Path]`` and ``READS``, the experiments whose CSVs main reads; what they
+share lives in `figures.style`. Which run draws which figure is declared here (`DRAWN_BY`, `for_experiments`):
+the experiments name no figure."""
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from curgen.results import MissingResults
+
+DRAWN_BY: dict[str, str] = {
+    "baseline": "baseline",
+    "fig1a": "interpolation",
+    "fig1b": "interpolation",
+    "fig1c": "extrapolation",
+    "zero_shot": "zero-shot",
+    "ablation": "ablation",
+    "curriculum_map": "ablation",
+    "long_run": "long-run",
+    "sensitivity": "sensitivity",
+    "teachers": "teachers",
+    "search": "search",
+}
+"""Figure module -> the experiment whose run draws it, in drawing order within an experiment. A figure may read
+other experiments' CSVs too (its ``READS``), and is skipped when they are missing (`draw`'s ``on_missing``);
+Figure 1(a) is drawn with interpolation, the first run on the grid, although it reads no CSV. Kept here rather
+than beside each module's READS so that choosing the figures imports no figure module (matplotlib is slow to
+import)."""
+
+
+def for_experiments(experiments: Iterable[str]) -> list[str]:
+    """The figure modules a run of ``experiments`` draws, in order: for each experiment in the given order, the
+    figures it draws (`DRAWN_BY`), each figure once."""
+    return list(dict.fromkeys(name for experiment in experiments for name, by in DRAWN_BY.items()
+                              if by == experiment))
 
 
 def draw(names: Iterable[str], results_dir: Path, figures_dir: Path,
@@ -20,8 +48,6 @@ def draw(names: Iterable[str], results_dir: Path, figures_dir: Path,
     A module whose CSVs are not all there raises `curgen.results.MissingResults`; with ``on_missing``, it is
     skipped instead and ``on_missing(name, error)`` told (the ablation's figure, say, also needs the main
     runs' CSVs, which a ``--only ablation --out DIR`` run does not write)."""
-    import importlib
-
     figures_dir = Path(figures_dir)
     figures_dir.mkdir(parents=True, exist_ok=True)
     drawn: list[Path] = []

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.analysis.selection import on_seeds
 from figures.style import (
     READING_TITLES,
     SMOOTHING,
@@ -17,6 +18,9 @@ from figures.style import (
     read_curricula,
     save_per_reading,
 )
+
+READS: tuple[str, ...] = ("interpolation", "extrapolation", "ablation")
+"""Experiments whose CSVs `main` reads, in run order."""
 
 
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
@@ -29,7 +33,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     ablation = read_curricula(results_dir, "ablation")
     seeds = set(ablation["seed"])
     main_runs = [read_curricula(results_dir, e) for e in ("interpolation", "extrapolation")]
-    df = pd.concat([*(m[m["seed"].isin(seeds)] for m in main_runs), ablation], ignore_index=True)
+    df = pd.concat([*(on_seeds(m, ablation) for m in main_runs), ablation], ignore_index=True)
     used = effective_window(df["episode"].nunique())
 
     def draw(part: pd.DataFrame, reading: str):

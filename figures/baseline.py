@@ -11,6 +11,9 @@ from curgen.results import load
 from curgen.world.gridworld import RELATIONS
 from figures.style import READING_TITLES, RELATION_COLORS, plt, save
 
+READS: tuple[str, ...] = ("baseline",)
+"""Experiments whose CSVs `main` reads, in run order."""
+
 
 def plot(df: pd.DataFrame, ax=None):
     """Box plot of student steps to convergence by relation, one panel per reading; returns the Axes."""

@@ -18,6 +18,9 @@ from curgen.analysis import composition
 from curgen.world.gridworld import RELATIONS
 from figures.style import READING_TITLES, plt, save_per_reading
 
+READS: tuple[str, ...] = ("natural", "interpolation", "ablation", "teachers")
+"""Experiments whose CSVs `main` reads, in run order (natural and teachers where present: `composition.load`)."""
+
 CMAP = "YlGnBu"
 """One sequential colormap for every panel, on the fixed range [0, 1] of a share."""
 HIDDEN = 0.005

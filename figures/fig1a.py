@@ -16,6 +16,9 @@ from matplotlib.lines import Line2D
 from curgen.world.gridworld import DOORS, ROOM, ROOM_NAMES, SIZE, cell, relation, room_of
 from figures.style import plt, save
 
+READS: tuple[str, ...] = ()
+"""Experiments whose CSVs `main` reads, in run order (none: the layout comes from curgen.world.gridworld)."""
+
 START = (1, 1)
 GOAL = (8, 7)
 

@@ -15,6 +15,9 @@ import pandas as pd
 
 from figures.style import READING_TITLES, SMOOTHING, draw_per_reading, only_reading, plot_learning_curves, plt
 
+READS: tuple[str, ...] = ("natural", "interpolation", "random")
+"""Experiments whose CSVs `main` reads, in run order (natural and random where present)."""
+
 TITLE = "Figure 1(b), interpolation"
 
 

@@ -9,8 +9,12 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.analysis.selection import shorter_run
 from curgen.results import csv_path
 from figures.style import READING_TITLES, TEACHER_COLOR, effective_window, plt, ratio_curve, read_curricula, save
+
+READS: tuple[str, ...] = ("ablation", "long-run")
+"""Experiments whose CSVs `main` reads, in run order (ablation where present)."""
 
 SHORT_COLOR = "#8172b2"
 
@@ -47,9 +51,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     long = read_curricula(results_dir, "long-run")
     short = None
     if csv_path(results_dir, "ablation").exists():
-        ablation = read_curricula(results_dir, "ablation")
-        short = ablation[(ablation["experiment"] == "interpolation")
-                         & ablation["teacher"].isin(set(long["teacher"]))]
+        short = shorter_run(long, read_curricula(results_dir, "ablation"))
     axes = plot(long, short)
     window = effective_window(long["episode"].nunique())
     axes[0].figure.suptitle(f"Longer run of the best ablation variant ({', '.join(dict.fromkeys(long['teacher']))}) "

@@ -1,4 +1,4 @@
-"""The curriculum search (issue 12): stage-2 cost over paired target-only cost by room relation for the natural
+"""The curriculum search: stage-2 cost over paired target-only cost by room relation for the natural
 curriculum, the rooms-only best, the per-task best and the beam's longer curricula, 95% bootstrap intervals over
 seeds, one panel per reading, from search.csv."""
 
@@ -12,6 +12,9 @@ import pandas as pd
 
 from curgen.analysis.limits import SCOPES, load, ratios
 from figures.style import READING_TITLES, plt, save
+
+READS: tuple[str, ...] = ("search",)
+"""Experiments whose CSVs `main` reads, in run order."""
 
 SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best", "#dd8452"),
           "best": ("per-task best", "#4c72b0")}

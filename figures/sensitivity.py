@@ -10,8 +10,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import LAST, paired_ratio, sweep_parts
+from curgen.analysis.selection import paired_ratio, sweep_parts
+from curgen.analysis.stats import LAST
 from figures.style import plt, read_curricula, save
+
+READS: tuple[str, ...] = ("sensitivity",)
+"""Experiments whose CSVs `main` reads, in run order."""
 
 RELATIONS = ("all", "same", "adjacent", "diagonal")
 COLORS = {"natural": "#55a868", "random": "#8c8c8c"}
@@ -22,7 +26,7 @@ READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """One row per (teacher, relation, goal_reward): the paired ratio and its CI over seeds, on the rows
-    `curgen.analysis.stats.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
+    `curgen.analysis.selection.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
     rows = []
     for teacher, reward, part in sweep_parts(df):
         for relation in RELATIONS:

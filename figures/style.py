@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from curgen.analysis.selection import measured  # noqa: E402
 from curgen.analysis.stats import CI_SEED, CURVE_RESAMPLES, LEVEL, SMOOTHING, moving_average, resample_seeds  # noqa: E402
 from curgen.results import SCHEMAS, csv_path, load, read_csv, write_atomic  # noqa: E402
 
@@ -227,9 +228,7 @@ def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
     for ax, experiment in zip(axes, ("interpolation", "extrapolation"), strict=True):
-        rows = df[df["experiment"] == experiment]
-        if experiment == "extrapolation":
-            rows = rows[rows["phase"] == "test"]
+        rows = measured(df[df["experiment"] == experiment], experiment)
         for color, teacher in zip(CURVE_COLORS, dict.fromkeys(rows["teacher"]), strict=False):
             part = rows[rows["teacher"] == teacher]
             used = effective_window(part["episode"].nunique(), window)

@@ -1,4 +1,4 @@
-"""The teachers beyond the paper's (issue 13): each one's smoothed cost over the paired target-only cost on
+"""The teachers from the literature: each one's smoothed cost over the paired target-only cost on
 interpolation and on extrapolation's test phase, beside the paper's teacher and the natural curriculum, and its
 frozen zero-shot ratio on the unseen test tasks, one PNG per reading, from teachers.csv (and interpolation.csv,
 extrapolation.csv, natural.csv, zero-shot.csv for the references, where they exist)."""
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import paired_ratio
+from curgen.analysis.selection import measured, on_seeds, paired_ratio
 from curgen.results import csv_path
 from figures.style import (
     CURVE_COLORS,
@@ -24,6 +24,9 @@ from figures.style import (
     save_per_reading,
 )
 
+READS: tuple[str, ...] = ("natural", "interpolation", "extrapolation", "zero-shot", "teachers")
+"""Experiments whose CSVs `main` reads, in run order (all but teachers where present)."""
+
 REFERENCES = ("paper", "natural")
 """Curricula drawn beside the new teachers, from the main runs' CSVs."""
 
@@ -35,7 +38,7 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
     if axes is None:
         _, axes = plt.subplots(1, 3, figsize=(17, 4.2), gridspec_kw={"width_ratios": [1, 1, 0.8]})
     plot_ratio_curves(df[df["experiment"] != "zero-shot"], axes[:2], window)
-    frozen = df[(df["experiment"] == "zero-shot") & (df["phase"] == "zero-shot")]
+    frozen = measured(df[df["experiment"] == "zero-shot"], "zero-shot")
     names = list(dict.fromkeys(frozen["teacher"]))
     colors = dict(zip(dict.fromkeys(df.loc[df["experiment"] != "zero-shot", "teacher"]), CURVE_COLORS, strict=False))
     ratios = [paired_ratio(frozen[frozen["teacher"] == name]) for name in names]
@@ -59,7 +62,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
                                 ("zero-shot", "paper"), ("zero-shot", "natural")):
         if csv_path(results_dir, experiment).exists():
             rows = read_curricula(results_dir, experiment)
-            frames.append(rows[(rows["teacher"] == teacher) & rows["seed"].isin(seeds)])
+            frames.append(on_seeds(rows[rows["teacher"] == teacher], new))
     df = pd.concat([*frames, new], ignore_index=True)
     used = effective_window(df.loc[df["experiment"] == "interpolation", "episode"].nunique())
 

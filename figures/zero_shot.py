@@ -9,8 +9,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import paired_ratio
+from curgen.analysis.selection import measured, paired_ratio
 from figures.style import READING_TITLES, plt, read_curricula, save
+
+READS: tuple[str, ...] = ("zero-shot",)
+"""Experiments whose CSVs `main` reads, in run order."""
 
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
@@ -41,8 +44,7 @@ def plot(df: pd.DataFrame, ax=None):
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/zero_shot.png from results_dir/zero-shot.csv: one panel per reading."""
-    df = read_curricula(results_dir, "zero-shot")
-    df = df[df["phase"] == "zero-shot"]
+    df = measured(read_curricula(results_dir, "zero-shot"), "zero-shot")
     readings = list(dict.fromkeys(df["reading"]))
     fig, axes = plt.subplots(1, len(readings), figsize=(6 * len(readings), 4), squeeze=False)
     for ax, reading in zip(axes[0], readings, strict=True):

@@ -1,4 +1,4 @@
-"""Tuning runs of the issue-13 teachers on seeds 100..104 (never the reported 0..9): one teacher, one set of
+"""Tuning runs of the teachers from the literature on seeds 100..104 (never the reported 0..9): one teacher, one set of
 hyperparameters, the three runs, both readings, one process. Prints one line per (reading, run) with the
 numbers the teachers' docstrings record, and the teacher's wall time per CMDP episode.
 
@@ -18,10 +18,9 @@ import pandas as pd
 import torch
 
 from curgen import teachers
-from curgen.analysis.stats import last_episodes as _last
-from curgen.analysis.stats import paired_ratio
+from curgen.analysis.selection import crossing, paired_ratio
+from curgen.analysis.selection import last_episodes as _last
 from curgen.config import RunConfig
-from curgen.report.tables import crossing
 from curgen.studies import experiments as ex
 
 MODULES = {"tscl": "curgen.teachers.tscl", "curriculum-bandit": "curgen.teachers.bandit",
@@ -37,9 +36,8 @@ def run_teacher(name: str, config: RunConfig, reading: str, seed: int, runs: tup
                  "zero-shot": ex.run_frozen}
     return pd.concat([functions[run](config, reading, seed, f"tuning-{name}") for run in runs], ignore_index=True)
 
-CONFIG_CLASS = {"tscl": "TSCLConfig", "curriculum-bandit": "BanditConfig", "retrieval": "RetrievalConfig",
-                "dqn-mc": "DQNMCConfig"}
-CONFIG_ARG = {"tscl": "tscl", "curriculum-bandit": "bandit", "retrieval": "retrieval", "dqn-mc": "dqn"}
+CONFIG_FIELD = {"tscl": "tscl", "curriculum-bandit": "bandit", "retrieval": "retrieval", "dqn-mc": "dqn_mc"}
+"""The RunConfig field holding each teacher's hyperparameters."""
 
 
 def summary(df: pd.DataFrame) -> dict:
@@ -76,12 +74,11 @@ def main() -> None:
     torch.set_num_threads(1)
     module = importlib.import_module(MODULES[args.teacher])
     overrides = {k: ast.literal_eval(v) for k, v in (s.split("=", 1) for s in args.set)}
-    hyper = dataclasses.replace(getattr(module, CONFIG_CLASS[args.teacher])(), **overrides)
-
-    def make(config, planned, seed):
-        return module.make(config, planned, seed, **{CONFIG_ARG[args.teacher]: hyper})
-
     config = RunConfig(interpolation_episodes=args.episodes)
+    field = CONFIG_FIELD[args.teacher]
+    hyper = dataclasses.replace(getattr(config, field), **overrides)
+    config = dataclasses.replace(config, **{field: hyper})
+    make = module.make  # reads its hyperparameters from config.<field>
     frames, seconds, episodes = [], 0.0, 0
     for reading in args.readings:
         for seed in args.seeds:

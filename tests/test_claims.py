@@ -1,71 +1,15 @@
-"""The claim blocks of paper.md (curgen.report.claims) on small results folders whose right answers are known by hand."""
+"""The claim blocks of paper.md (curgen.report.claims), and the tables they sit beside, on small results folders
+whose right answers are known by hand (tests/helpers.py)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
-import pytest
 
-from curgen.report import claims
-from curgen.report import tables as report
-from curgen.results import SCHEMAS, csv_path, write_csv
-from curgen.world import gridworld as gw
+from curgen.analysis.selection import CROSSING_LIMIT
+from curgen.report import claims, tables
 from curgen.world.gridworld import RELATIONS
-
-RELATION_CELLS = {"same": (0, 0, 1, 1), "adjacent": (0, 0, 7, 2), "diagonal": (0, 0, 9, 9)}
-"""A (start x, start y, goal x, goal y) of each room relation: TL to TL, TL to TR, TL to BR."""
-
-
-def run(experiment: str, teacher: str, reading: str, seed: int, cost, baseline=100, phase="online", tasks=None,
-        curricula="T", relation="adjacent", first_episode: int = 0) -> pd.DataFrame:
-    """One run's rows in the curriculum schema: episode i has ``cost[i]`` and ``baseline[i]`` (scalars repeat)."""
-    cost = np.atleast_1d(np.asarray(cost, dtype=np.int64))
-    n = len(cost)
-    curricula = [curricula] * n if isinstance(curricula, str) else list(curricula)
-    sx, sy, gx, gy = RELATION_CELLS[relation]
-    return pd.DataFrame({
-        "experiment": experiment, "teacher": teacher, "reading": reading, "goal_reward": 0.0, "seed": seed,
-        "episode": np.arange(first_episode, first_episode + n), "phase": phase,
-        "task": np.arange(n) if tasks is None else tasks, "start_x": sx, "start_y": sy, "goal_x": gx,
-        "goal_y": gy, "relation": relation, "curriculum": curricula,
-        "n_sources": [len(c.split()) - 1 for c in curricula], "source_steps": 0, "target_steps": cost,
-        "cost": cost, "baseline_cost": np.broadcast_to(baseline, n), "capped": False, "epsilon": 0.0})
-
-
-def extrapolation_run(experiment: str, teacher: str, reading: str, seed: int, test_cost, train_cost=100,
-                      n_train: int = 2, n_test: int = 4) -> pd.DataFrame:
-    """n_train train-phase episodes, then n_test test-phase ones (fewer than 500, so all count as late)."""
-    return pd.concat([run(experiment, teacher, reading, seed, [train_cost] * n_train, phase="train"),
-                      run(experiment, teacher, reading, seed, [test_cost] * n_test, phase="test",
-                          tasks=np.arange(1000, 1000 + n_test), first_episode=n_train)], ignore_index=True)
-
-
-# Task ids of each room relation: results store a task by its id, and its relation is derived from it.
-POOLS = {rel: np.flatnonzero([gw.relation(int(s), int(g)) == rel for s, g in gw.TASKS]) for rel in RELATIONS}
-
-
-def write(folder: Path, name: str, *frames: pd.DataFrame) -> None:
-    """Write the frames as one results file, each row's task id replaced by a task of its relation (distinct
-    ids stay distinct within a relation), so that what is stored says what the frame says."""
-    df = pd.concat(frames, ignore_index=True)
-    df["task"] = [POOLS[rel][task % len(POOLS[rel])] for rel, task in zip(df["relation"], df["task"], strict=True)]
-    write_csv(df, csv_path(folder, name), SCHEMAS["curriculum"])
-
-
-def rows(table: str) -> list[list[str]]:
-    """The cells of each body row of a markdown table (the header and its rule dropped)."""
-    return [[cell.strip() for cell in line.strip("|").split("|")] for line in table.splitlines()[2:]
-            if line.startswith("|")]
-
-
-def test_ratio_of_ratios_pairs_seeds():
-    num = pd.concat([run("x", "a", "r", 0, [2], baseline=1), run("x", "a", "r", 1, [4], baseline=2)])
-    den = pd.concat([run("x", "b", "r", 0, [1], baseline=1), run("x", "b", "r", 1, [3], baseline=3)])
-    assert claims.ratio_of_ratios(num, den) == pytest.approx((2.0, 2.0, 2.0))
-    with pytest.raises(ValueError, match="same seeds"):
-        claims.ratio_of_ratios(num, den[den["seed"] == 0])
+from tests.helpers import extrapolation_run, rows, run, write
 
 
 def test_selection_sets_learning_on_the_test_tasks_beside_frozen(tmp_path):
@@ -117,7 +61,7 @@ def test_repeats_late_window_per_relation(tmp_path):
     mixed = [five if i % 4 == 0 else "T" for i in range(500)]  # 25% five-fold
     write(tmp_path, "interpolation", pd.concat([
         run("interpolation", "paper", "goal-reward", 0, [1] * 500, curricula=mixed, relation=rel, tasks=None)
-        .assign(episode=np.arange(500) * 3 + k) for k, rel in enumerate(claims.RELATIONS)], ignore_index=True))
+        .assign(episode=np.arange(500) * 3 + k) for k, rel in enumerate(RELATIONS)], ignore_index=True))
     write(tmp_path, "ablation", extrapolation_run("extrapolation", "x", "goal-reward", 0, 100))
     # 1500 episodes: the last 500 hold a third of each relation's rows, in the same 1-in-4 pattern up to rounding.
     (got,) = rows(claims.repeats_table(tmp_path))
@@ -156,7 +100,7 @@ def test_natural_crossing_applies_the_crossing_limit(tmp_path):
           *(extrapolation_run("extrapolation", "natural", r, s, 90, train_cost=300) for r in ("literal", "goal-reward")
             for s in (0, 1)))
     got = rows(claims.natural_crossing_table(tmp_path))
-    assert report.CROSSING_LIMIT < 733
+    assert CROSSING_LIMIT < 733
     assert got[0] == ["interpolation", "literal", "2", "0 [0, 0]", "100.0%", "0.900 [0.900, 0.900]", "holds"]
     assert got[1] == ["interpolation", "goal-reward", "2", "733 [733, 733]", f"{(n - 733) / n:.1%}",
                       "0.500 [0.500, 0.500]", "partly"]
@@ -229,7 +173,7 @@ def test_zero_shot_table_gives_each_curriculum_the_verdict(tmp_path):
           run("zero-shot", "paper", "literal", 1, [120] * 3, phase="zero-shot"),
           *(run("zero-shot", "natural", "literal", s, [60] * 3, phase="zero-shot") for s in (0, 1)),
           *(run("zero-shot", "random", "literal", s, [110] * 3, phase="zero-shot") for s in (0, 1)))
-    got = {r[1]: r[-2:] for r in rows(report.zero_shot_table(tmp_path))}
+    got = {r[1]: r[-2:] for r in rows(tables.zero_shot_table(tmp_path))}
     # The verdict, then the share of the attainable saving: '-' without a search study in the folder.
     assert got == {"paper": ["partly", "-"], "natural": ["holds", "-"], "random": ["does not hold", "-"]}
 
@@ -241,21 +185,6 @@ def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
     write(tmp_path, "ablation", *(run("interpolation", "m", "literal", s, late) for s in (0, 1)),
           *(extrapolation_run("extrapolation", "m", "literal", s, 90) for s in (0, 1)))
     write(tmp_path, "long-run", *(run("interpolation", "m", "literal", s, [80] * 600) for s in (0, 1)))
-    got = rows(report.long_run_table(tmp_path))
+    got = rows(tables.long_run_table(tmp_path))
     assert [(r[2], r[4], r[-2], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "partly", "-"),
                                                              ("600", "0 [0, 0]", "holds", "-")]
-
-
-def test_every_claim_block_is_registered_with_its_sources():
-    for name, table in claims.CLAIM_BLOCKS.items():
-        assert report.BLOCK.fullmatch(f"<!-- report:{name} -->\nx<!-- /report -->"), name
-        assert callable(table) and report.BLOCKS[name] is table and report.sources(name), name
-
-
-def test_every_block_reads_declared_sources():
-    """Each block of the report is declared by at least one experiment, except the runs table, which reads the
-    manifest; and every block an experiment declares exists."""
-    from curgen.studies.experiments import EXPERIMENTS
-
-    declared = {b for e in EXPERIMENTS.values() for b in e.blocks}
-    assert declared <= set(report.BLOCKS) and set(report.BLOCKS) - declared == {"runs"}

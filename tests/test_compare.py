@@ -10,7 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from curgen.report import tables as report
+from curgen.analysis.stats import Crossing, Interval
+from curgen.report import cli
 from curgen.report.compare import compare, crossings_agree, main, ratios_agree
 from curgen.results import SCHEMAS, csv_path, load, write_csv
 from tests.conftest import replicate
@@ -49,7 +50,7 @@ def test_reruns_agree_on_every_claim(runs):
 
 
 def test_a_doctored_run_disagrees(runs, capsys):
-    assert report.main(["--compare", str(runs / "doctored"), "--results", str(runs / "a" / "results")]) == 1
+    assert cli.main(["--compare", str(runs / "doctored"), "--results", str(runs / "a" / "results")]) == 1
     rows = {(r[0], r[1], r[2]): r[5] for r in _rows(capsys.readouterr().out)}
     assert rows[("interpolation", "literal", "teacher / target-only, last 500")] == "no"
     assert rows[("interpolation", "goal-reward", "teacher / target-only, last 500")] == "yes"
@@ -82,15 +83,15 @@ def test_bad_input_is_one_line_and_exit_2(runs, tmp_path, capsys, case):
 
 
 def test_ratio_rule():
-    assert ratios_agree((1.0, 0.9, 1.1), (1.15, 1.05, 1.2))  # overlap, though 1.15 lies outside [0.9, 1.1]
-    assert not ratios_agree((1.0, 0.9, 1.1), (1.3, 1.2, 1.4))
-    assert not ratios_agree((1.0, np.nan, np.nan), (1.0, np.nan, np.nan))  # one seed: no interval
+    assert ratios_agree(Interval(1.0, 0.9, 1.1), Interval(1.15, 1.05, 1.2))  # overlap, though 1.15 is outside
+    assert not ratios_agree(Interval(1.0, 0.9, 1.1), Interval(1.3, 1.2, 1.4))
+    assert not ratios_agree(Interval(1.0, np.nan, np.nan), Interval(1.0, np.nan, np.nan))  # one seed: no interval
 
 
 def test_crossing_rule():
-    never = (None, np.nan, np.nan, 1.0)
+    never = Crossing(None, np.nan, np.nan, 1.0)
     assert crossings_agree(never, never)
-    assert crossings_agree(never, (None, 1948, 1994, 0.75))  # both allow "never"
-    assert not crossings_agree(never, (300, 250, 400, 0.0))  # one always crosses, the other never does
-    assert crossings_agree((300, 250, 400, 0.0), (420, 390, 500, 0.01))  # 1% never: below 2.5%, not plausible
-    assert not crossings_agree((300, 250, 400, 0.01), (None, 450, 500, 0.6))
+    assert crossings_agree(never, Crossing(None, 1948, 1994, 0.75))  # both allow "never"
+    assert not crossings_agree(never, Crossing(300, 250, 400, 0.0))  # one always crosses, the other never does
+    assert crossings_agree(Crossing(300, 250, 400, 0.0), Crossing(420, 390, 500, 0.01))  # 1% never: not plausible
+    assert not crossings_agree(Crossing(300, 250, 400, 0.01), Crossing(None, 450, 500, 0.6))

@@ -13,6 +13,7 @@ import pytest
 from curgen.analysis import composition as cp
 from curgen.results import SCHEMAS, csv_path, write_csv
 from curgen.world import gridworld as gw
+from figures import curriculum_map
 
 TL, TR, BL, BR = range(4)
 STATIC = [f"S({gw.ROOM_NAMES[a]}>{gw.ROOM_NAMES[b]})" for a, b in gw.STATIC_SOURCES]
@@ -206,8 +207,6 @@ def test_load_keeps_interpolation_rows_of_the_three_csvs(tmp_path):
 
 
 def test_curriculum_map_draws_one_png_per_reading_and_redraws_identically(tmp_path):
-    from figures import curriculum_map
-
     csv = tiny_results(tmp_path / "results")
     first = curriculum_map.main(csv.parent, tmp_path / "a")
     assert [p.name for p in first] == ["curriculum_map_literal.png", "curriculum_map_goal-reward.png"]
@@ -220,8 +219,6 @@ def test_curriculum_map_draws_one_png_per_reading_and_redraws_identically(tmp_pa
 
 
 def test_curriculum_map_axes_and_captions(tmp_path):
-    from figures import curriculum_map
-
     df = cp.load(tiny_results(tmp_path).parent)
     axes = curriculum_map.plot(df[df["reading"] == "literal"])
     assert axes.shape == (3, len(gw.RELATIONS) * len(cp.SPANS))
@@ -234,9 +231,11 @@ def test_curriculum_map_axes_and_captions(tmp_path):
 
 
 def test_composition_and_figure_import_no_experiment_code(repo):
-    running = ("curgen.studies.experiments", "curgen.cmdp", "curgen.teachers", "curgen.world.student", "curgen.run.runner", "torch")
-    # composition is pure pandas/numpy: not even matplotlib, so curgen.report.tables can use it cheaply.
-    for module, banned in (("curgen.analysis.composition", (*running, "matplotlib")), ("figures.curriculum_map", running)):
+    running = ("curgen.studies.experiments", "curgen.cmdp", "curgen.teachers", "curgen.world.student",
+               "curgen.run.runner", "torch")
+    # composition is pure pandas/numpy: not even matplotlib, so the report's tables can use it cheaply.
+    for module, banned in (("curgen.analysis.composition", (*running, "matplotlib")),
+                           ("figures.curriculum_map", running)):
         code = (f"import sys; sys.path.insert(0, {str(repo)!r}); import {module}; "
                 f"print([m for m in sys.modules if m.startswith({banned!r})])")
         run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=repo, check=True)

@@ -1,20 +1,25 @@
-"""Figure 1 modules: the curve arithmetic by hand, PNGs drawn from small synthetic CSVs, damaged CSVs reported,
-and no figure module importing the experiments."""
+"""Figure modules: the curve arithmetic by hand, PNGs drawn from small synthetic CSVs, damaged CSVs reported, no
+figure module importing the experiments, each module reading the CSVs it declares, and the figures a run draws."""
 
 from __future__ import annotations
 
 import ast
 import gzip
+import importlib
+import inspect
 import subprocess
 import sys
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pandas as pd
 import pytest
 
+import curgen.results
 from curgen.results import SCHEMAS, ResultsError, csv_path, write_csv
-from figures import fig1a, fig1b, fig1c
+from curgen.studies.experiments import EXPERIMENTS
+from figures import DRAWN_BY, ablation, fig1a, fig1b, fig1c, for_experiments, long_run, sensitivity, style, zero_shot
 from figures.style import SMOOTHING, band, effective_window, moving_average, seed_matrix, smoothed_band
 
 MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").glob("*.py") if p.stem != "__init__"))
@@ -22,7 +27,8 @@ MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").g
 HELPERS = ("style",)
 """Modules of figures/ that draw no figure of their own."""
 # Modules that run (or build) experiments: a figure must be redrawable from committed CSVs alone.
-RUNNING = ("curgen.studies.experiments", "curgen.cmdp", "curgen.teachers", "curgen.world.student", "curgen.run.runner", "torch")
+RUNNING = ("curgen.studies.experiments", "curgen.cmdp", "curgen.teachers", "curgen.world.student",
+           "curgen.run.runner", "torch")
 
 
 def curriculum_frame(experiment: str, n_seeds: int = 3, n_episodes: int = 30, n_train: int | None = None):
@@ -202,19 +208,48 @@ def test_figure_modules_import_no_experiment_code(repo):
     assert run.stdout.strip() == "[]", run.stdout + run.stderr
 
 
-def test_every_figure_module_is_registered():
-    from curgen.studies.experiments import EXPERIMENTS
+def test_every_figure_module_is_drawn_by_one_experiment():
+    assert sorted(DRAWN_BY) == sorted(set(MODULES) - set(HELPERS))
+    assert set(DRAWN_BY.values()) <= set(EXPERIMENTS)
 
-    registered = [name for e in EXPERIMENTS.values() for name in e.figures]
-    assert sorted(registered) == sorted(set(MODULES) - set(HELPERS))
+
+def test_a_run_draws_its_experiments_figures_in_order():
+    assert for_experiments(EXPERIMENTS) == ["baseline", "fig1a", "fig1b", "fig1c", "zero_shot", "ablation",
+                                            "curriculum_map", "long_run", "sensitivity", "teachers", "search"]
+    # The order is the run's, each figure once; an experiment that draws nothing adds nothing.
+    assert for_experiments(["ablation", "natural", "interpolation", "ablation"]) == ["ablation", "curriculum_map",
+                                                                                     "fig1a", "fig1b"]
+    assert for_experiments(["random"]) == []
+
+
+def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
+    """Every figure's main, on the committed results (which hold every CSV, so the optional ones are read too),
+    reads the experiments of its READS, in run order. Drawing is replaced by a mock: the reads are the point."""
+    real = curgen.results.read_csv
+    seen: list[str] = []
+
+    def recording(path, *args, **kwargs):
+        seen.append(Path(path).name.removesuffix(".csv.gz"))
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(curgen.results, "read_csv", recording)
+    monkeypatch.setattr(style, "read_csv", recording)
+    monkeypatch.setattr(style, "save", lambda fig, path: [Path(path)])
+    order = list(EXPERIMENTS)
+    for name in DRAWN_BY:
+        module = importlib.import_module(f"figures.{name}")
+        monkeypatch.setattr(module, "plot", mock.MagicMock())
+        if hasattr(module, "save"):
+            monkeypatch.setattr(module, "save", lambda fig, path: [Path(path)])
+        seen.clear()
+        module.main(repo / "results", tmp_path)
+        assert list(module.READS) == sorted(set(seen), key=order.index), name
+    style.plt.close("all")
 
 
 def test_figure_modules_keep_the_contract_and_import_no_other_figure_or_the_report(repo):
     """Every figure module has plot and main(results_dir, figures_dir); none imports another figure module or
-    curgen.report.tables (what they share is figures.style)."""
-    import importlib
-    import inspect
-
+    curgen.report (what they share is figures.style)."""
     for name in sorted(set(MODULES) - set(HELPERS)):
         module = importlib.import_module(f"figures.{name}")
         assert callable(module.plot), name
@@ -232,8 +267,6 @@ def _relabel(frame, experiment, teacher, phase=None):
 
 
 def test_ablation_main_draws_one_png_per_reading(interpolation_csv, extrapolation_csv, tmp_path):
-    from figures import ablation
-
     results = interpolation_csv.parent
     frames = [_relabel(curriculum_frame("interpolation", n_seeds=2), "interpolation", "mask-forced"),
               _relabel(curriculum_frame("extrapolation", n_train=12, n_seeds=2), "extrapolation", "mask-forced")]
@@ -243,8 +276,6 @@ def test_ablation_main_draws_one_png_per_reading(interpolation_csv, extrapolatio
 
 
 def test_zero_shot_main_and_ratios(tmp_path):
-    from figures import zero_shot
-
     frames = [_relabel(curriculum_frame("zero-shot"), "zero-shot", t, "zero-shot") for t in ("paper", "natural")]
     df = pd.concat(frames, ignore_index=True)
     write_csv(df, csv_path(tmp_path, "zero-shot"), SCHEMAS["curriculum"])
@@ -262,8 +293,6 @@ def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_
     write_csv(natural, csv_path(interpolation_csv.parent, "natural"), SCHEMAS["curriculum"])
     paths = fig1b.main(interpolation_csv.parent, tmp_path / "figures")
     _assert_pngs(paths, ["fig1b_literal.png", "fig1b_goal-reward.png"])
-    from figures import style
-
     found = style.companions(interpolation_csv.parent, "interpolation")
     assert set(found) == {"natural"} and len(found["natural"]) == len(natural)
     assert style.companions(interpolation_csv.parent, "extrapolation")["natural"].empty  # other run's targets only
@@ -277,8 +306,6 @@ def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_
 
 
 def test_sensitivity_main_and_ratios(tmp_path):
-    from figures import sensitivity
-
     frames = []
     for reward in (0.0, 10.0):
         base = curriculum_frame("sensitivity").query("reading == 'literal'").assign(reading=f"R={reward:g}",
@@ -302,8 +329,6 @@ def test_sensitivity_main_and_ratios(tmp_path):
 
 
 def test_long_run_main_draws_beside_the_ablation_run(tmp_path):
-    from figures import long_run
-
     teacher = "mask-forced+time-aware"
     long = _relabel(curriculum_frame("interpolation", n_episodes=60), "interpolation", teacher)
     ablation = _relabel(curriculum_frame("interpolation", n_episodes=20), "interpolation", teacher)

@@ -12,7 +12,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curgen.analysis.limits import attainable, cross_fitted_best, per_seed, ratios, share_of_saving
+from curgen.analysis.stats import Interval
 from curgen.config import QUICK_SEARCH, RunConfig, SearchConfig, StudentConfig
+from curgen.report import tables as report
+from curgen.report.tables import long_table, search_table
 from curgen.results import SCHEMAS, csv_path, read_csv, write_csv
 from curgen.seeding import student_seed
 from curgen.studies import search
@@ -293,8 +297,6 @@ def test_curriculum_names_match_the_other_csvs():
 # --- the report and the figure ---
 
 def test_share_of_saving_by_hand():
-    from curgen.analysis.limits import share_of_saving
-
     assert share_of_saving(0.8, 0.6) == pytest.approx(0.5)
     assert share_of_saving(0.6, 0.6) == pytest.approx(1.0)
     assert share_of_saving(1.0, 0.6) == 0.0
@@ -303,8 +305,6 @@ def test_share_of_saving_by_hand():
 
 
 def test_weighting_and_cross_fitting_by_hand():
-    from curgen.analysis.limits import cross_fitted_best, per_seed
-
     # Two same-room tasks of one pair and one adjacent task: weights 300, 300, 625.
     frame = pd.DataFrame({"task": [1, 2, 3], "pair": ["TL>TL", "TL>TL", "TL>TR"], "seed": 0,
                           "cost": [10, 20, 40], "baseline_cost": [20, 20, 50]})
@@ -326,8 +326,6 @@ def test_weighting_and_cross_fitting_by_hand():
 
 
 def test_report_tables_and_limits(results_dir):
-    from curgen.analysis.limits import attainable, long_table, ratios, search_table
-
     table = search_table(results_dir)
     assert table.count("| goal-reward |") == 5 + 3 and table.count("| literal |") == 5 + 3
     assert "`" in table and "nan" not in table
@@ -349,10 +347,6 @@ def test_report_tables_and_limits(results_dir):
 def test_share_of_attainable_saving_in_the_teacher_tables(results_dir, tmp_path):
     """A teacher table's share column is (1 - ratio) / (1 - the rooms-only limit of its targets): every task's for
     interpolation, the test pair's for the runs taken on test tasks; '-' where there is no search study."""
-    from curgen.analysis.limits import attainable
-    from curgen.analysis.stats import Interval
-    from curgen.report import tables as report
-
     everything, test = (attainable(results_dir, "goal-reward", s)["rooms-only"] for s in ("all", "test"))
     assert everything < 1 and test < 1
     halfway = Interval(1 - (1 - everything) / 2, 0.0, 0.0)

@@ -1,5 +1,5 @@
 """curgen.analysis.stats against cases computed by hand: the bootstrap, the paired ratio, the crossing episode and the
-verdict rule."""
+verdict rule; and curgen.analysis.selection, each rule on a tiny frame."""
 
 from __future__ import annotations
 
@@ -7,18 +7,21 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curgen.analysis import selection
 from curgen.analysis.stats import (
     Interval,
     bootstrap_ci,
     bootstrap_means,
     crossing,
     first_stays_below,
-    last_episodes,
-    paired_ratio,
+    ratio_interval,
     ratio_of_means,
+    ratio_of_ratios,
     resample_seeds,
     verdict,
 )
+from curgen.world.gridworld import RELATIONS
+from tests.helpers import extrapolation_run, run
 
 
 def test_a_constant_sample_has_a_zero_width_interval():
@@ -49,11 +52,14 @@ def test_resamples_are_reproducible_and_seeded():
 def test_paired_ratio_is_a_ratio_of_per_seed_means():
     # Seed 0: costs 2, 4 (mean 3) against baselines 1, 3 (mean 2); seed 1: cost 6 against baseline 2.
     df = pd.DataFrame({"seed": [0, 0, 1], "cost": [2, 4, 6], "baseline_cost": [1, 3, 2]})
-    ratio = paired_ratio(df)
+    ratio = selection.paired_ratio(df)
     assert ratio.estimate == pytest.approx((3 + 6) / 2 / ((2 + 2) / 2))
     # Resamples: both seed 0 (3 / 2), both seed 1 (6 / 2), one of each (4.5 / 2).
     assert (ratio.low, ratio.high) == (1.5, 3.0)
     assert ratio_of_means(np.array([[3.0, 2.0], [6.0, 2.0]])) == 2.25
+    # The frame's rule is the per-seed means handed to the array statistic, on the same resamples.
+    assert selection.per_seed_means(df).to_numpy().tolist() == [[3.0, 2.0], [6.0, 2.0]]
+    assert ratio == ratio_interval(np.array([[3.0, 2.0], [6.0, 2.0]]))
 
 
 def test_first_stays_below():
@@ -101,8 +107,9 @@ def test_every_branch_of_the_verdict_rule(ratio, cross, limit, expected):
 
 def test_last_episodes_of_a_run_and_of_a_test_phase():
     df = pd.DataFrame({"episode": range(1000), "phase": ["train"] * 600 + ["test"] * 400})
-    assert last_episodes(df, "interpolation")["episode"].tolist() == list(range(500, 1000))
-    assert last_episodes(df, "extrapolation")["episode"].tolist() == list(range(600, 1000))
+    assert selection.last_episodes(df, "interpolation")["episode"].tolist() == list(range(500, 1000))
+    assert selection.last_episodes(df, "extrapolation")["episode"].tolist() == list(range(600, 1000))
+    assert selection.first_episodes(df.iloc[100:])["episode"].tolist() == list(range(100, 600))
 
 
 def test_the_vectorised_bootstrap_of_means_is_bootstrap_ci():
@@ -111,3 +118,67 @@ def test_the_vectorised_bootstrap_of_means_is_bootstrap_ci():
         pairs = rng.random((n, 2)) * [3000, 4000]
         np.testing.assert_allclose(bootstrap_means(pairs), bootstrap_ci(pairs, statistic=ratio_of_means), rtol=1e-12)
         np.testing.assert_allclose(bootstrap_means(pairs[:, 0]), bootstrap_ci(pairs[:, 0]), rtol=1e-12)
+
+
+# --- curgen.analysis.selection ---
+
+
+def test_measured_takes_the_test_phase_of_extrapolation_and_the_frozen_episodes_of_zero_shot():
+    extrapolation = extrapolation_run("extrapolation", "paper", "literal", 0, 50, n_train=3, n_test=2)
+    assert selection.measured(extrapolation, "extrapolation")["episode"].tolist() == [3, 4]
+    zero_shot = pd.concat([run("zero-shot", "paper", "literal", 0, [100] * 2, phase="train"),
+                           run("zero-shot", "paper", "literal", 0, [50] * 3, phase="zero-shot", first_episode=2)])
+    assert selection.measured(zero_shot, "zero-shot")["episode"].tolist() == [2, 3, 4]
+    interpolation = run("interpolation", "paper", "literal", 0, [1] * 4)
+    assert selection.measured(interpolation, "interpolation") is interpolation
+    # The ratio of extrapolation counts its test phase alone: 50 over 100, the 100s of the train phase left out.
+    assert selection.paired_ratio(selection.last_episodes(extrapolation, "extrapolation")).estimate == 0.5
+
+
+def test_on_seeds_and_ablation_runs_pair_the_main_runs_with_the_ablation():
+    main = pd.concat([run("interpolation", "paper", "literal", s, [100]) for s in (0, 1, 2)], ignore_index=True)
+    ablation = pd.concat([run("interpolation", "mask-forced", "literal", s, [80]) for s in (0, 2)]
+                         + [extrapolation_run("extrapolation", "mask-forced", "literal", 0, 90)], ignore_index=True)
+    assert selection.on_seeds(main, ablation)["seed"].tolist() == [0, 2]
+    both = selection.ablation_runs(main, ablation, "interpolation")
+    assert list(zip(both["teacher"], both["seed"], strict=True)) == [("paper", 0), ("paper", 2), ("mask-forced", 0),
+                                                                     ("mask-forced", 2)]
+    long = run("interpolation", "mask-forced", "literal", 0, [70] * 3)
+    assert len(selection.shorter_run(long, ablation)) == 2  # its interpolation rows, not its extrapolation run
+
+
+def test_paired_ratio_of_ratios_pairs_seeds():
+    num = pd.concat([run("x", "a", "r", 0, [2], baseline=1), run("x", "a", "r", 1, [4], baseline=2)])
+    den = pd.concat([run("x", "b", "r", 0, [1], baseline=1), run("x", "b", "r", 1, [3], baseline=3)])
+    assert selection.paired_ratio_of_ratios(num, den) == pytest.approx((2.0, 2.0, 2.0))
+    assert ratio_of_ratios(np.array([[3.0, 1.5, 2.0, 2.0]])) == 2.0
+    with pytest.raises(ValueError, match="same seeds"):
+        selection.paired_ratio_of_ratios(num, den[den["seed"] == 0])
+
+
+def test_crossing_of_a_run_uses_the_csv_episode_numbers_and_the_limit_of_its_claim():
+    # Cost 200 for the first 40 episodes, 50 after, against 100: a 50-episode window holding k of the 200s
+    # averages 50 + 3k, below 100 for k <= 16, so from the run's 74th episode (index 73) on. Its number is the
+    # CSV's: the run starts at episode 1000.
+    rows = pd.concat([run("extrapolation", "paper", "literal", s, np.where(np.arange(300) < 40, 200, 50),
+                          phase="test", first_episode=1000) for s in (0, 1)], ignore_index=True)
+    found = selection.crossing(rows)
+    assert found.episode == 1073 and (found.low, found.high, found.never) == (1073.0, 1073.0, 0.0)
+    assert selection.crossing_limit("interpolation") == selection.CROSSING_LIMIT == 600
+    assert selection.crossing_limit("extrapolation") is None
+
+
+def test_natural_by_relation_takes_interpolation_per_relation_then_all():
+    natural = pd.concat([run("interpolation", "natural", "literal", 0, [1, 2], relation=rel) for rel in RELATIONS]
+                        + [extrapolation_run("extrapolation", "natural", "literal", 0, 5)], ignore_index=True)
+    got = [(reading, rel, len(part)) for reading, rel, part in selection.natural_by_relation(natural)]
+    assert got == [("literal", "same", 2), ("literal", "adjacent", 2), ("literal", "diagonal", 2),
+                   ("literal", "all", 6)]
+
+
+def test_sweep_parts_take_a_learning_teacher_late_and_a_fixed_curriculum_whole():
+    fixed = run("sensitivity", "natural", "R=5", 0, [1] * 700, phase="sweep").assign(goal_reward=5.0)
+    learning = run("interpolation", "best", "R=0", 0, [1] * 700).assign(goal_reward=0.0)
+    got = [(teacher, reward, len(part)) for teacher, reward, part in selection.sweep_parts(
+        pd.concat([fixed, learning], ignore_index=True))]
+    assert got == [("best", 0.0, 500), ("natural", 5.0, 700)]  # R ascending

@@ -1,5 +1,5 @@
-"""The teachers of issue 13 in the report and their figure, on small results folders whose answers are known by
-hand: the marks, the tables they join, the figure's contract."""
+"""The teachers from the literature in the report and their figure, on small results folders whose answers are
+known by hand: the marks set for them, the tables they join, the figure's contract."""
 
 from __future__ import annotations
 
@@ -7,9 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curgen.analysis import composition
 from curgen.analysis.stats import Interval
 from curgen.report import tables as report
-from tests.test_claims import extrapolation_run, run, write
+from figures import teachers
+from tests.helpers import extrapolation_run, rows, run, write
 
 
 @pytest.mark.parametrize(("reading", "test", "ratio", "cross", "expected"), [
@@ -22,7 +24,7 @@ from tests.test_claims import extrapolation_run, run, write
     ("literal", "extrapolation", Interval(0.95, 0.9, 0.99), None, "met"),
     ("literal", "interpolation", Interval(0.95, 0.9, 1.0), 5, "not met"),  # the interval reaches 1
 ])
-def test_issue_13_marks(reading, test, ratio, cross, expected):
+def test_the_marks_set_for_the_teachers(reading, test, ratio, cross, expected):
     assert report.goal_met(reading, test, ratio, cross) == expected
 
 
@@ -48,12 +50,8 @@ def results(tmp_path):
     return tmp_path
 
 
-def _rows(table: str) -> list[list[str]]:
-    return [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()[2:]]
-
-
 def test_teachers_table_sets_each_teacher_beside_the_paper_and_natural(results):
-    got = {(r[1], r[2]): (r[4], r[5], r[6], r[7], r[8]) for r in _rows(report.teachers_table(results))}
+    got = {(r[1], r[2]): (r[4], r[5], r[6], r[7], r[8]) for r in rows(report.teachers_table(results))}
     assert [key[1] for key in got if key[0] == "interpolation"] == ["paper", "tscl", "natural"]  # registry order
     # tscl: 80 and 70 over baselines of 100, cheaper from episode 0: ratio 0.75, its interval [0.7, 0.8].
     assert got[("interpolation", "tscl")] == ("0 [0, 0]", "0.750 [0.700, 0.800]", "holds", "-", "met")
@@ -64,8 +62,6 @@ def test_teachers_table_sets_each_teacher_beside_the_paper_and_natural(results):
 
 
 def test_the_teachers_join_the_baselines_zero_shot_and_composition_tables(results):
-    from curgen.analysis import composition
-
     write(results, "ablation", run("interpolation", "goal-blind", "literal", 0, [100] * 600),
           extrapolation_run("extrapolation", "goal-blind", "literal", 0, 100))
     write(results, "random", *(run("interpolation", "random", "literal", s, [150] * 600) for s in (0, 1)),
@@ -76,8 +72,6 @@ def test_the_teachers_join_the_baselines_zero_shot_and_composition_tables(result
 
 
 def test_teachers_figure_draws_one_png_per_reading(results, tmp_path):
-    from figures import teachers
-
     paths = teachers.main(results, tmp_path / "figures")
     assert [p.name for p in paths] == ["teachers_literal.png"]
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and paths[0].stat().st_size > 10_000

@@ -11,7 +11,7 @@ to the episode's target (start cell start_x, start_y; goal cell goal_x, goal_y) 
     dynamic    D, the dynamic source: the goal's room with every corridor out of it blocked
     target     T, the target itself
 
-The natural curriculum (`curgen.curricula.natural_actions`) is on-path sources, then D, then T, by design.
+The natural curriculum (`curgen.teachers.fixed.natural_actions`) is on-path sources, then D, then T, by design.
 """
 
 from __future__ import annotations

@@ -1,13 +1,15 @@
-"""The numbers of the `search` study (issue 12) from results/search.csv alone: how far short curricula can take
+"""The numbers of the `search` study from results/search.csv.gz alone: how far short curricula can take
 the student below target-only, for a teacher that knows the target exactly, or only its rooms, and what share of
 that saving a teacher attains.
 
 Every number is a stage-2 number: measured on seeds that took no part in selecting the curricula. A ratio is the
 mean over stage-2 seeds of each seed's mean curriculum cost over the mean of its mean paired target-only cost,
 with a 95% percentile bootstrap over seeds (`curgen.analysis.stats`). Means over tasks are weighted: a task weighs its
-(start room, goal room) pair's number of tasks (600 same-room, 625 otherwise) over the pair's sampled tasks, so
-each relation weighs its share of the 9900 tasks (same 2400, adjacent 5000, diagonal 2500) although the sample
-holds equally many tasks of each, and the test pair (top-left to bottom-right) weighs 625 of the diagonal 2500.
+(start room, goal room) pair's number of tasks (`curgen.world.gridworld.pair_population`: 600 same-room, 625
+otherwise) over the pair's sampled tasks, so each relation weighs its share of the 9900 tasks (same 2400, adjacent
+5000, diagonal 2500) although the sample holds equally many tasks of each, and the test pair (top-left to
+bottom-right) weighs 625 of the diagonal 2500. The markdown of these numbers is the report's
+(`curgen.report.tables.search_table`, `long_table`).
 """
 
 from __future__ import annotations
@@ -17,25 +19,30 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import bootstrap_means
+from curgen.analysis.stats import Interval, bootstrap_means
 from curgen.results import load as results_load
+from curgen.world import gridworld as gw
 
-SCOPES: dict[str, str] = {"same": "same rooms (2400)", "adjacent": "adjacent rooms (5000)",
-                          "diagonal": "diagonal rooms (2500)", "all": "all 9900", "test": "test, TL>BR (625)"}
+POPULATION: dict[str, int] = {gw.pair_name(pair): gw.pair_population(pair) for pair in gw.ROOM_PAIRS}
+"""Room pair, named as search.csv's ``pair`` column ('TL>BR') -> its number of target tasks."""
+TEST_PAIR = gw.pair_name(gw.TEST_PAIR)
+"""The extrapolation test pair as search.csv names it."""
+
+
+def _tasks_of(relation: str) -> int:
+    return sum(gw.pair_population(pair) for pair in gw.ROOM_PAIRS if gw.pair_relation(pair) == relation)
+
+
+SCOPES: dict[str, str] = {**{rel: f"{rel} rooms ({_tasks_of(rel)})" for rel in gw.RELATIONS},
+                          "all": f"all {sum(POPULATION.values())}",
+                          "test": f"test, {TEST_PAIR} ({POPULATION[TEST_PAIR]})"}
 """Scope -> its row label: the three relations, every task, and the test pair."""
-TEST_PAIR = "TL>BR"
 TOP = r"top-\d+"
 
 
 def load(results: Path) -> pd.DataFrame:
-    """results/search.csv.gz, validated against its schema."""
+    """results/search.csv.gz.gz, validated against its schema."""
     return results_load(results, "search", "search")
-
-
-def pair_population(pair: str) -> int:
-    """Target tasks of a room pair named like 'TL>BR': 25 x 24 within one room, 25 x 25 between two."""
-    start, goal = pair.split(">")
-    return 600 if start == goal else 625
 
 
 def in_scope(df: pd.DataFrame, scope: str) -> pd.DataFrame:
@@ -52,7 +59,7 @@ def in_scope(df: pd.DataFrame, scope: str) -> pd.DataFrame:
 def _weights(rows: pd.DataFrame) -> pd.Series:
     """Each row's task weight: its pair's population over the pair's tasks among ``rows``."""
     sampled = rows.groupby("pair")["task"].transform("nunique")
-    return rows["pair"].map(pair_population) / sampled
+    return rows["pair"].map(POPULATION) / sampled
 
 
 def per_seed(rows: pd.DataFrame) -> np.ndarray:
@@ -64,7 +71,7 @@ def per_seed(rows: pd.DataFrame) -> np.ndarray:
     return np.column_stack([sums["cost"] / sums["w"], sums["base"] / sums["w"]])
 
 
-def paired_ratio(rows: pd.DataFrame) -> tuple[float, float, float]:
+def paired_ratio(rows: pd.DataFrame) -> Interval:
     """(ratio, low, high): weighted cost over weighted target-only cost, 95% bootstrap over seeds."""
     return bootstrap_means(per_seed(rows))
 
@@ -98,7 +105,17 @@ def _stage2(df: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([stage2, cross_fitted_best(stage2)], ignore_index=True)
 
 
-def _stage1_ratio(rows: pd.DataFrame) -> float:
+def beam_tasks(rows: pd.DataFrame) -> set[int]:
+    """The tasks of ``rows`` that the beam search ran (those with a long-L curriculum)."""
+    return set(rows.loc[rows["kind"].str.startswith("long-"), "task"])
+
+
+def relative_ratio(rows: pd.DataFrame, reference: pd.DataFrame) -> Interval:
+    """Weighted mean cost of ``rows`` over that of ``reference`` (same tasks and seeds), 95% CI over seeds."""
+    return bootstrap_means(np.column_stack([per_seed(rows)[:, 0], per_seed(reference)[:, 0]]))
+
+
+def stage1_ratio(rows: pd.DataFrame) -> float:
     """Weighted stage-1 ratio of one kind's stage-1 rows (sums over the stage-1 seeds): no interval, the point
     is how far it sits below the same curricula's stage-2 ratio (the winner's curse)."""
     w = _weights(rows)
@@ -113,7 +130,7 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for reading in dict.fromkeys(df["reading"]):
         stage2 = _stage2(df[df["reading"] == reading])
-        beam = set(stage2.loc[stage2["kind"].str.startswith("long-"), "task"])
+        beam = beam_tasks(stage2)
         stage2 = pd.concat([stage2, stage2[(stage2["kind"] == "top-1") & stage2["task"].isin(beam)]
                             .assign(kind="beam-top-1")], ignore_index=True)
         for scope in SCOPES:
@@ -129,91 +146,6 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
                 rows.append({"reading": reading, "scope": scope, "kind": kind, "tasks": sub["task"].nunique(),
                              "ratio": estimate[0], "low": estimate[1], "high": estimate[2]})
     return pd.DataFrame(rows)
-
-
-def _ci(estimate: float, low: float, high: float, digits: int = 3) -> str:
-    if np.isnan(low):
-        return f"{estimate:,.{digits}f}"
-    return f"{estimate:,.{digits}f} [{low:,.{digits}f}, {high:,.{digits}f}]"
-
-
-def search_table(results: Path) -> str:
-    """Per reading and scope, target-only steps and each stage-2 ratio to target-only with its 95% CI: natural,
-    rooms-only best (one curriculum per room pair), the stage-1 winner, the per-task best (cross-fitted among the
-    stage-1 top k), the stage-1 winner's own stage-1 estimate (biased low: the winner's curse), and on the test
-    pair the curriculum transferred from the other diagonal pairs by symmetry. Then the most frequent best
-    curricula."""
-    df = load(results)
-    table = ratios(df).set_index(["reading", "scope", "kind"])
-    lines = ["| reading | targets | tasks | target-only steps [95% CI] | natural / target-only | rooms-only best / "
-             "target-only | stage-1 winner / target-only | per-task best / target-only | stage-1 winner, stage-1 "
-             "estimate | transferred by symmetry / target-only |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
-        stage1 = df[(df["reading"] == reading) & (df["stage"] == "stage1")]
-        for scope, label in SCOPES.items():
-            def cell(kind: str, digits: int = 3, scope=scope, reading=reading) -> str:
-                key = (reading, scope, kind)
-                return _ci(*table.loc[key, ["ratio", "low", "high"]], digits=digits) if key in table.index else "-"
-            winner = _stage1_ratio(in_scope(stage1[stage1["kind"] == "top-1"], scope))
-            lines.append(f"| {reading} | {label} | {table.loc[(reading, scope, 'target-only'), 'tasks']} | "
-                         f"{cell('target-only', 0)} | {cell('natural')} | {cell('rooms-only')} | {cell('top-1')} | "
-                         f"{cell('best')} | {winner:.3f} | {cell('transfer')} |")
-    return "\n".join(lines) + "\n\n" + curricula_table(df)
-
-
-def curricula_table(df: pd.DataFrame, top: int = 3) -> str:
-    """Per reading and relation: the most frequent stage-1 winners over the sampled tasks (share of tasks), and
-    the rooms-only curriculum of each room pair."""
-    lines = ["| reading | relation | most frequent per-task winners (share of tasks) | rooms-only curriculum of "
-             "each room pair |", "|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
-        part = df[df["reading"] == reading]
-        winners = part[(part["stage"] == "stage1") & (part["kind"] == "top-1")]
-        rooms = part[(part["stage"] == "stage2") & (part["kind"] == "rooms-only")].drop_duplicates("pair")
-        for relation in ("same", "adjacent", "diagonal"):
-            shares = winners.loc[winners["relation"] == relation, "curriculum"].value_counts(normalize=True)
-            listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.head(top).items())
-            pairs = rooms[rooms["relation"] == relation]
-            lines.append(f"| {reading} | {relation} | {listed} | "
-                         + "; ".join(f"{p}: `{c}`" for p, c in zip(pairs["pair"], pairs["curriculum"], strict=True))
-                         + " |")
-    return "\n".join(lines)
-
-
-def long_table(results: Path) -> str:
-    """Do 4 or 5 sources beat 3? On the beam search's tasks, stage 2: the stage-1 winner of at most 3 sources, the
-    beam's best 4- and 5-source curricula, and the best of these three per task (cross-fitted, as the per-task
-    best), each over target-only and then over the stage-1 winner (paired on the same seeds; below 1: cheaper than
-    the best of at most 3 sources), 95% CIs over seeds."""
-    df = load(results)
-    lines = None
-    for reading in dict.fromkeys(df["reading"]):
-        stage2 = df[(df["reading"] == reading) & (df["stage"] == "stage2")]
-        lengths = sorted({int(k.removeprefix("long-")) for k in stage2["kind"] if k.startswith("long-")})
-        if not lengths:
-            continue
-        short, kinds = min(lengths) - 1, ["top-1", *(f"long-{n}" for n in lengths)]
-        names = [f"at most {short} sources", *(f"{n} sources" for n in lengths),
-                 f"best of these, at most {max(lengths)}"]
-        if lines is None:
-            lines = ["| reading | targets | tasks | " + " | ".join(f"{n} / target-only" for n in names) + " | "
-                     + " | ".join(f"{n} / at most {short}" for n in names[1:]) + " |",
-                     "|---" * (2 * len(names) + 2) + "|"]
-        beam = set(stage2.loc[stage2["kind"].str.startswith("long-"), "task"])
-        stage2 = stage2[stage2["task"].isin(beam)]
-        stage2 = pd.concat([stage2, cross_fitted_best(stage2, kinds, "long-best")], ignore_index=True)
-        for scope, label in SCOPES.items():
-            part = in_scope(stage2, scope)
-            winner = part[part["kind"] == "top-1"]
-            columns = [part[part["kind"] == k] for k in [*kinds, "long-best"]]
-            cells = [_ci(*paired_ratio(c)) for c in columns] + [_ci(*_relative(c, winner)) for c in columns[1:]]
-            lines.append(f"| {reading} | {label} | {winner['task'].nunique()} | " + " | ".join(cells) + " |")
-    return "no longer curricula in search.csv" if lines is None else "\n".join(lines)
-
-
-def _relative(rows: pd.DataFrame, reference: pd.DataFrame) -> tuple[float, float, float]:
-    """Weighted mean cost of ``rows`` over that of ``reference`` (same tasks and seeds), 95% CI over seeds."""
-    return bootstrap_means(np.column_stack([per_seed(rows)[:, 0], per_seed(reference)[:, 0]]))
 
 
 LIMITS = {"natural": "natural", "rooms-only": "rooms-only", "per-task": "best", "transfer": "transfer"}
@@ -243,3 +175,20 @@ def share_of_saving(ratio: float, limit: float) -> float:
     if limit >= 1:
         return float("nan")
     return (1.0 - ratio) / (1.0 - limit)
+
+
+def rooms_only_limits(df: pd.DataFrame) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> the rooms-only limit with its interval: the lowest ratio to target-only a teacher that
+    knows only the target's rooms could reach, over every task ('all') or on the test pair ('test'), from the
+    rows of search.csv."""
+    table = ratios(df)
+    table = table[table["kind"] == LIMITS["rooms-only"]]
+    return {(row.reading, row.scope): Interval(row.ratio, row.low, row.high) for row in table.itertuples()
+            if row.scope in ("all", "test")}
+
+
+def scope_of(experiment: str) -> str:
+    """The scope whose limit a run's ratio is held against: every task ('all') for the runs on interpolation's
+    targets (interpolation and its longer run), the test pair ('test') for the runs measured on the test tasks
+    (extrapolation, zero-shot)."""
+    return "all" if experiment in ("interpolation", "long-run") else "test"

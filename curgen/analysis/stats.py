@@ -1,4 +1,5 @@
-"""Confidence intervals over seeds, and the one verdict rule of paper.md.
+"""Confidence intervals over seeds, and the one verdict rule of paper.md: statistics on arrays, per-seed values
+in and (estimate, interval) out. Which rows of the results the values come from is `curgen.analysis.selection`'s.
 
 One bootstrap serves every interval (a mean, a ratio of means, the crossing episode, the figures' bands): the
 percentile bootstrap resampling whole seeds, never pooled episodes. A seed is the unit of replication: episodes
@@ -83,11 +84,16 @@ def ratio_of_means(pairs: np.ndarray) -> float:
     return float(pairs[:, 0].mean() / pairs[:, 1].mean())
 
 
-def paired_ratio(df) -> Interval:
-    """Mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column: the ratio of
-    per-seed means, and its percentile bootstrap interval resampling seeds."""
-    per_seed = df.groupby("seed")[["cost", "baseline_cost"]].mean().to_numpy()
-    return bootstrap_ci(per_seed, statistic=ratio_of_means)
+def ratio_interval(pairs, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> Interval:
+    """`bootstrap_ci` of `ratio_of_means` of per-seed (cost, baseline) pairs (n_seeds, 2): mean cost over mean
+    baseline and its percentile bootstrap interval resampling seeds, the pair of a seed kept together."""
+    return bootstrap_ci(pairs, level, n_resamples, seed, statistic=ratio_of_means)
+
+
+def ratio_of_ratios(quads: np.ndarray) -> float:
+    """(mean column 0 / mean column 1) / (mean column 2 / mean column 3) of an (n_seeds, 4) array: one ratio of
+    means over another, measured on the same seeds."""
+    return float((quads[:, 0].mean() / quads[:, 1].mean()) / (quads[:, 2].mean() / quads[:, 3].mean()))
 
 
 def moving_average(values, window: int) -> np.ndarray:
@@ -153,20 +159,3 @@ def verdict(ratio: Interval, cross: int | None = None, limit: int | None = None)
     if ratio.low >= 1:
         return "does not hold"
     return "partly"
-
-
-def last_episodes(part, experiment: str):
-    """The episodes a learning run's ratio is taken over: its last LAST (of the test phase, for
-    extrapolation)."""
-    last = part[part["episode"] > part["episode"].max() - LAST]
-    return last[last["phase"] == "test"] if experiment == "extrapolation" else last
-
-
-def sweep_parts(df):
-    """(teacher, goal reward, rows) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
-    a fixed curriculum's rows on every task of the sweep, a learning teacher's last LAST episodes of its run."""
-    for reward in sorted(df["goal_reward"].unique()):
-        at = df[df["goal_reward"] == reward]
-        for teacher in dict.fromkeys(at["teacher"]):
-            part = at[at["teacher"] == teacher]
-            yield teacher, reward, last_episodes(part, "interpolation") if (part["phase"] == "online").all() else part

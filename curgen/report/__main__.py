@@ -1,5 +1,5 @@
 import sys
 
-from curgen.report.tables import main
+from curgen.report.cli import main
 
 sys.exit(main())

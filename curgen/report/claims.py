@@ -1,27 +1,37 @@
 """The blocks of paper.md behind its prose claims: each computes, from the committed CSVs alone, the number or the
 verdict a sentence of the report rests on, so that the sentence stays checked when the results change.
 
-Every block is ``name_table(results) -> str`` (markdown) and is listed in `CLAIM_BLOCKS`; `curgen.report.tables`
-registers them beside its own. Verdicts are `curgen.report.tables.verdict`'s one rule throughout: "holds" when a ratio's 95% CI
-lies wholly below 1 (and, where the claim has one, the crossing comes by `curgen.report.tables.CROSSING_LIMIT`), "does
-not hold" when it lies at or above 1, "partly" between. A comparison of two curricula or of two spans of a run is
-judged on the ratio of their two cost ratios (`ratio_of_ratios`), by the same rule.
+Every block is ``name_table(results) -> str`` (markdown); `curgen.report.blocks` registers them beside the tables
+of `curgen.report.tables`. Verdicts are `curgen.analysis.stats.verdict`'s one rule throughout: "holds" when a
+ratio's 95% CI lies wholly below 1 (and, where the claim has one, the crossing comes by
+`curgen.analysis.selection.crossing_limit`), "does not hold" when it lies at or above 1, "partly" between. A
+comparison of two curricula or of two spans of a run is judged on the ratio of their two cost ratios
+(`curgen.analysis.selection.paired_ratio_of_ratios`), by the same rule.
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-# curgen.report.tables is imported inside the functions that use it: it may import this module to register the
-# blocks, and an import at the top would then be circular.
 from curgen.analysis import composition
-from curgen.analysis.stats import LAST, SMOOTHING, bootstrap_ci, last_episodes, moving_average, paired_ratio
+from curgen.analysis.selection import (
+    ablation_runs,
+    crossing,
+    crossing_limit,
+    first_episodes,
+    last_episodes,
+    measured,
+    natural_by_relation,
+    paired_ratio,
+    paired_ratio_of_ratios,
+)
+from curgen.analysis.stats import SMOOTHING, Interval, moving_average, verdict
 from curgen.config import CMDPConfig
+from curgen.report.format import ci, crossing_text
 from curgen.results import load
 from curgen.world.gridworld import RELATIONS
 
@@ -32,34 +42,8 @@ TIME_FEATURE = "time-aware"
 the suffix (and its "+"), or the paper's teacher for the suffix alone."""
 
 
-def _read(results: Path, experiment: str) -> pd.DataFrame:
-    return load(results, experiment)
-
-
-def _ratio(r: tuple[float, float, float]) -> str:
-    from curgen.report import tables as report
-    return report._ci(r, digits=3)
-
-
-def _pair_ratios(v: np.ndarray) -> float:
-    """(mean v0 / mean v1) / (mean v2 / mean v3) of an (n_seeds, 4) array."""
-    return float((v[:, 0].mean() / v[:, 1].mean()) / (v[:, 2].mean() / v[:, 3].mean()))
-
-
-def ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> tuple[float, float, float]:
-    """(estimate, low, high): ``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% percentile bootstrap
-    interval resampling seeds with a seed's four means (cost and paired target-only cost of each frame) kept
-    together. Both frames need the same seeds: the comparison is within seeds."""
-    a = num.groupby("seed")[["cost", "baseline_cost"]].mean()
-    b = den.groupby("seed")[["cost", "baseline_cost"]].mean()
-    if not a.index.equals(b.index):
-        raise ValueError(f"ratio_of_ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
-    return bootstrap_ci(np.column_stack([a.to_numpy(), b.to_numpy()]), statistic=_pair_ratios)
-
-
-def _verdict(r: tuple[float, float, float], cross: int | None = None, limit: int | None = None) -> str:
-    from curgen.report import tables as report
-    return report.verdict(r, cross, limit)
+def _ratio(r: Interval) -> str:
+    return ci(r, digits=3)
 
 
 def _learned(zero_shot: pd.DataFrame) -> list[str]:
@@ -70,8 +54,8 @@ def _learned(zero_shot: pd.DataFrame) -> list[str]:
 def _extrapolation_runs(results: Path) -> pd.DataFrame:
     """Extrapolation rows of the paper's teacher (all its seeds) and of every ablation variant (the ablation's
     seeds), in that order."""
-    ablation = _read(results, "ablation")
-    return pd.concat([_read(results, "extrapolation"), ablation[ablation["experiment"] == "extrapolation"]],
+    ablation = load(results, "ablation")
+    return pd.concat([load(results, "extrapolation"), ablation[ablation["experiment"] == "extrapolation"]],
                      ignore_index=True)
 
 
@@ -80,8 +64,8 @@ def selection_table(results: Path) -> str:
     Figure 1(c)) beside frozen after the train phase (zero-shot), with how it was chosen."""
 
     runs = _extrapolation_runs(results)
-    zero_shot = _read(results, "zero-shot")
-    frozen = zero_shot[zero_shot["phase"] == "zero-shot"]
+    zero_shot = load(results, "zero-shot")
+    frozen = measured(zero_shot, "zero-shot")
     variants = [t for t in dict.fromkeys(runs["teacher"]) if t != "paper"]
     lines = ["| reading | teacher | chosen | extrapolation, learning on the test tasks: seeds | teacher / target-only, "
              "last 500 test episodes [95% CI] | verdict | frozen after the train phase (zero-shot): seeds | "
@@ -90,7 +74,7 @@ def selection_table(results: Path) -> str:
         at = runs[runs["reading"] == reading]
         ratios = {t: paired_ratio(last_episodes(at[at["teacher"] == t], "extrapolation")) for t in dict.fromkeys(
             at["teacher"])}
-        ranked = sorted(variants, key=lambda t: ratios[t][0])
+        ranked = sorted(variants, key=lambda t: ratios[t].estimate)
         for teacher in _learned(zero_shot):
             if teacher not in ratios:
                 continue
@@ -104,7 +88,7 @@ def selection_table(results: Path) -> str:
             z = frozen[(frozen["reading"] == reading) & (frozen["teacher"] == teacher)]
             rz = paired_ratio(z)
             lines.append(f"| {reading} | {teacher} | {chosen} | {at.loc[at['teacher'] == teacher, 'seed'].nunique()} | "
-                         f"{_ratio(r)} | {_verdict(r)} | {z['seed'].nunique()} | {_ratio(rz)} | {_verdict(rz)} |")
+                         f"{_ratio(r)} | {verdict(r)} | {z['seed'].nunique()} | {_ratio(rz)} | {verdict(rz)} |")
     return "\n".join(lines)
 
 
@@ -118,8 +102,8 @@ def repeats_table(results: Path) -> str:
     """Share of the late curricula of interpolation (the last 500 episodes of each run) that are one source
     MAX_SOURCES times, and that hold one source at least MAX_SOURCES - 1 times, by reading, teacher and room
     relation."""
-    interpolation = _read(results, "interpolation")
-    ablation = _read(results, "ablation")
+    interpolation = load(results, "interpolation")
+    ablation = load(results, "ablation")
     df = pd.concat([interpolation, ablation[ablation["experiment"] == "interpolation"]], ignore_index=True)
     df = df[composition.span_mask(df, "late")]
     codes, uniques = pd.factorize(df["curriculum"])
@@ -143,25 +127,22 @@ def time_feature_table(results: Path) -> str:
     targets and student seeds: their ratios over the last 500 episodes (of the test phase, for extrapolation) and
     the ratio of the two, whose verdict is that of "the time feature makes curricula cheaper"."""
 
-    ablation = _read(results, "ablation")
-    seeds = sorted(ablation["seed"].unique())
+    ablation = load(results, "ablation")
     lines = ["| experiment | reading | without the feature | with it | seeds | without: teacher / target-only "
              "[95% CI] | with: teacher / target-only [95% CI] | with / without [95% CI] | verdict: the feature "
              "helps |", "|---|---|---|---|---|---|---|---|---|"]
     pairs = [((t.removesuffix(TIME_FEATURE).rstrip("+") or "paper"), t)
              for t in dict.fromkeys(ablation["teacher"]) if t.endswith(TIME_FEATURE)]
     for experiment in ("interpolation", "extrapolation"):
-        main_run = _read(results, experiment)
-        both = pd.concat([main_run[main_run["seed"].isin(seeds)], ablation[ablation["experiment"] == experiment]],
-                         ignore_index=True)
+        both = ablation_runs(load(results, experiment), ablation, experiment)
         for reading in dict.fromkeys(both["reading"]):
             for without, with_ in pairs:
                 a, b = (last_episodes(both[(both["reading"] == reading) & (both["teacher"] == t)], experiment)
                         for t in (without, with_))
-                rr = ratio_of_ratios(b, a)
+                rr = paired_ratio_of_ratios(b, a)
                 lines.append(f"| {experiment} | {reading} | {without} | {with_} | {b['seed'].nunique()} | "
                              f"{_ratio(paired_ratio(a))} | {_ratio(paired_ratio(b))} | {_ratio(rr)} | "
-                             f"{_verdict(rr)} |")
+                             f"{verdict(rr)} |")
     return "\n".join(lines)
 
 
@@ -169,24 +150,20 @@ def natural_crossing_table(results: Path) -> str:
     """When the natural curriculum's moving average drops below target-only's for good, with its interval, on
     both runs' targets (extrapolation: the test phase, averages restarting there, as Figure 1(c)); the share of
     episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict."""
-    from curgen.report import tables as report
-
-    df = _read(results, "natural")
+    df = load(results, "natural")
     lines = ["| experiment | reading | seeds | crossing episode [95% CI] | episodes with its moving average below "
              "target-only's | natural / target-only, last 500 episodes [95% CI] | verdict |",
              "|---|---|---|---|---|---|---|"]
-    for experiment, limit in (("interpolation", report.CROSSING_LIMIT), ("extrapolation", None)):
+    for experiment in ("interpolation", "extrapolation"):
         for reading in dict.fromkeys(df["reading"]):
-            part = df[(df["experiment"] == experiment) & (df["reading"] == reading)]
-            if experiment == "extrapolation":
-                part = part[part["phase"] == "test"]
-            c = report.crossing(part)
+            part = measured(df[(df["experiment"] == experiment) & (df["reading"] == reading)], experiment)
+            c = crossing(part)
             mean = part.groupby("episode")[["cost", "baseline_cost"]].mean()
             below = (moving_average(mean["cost"].to_numpy(), SMOOTHING)
                      < moving_average(mean["baseline_cost"].to_numpy(), SMOOTHING)).mean()
             r = paired_ratio(last_episodes(part, experiment))
-            lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {report._crossing_text(c)} | "
-                         f"{below:.1%} | {_ratio(r)} | {_verdict(r, c[0], limit)} |")
+            lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {crossing_text(c)} | "
+                         f"{below:.1%} | {_ratio(r)} | {verdict(r, c.episode, crossing_limit(experiment))} |")
     return "\n".join(lines)
 
 
@@ -194,16 +171,15 @@ def drift_table(results: Path) -> str:
     """The paper's teacher early and late in interpolation: its ratio over the first and the last 500 episodes,
     and the ratio of the two, whose verdict is that of the paper's "the curricula produced gradually improve"."""
 
-    df = _read(results, "interpolation")
+    df = load(results, "interpolation")
     lines = ["| reading | seeds | teacher / target-only, first 500 episodes [95% CI] | last 500 episodes [95% CI] | "
              "last / first [95% CI] | verdict: gradually improve |", "|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         part = df[df["reading"] == reading]
-        first = part[part["episode"] < part["episode"].min() + LAST]
-        last = last_episodes(part, "interpolation")
-        rr = ratio_of_ratios(last, first)
+        first, last = first_episodes(part), last_episodes(part, "interpolation")
+        rr = paired_ratio_of_ratios(last, first)
         lines.append(f"| {reading} | {part['seed'].nunique()} | {_ratio(paired_ratio(first))} | "
-                     f"{_ratio(paired_ratio(last))} | {_ratio(rr)} | {_verdict(rr)} |")
+                     f"{_ratio(paired_ratio(last))} | {_ratio(rr)} | {verdict(rr)} |")
     return "\n".join(lines)
 
 
@@ -229,8 +205,8 @@ def first_visits_table(results: Path) -> str:
             last = last_episodes(runs[(runs["reading"] == reading) & (runs["teacher"] == teacher)], "extrapolation")
             firsts = last[last["first"]]
             r, rf = paired_ratio(last), paired_ratio(firsts)
-            lines.append(f"| {reading} | {teacher} | {last['seed'].nunique()} | {_ratio(r)} | {_verdict(r)} | "
-                         f"{len(firsts) / len(last):.0%} | {_ratio(rf)} | {_verdict(rf)} |")
+            lines.append(f"| {reading} | {teacher} | {last['seed'].nunique()} | {_ratio(r)} | {verdict(r)} | "
+                         f"{len(firsts) / len(last):.0%} | {_ratio(rf)} | {verdict(rf)} |")
     return "\n".join(lines)
 
 
@@ -238,23 +214,12 @@ def per_task_table(results: Path) -> str:
     """The natural curriculum on interpolation's targets, by room relation: its ratio to target-only and verdict,
     and the share of distinct targets on which its mean cost over the seeds that ran the target is below the mean
     paired target-only cost."""
-    from curgen.report import tables as report
-
     lines = ["| reading | relation | tasks | runs per task, mean | tasks on which it is cheaper than target-only | "
              "natural / target-only [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
-    for reading, rel, part in report.natural_by_relation(results):
+    for reading, rel, part in natural_by_relation(load(results, "natural")):
         per_task = part.groupby("task")[["cost", "baseline_cost"]].mean()
         cheaper = (per_task["cost"] < per_task["baseline_cost"]).mean()
         r = paired_ratio(part)
         lines.append(f"| {reading} | {rel} | {len(per_task)} | {len(part) / len(per_task):.2f} | {cheaper:.0%} | "
-                     f"{_ratio(r)} | {_verdict(r)} |")
+                     f"{_ratio(r)} | {verdict(r)} |")
     return "\n".join(lines)
-
-
-CLAIM_BLOCKS: dict[str, Callable[[Path], str]] = {
-    "selection": selection_table, "repeats": repeats_table, "time-feature": time_feature_table,
-    "natural-crossing": natural_crossing_table, "drift": drift_table, "first-visits": first_visits_table,
-    "per-task": per_task_table,
-}
-"""Block name -> function of the results folder giving the block's markdown; the experiments each block reads
-declare it in `curgen.studies.experiments.Experiment.blocks`."""

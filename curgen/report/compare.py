@@ -6,10 +6,11 @@
 A rerun on the same CPU type and build gives byte-identical CSVs; on another CPU the teacher's runs leave
 the reference ones after some episodes (paper.md, "What is reproducible where"), so what can be checked
 there is whether the two runs tell the same story: the claims of `curgen.report.tables.claims_table`
-(interpolation and extrapolation, per reading), each by its crossing episode and its last-500 ratio.
+(interpolation and extrapolation, per reading), each by its crossing episode and its last-500 ratio, taken on the
+rows `curgen.analysis.selection` gives them.
 
 Rule: two runs agree on a measure when their 95% intervals overlap. For the ratio the interval is
-`stats.paired_ratio`'s bootstrap over seeds. For the crossing episode the plausible outcomes of a run are the
+`selection.paired_ratio`'s bootstrap over seeds. For the crossing episode the plausible outcomes of a run are the
 interval of its crossing resamples, together with "never" when at least 2.5% of resamples never cross (so a
 run that never crosses in any resample has only "never"); the runs agree when those sets meet. Overlap
 rather than "each estimate inside the other's interval" because two runs of the same process carry the
@@ -22,19 +23,25 @@ is 0 when every measure agrees, 1 when one does not, 2 for bad input.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import last_episodes, paired_ratio
-from curgen.report.tables import REPO, _ci, _crossing_text, _curriculum, crossing
-from curgen.results import ResultsError, csv_path
+from curgen.analysis.selection import crossing, last_episodes, measured, paired_ratio
+from curgen.analysis.stats import Crossing, Interval
+from curgen.report import REPO
+from curgen.report.format import ci, crossing_text
+from curgen.results import ResultsError, csv_path, load
 
 CLAIMS = ("interpolation", "extrapolation")
 NEVER_SHARE = 0.025
 """A run counts "never crosses" as plausible when at least this share of its resamples never cross."""
+EARLIER_CPU = "epyc"
+"""Subfolder of results/ holding the main runs of the earlier canonical run on another CPU type (an AMD EPYC),
+kept so that what is reproducible across CPU types is a number of this report, not a claim."""
 
 
 def results_folder(path: Path) -> Path:
@@ -46,7 +53,7 @@ def results_folder(path: Path) -> Path:
     return nested if csv_path(nested, CLAIMS[0]).is_file() else path
 
 
-def ratios_agree(a: tuple[float, float, float], b: tuple[float, float, float]) -> bool:
+def ratios_agree(a: Interval, b: Interval) -> bool:
     """Whether two (estimate, low, high) intervals overlap; a NaN bound (one seed) never agrees."""
     _, a_low, a_high = a
     _, b_low, b_high = b
@@ -55,8 +62,8 @@ def ratios_agree(a: tuple[float, float, float], b: tuple[float, float, float]) -
     return a_low <= b_high and b_low <= a_high
 
 
-def crossings_agree(a: tuple[int | None, float, float, float], b: tuple[int | None, float, float, float]) -> bool:
-    """Whether two `report.crossing` results (episode or None, low, high, share never) share a plausible
+def crossings_agree(a: Crossing, b: Crossing) -> bool:
+    """Whether two `selection.crossing` results (episode or None, low, high, share never) share a plausible
     outcome: both allow "never", or their crossing resamples' intervals overlap."""
     _, a_low, a_high, a_never = a
     _, b_low, b_high, b_never = b
@@ -68,14 +75,13 @@ def crossings_agree(a: tuple[int | None, float, float, float], b: tuple[int | No
 
 
 def _claim_parts(results: Path, experiment: str) -> dict[str, pd.DataFrame]:
-    df = _curriculum(results, experiment)
+    df = load(results, experiment)
     return {reading: df[df["reading"] == reading] for reading in dict.fromkeys(df["reading"])}
 
 
-def _measures(part: pd.DataFrame, experiment: str) -> tuple[tuple, tuple]:
-    """(crossing, ratio) of one claim and reading, as `report.claims_table` computes them."""
-    c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
-    return c, paired_ratio(last_episodes(part, experiment))
+def _measures(part: pd.DataFrame, experiment: str) -> tuple[Crossing, Interval]:
+    """(crossing, ratio) of one claim and reading, as `curgen.report.tables.claims_table` computes them."""
+    return crossing(measured(part, experiment)), paired_ratio(last_episodes(part, experiment))
 
 
 def _shape(part: pd.DataFrame) -> str:
@@ -102,9 +108,9 @@ def _compare(reference_results: Path, other_results: Path,
                                  f"{_shape(oth)} in the other: compare runs of the same length")
             (ref_cross, ref_ratio), (oth_cross, oth_ratio) = _measures(ref, experiment), _measures(oth, experiment)
             for measure, a, b, same in (
-                ("crossing episode", _crossing_text(ref_cross), _crossing_text(oth_cross),
+                ("crossing episode", crossing_text(ref_cross), crossing_text(oth_cross),
                  crossings_agree(ref_cross, oth_cross)),
-                ("teacher / target-only, last 500", _ci(ref_ratio, digits=3), _ci(oth_ratio, digits=3),
+                ("teacher / target-only, last 500", ci(ref_ratio, digits=3), ci(oth_ratio, digits=3),
                  ratios_agree(ref_ratio, oth_ratio)),
             ):
                 lines.append(f"| {experiment} | {reading} | {measure} | {a} | {b} | {'yes' if same else 'no'} |")
@@ -125,6 +131,16 @@ def compare(reference_results: Path, other_results: Path, labels: tuple[str, str
     numbers of seeds may differ, the intervals account for them.
     """
     return _compare(reference_results, other_results, labels)[0]
+
+
+def cross_cpu_table(results: Path) -> str:
+    """`compare` of the main runs against the same runs made on another CPU type (results/epyc): per claim and
+    reading, both runs' crossing and ratio with their intervals, and whether they agree."""
+    def cpu(folder: Path) -> str:
+        entry = json.loads((Path(folder) / "manifest.json").read_text())["experiments"]["interpolation"]
+        return str(entry.get("machine", {}).get("cpu_model") or "AMD EPYC (model not recorded then)")
+
+    return compare(Path(results), Path(results) / EARLIER_CPU, (cpu(results), cpu(Path(results) / EARLIER_CPU)))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,58 +1,57 @@
-"""The numbers of paper.md, computed from the CSVs in results/ alone.
-
-paper.md holds generated blocks between ``<!-- report:NAME -->`` and ``<!-- /report -->``. Regenerate them with
-
-    python -m curgen.report --write paper.md
-
-and tests/test_paper.py checks that every block in paper.md equals what the committed CSVs give, so the
-report cannot drift from the results.
+"""The tables of paper.md, each ``name_table(results) -> str`` (markdown) computed from the CSVs in ``results``
+alone; `curgen.report.blocks` registers them. Which rows each number is taken on is
+`curgen.analysis.selection`'s, how it is written `curgen.report.format`'s.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import re
-import sys
-from collections.abc import Callable
+from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from curgen.analysis import limits
-from curgen.analysis.limits import long_table, search_table
-from curgen.analysis.stats import (
-    LAST,
-    Crossing,
-    Interval,
-    bootstrap_ci,
+from curgen.analysis import composition, limits
+from curgen.analysis.selection import (
+    ablation_runs,
+    crossing,
+    crossing_limit,
     last_episodes,
+    measured,
+    natural_by_relation,
+    on_seeds,
     paired_ratio,
+    per_seed_means,
+    shorter_run,
     sweep_parts,
-    verdict,
 )
-from curgen.analysis.stats import crossing as crossing_of
+from curgen.analysis.stats import Interval, bootstrap_ci, verdict
 from curgen.config import StudentConfig
-from curgen.report.claims import CLAIM_BLOCKS
-from curgen.results import ResultsError, csv_path, load, write_atomic
+from curgen.report.format import ci, crossing_text, curricula_text, estimate_ci
+from curgen.results import csv_path, load
+from curgen.teachers import REGISTRY
 from curgen.world.gridworld import RELATIONS
-
-REPO = Path(__file__).resolve().parents[2]
-BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
 
 def in_registry_order(names) -> list[str]:
     """The distinct teacher names of a results column, in the order of `curgen.teachers.REGISTRY` (the paper's
     teacher, its variants, the new teachers, then the fixed curricula); a user's own teachers after them."""
-    from curgen.teachers import REGISTRY
-
     rank = {name: i for i, name in enumerate(REGISTRY)}
     return sorted(dict.fromkeys(names), key=lambda name: rank.get(name, len(rank)))
 
 
-def _ci(interval: Interval, digits: int = 0) -> str:
-    return f"{interval.estimate:,.{digits}f} [{interval.low:,.{digits}f}, {interval.high:,.{digits}f}]"
+def _optional(results: Path, experiment: str) -> list[pd.DataFrame]:
+    """[the rows of ``experiment``] if results holds its CSV, else []: for the studies a table includes when
+    they were run."""
+    return [load(results, experiment)] if csv_path(results, experiment).exists() else []
+
+
+def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
+    """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds, as text."""
+    per_seed = per_seed_means(part)
+    return (ci(bootstrap_ci(per_seed["cost"].to_numpy())), ci(bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
+            ci(paired_ratio(part), digits=3))
 
 
 def baseline_table(results: Path) -> str:
@@ -65,84 +64,32 @@ def baseline_table(results: Path) -> str:
             sub = part[part["relation"] == rel]
             per_seed = sub.groupby("seed")["steps"].mean().to_numpy()
             lines.append(f"| {reading} | {rel} | {sub['task'].nunique()} | {len(per_seed)} | "
-                         f"{_ci(bootstrap_ci(per_seed))} | {int(sub['capped'].sum())} |")
+                         f"{ci(bootstrap_ci(per_seed))} | {int(sub['capped'].sum())} |")
     return "\n".join(lines)
-
-
-CROSSING_LIMIT = 600
-"""A crossing by this episode counts as the paper's "after having seen 300 tasks" (twice its figure)."""
-
-
-def _curriculum(results: Path, experiment: str) -> pd.DataFrame:
-    return load(results, experiment)
-
-
-def _optional(results: Path, experiment: str) -> list[pd.DataFrame]:
-    """[the rows of ``experiment``] if results holds its CSV, else []: for the studies a table includes when
-    they were run."""
-    return [_curriculum(results, experiment)] if csv_path(results, experiment).exists() else []
-
-
-def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
-    """Per-seed series of a column, float64 (n_seeds, n_episodes)."""
-    return df.pivot(index="seed", columns="episode", values=column).to_numpy(dtype=np.float64)
-
-
-def crossing(df: pd.DataFrame) -> Crossing:
-    """`curgen.analysis.stats.crossing` of a run's rows (one reading, one curriculum): the episode from which its
-    smoothed cost stays below the paired target-only cost. Episode numbers are the CSV's."""
-    return crossing_of(_matrix(df, "cost"), _matrix(df, "baseline_cost"), np.sort(df["episode"].unique()))
-
-
-def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
-    """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds, as text."""
-    per_seed = part.groupby("seed")[["cost", "baseline_cost"]].mean()
-    return (_ci(bootstrap_ci(per_seed["cost"].to_numpy())), _ci(bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
-            _ci(paired_ratio(part), digits=3))
-
-
-def _crossing_text(c: Crossing) -> str:
-    text = "never" if c.episode is None else f"{c.episode}"
-    if not np.isnan(c.low):
-        text += f" [{c.low:.0f}, {c.high:.0f}]"
-    if c.never > 0:
-        text += f" (no crossing in {c.never:.0%} of resamples)"
-    return text
 
 
 def claims_table(results: Path) -> str:
     """The paper's two claims, per reading: crossing episode, ratio to target-only, verdict."""
     lines = ["| claim | reading | seeds | episodes | crossing episode [95% CI] | teacher / target-only, "
              "last 500 episodes [95% CI] | verdict | share of attainable saving |", "|---|---|---|---|---|---|---|---|"]
-    for experiment, limit in (("interpolation", CROSSING_LIMIT), ("extrapolation", None)):
-        df = _curriculum(results, experiment)
+    for experiment in ("interpolation", "extrapolation"):
+        df = load(results, experiment)
         for reading in dict.fromkeys(df["reading"]):
             part = df[df["reading"] == reading]
-            # Figure 1(c)'s averages restart where the test tasks begin; so does the crossing.
-            c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
+            c = crossing(measured(part, experiment))
             r = paired_ratio(last_episodes(part, experiment))
+            held = verdict(r, c.episode, crossing_limit(experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
-                         f"{_crossing_text(c)} | {_ci(r, digits=3)} | {verdict(r, c.episode, limit)} | "
+                         f"{crossing_text(c)} | {ci(r, digits=3)} | {held} | "
                          f"{_share(results, reading, experiment, r)} |")
     return "\n".join(lines)
-
-
-def natural_by_relation(results: Path):
-    """(reading, relation, rows) of the natural curriculum on interpolation's targets, per reading, for each room
-    relation and then 'all'."""
-    df = load(results, "natural")
-    df = df[df["experiment"] == "interpolation"]
-    for reading in dict.fromkeys(df["reading"]):
-        part = df[df["reading"] == reading]
-        for rel in (*RELATIONS, "all"):
-            yield reading, rel, part if rel == "all" else part[part["relation"] == rel]
 
 
 def natural_table(results: Path) -> str:
     """The hand-designed curriculum against target-only on the same tasks and paired seeds."""
     lines = ["| reading | relation | tasks | target-only steps [95% CI] | natural curriculum steps [95% CI] | "
              "natural / target-only [95% CI] |", "|---|---|---|---|---|---|"]
-    for reading, rel, part in natural_by_relation(results):
+    for reading, rel, part in natural_by_relation(load(results, "natural")):
         cost, baseline, r = _paired(part)
         lines.append(f"| {reading} | {rel} | {part['task'].nunique()} | {baseline} | {cost} | {r} |")
     return "\n".join(lines)
@@ -150,79 +97,63 @@ def natural_table(results: Path) -> str:
 
 def curricula_table(results: Path, top: int = 3) -> str:
     """The most frequent learned curricula by room relation over the last 500 episodes of interpolation."""
-    df = _curriculum(results, "interpolation")
+    df = load(results, "interpolation")
     lines = ["| reading | relation | most frequent curricula, last 500 episodes (share) | mean sources | "
              "teacher / target-only [95% CI] |", "|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
-        part = df[df["reading"] == reading]
-        part = part[part["episode"] > part["episode"].max() - LAST]
+        part = last_episodes(df[df["reading"] == reading], "interpolation")
         for rel in RELATIONS:
             sub = part[part["relation"] == rel]
-            shares = sub["curriculum"].value_counts(normalize=True).head(top)
-            listed = "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.items())
+            listed = curricula_text(sub["curriculum"].value_counts(normalize=True).head(top))
             lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} | "
-                         f"{_ci(paired_ratio(sub), digits=3)} |")
+                         f"{ci(paired_ratio(sub), digits=3)} |")
     return "\n".join(lines)
 
 
-def _limits(results: Path) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the rooms-only limit of the search study with its interval: the lowest ratio to
-    target-only a teacher that knows only the target's rooms could reach (`curgen.analysis.limits`), over every task
-    ('all') or on the test pair ('test'). Empty when results holds no search study."""
-    if not csv_path(results, "search").exists():
-        return {}
-    table = limits.ratios(limits.load(results))
-    table = table[table["kind"] == limits.LIMITS["rooms-only"]]
-    return {(row.reading, row.scope): Interval(row.ratio, row.low, row.high) for row in table.itertuples()
-            if row.scope in ("all", "test")}
-
-
-def _share(results: Path, reading: str, experiment: str, ratio: Interval) -> str:
-    """The share of the attainable saving (issue 12) of a curriculum whose cost over target-only is ``ratio`` on
-    ``experiment``'s targets: (1 - ratio) / (1 - rooms-only limit), against every task's limit for interpolation
-    and the test pair's for the runs whose ratio is taken on test tasks. '-' without a limit, or when the
-    limit's interval reaches 1: where no saving is shown to be attainable there is none to share."""
-    found = _cached_limits(results).get((reading, "all" if experiment in ("interpolation", "long-run") else "test"))
-    if found is None or not found.high < 1:
-        return "-"
-    return f"{limits.share_of_saving(ratio.estimate, found.estimate):.0%}"
-
-
-_LIMITS: dict[tuple[str, float], dict] = {}
+_LIMITS: dict[tuple[str, float], dict[tuple[str, str], Interval]] = {}
 
 
 def _cached_limits(results: Path) -> dict[tuple[str, str], Interval]:
+    """`limits.rooms_only_limits` of results' search study; empty when results holds none."""
     # Every teacher table asks for the same limits, and computing them bootstraps every search ratio: once per
     # version of the search CSV.
     path = csv_path(results, "search")
     key = (str(Path(results).resolve()), path.stat().st_mtime if path.exists() else 0.0)
     if key not in _LIMITS:
-        _LIMITS[key] = _limits(results)
+        _LIMITS[key] = limits.rooms_only_limits(limits.load(results)) if path.exists() else {}
     return _LIMITS[key]
+
+
+def _share(results: Path, reading: str, experiment: str, ratio: Interval) -> str:
+    """The share of the attainable saving of a curriculum whose cost over target-only is ``ratio`` on
+    ``experiment``'s targets: (1 - ratio) / (1 - rooms-only limit of `limits.scope_of` the run). '-' without a
+    limit, or when the limit's interval reaches 1: where no saving is shown to be attainable there is none to
+    share."""
+    found = _cached_limits(results).get((reading, limits.scope_of(experiment)))
+    if found is None or not found.high < 1:
+        return "-"
+    return f"{limits.share_of_saving(ratio.estimate, found.estimate):.0%}"
 
 
 def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
     """One row of a comparison table: seeds, crossing episode and ratio over the last 500 episodes (of the test
     phase, for extrapolation), the mean number of sources there, and the share of the attainable saving."""
-    c = crossing(part[part["phase"] == "test"] if experiment == "extrapolation" else part)
+    c = crossing(measured(part, experiment))
     last = last_episodes(part, experiment)
     r = paired_ratio(last)
-    return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {_crossing_text(c)} | "
-            f"{_ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, r)} |")
+    return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {crossing_text(c)} | "
+            f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, r)} |")
 
 
 def ablation_table(results: Path) -> str:
     """Every teacher variant against target-only, on the ablation's seeds; the paper's teacher is the main
     runs restricted to the same seeds."""
-    ablation = _curriculum(results, "ablation")
-    seeds = sorted(ablation["seed"].unique())
+    ablation = load(results, "ablation")
     lines = ["| experiment | reading | teacher | seeds | crossing episode [95% CI] | teacher / target-only, "
              "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
-        main_runs = _curriculum(results, experiment)
-        both = pd.concat([main_runs[main_runs["seed"].isin(seeds)],
-                          ablation[ablation["experiment"] == experiment]], ignore_index=True)
+        both = ablation_runs(load(results, experiment), ablation, experiment)
         for reading in dict.fromkeys(both["reading"]):
             for teacher in in_registry_order(both["teacher"]):
                 part = both[(both["reading"] == reading) & (both["teacher"] == teacher)]
@@ -233,10 +164,8 @@ def ablation_table(results: Path) -> str:
 def baselines_table(results: Path) -> str:
     """The paper's teacher beside the natural, random and goal-blind curricula on the same targets and paired
     student seeds (goal-blind from the ablation's seeds)."""
-    frames = [_curriculum(results, e) for e in ("interpolation", "extrapolation")]
-    for name in ("natural", "random"):
-        frames.append(_curriculum(results, name))
-    ablation = _curriculum(results, "ablation")
+    frames = [load(results, e) for e in ("interpolation", "extrapolation", "natural", "random")]
+    ablation = load(results, "ablation")
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
     frames += _optional(results, "teachers")
     df = pd.concat(frames, ignore_index=True)
@@ -256,9 +185,9 @@ def baselines_table(results: Path) -> str:
 def long_run_table(results: Path) -> str:
     """The best ablation variant on interpolation: its longer run beside its 2000-episode run (same seeds), with
     the interpolation claim's verdict."""
-    long = _curriculum(results, "long-run")
-    ablation = _curriculum(results, "ablation")
-    short = ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
+    long = load(results, "long-run")
+    ablation = load(results, "ablation")
+    short = shorter_run(long, ablation)
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
              "episodes [95% CI] | mean sources | verdict | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -272,14 +201,15 @@ def long_run_table(results: Path) -> str:
              for teacher, rows in ablation.groupby("teacher", sort=False)}
     best = min(means, key=means.get)
     for reading in dict.fromkeys(long["reading"]):
+        # Both rows are runs of interpolation (the long run is the same run made longer): its claim's limit.
         for part in (short[short["reading"] == reading], long[long["reading"] == reading]):
             if part.empty:
                 continue
             last = last_episodes(part, "interpolation")
             c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
-                         f"{part['seed'].nunique()} | {_crossing_text(c)} | {_ci(r, digits=3)} | "
-                         f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, CROSSING_LIMIT)} | "
+                         f"{part['seed'].nunique()} | {crossing_text(c)} | {ci(r, digits=3)} | "
+                         f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, crossing_limit('interpolation'))} | "
                          f"{_share(results, reading, 'long-run', r)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
@@ -291,15 +221,15 @@ def sensitivity_table(results: Path) -> str:
     """Curriculum cost / paired target-only cost against the goal reward R: the natural and random curricula on
     every task of the sweep, the best teacher variant over the last 500 episodes of interpolation; and the
     episodes in which the student hit its step cap, whose costs are lower bounds."""
-    df = _curriculum(results, "sensitivity")
+    df = load(results, "sensitivity")
     # A capped target-only run stops at exactly max_steps (the CSV has no flag for the paired baseline).
     cap = StudentConfig().max_steps
     lines = ["| R | curriculum | seeds | target-only steps, mean | curriculum / target-only: all tasks [95% CI] | "
              "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
              "|---|---|---|---|---|---|---|---|---|"]
     for teacher, reward, part in sweep_parts(df):
-        cells = [f"{part['baseline_cost'].mean():,.0f}", _ci(paired_ratio(part), digits=3)]
-        cells += [f"{paired_ratio(part[part['relation'] == rel])[0]:.3f}" for rel in RELATIONS]
+        cells = [f"{part['baseline_cost'].mean():,.0f}", ci(paired_ratio(part), digits=3)]
+        cells += [f"{paired_ratio(part[part['relation'] == rel]).estimate:.3f}" for rel in RELATIONS]
         cells.append(f"{int(part['capped'].sum())}, {int((part['baseline_cost'] >= cap).sum())}")
         lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
     return "\n".join(lines)
@@ -308,8 +238,6 @@ def sensitivity_table(results: Path) -> str:
 def composition_table(results: Path) -> str:
     """What each curriculum is made of on interpolation, by reading and room relation: curriculum length and
     target-first share early and late in training, and the late sources by kind (curgen.analysis.composition)."""
-    from curgen.analysis import composition
-
     table = composition.summary(composition.load(results)).set_index(["reading", "teacher", "relation", "span"])
     lines = [f"| reading | curriculum | relation | mean sources, first {composition.EARLY} \u2192 last "
              f"{composition.LATE} episodes | target first | late sources: on path (chance) | off path | dynamic |",
@@ -326,8 +254,8 @@ def composition_table(results: Path) -> str:
 def zero_shot_table(results: Path) -> str:
     """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
     and paired student seeds, with the verdict of "the curriculum is cheaper than target-only" (`verdict`)."""
-    df = pd.concat([_curriculum(results, "zero-shot"), *_optional(results, "teachers")], ignore_index=True)
-    df = df[df["phase"] == "zero-shot"]
+    df = measured(pd.concat([load(results, "zero-shot"), *_optional(results, "teachers")], ignore_index=True),
+                  "zero-shot")
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
              "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -346,8 +274,8 @@ def shares_table(results: Path) -> str:
     """The summary of the search study's limits: per reading, what the paper's teacher and the natural
     curriculum cost against target-only on the paper's two runs, and what share of the attainable saving (the
     rooms-only limit of their targets) that is."""
-    frames = [_curriculum(results, e) for e in ("interpolation", "extrapolation")]
-    natural = _curriculum(results, "natural")
+    frames = [load(results, e) for e in ("interpolation", "extrapolation")]
+    natural = load(results, "natural")
     lines = ["| reading | curriculum | run | curriculum / target-only, last 500 episodes [95% CI] | "
              "rooms-only limit [95% CI] | share of attainable saving |", "|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(frames[0]["reading"]):
@@ -355,37 +283,21 @@ def shares_table(results: Path) -> str:
             for experiment in ("interpolation", "extrapolation"):
                 part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
                 r = paired_ratio(last_episodes(part, experiment))
-                limit = _cached_limits(results).get((reading, "all" if experiment == "interpolation" else "test"))
-                shown = "-" if limit is None else _ci(limit, digits=3)
-                lines.append(f"| {reading} | {name} | {experiment} | {_ci(r, digits=3)} | {shown} | "
+                limit = _cached_limits(results).get((reading, limits.scope_of(experiment)))
+                shown = "-" if limit is None else ci(limit, digits=3)
+                lines.append(f"| {reading} | {name} | {experiment} | {ci(r, digits=3)} | {shown} | "
                              f"{_share(results, reading, experiment, r)} |")
     return "\n".join(lines)
 
 
-EARLIER_CPU = "epyc"
-"""Subfolder of results/ holding the main runs of the earlier canonical run on another CPU type (an AMD EPYC),
-kept so that what is reproducible across CPU types is a number of this report, not a claim."""
-
-
-def cross_cpu_table(results: Path) -> str:
-    """`curgen.report.compare.compare` of the main runs against the same runs made on another CPU type (results/epyc):
-    per claim and reading, both runs' crossing and ratio with their intervals, and whether they agree."""
-    from curgen.report.compare import compare
-
-    def cpu(folder: Path) -> str:
-        entry = json.loads((Path(folder) / "manifest.json").read_text())["experiments"]["interpolation"]
-        return str(entry.get("machine", {}).get("cpu_model") or "AMD EPYC (model not recorded then)")
-
-    return compare(Path(results), Path(results) / EARLIER_CPU, (cpu(results), cpu(Path(results) / EARLIER_CPU)))
-
-
 GOALS = {("goal-reward", "interpolation"): (0.60, 300), ("goal-reward", "zero-shot"): (0.60, None)}
-"""Issue 13's marks under the goal-reward reading: (highest ratio to target-only, latest crossing episode or
-None); under the literal reading the mark of every run is an interval wholly below 1."""
+"""The marks set for the teachers from the literature under the goal-reward reading, before they were run: (highest
+ratio to target-only, latest crossing episode or None); under the literal reading the mark of every run is an
+interval wholly below 1."""
 
 
 def goal_met(reading: str, run: str, ratio: Interval, cross: int | None) -> str:
-    """'met' or 'not met' for issue 13's mark of (reading, run), '-' where there is none (extrapolation under
+    """'met' or 'not met' for the mark of (reading, run) (`GOALS`), '-' where there is none (extrapolation under
     the goal-reward reading)."""
     if reading == "literal":
         return "met" if ratio.high < 1 else "not met"
@@ -399,19 +311,18 @@ def goal_met(reading: str, run: str, ratio: Interval, cross: int | None) -> str:
 def _teacher_runs(results: Path) -> pd.DataFrame:
     """The rows of every learned teacher and of the natural curriculum on the three tests: teachers.csv, and the
     paper's teacher and natural curriculum from the main runs on the same seeds."""
-    new = _curriculum(results, "teachers")
-    seeds = set(new["seed"])
+    new = load(results, "teachers")
     frames = [new]
     for experiment in ("interpolation", "extrapolation", "natural", "zero-shot"):
-        rows = _curriculum(results, experiment)
-        frames.append(rows[rows["teacher"].isin(["paper", "natural"]) & rows["seed"].isin(seeds)])
+        rows = load(results, experiment)
+        frames.append(on_seeds(rows[rows["teacher"].isin(["paper", "natural"])], new))
     return pd.concat(frames, ignore_index=True)
 
 
 def teachers_table(results: Path) -> str:
-    """Every teacher of issue 13 beside the paper's teacher and the natural curriculum, per reading and test:
-    crossing, ratio to target-only (last 500 episodes; extrapolation: of the test phase; zero-shot: every unseen
-    test task, frozen), verdict, share of the attainable saving, and whether issue 13's mark is met."""
+    """Every teacher from the literature beside the paper's teacher and the natural curriculum, per reading and
+    test: crossing, ratio to target-only (last 500 episodes; extrapolation: of the test phase; zero-shot: every
+    unseen test task, frozen), verdict, share of the attainable saving, and whether its mark (`GOALS`) is met."""
     df = _teacher_runs(results)
     lines = ["| reading | test | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only [95% CI] | "
              "verdict | share of attainable saving | mark |", "|---|---|---|---|---|---|---|---|---|"]
@@ -420,17 +331,15 @@ def teachers_table(results: Path) -> str:
             at = df[(df["reading"] == reading) & (df["experiment"] == run)]
             for teacher in in_registry_order(at["teacher"]):
                 part = at[at["teacher"] == teacher]
-                if run == "zero-shot":
-                    c, rows = None, part[part["phase"] == "zero-shot"]
+                if run == "zero-shot":  # frozen: no learning curve to cross, every test task counts
+                    c, rows = None, measured(part, run)
                 else:
-                    c, rows = crossing(part[part["phase"] == "test"] if run == "extrapolation" else part), None
-                    rows = last_episodes(part, run)
+                    c, rows = crossing(measured(part, run)), last_episodes(part, run)
                 r = paired_ratio(rows)
-                limit = CROSSING_LIMIT if run == "interpolation" else None
                 cross = None if c is None else c.episode
                 lines.append(f"| {reading} | {run} | {teacher} | {part['seed'].nunique()} | "
-                             f"{'-' if c is None else _crossing_text(c)} | {_ci(r, digits=3)} | "
-                             f"{verdict(r, cross, limit)} | {_share(results, reading, run, r)} | "
+                             f"{'-' if c is None else crossing_text(c)} | {ci(r, digits=3)} | "
+                             f"{verdict(r, cross, crossing_limit(run))} | {_share(results, reading, run, r)} | "
                              f"{goal_met(reading, run, r, cross)} |")
     return "\n".join(lines)
 
@@ -439,8 +348,6 @@ def runs_table(results: Path) -> str:
     """The runs behind results/, from manifest.json: command, backend, code, machine, start, duration, and how
     many of its units it computed and how many it reused from an earlier, interrupted invocation (whose time the
     duration does not include)."""
-    from datetime import datetime
-
     entries = json.loads((Path(results) / "manifest.json").read_text())["experiments"]
     runs: dict[tuple, list[str]] = {}
     units: dict[tuple, list[dict]] = {}
@@ -460,98 +367,74 @@ def runs_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-BLOCKS: dict[str, Callable[[Path], str]] = {"runs": runs_table, "baseline": baseline_table, "natural": natural_table,
-                                             "claims": claims_table, "curricula": curricula_table,
-                                             "zero-shot": zero_shot_table, "ablation": ablation_table,
-                                             "baselines": baselines_table, "long-run": long_run_table,
-                                             "sensitivity": sensitivity_table, "composition": composition_table}
-BLOCKS.update(CLAIM_BLOCKS, search=search_table, shares=shares_table, teachers=teachers_table,
-              **{"search-long": long_table, "cross-cpu": cross_cpu_table})
-"""Block name -> function of the results folder giving the block's markdown; which experiments' CSVs each reads
-is declared with the experiments (`sources`)."""
+def search_table(results: Path) -> str:
+    """Per reading and scope, target-only steps and each stage-2 ratio to target-only with its 95% CI: natural,
+    rooms-only best (one curriculum per room pair), the stage-1 winner, the per-task best (cross-fitted among the
+    stage-1 top k), the stage-1 winner's own stage-1 estimate (biased low: the winner's curse), and on the test
+    pair the curriculum transferred from the other diagonal pairs by symmetry. Then the most frequent best
+    curricula (`search_curricula_table`)."""
+    df = limits.load(results)
+    table = limits.ratios(df).set_index(["reading", "scope", "kind"])
+    lines = ["| reading | targets | tasks | target-only steps [95% CI] | natural / target-only | rooms-only best / "
+             "target-only | stage-1 winner / target-only | per-task best / target-only | stage-1 winner, stage-1 "
+             "estimate | transferred by symmetry / target-only |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        stage1 = df[(df["reading"] == reading) & (df["stage"] == "stage1")]
+        for scope, label in limits.SCOPES.items():
+            def cell(kind: str, digits: int = 3, scope=scope, reading=reading) -> str:
+                key = (reading, scope, kind)
+                return estimate_ci(table.loc[key, ["ratio", "low", "high"]], digits) if key in table.index else "-"
+            winner = limits.stage1_ratio(limits.in_scope(stage1[stage1["kind"] == "top-1"], scope))
+            lines.append(f"| {reading} | {label} | {table.loc[(reading, scope, 'target-only'), 'tasks']} | "
+                         f"{cell('target-only', 0)} | {cell('natural')} | {cell('rooms-only')} | {cell('top-1')} | "
+                         f"{cell('best')} | {winner:.3f} | {cell('transfer')} |")
+    return "\n".join(lines) + "\n\n" + search_curricula_table(df)
 
 
-def sources(name: str) -> tuple[str, ...]:
-    """The experiments whose CSVs block ``name`` reads, in run order: those that list it in their
-    `curgen.studies.experiments.Experiment.blocks`."""
-    from curgen.studies.experiments import EXPERIMENTS
+def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
+    """Per reading and relation of search.csv's rows ``df``: the most frequent stage-1 winners over the sampled
+    tasks (share of tasks), and the rooms-only curriculum of each room pair."""
+    lines = ["| reading | relation | most frequent per-task winners (share of tasks) | rooms-only curriculum of "
+             "each room pair |", "|---|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        part = df[df["reading"] == reading]
+        winners = part[(part["stage"] == "stage1") & (part["kind"] == "top-1")]
+        rooms = part[(part["stage"] == "stage2") & (part["kind"] == "rooms-only")].drop_duplicates("pair")
+        for relation in RELATIONS:
+            shares = winners.loc[winners["relation"] == relation, "curriculum"].value_counts(normalize=True)
+            pairs = rooms[rooms["relation"] == relation]
+            lines.append(f"| {reading} | {relation} | {curricula_text(shares.head(top))} | "
+                         + "; ".join(f"{p}: `{c}`" for p, c in zip(pairs["pair"], pairs["curriculum"], strict=True))
+                         + " |")
+    return "\n".join(lines)
 
-    return tuple(e.name for e in EXPERIMENTS.values() if name in e.blocks)
 
-
-def provenance(results: Path, experiments: tuple[str, ...]) -> str:
-    """Where a block's CSVs come from, per results/manifest.json: the run's commit, code version and date."""
-    path = Path(results) / "manifest.json"
-    try:
-        entries = json.loads(path.read_text())["experiments"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return "no manifest.json beside the CSVs"
-    parts = []
-    for experiment in experiments:
-        entry = entries.get(experiment)
-        if entry is None:
-            parts.append(f"{experiment}: not in manifest.json")
+def long_table(results: Path) -> str:
+    """Do 4 or 5 sources beat 3? On the beam search's tasks, stage 2: the stage-1 winner of at most 3 sources, the
+    beam's best 4- and 5-source curricula, and the best of these three per task (cross-fitted, as the per-task
+    best), each over target-only and then over the stage-1 winner (paired on the same seeds; below 1: cheaper than
+    the best of at most 3 sources), 95% CIs over seeds."""
+    df = limits.load(results)
+    lines = None
+    for reading in dict.fromkeys(df["reading"]):
+        stage2 = df[(df["reading"] == reading) & (df["stage"] == "stage2")]
+        lengths = sorted({int(k.removeprefix("long-")) for k in stage2["kind"] if k.startswith("long-")})
+        if not lengths:
             continue
-        commit = (entry.get("git_commit") or "unknown")[:10] + ("+dirty" if entry.get("git_dirty") else "")
-        parts.append(f"{experiment}: commit {commit}, code {entry.get('code_version')}, "
-                     f"{str(entry.get('finished', ''))[:10]}")
-    return f"results/manifest.json ({'; '.join(parts)})" if parts else "results/manifest.json"
-
-
-def render(name: str, results: Path = REPO / "results") -> str:
-    """The markdown of block ``name``, with the command that regenerates it and the manifest it comes from."""
-    if name not in BLOCKS:
-        raise ValueError(f"report block {name!r} is unknown: choose from {sorted(BLOCKS)}")
-    return (f"{BLOCKS[name](Path(results))}\n\n<sub>`python -m curgen.report {name}` from "
-            f"{provenance(Path(results), sources(name))}</sub>\n")
-
-
-def update(text: str, results: Path = REPO / "results") -> str:
-    """``text`` with every generated block replaced by what ``results`` gives now."""
-    return BLOCK.sub(lambda m: m.group(1) + render(m.group("name"), results) + m.group(4), text)
-
-
-def blocks(text: str) -> dict[str, str]:
-    """Name -> body of every generated block in ``text``."""
-    return {m.group("name"): m.group("body") for m in BLOCK.finditer(text)}
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):
-        self.exit(2, f"curgen.report: error: {message}\n")  # one line, never a usage dump
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = _Parser(description="Print report blocks, or rewrite them in a markdown file.")
-    parser.add_argument("names", nargs="*", help=f"blocks to print (default: all): {', '.join(BLOCKS)}")
-    parser.add_argument("--results", type=Path, default=REPO / "results", help="folder of the CSVs")
-    parser.add_argument("--write", type=Path, metavar="MARKDOWN", help="rewrite the blocks of this file in place")
-    parser.add_argument("--compare", type=Path, metavar="DIR",
-                        help="check the claims of the run in DIR against --results' (curgen.report.compare); exit 1 if not")
-    args = parser.parse_args(argv)
-    if args.compare:
-        if args.write or args.names:
-            parser.error("--compare cannot be combined with --write or block names")
-        from curgen.report.compare import main as compare_main
-
-        return compare_main([str(args.compare), "--reference", str(args.results)])
-    try:
-        if args.write:
-            try:
-                text = args.write.read_text()
-            except (OSError, UnicodeDecodeError) as error:
-                raise ValueError(f"--write {str(args.write)!r}: cannot read it as markdown "
-                                 f"({getattr(error, 'strerror', None) or error})") from None
-            write_atomic(args.write, update(text, args.results).encode())
-            print(f"updated {args.write}", file=sys.stderr)
-            return 0
-        for name in args.names or BLOCKS:
-            print(render(name, args.results))
-    except (ResultsError, ValueError) as error:
-        print(f"curgen.report: error: {error}", file=sys.stderr)
-        return 2
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+        short, kinds = min(lengths) - 1, ["top-1", *(f"long-{n}" for n in lengths)]
+        names = [f"at most {short} sources", *(f"{n} sources" for n in lengths),
+                 f"best of these, at most {max(lengths)}"]
+        if lines is None:
+            lines = ["| reading | targets | tasks | " + " | ".join(f"{n} / target-only" for n in names) + " | "
+                     + " | ".join(f"{n} / at most {short}" for n in names[1:]) + " |",
+                     "|---" * (2 * len(names) + 2) + "|"]
+        stage2 = stage2[stage2["task"].isin(limits.beam_tasks(stage2))]
+        stage2 = pd.concat([stage2, limits.cross_fitted_best(stage2, kinds, "long-best")], ignore_index=True)
+        for scope, label in limits.SCOPES.items():
+            part = limits.in_scope(stage2, scope)
+            winner = part[part["kind"] == "top-1"]
+            columns = [part[part["kind"] == k] for k in [*kinds, "long-best"]]
+            cells = ([estimate_ci(limits.paired_ratio(c)) for c in columns]
+                     + [estimate_ci(limits.relative_ratio(c, winner)) for c in columns[1:]])
+            lines.append(f"| {reading} | {label} | {winner['task'].nunique()} | " + " | ".join(cells) + " |")
+    return "no longer curricula in search.csv" if lines is None else "\n".join(lines)

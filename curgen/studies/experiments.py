@@ -1,6 +1,7 @@
 """The experiments, each declared once in ``EXPERIMENTS``: its function, which computes one unit of work
-(reading, seed) as a tidy DataFrame with the columns of its schema in curgen.results, and everything the runner,
-the CLI, the figures and the report need to know about it.
+(reading, seed) as a tidy DataFrame with the columns of its schema in curgen.results, and everything the runner
+and the CLI need to know to compute it. It names no figure and no report block: those declare which experiments'
+CSVs they read (`figures.DRAWN_BY` and each figure's ``READS``, `curgen.report.blocks.BLOCKS`).
 
 Adding an experiment is one function ``run_<name>(config, reading, seed) -> DataFrame`` and one `Experiment`
 declaration in ``EXPERIMENTS``.
@@ -17,6 +18,7 @@ import pandas as pd
 from curgen import teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
+from curgen.results import schema_name
 from curgen.seeding import student_seed, task_rng
 from curgen.studies import search
 from curgen.teachers.base import CurriculumPolicy
@@ -231,7 +233,8 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 
 
 NEW_TEACHERS: tuple[str, ...] = ("tscl", "curriculum-bandit", "retrieval", "dqn-mc")
-"""The teachers beyond the paper's (issue 13; names in `curgen.teachers.REGISTRY`), run by `run_teachers`."""
+"""The teachers from the literature beyond the paper's (names in `curgen.teachers.REGISTRY`), run by
+`run_teachers`."""
 
 
 def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
@@ -283,7 +286,7 @@ def _zero_shot_rows(config: RunConfig) -> int:
 
 @dataclass(frozen=True)
 class Experiment:
-    """What one experiment is, declared once: the runner, the CLI, the figures and the report read it."""
+    """What one experiment is, declared once: what the runner and the CLI need to compute it."""
 
     name: str
     """Its name: of ``--only``, of results/<name>.csv and of its unit files."""
@@ -293,17 +296,11 @@ class Experiment:
     """The RunConfig fields ``run`` reads besides the student, teacher and CMDP configs (part of the unit key)."""
     rows: Callable[[RunConfig, str], int]
     """Rows of one complete unit under a config and reading (the integrity check)."""
-    figures: tuple[str, ...] = ()
-    """Modules of figures/ drawn from its CSV (each ``main(results_dir, figures_dir)``)."""
-    blocks: tuple[str, ...] = ()
-    """Report blocks of paper.md (curgen.report.tables.BLOCKS) that read its CSV."""
     paper: bool = False
     """Part of the default run (the paper's figures); otherwise a study of ``--all``."""
     seeds_field: str | None = "seeds"
     """The RunConfig field giving its seed count (capped by ``seeds``); None: one unit per reading, seed 0 (the
     experiment derives its own seeds)."""
-    schema: str = "curriculum"
-    """Its CSV's schema, a key of curgen.results.SCHEMAS."""
     sweep: bool = False
     """Runs every goal reward of the sensitivity sweep as its readings, instead of the config's readings."""
     torch: bool = False
@@ -311,6 +308,11 @@ class Experiment:
     lockstep: bool = False
     """Its units of one reading may run side by side in one process (`curgen.teachers.lockstep`), their DQN teachers'
     gradient steps batched: set where the paper's DQN or a variant of it does most of the work."""
+
+    @property
+    def schema(self) -> str:
+        """Its CSV's schema, a key of curgen.results.SCHEMAS (`curgen.results.schema_name`)."""
+        return schema_name(self.name)
 
     def seeds(self, config: RunConfig) -> range:
         """The seeds it runs: 0..n-1, n its seeds_field's value, at most ``config.seeds``."""
@@ -325,41 +327,30 @@ _EPISODES = ("interpolation_episodes", "extrapolation_train_episodes", "extrapol
 _TEACHER = ("policy",)
 
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
-    Experiment("baseline", run_baseline, ("baseline_stride",), lambda c, r: _n_baseline_tasks(c), ("baseline",),
-               ("baseline",), paper=True, schema="baseline"),
-    Experiment("natural", run_natural, _EPISODES, lambda c, r: _both_runs(c),
-               blocks=("natural", "composition", "baselines", "natural-crossing", "per-task", "shares"), paper=True),
+    Experiment("baseline", run_baseline, ("baseline_stride",), lambda c, r: _n_baseline_tasks(c),
+               paper=True),
+    Experiment("natural", run_natural, _EPISODES, lambda c, r: _both_runs(c), paper=True),
     Experiment("interpolation", run_interpolation, ("interpolation_episodes", *_TEACHER),
-               lambda c, r: c.interpolation_episodes, ("fig1a", "fig1b"),
-               ("claims", "curricula", "ablation", "composition", "baselines", "repeats", "time-feature", "drift",
-                "shares", "cross-cpu"),
-               paper=True, torch=True, lockstep=True),
+               lambda c, r: c.interpolation_episodes, paper=True, torch=True, lockstep=True),
     Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
-               lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes, ("fig1c",),
-               ("claims", "ablation", "baselines", "selection", "time-feature", "first-visits", "shares",
-                "cross-cpu"),
+               lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes,
                paper=True, torch=True, lockstep=True),
-    Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), blocks=("baselines",)),
+    Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c)),
     Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
-               ("zero_shot",), ("zero-shot", "selection"), torch=True, lockstep=True),
+               torch=True, lockstep=True),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
-               ("ablation", "curriculum_map"),
-               ("ablation", "composition", "baselines", "long-run", "selection", "repeats", "time-feature",
-                "first-visits"),
                seeds_field="ablation_seeds", torch=True, lockstep=True),
-    Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes, ("long_run",),
-               ("long-run",), seeds_field="ablation_seeds", torch=True, lockstep=True),
+    Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes,
+               seeds_field="ablation_seeds", torch=True, lockstep=True),
     Experiment("sensitivity", run_sensitivity,
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
-               ("sensitivity",), ("sensitivity",), seeds_field="sensitivity_seeds", sweep=True, torch=True,
-               lockstep=True),
-    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks"),
-               lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)), ("teachers",),
-               ("teachers", "baselines", "zero-shot", "composition"), seeds_field="teachers_seeds", torch=True),
-    Experiment("search", search.run_search, ("search",), search.expected_rows, ("search",),
-               ("search", "search-long", "shares", "claims", "baselines", "ablation", "zero-shot", "long-run"),
-               seeds_field=None, schema="search"),
+               seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True),
+    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *(teachers.SETTINGS[t] for t in NEW_TEACHERS)),
+               lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)),
+               seeds_field="teachers_seeds", torch=True),
+    Experiment("search", search.run_search, ("search",), search.expected_rows,
+               seeds_field=None),
 )}
 """Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
 

@@ -3,7 +3,7 @@
 NumPy's LAPACK calls run on OpenBLAS's threads; on a machine whose cores are already busy (a study runs two
 worker processes on two cores) a 200 x 200 Cholesky factorisation then takes tens of milliseconds instead of
 well under one. These numba kernels do the same arithmetic on one thread. Kernels take and return float64
-arrays and are tested against NumPy (tests/test_teachers_new.py).
+arrays and are tested against NumPy (tests/test_literature_teachers.py).
 """
 
 from __future__ import annotations

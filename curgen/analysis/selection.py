@@ -1,0 +1,138 @@
+"""The domain's selection rules, each stated once: which rows of the results frames (curgen.results' curriculum
+schema) a crossing, a ratio or a mean is taken on. `curgen.analysis.stats` computes on what these hand it; the
+report, the figures and the scripts call these rather than restate a rule.
+
+    measured          extrapolation on its test phase, zero-shot on its frozen episodes, any other run whole
+    last_episodes     the last LAST episodes of a learning run (of what is measured)
+    first_episodes    the first LAST episodes of a run
+    on_seeds          rows restricted to another study's seeds (the main runs on the ablation's)
+    ablation_runs     the paper's teacher on the ablation's seeds beside every variant, for one run
+    shorter_run       the long run's teacher in its 2000-episode ablation run
+    per_seed_means    each seed's mean cost and mean paired target-only cost
+    paired_ratio      their ratio with its interval over seeds; paired_ratio_of_ratios, one over another
+    crossing          when a run's smoothed cost drops below target-only's for good
+    crossing_limit    the episode a claim's crossing must come by, where it has one
+    natural_by_relation   the natural curriculum on interpolation's targets, by room relation
+    sweep_parts       each curriculum at each goal reward of the sensitivity sweep
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pandas as pd
+
+from curgen.analysis.stats import (
+    LAST,
+    Crossing,
+    Interval,
+    bootstrap_ci,
+    ratio_interval,
+    ratio_of_ratios,
+)
+from curgen.analysis.stats import crossing as crossing_of
+from curgen.world.gridworld import RELATIONS
+
+MEASURED_PHASE = {"extrapolation": "test", "zero-shot": "zero-shot"}
+"""Run -> the one phase it is measured on. Extrapolation's test phase: Figure 1(c)'s averages restart where the
+test tasks begin, and the train tasks before them are another distribution. Zero-shot's frozen episodes: its
+train phase is the teacher learning, the claim is about what it builds afterwards without learning."""
+CROSSING_LIMIT = 600
+"""A crossing by this episode counts as the paper's "after having seen 300 tasks" (twice its figure)."""
+
+
+def measured(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
+    """The rows of ``part`` (one run's, or several runs' of ``experiment``) that its crossing and ratio are
+    measured on: those of its MEASURED_PHASE, every row of a run without one."""
+    phase = MEASURED_PHASE.get(experiment)
+    return part if phase is None else part[part["phase"] == phase]
+
+
+def last_episodes(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
+    """The episodes a learning run's ratio is taken over: its last LAST, of those `measured`."""
+    return measured(part[part["episode"] > part["episode"].max() - LAST], experiment)
+
+
+def first_episodes(part: pd.DataFrame) -> pd.DataFrame:
+    """The first LAST episodes of a run: what its last LAST are set against to see whether it improves."""
+    return part[part["episode"] < part["episode"].min() + LAST]
+
+
+def on_seeds(rows: pd.DataFrame, of: pd.DataFrame) -> pd.DataFrame:
+    """The rows of ``rows`` whose seed ``of`` has: e.g. the main runs on the seeds of the ablation, so that the
+    paper's teacher is compared with the variants on the same targets and student seeds."""
+    return rows[rows["seed"].isin(set(of["seed"]))]
+
+
+def ablation_runs(main: pd.DataFrame, ablation: pd.DataFrame, experiment: str) -> pd.DataFrame:
+    """The paper's teacher (``main``, the rows of run ``experiment``) on the ablation's seeds, then every ablation
+    variant's rows of that run."""
+    return pd.concat([on_seeds(main, ablation), ablation[ablation["experiment"] == experiment]], ignore_index=True)
+
+
+def shorter_run(long: pd.DataFrame, ablation: pd.DataFrame) -> pd.DataFrame:
+    """The 2000-episode interpolation run, in the ablation's rows, of the teacher of the long run (long-run.csv's
+    rows ``long``): the same targets and seeds, stopped earlier."""
+    return ablation[(ablation["experiment"] == "interpolation") & ablation["teacher"].isin(set(long["teacher"]))]
+
+
+def per_seed_means(df: pd.DataFrame) -> pd.DataFrame:
+    """Each seed's mean ``cost`` and mean paired ``baseline_cost``: a frame indexed by seed, ascending, with those
+    two columns."""
+    return df.groupby("seed")[["cost", "baseline_cost"]].mean()
+
+
+def paired_ratio(df: pd.DataFrame) -> Interval:
+    """Mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column: the ratio of per-seed
+    means, and its percentile bootstrap interval resampling seeds (`stats.ratio_interval`)."""
+    return ratio_interval(per_seed_means(df).to_numpy())
+
+
+def paired_ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> Interval:
+    """``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% percentile bootstrap interval resampling seeds
+    with a seed's four means (cost and paired target-only cost of each frame) kept together. Both frames need the
+    same seeds: the comparison is within seeds."""
+    a, b = per_seed_means(num), per_seed_means(den)
+    if not a.index.equals(b.index):
+        raise ValueError(f"a ratio of ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
+    return bootstrap_ci(np.column_stack([a.to_numpy(), b.to_numpy()]), statistic=ratio_of_ratios)
+
+
+def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
+    """Per-seed series of a column, float64 (n_seeds, n_episodes)."""
+    return df.pivot(index="seed", columns="episode", values=column).to_numpy(dtype=np.float64)
+
+
+def crossing(df: pd.DataFrame) -> Crossing:
+    """`curgen.analysis.stats.crossing` of a run's rows (one reading, one curriculum; `measured` first where the
+    run has a test phase): the episode from which its smoothed cost stays below the paired target-only cost.
+    Episode numbers are the CSV's."""
+    return crossing_of(_matrix(df, "cost"), _matrix(df, "baseline_cost"), np.sort(df["episode"].unique()))
+
+
+def crossing_limit(experiment: str) -> int | None:
+    """The episode by which a run's crossing must come for its claim to hold (`stats.verdict`'s ``limit``):
+    CROSSING_LIMIT for interpolation (the paper's "after having seen 300 tasks"), None for any other run, whose
+    claim asks for no crossing."""
+    return CROSSING_LIMIT if experiment == "interpolation" else None
+
+
+def natural_by_relation(natural: pd.DataFrame) -> Iterator[tuple[str, str, pd.DataFrame]]:
+    """(reading, relation, rows) of the natural curriculum (the rows of natural.csv) on interpolation's targets,
+    per reading in CSV order, for each room relation and then 'all'."""
+    df = natural[natural["experiment"] == "interpolation"]
+    for reading in dict.fromkeys(df["reading"]):
+        part = df[df["reading"] == reading]
+        for rel in (*RELATIONS, "all"):
+            yield reading, rel, part if rel == "all" else part[part["relation"] == rel]
+
+
+def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:
+    """(teacher, goal reward, rows) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
+    a fixed curriculum's rows on every task of the sweep, a learning teacher's last LAST episodes of its run."""
+    for reward in sorted(df["goal_reward"].unique()):
+        at = df[df["goal_reward"] == reward]
+        for teacher in dict.fromkeys(at["teacher"]):
+            part = at[at["teacher"] == teacher]
+            yield teacher, reward, last_episodes(part, "interpolation") if (part["phase"] == "online").all() else part

@@ -1,0 +1,105 @@
+"""paper.md's generated blocks: which table each is and which experiments' results it reads, and the rewriter.
+
+paper.md holds generated blocks between ``<!-- report:NAME -->`` and ``<!-- /report -->``. Regenerate them with
+
+    python -m curgen.report --write paper.md
+
+and tests/test_paper.py checks that every block in paper.md equals what the committed CSVs give, so the
+report cannot drift from the results. Each block ends with the command that regenerates it and the provenance
+of the runs it cites (`provenance`): the manifest entries of its ``reads``.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from curgen.report import REPO, claims, compare, tables
+
+BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
+
+
+@dataclass(frozen=True)
+class Block:
+    """One generated block of paper.md."""
+
+    table: Callable[[Path], str]
+    """Function of the results folder giving the block's markdown."""
+    reads: tuple[str, ...]
+    """The experiments whose runs its provenance line cites, in run order (that of
+    `curgen.studies.experiments.EXPERIMENTS`; tests/test_paper.py checks it)."""
+
+
+BLOCKS: dict[str, Block] = {
+    "runs": Block(tables.runs_table, ()),
+    "baseline": Block(tables.baseline_table, ("baseline",)),
+    "natural": Block(tables.natural_table, ("natural",)),
+    "claims": Block(tables.claims_table, ("interpolation", "extrapolation", "search")),
+    "curricula": Block(tables.curricula_table, ("interpolation",)),
+    "zero-shot": Block(tables.zero_shot_table, ("zero-shot", "teachers", "search")),
+    "ablation": Block(tables.ablation_table, ("interpolation", "extrapolation", "ablation", "search")),
+    "baselines": Block(tables.baselines_table, ("natural", "interpolation", "extrapolation", "random", "ablation",
+                                                "teachers", "search")),
+    "long-run": Block(tables.long_run_table, ("ablation", "long-run", "search")),
+    "sensitivity": Block(tables.sensitivity_table, ("sensitivity",)),
+    "composition": Block(tables.composition_table, ("natural", "interpolation", "ablation", "teachers")),
+    "selection": Block(claims.selection_table, ("extrapolation", "zero-shot", "ablation")),
+    "repeats": Block(claims.repeats_table, ("interpolation", "ablation")),
+    "time-feature": Block(claims.time_feature_table, ("interpolation", "extrapolation", "ablation")),
+    "natural-crossing": Block(claims.natural_crossing_table, ("natural",)),
+    "drift": Block(claims.drift_table, ("interpolation",)),
+    "first-visits": Block(claims.first_visits_table, ("extrapolation", "ablation")),
+    "per-task": Block(claims.per_task_table, ("natural",)),
+    "search": Block(tables.search_table, ("search",)),
+    "shares": Block(tables.shares_table, ("natural", "interpolation", "extrapolation", "search")),
+    "teachers": Block(tables.teachers_table, ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
+                                              "search")),
+    "search-long": Block(tables.long_table, ("search",)),
+    "cross-cpu": Block(compare.cross_cpu_table, ("interpolation", "extrapolation")),
+}
+"""Block name -> its table and the experiments it reads, in the order `python -m curgen.report` prints them."""
+
+
+def sources(name: str) -> tuple[str, ...]:
+    """The experiments block ``name`` reads, in run order."""
+    return BLOCKS[name].reads
+
+
+def provenance(results: Path, experiments: tuple[str, ...]) -> str:
+    """Where a block's CSVs come from, per results/manifest.json: the run's commit, code version and date."""
+    path = Path(results) / "manifest.json"
+    try:
+        entries = json.loads(path.read_text())["experiments"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return "no manifest.json beside the CSVs"
+    parts = []
+    for experiment in experiments:
+        entry = entries.get(experiment)
+        if entry is None:
+            parts.append(f"{experiment}: not in manifest.json")
+            continue
+        commit = (entry.get("git_commit") or "unknown")[:10] + ("+dirty" if entry.get("git_dirty") else "")
+        parts.append(f"{experiment}: commit {commit}, code {entry.get('code_version')}, "
+                     f"{str(entry.get('finished', ''))[:10]}")
+    return f"results/manifest.json ({'; '.join(parts)})" if parts else "results/manifest.json"
+
+
+def render(name: str, results: Path = REPO / "results") -> str:
+    """The markdown of block ``name``, with the command that regenerates it and the manifest it comes from."""
+    if name not in BLOCKS:
+        raise ValueError(f"report block {name!r} is unknown: choose from {sorted(BLOCKS)}")
+    return (f"{BLOCKS[name].table(Path(results))}\n\n<sub>`python -m curgen.report {name}` from "
+            f"{provenance(Path(results), sources(name))}</sub>\n")
+
+
+def update(text: str, results: Path = REPO / "results") -> str:
+    """``text`` with every generated block replaced by what ``results`` gives now."""
+    return BLOCK.sub(lambda m: m.group(1) + render(m.group("name"), results) + m.group(4), text)
+
+
+def blocks(text: str) -> dict[str, str]:
+    """Name -> body of every generated block in ``text``."""
+    return {m.group("name"): m.group("body") for m in BLOCK.finditer(text)}
