@@ -19,21 +19,20 @@ import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
+from curgen import teachers
 from curgen.config import RunConfig
-from curgen.results import ResultsError, to_csv_bytes
+from curgen.results import ResultsError, conform, stored, to_csv_bytes
 from curgen.run.units import Unit, batches, schema_of, unit_key
+from curgen.studies.experiments import EXPERIMENTS
+from curgen.teachers import lockstep
 
 Finish = Callable[[Unit, bytes], None]
 
 
 def compute(batch: tuple[Unit, ...], config: RunConfig) -> list[tuple[Unit, bytes]]:
     """CSV bytes of each unit of a batch (`curgen.run.units.batches`; runs in a worker process, local or on a
-    cluster): one unit alone, or several side by side (`curgen.teachers.lockstep.run`), which gives the same bytes."""
-    from curgen import teachers
-    from curgen.results import conform, stored
-    from curgen.studies.experiments import EXPERIMENTS
-    from curgen.teachers import lockstep
-
+    cluster): one unit alone, or several side by side (`curgen.teachers.lockstep.run`), which gives the same
+    bytes."""
     teachers.resolve(config.policy)  # a user's teacher file is loaded in every worker that runs it
     experiment = EXPERIMENTS[batch[0].experiment]
 
