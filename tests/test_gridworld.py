@@ -137,7 +137,7 @@ def test_target_task():
     (lambda: gw.target_task(0, 100), "out of range"),
     (lambda: gw.target_task(-1, 4), "out of range"),
     (lambda: gw.cell(10, 0), "out of range"),
-    (lambda: gw.static_source(8), "out of range"),
+    (lambda: gw.static_source(8), r"static source = 8 is not allowed: it must be an integer in 0\.\.7"),
     (lambda: gw.door_cell(0, 3), "not adjacent"),
 ])
 def test_bad_input(call, message):

@@ -42,6 +42,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from curgen.checks import check_int
 from curgen.cmdp import N_ACTIONS, OBS_DIM, Q_DIM, TASK_DIM
 from curgen.config import TeacherConfig
 
@@ -227,8 +228,7 @@ class ReplayBuffer:
     """
 
     def __init__(self, capacity: int, seed: Any, obs_dim: int = OBS_DIM, n_actions: int = N_ACTIONS) -> None:
-        if not (isinstance(capacity, int) and capacity > 0):
-            raise ValueError(f"capacity = {capacity!r} is not allowed: it must be a positive integer")
+        check_int("capacity", capacity, 1)
         self.capacity = capacity
         self.rng = np.random.default_rng(seed)
         self.obs = np.zeros((capacity, obs_dim), dtype=np.float32)
@@ -345,8 +345,7 @@ class DQNTeacher:
 
     def __init__(self, config: TeacherConfig, planned_steps: int, seed: int, max_sources: int = 5,
                  label: str = "paper") -> None:
-        if not (isinstance(planned_steps, int | np.integer) and planned_steps > 0):
-            raise ValueError(f"planned_steps = {planned_steps!r} is not allowed: it must be a positive int")
+        check_int("planned_steps", planned_steps, 1)
         self.config = config
         self.planned_steps = int(planned_steps)
         self.max_sources = int(max_sources)

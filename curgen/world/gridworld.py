@@ -16,6 +16,8 @@ from functools import cache
 
 import numpy as np
 
+from curgen.checks import check_int
+
 SIZE = 10
 ROOM = 5
 N_CELLS = SIZE * SIZE
@@ -230,8 +232,7 @@ def _distances_to(goal: int) -> np.ndarray:
 def static_source(index: int, deltas: tuple[int, int, int] = DELTA) -> Task:
     """Static source ``index`` (0..7, see STATIC_SOURCES): start anywhere in a room, end on entering one
     adjacent room; every other corridor blocked. Reference: distance to the door cell on the far side."""
-    if not (isinstance(index, int) and 0 <= index < len(STATIC_SOURCES)):
-        raise ValueError(f"static source {index!r} is out of range: it must lie in 0..{len(STATIC_SOURCES) - 1}")
+    check_int("static source", index, 0, len(STATIC_SOURCES) - 1)
     room, other = STATIC_SOURCES[index]
     far = door_cell(room, other)
     return Task(_successors(frozenset({frozenset((room, other))})), ROOM_OF == other, room_cells(room),

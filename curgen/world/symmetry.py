@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from curgen.checks import check_int
 from curgen.world import gridworld as gw
 
 N_SYMMETRIES = 8
@@ -30,8 +31,7 @@ NAMES = ("identity", "mirror-x", "mirror-y", "rotate-180", "transpose", "rotate-
 
 def transform(g: int, x: int, y: int) -> tuple[int, int]:
     """Symmetry ``g`` (0..7) applied to cell (x, y): bit 2 transposes, then bit 0 mirrors x and bit 1 mirrors y."""
-    if not (isinstance(g, int | np.integer) and 0 <= g < N_SYMMETRIES):
-        raise ValueError(f"symmetry {g!r} is not allowed: it must be an integer in 0..{N_SYMMETRIES - 1}")
+    check_int("symmetry", g, 0, N_SYMMETRIES - 1)
     last = gw.SIZE - 1
     if g & 4:
         x, y = y, x
