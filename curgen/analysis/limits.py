@@ -41,7 +41,7 @@ TOP = r"top-\d+"
 
 
 def load(results: Path) -> pd.DataFrame:
-    """results/search.csv.gz.gz, validated against its schema."""
+    """results/search.csv.gz, validated against its schema."""
     return results_load(results, "search", "search")
 
 
