@@ -60,16 +60,15 @@ def test_every_target_task_maps_onto_its_image(g):
     images = sy.TASK_MAP[g]
     assert (gw.TASKS[images] == sy.CELL_MAP[g][gw.TASKS]).all()
     assert sorted(images) == list(range(len(gw.TASKS)))
-    for task in range(0, len(gw.TASKS), 7):  # a target task's arrays depend on its goal and rooms: every 7th
+    for task in range(len(gw.TASKS)):
         (start, goal), (image_start, image_goal) = gw.TASKS[task], gw.TASKS[sy.map_task(g, task)]
         assert_task_maps(g, gw.target_task(int(start), int(goal)), gw.target_task(int(image_start), int(image_goal)))
 
 
 def assert_task_maps(g: int, task: gw.Task, image: gw.Task) -> None:
     cells = sy.CELL_MAP[g]
-    for c in range(gw.N_CELLS):
-        for a in range(gw.N_MOVES):
-            assert cells[task.successors[c, a]] == image.successors[cells[c], sy.map_move(g, a)]
+    # entry (c, a): the image of c's successor under move a, against the image cell's successor under a's image
+    assert (cells[task.successors] == image.successors[cells][:, sy.MOVE_MAP[g]]).all()
     assert (image.terminal[cells] == task.terminal).all()
     assert (image.reference[cells] == task.reference).all()
     assert sorted(cells[task.starts]) == sorted(image.starts.tolist())
