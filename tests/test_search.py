@@ -277,7 +277,7 @@ def test_search_config_rejects_bad_values(overrides, match):
     assert "\n" not in str(error.value) and "allowed" in str(error.value)
 
 
-def test_search_config_defaults_are_the_issues():
+def test_search_config_defaults_are_the_specified_minimums():
     c = SearchConfig()
     assert (c.tasks_per_relation, c.test_tasks, len(c.stage1_seeds), len(c.stage2_seeds)) == (48, 48, 3, 30)
     assert (c.max_sources, c.top, c.long_lengths) == (3, 3, (4, 5))
