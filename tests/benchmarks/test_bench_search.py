@@ -7,8 +7,8 @@ task (all 820 curricula of at most 3 sources), against training every curriculum
 
 from __future__ import annotations
 
-from curgen.config import RunConfig
-from curgen.studies.search import QUICK_SEARCH, all_curricula, build_trie, run_reference, run_trie, study
+from curgen.config import QUICK_SEARCH, RunConfig
+from curgen.studies.search import all_curricula, build_trie, run_reference, run_trie, study
 from tests.benchmarks.conftest import report_rate
 
 STUDENT = RunConfig().student_for("goal-reward")
