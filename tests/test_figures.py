@@ -232,12 +232,14 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
         seen.append(Path(path).name.removesuffix(".csv.gz"))
         return real(path, *args, **kwargs)
 
+    # Import every module before patching figures.style: a module first imported under the patch would bind the
+    # patched save for good, and monkeypatch would restore it to that.
+    modules = {name: importlib.import_module(f"figures.{name}") for name in DRAWN_BY}
     monkeypatch.setattr(curgen.results, "read_csv", recording)
     monkeypatch.setattr(style, "read_csv", recording)
     monkeypatch.setattr(style, "save", lambda fig, path: [Path(path)])
     order = list(EXPERIMENTS)
-    for name in DRAWN_BY:
-        module = importlib.import_module(f"figures.{name}")
+    for name, module in modules.items():
         monkeypatch.setattr(module, "plot", mock.MagicMock())
         if hasattr(module, "save"):
             monkeypatch.setattr(module, "save", lambda fig, path: [Path(path)])
