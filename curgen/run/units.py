@@ -91,21 +91,21 @@ PRESENTATION = ("analysis", "report", "run")
 and record the computing (run). What the runner does to a frame's bytes is the stored schema's, hashed below."""
 
 
-def _code_source(path: Path) -> str:
-    """A module's source with every docstring removed (module, class, function and attribute docstrings), as
-    code: comments are gone with the syntax tree."""
+def _code_tree(path: Path) -> ast.Module:
+    """A module's syntax tree with every docstring removed (module, class, function and attribute docstrings);
+    comments are not in a syntax tree at all."""
     tree = ast.parse(path.read_bytes())
     for node in ast.walk(tree):
         if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
             node.body = [s for s in node.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
                                                       and isinstance(s.value.value, str))] or [ast.Pass()]
-    return ast.unparse(tree)
+    return tree
 
 
 def _code_text(path: Path) -> bytes:
-    """A module's code without its docstrings and comments (the dump of its syntax tree), so that editing prose
+    """A module's code without its docstrings and comments (the dump of `_code_tree`), so that editing prose
     never recomputes a unit while any change to what runs does."""
-    return ast.dump(ast.parse(_code_source(path))).encode()
+    return ast.dump(_code_tree(path)).encode()
 
 
 def computing_modules(package: Path = PACKAGE) -> list[Path]:
@@ -126,7 +126,7 @@ writes it."""
 
 def schema_code(package: Path = PACKAGE) -> bytes:
     """The code of SCHEMA_NAMES in ``package``/results.py, docstrings left out, in file order."""
-    tree = ast.parse(_code_source(Path(package) / "results.py"))
+    tree = _code_tree(Path(package) / "results.py")
     kept = [node for node in tree.body
             if (isinstance(node, ast.FunctionDef) and node.name in SCHEMA_NAMES)
             or (isinstance(node, ast.Assign | ast.AnnAssign) and _target(node) in SCHEMA_NAMES)]
