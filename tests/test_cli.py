@@ -28,15 +28,11 @@ def test_bad_flags_one_line_exit_2(repo, args, message):
 
 @pytest.mark.parametrize(("setting", "message"), [
     ("nope=1", "--set 'nope=1': key 'nope' is unknown: the run config has the fields seeds, "),
-    ("bandit.nope=1", "key 'bandit.nope' is unknown: bandit has the fields max_length, "),
-    ("bandit=1", "key 'bandit' is a group of settings, not one: give one of bandit.max_length, "),
     ("bandit.pessimism=-1", "--set 'bandit.pessimism=-1': bandit.pessimism = -1.0 is not allowed: it must be a "
                             "number >= 0"),
-    ("seeds=two", "seeds = 'two' is not allowed: it must be an integer"),
-    ("tscl.variant=best", "tscl.variant = 'best' is not allowed: it must be one of ['sampling', 'window']"),
     ("bandit.pessimism", "give KEY=VALUE"),
     ("policy=paper", "set the teacher with --teacher"),
-])
+])  # every other message of a key or a value: tests/test_config.py, without a process each
 def test_bad_set_one_line_exit_2_nothing_written(repo, tmp_path, setting, message):
     out = tmp_path / "out"
     run = replicate(repo, "--set", setting, "--quick", "--out", str(out))

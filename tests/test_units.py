@@ -75,23 +75,24 @@ def test_a_new_module_is_hashed_unless_it_presents(package):
 
 def test_editing_the_report_reuses_every_unit_and_editing_the_student_recomputes(repo, tmp_path):
     tree = tmp_path / "repo"
-    for name in ("curgen", "figures"):
-        shutil.copytree(repo / name, tree / name, ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("curgen", "figures"):  # with __pycache__: numba's cached kernels spare each run a compilation
+        shutil.copytree(repo / name, tree / name)
     shutil.copy(repo / "replicate.py", tree / "replicate.py")
 
     def run() -> str:
-        done = subprocess.run([sys.executable, str(tree / "replicate.py"), "--quick", "--only", "baseline",
-                               "--out", str(tmp_path / "out")], capture_output=True, text=True, cwd=tree, timeout=300)
+        done = subprocess.run([sys.executable, str(tree / "replicate.py"), "--quick", "--only", "baseline", "--seeds",
+                               "1", "--readings", "literal", "--out", str(tmp_path / "out")],
+                              capture_output=True, text=True, cwd=tree, timeout=300)
         assert done.returncode == 0, done.stderr
         return done.stderr
 
-    assert "(4 units computed, 0 reused)" in run()
+    assert "(1 units computed, 0 reused)" in run()
     with open(tree / "curgen" / "report" / "tables.py", "a") as f:
         f.write("\n# a comment appended to the report\n")
-    assert "(0 units computed, 4 reused)" in run()
+    assert "(0 units computed, 1 reused)" in run()
     student = tree / "curgen" / "world" / "student.py"
     student.write_text(student.read_text() + "\nAN_ADDED_NAME = 1\n")
-    assert "(4 units computed, 0 reused)" in run()
+    assert "(1 units computed, 0 reused)" in run()
 
 
 def test_expected_cost_ranks_units_as_their_sizes():
