@@ -143,3 +143,11 @@ def test_target_task():
 def test_bad_input(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_room_pairs_and_their_populations():
+    assert len(gw.ROOM_PAIRS) == 16 and gw.pair_name(gw.TEST_PAIR) == "TL>BR"
+    assert {gw.pair_population(p) for p in gw.ROOM_PAIRS if p[0] == p[1]} == {25 * 24}
+    assert {gw.pair_population(p) for p in gw.ROOM_PAIRS if p[0] != p[1]} == {25 * 25}
+    assert sum(gw.pair_population(p) for p in gw.ROOM_PAIRS) == len(gw.TASKS)
+    assert list(gw.pair_tasks(gw.TEST_PAIR)) == list(gw.split()[1])

@@ -56,7 +56,8 @@ def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: 
     # Units differ in size by a factor of a hundred (a baseline seed against a teacher's run): the time left is
     # the elapsed time scaled by the expected cost still to compute over the cost computed so far.
     cost = {unit: expected_cost(unit, config) for unit in todo}
-    remaining = [sum(cost.values())]
+    total = sum(cost.values())
+    remaining = [total]
 
     def finish(unit: Unit, data: bytes) -> None:
         write_unit(unit_path(results_dir, unit, config), data)
@@ -64,7 +65,7 @@ def run_units(units: list[Unit], config: RunConfig, results_dir: Path, workers: 
         bar.update(1)
         elapsed = time.monotonic() - began
         remaining[0] -= cost[unit]
-        done_cost = sum(cost.values()) - remaining[0]
+        done_cost = total - remaining[0]
         left = elapsed / done_cost * max(remaining[0], 0.0) if done_cost > 0 else 0.0
         done = len(summary.reused) + len(summary.computed)  # a disabled bar does not count
         line = (f"[{done}/{len(units)}] {unit.label} done; elapsed {tqdm.format_interval(elapsed)}, "

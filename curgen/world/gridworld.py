@@ -294,13 +294,8 @@ def pair_tasks(pair: tuple[int, int]) -> np.ndarray:
     return ids
 
 
-def pair_population(pair: tuple[int, int] | str) -> int:
-    """Target tasks of a room pair, given as rooms or by its `pair_name`: 600 within one room, 625 between two."""
-    if isinstance(pair, str):
-        names = {pair_name(p): p for p in ROOM_PAIRS}
-        if pair not in names:
-            raise ValueError(f"room pair {pair!r} is unknown: choose from {list(names)}")
-        pair = names[pair]
+def pair_population(pair: tuple[int, int]) -> int:
+    """Target tasks of a room pair (start room, goal room): 600 within one room, 625 between two."""
     return len(pair_tasks(tuple(pair)))
 
 
