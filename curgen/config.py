@@ -195,7 +195,11 @@ class SearchConfig:
     beam_width: int = 3
     """Curricula the beam keeps at each length."""
     long_max_sources: int = 5
-    """The beam grows curricula up to this many sources (the CMDP's cap is 5)."""
+    """The beam grows curricula up to this many sources (the CMDP's cap is 5), and so does the rooms-level beam
+    behind the rooms-cap pick."""
+    cap_beam_width: int = 3
+    """Curricula the rooms-level beam keeps at each length (for every room pair, over the pair's sampled tasks
+    and the stage-1 seeds)."""
 
     def __post_init__(self) -> None:
         check_int("tasks_per_relation", self.tasks_per_relation, 2 * len(ADJACENT), 3 * 625,
@@ -213,15 +217,22 @@ class SearchConfig:
                   " (a subset of every stratum of the sample)")
         check_int("beam_width", self.beam_width, 1, N_SOURCES ** self.max_sources)
         check_int("long_max_sources", self.long_max_sources, self.max_sources)
+        check_int("cap_beam_width", self.cap_beam_width, 1, N_SOURCES ** self.max_sources)
 
     @property
     def long_lengths(self) -> tuple[int, ...]:
         """Source counts of the beam's curricula: max_sources + 1 .. long_max_sources (empty without a beam)."""
         return tuple(range(self.max_sources + 1, self.long_max_sources + 1)) if self.beam_tasks else ()
 
+    @property
+    def cap_lengths(self) -> tuple[int, ...]:
+        """Source counts the rooms-level beam grows: max_sources + 1 .. long_max_sources, with or without the
+        per-task beam."""
+        return tuple(range(self.max_sources + 1, self.long_max_sources + 1))
+
 
 QUICK_SEARCH = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0,), stage2_seeds=(1000, 1001),
-                            max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3)
+                            max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3, cap_beam_width=2)
 """A tiny version of the study (seconds) for `--quick` and the tests."""
 
 
@@ -232,7 +243,7 @@ QUICK_SEARCH = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0,
 @dataclass(frozen=True)
 class BanditConfig:
     """Hyperparameters of `curgen.teachers.bandit.CurriculumBandit`, chosen on tuning seeds 100..109
-    (scripts/teachers-tuning.md)."""
+    (scripts/teachers-tuning.md) with the form handed the symmetries; the blind form reads them too."""
 
     max_length: int = 3
     """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that
@@ -256,8 +267,6 @@ class BanditConfig:
     """Scale b0 of that prior (prior mean of sigma^2: b0 / (a0 - 1) = 1)."""
     pairs: bool = True
     """Include the 45 pair features (False: presence only, additive in log target cost)."""
-    canonical: bool = True
-    """Key contexts and arms on the target's canonical frame (False: on its (start room, goal room) pair)."""
 
     def __post_init__(self) -> None:
         check_int("max_length", self.max_length, 0, 5)
@@ -267,8 +276,7 @@ class BanditConfig:
             check_number(name, getattr(self, name), 0.0)
         for name in ("prior_precision", "intercept_precision", "noise_shape", "noise_scale"):
             check_number(name, getattr(self, name), 0.0, low_open=True)
-        for name in ("pairs", "canonical"):
-            check_bool(name, getattr(self, name))
+        check_bool("pairs", self.pairs)
 
 
 TSCL_VARIANTS = ("sampling", "window")
@@ -278,7 +286,8 @@ TSCL_VARIANTS = ("sampling", "window")
 @dataclass(frozen=True)
 class TSCLConfig:
     """Hyperparameters of `curgen.teachers.tscl.TSCLTeacher`, chosen on tuning seeds 100..109
-    (scripts/teachers-tuning.md)."""
+    (scripts/teachers-tuning.md) with the form handed the symmetries and the model; the blind form reads them
+    too."""
 
     variant: str = "sampling"
     """'sampling' (Matiisen's Sampling: one of each arm's last ``window`` rewards drawn, the largest played) or
@@ -289,11 +298,13 @@ class TSCLConfig:
     """Probability of a uniformly random source instead of the bandit's choice (both variants: one poor pull
     must not retire a source for good; tuned: 0.02 against 0.05)."""
     ridge: float = 100.0
-    """Weight of the progress scale's prior on its slope, in squared log steps of the proxy (about that many
-    pseudo-episodes one log step apart); the intercept is free (tuned: 100 against 10)."""
+    """Weight of the progress scale's prior on its slope, in squared log steps of its covariate (about that many
+    pseudo-episodes one log step apart); the intercept is free (tuned: 100 against 10, with the model's proxy as
+    the covariate; the blind form's covariate is the log distance from start to goal)."""
     prior_slope: float = 1.0
     """Prior mean of the progress scale's slope b (1: the target's cost proportional to the student's expected
-    episode length on it, until the teacher's own episodes say otherwise; tuned: 1 against 0.5)."""
+    episode length on it, or in the blind form to its distance from start to goal, until the teacher's own
+    episodes say otherwise; tuned: 1 against 0.5)."""
     room_context: bool = True
     """Keep arms' measurements per (relation, rooms the student has learned in) rather than per relation."""
 
@@ -309,7 +320,7 @@ class TSCLConfig:
 @dataclass(frozen=True)
 class RetrievalConfig:
     """Hyperparameters of `curgen.teachers.retrieval.RetrievalTeacher`, chosen on tuning seeds 100..109
-    (scripts/teachers-tuning.md)."""
+    (scripts/teachers-tuning.md) with the form handed the symmetries; the blind form reads them too."""
 
     k: int = 20
     """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts; tuned: 20 against 10
@@ -330,8 +341,6 @@ class RetrievalConfig:
     """Mutation probability after ``explore_episodes`` episodes (tuned: 0.05 beat 0.1 and 0.2)."""
     explore_episodes: int = 300
     """Episodes over which the mutation probability falls linearly (tuned: 300 beat 600 and 1000)."""
-    canonical: bool = True
-    """Key targets and store curricula in the target's canonical frame (False: world coordinates and actions)."""
 
     def __post_init__(self) -> None:
         check_int("k", self.k, 1)
@@ -341,14 +350,13 @@ class RetrievalConfig:
         for name in ("explore_initial", "explore_final"):
             check_unit_interval(name, getattr(self, name))
         check_int("explore_episodes", self.explore_episodes, 1)
-        check_bool("canonical", self.canonical)
 
 
 @dataclass(frozen=True)
 class DQNMCConfig:
-    """Hyperparameters of `curgen.teachers.dqn_mc.DQNMCTeacher` (chosen on tuning seeds 100..104:
-    scripts/teachers-tuning.md); the paper's values where the paper's teacher has them. The deviations named
-    are those of curgen/teachers/dqn_mc.py's docstring."""
+    """Hyperparameters of `curgen.teachers.dqn_mc.DQNMCTeacher` (chosen on tuning seeds 100..104, with the form
+    handed the symmetries: scripts/teachers-tuning.md; the blind form reads them too); the paper's values where
+    the paper's teacher has them. The deviations named are those of curgen/teachers/dqn_mc.py's docstring."""
 
     hidden: int = 128
     """Units of every hidden layer (paper)."""
@@ -366,8 +374,6 @@ class DQNMCConfig:
     """Epsilon after the decay (Baselines' default, as the paper's teacher)."""
     grad_norm_clipping: float = 10.0
     """Each parameter tensor's gradient is clipped to this norm (as the paper's teacher)."""
-    canonical: bool = True
-    """Work in the target's canonical frame (deviation 4; False: world frame with room one-hots)."""
 
     def __post_init__(self) -> None:
         for name in ("hidden", "buffer_size", "batch_size", "exploration_episodes"):
@@ -376,12 +382,6 @@ class DQNMCConfig:
         check_unit_interval("final_epsilon", self.final_epsilon)
         for name in ("lr", "grad_norm_clipping"):
             check_number(name, getattr(self, name), 0.0, low_open=True)
-        check_bool("canonical", self.canonical)
-
-    @property
-    def task_dim(self) -> int:
-        """Width of the task stream's input: 4 coordinates + 3 relation (or 8 room) one-hots + 1 time."""
-        return 4 + (3 if self.canonical else 8) + 1
 
 
 @dataclass(frozen=True)
@@ -415,8 +415,8 @@ class RunConfig:
     sensitivity_seeds: int = 3
     """Seeds 0..sensitivity_seeds-1 of the reward-sensitivity sweep."""
     teachers_seeds: int = 10
-    """Seeds 0..teachers_seeds-1 of the teachers from the literature (one seed of all four, one reading, takes
-    about a minute on one core)."""
+    """Seeds of the teachers study: teachers_seeds of them from its first seed on
+    (`curgen.studies.experiments.TEACHERS_FIRST_SEED`: seeds that no tuning decision saw)."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()

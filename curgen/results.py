@@ -7,6 +7,10 @@ results stay small enough to commit; `read_csv` restores them, so every reader s
 experiment's results are ``results/<experiment>.csv.gz`` (`csv_path`), gzip written deterministically (no name,
 no time stamp), which ``pandas.read_csv`` opens as it is; `load` returns them whole in one line.
 
+The reward-sensitivity sweep stores its fixed curricula's episodes as sums per seed and room relation
+(SCHEMAS["sensitivity"], each row with the number of ``episodes`` it sums); every other row is one episode, task
+or curriculum.
+
 A read checks the columns, their types and that the file is not empty, and raises `ResultsError` with one line
 naming the file and the problem: a damaged CSV is reported, never read as data.
 """
@@ -24,7 +28,7 @@ import pandas as pd
 from curgen.config import goal_reward_of
 from curgen.world import gridworld as gw
 
-# Column -> dtype kind: "i" integer, "f" float, "b" bool, "s" string.
+# Column -> dtype kind: "i" integer, "f" float, "b" bool, "s" string, "t" string that may be empty.
 _TASK_COLUMNS = {"task": "i", "start_x": "i", "start_y": "i", "goal_x": "i", "goal_y": "i", "relation": "s"}
 
 SCHEMAS: dict[str, dict[str, str]] = {
@@ -45,11 +49,26 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "seed": "i", "runs": "i", "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b",
     },
+    # The reward-sensitivity sweep (curgen.studies.experiments.run_sensitivity). Every row sums the ``episodes``
+    # CMDP episodes of one curriculum, reading, seed and room relation. A fixed curriculum's row (phase 'sweep')
+    # sums all its episodes on the sweep's tasks of that relation: episode and task -1, no curriculum, epsilon
+    # their mean. Its readers take only sums over seeds and relations, and one row per episode (594,000 in the
+    # canonical run) would make the file 23 times as large. A learning teacher's row (phase 'online') is one
+    # episode, with its episode, task, curriculum and epsilon: its readers take a run's last episodes. capped
+    # counts the episodes in which the student hit its step cap; baseline_capped, the paired target-only runs
+    # that did (their cost is then exactly max_steps).
+    "sensitivity": {
+        "experiment": "s", "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "phase": "s",
+        "relation": "s", "episodes": "i", "episode": "i", "task": "i", "curriculum": "t", "n_sources": "i",
+        "source_steps": "i", "target_steps": "i", "cost": "i", "baseline_cost": "i", "capped": "i",
+        "baseline_capped": "i", "epsilon": "f",
+    },
 }
 """Schema of each kind of CSV."""
-SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search"}
-"""The kind of CSV (a key of SCHEMAS) of the experiments whose rows are not curricula; every other experiment's
-rows are curriculum rows. The experiment registry (`curgen.studies.experiments.Experiment.schema`) reads it."""
+SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search", "sensitivity": "sensitivity"}
+"""The kind of CSV (a key of SCHEMAS) of the experiments whose rows are not one curriculum episode each; every
+other experiment's rows are curriculum rows. The experiment registry (`curgen.studies.experiments.Experiment.schema`)
+reads it."""
 
 
 def schema_name(experiment: str) -> str:
@@ -129,7 +148,7 @@ def conform(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
     missing = [c for c in schema if c not in df.columns]
     if missing:
         raise ResultsError(f"missing columns {missing}")
-    casts = {"i": "int64", "f": "float64", "b": "bool", "s": "str"}
+    casts = {"i": "int64", "f": "float64", "b": "bool", "s": "str", "t": "str"}
     return df[list(schema)].astype({c: casts[k] for c, k in schema.items()}).reset_index(drop=True)
 
 
@@ -182,7 +201,7 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
         raise MissingResults(path)
     full, schema = schema, stored(schema)
     try:
-        df = pd.read_csv(path, keep_default_na=False, dtype={c: str for c, k in schema.items() if k == "s"})
+        df = pd.read_csv(path, keep_default_na=False, dtype={c: str for c, k in schema.items() if k in "st"})
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError, EOFError) as error:
         raise ResultsError(f"{path}: not a readable CSV ({str(error).splitlines()[0]})") from None
     if list(df.columns) != list(schema):
@@ -198,16 +217,37 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
         elif kind in "if":
             numeric = pd.to_numeric(values, errors="coerce")
             bad = numeric.isna() | ((numeric % 1 != 0) if kind == "i" else False)
-        else:
+        elif kind == "s":
             bad = values.eq("")
+        else:
+            continue
         if bad.any():
             row = int(bad.to_numpy().nonzero()[0][0]) + 2
             raise ResultsError(f"{path}: line {row}, column {column!r}: bad value {values[bad].iloc[0]!r}")
     if "start_x" in full and not df["task"].between(0, len(gw.TASKS) - 1).all():
         row = int((~df["task"].between(0, len(gw.TASKS) - 1)).to_numpy().nonzero()[0][0]) + 2
         raise ResultsError(f"{path}: line {row}, column 'task': not a task id (0..{len(gw.TASKS) - 1})")
+    if full == SCHEMAS["sensitivity"]:
+        _check_sums(df, path)
     try:
         df["reading"].map(goal_reward_of)
     except ValueError as error:
         raise ResultsError(f"{path}: column 'reading': {error}") from None
     return derive(df.assign(**{c: df[c].astype(str).eq("True") for c, k in schema.items() if k == "b"}), full)
+
+
+def _check_sums(df: pd.DataFrame, path: Path) -> None:
+    """What the types do not catch in rows that sum episodes (the sensitivity schema): a room relation that is
+    none, a count of episodes below 1 or capped episodes more than the row's, a task that is no task id (-1 on a
+    row of several episodes)."""
+    episodes = df["episodes"].astype(np.int64)
+    checks = [("relation", ~df["relation"].isin(gw.RELATIONS), f"not a room relation {gw.RELATIONS}"),
+              ("episodes", episodes < 1, "fewer than 1 episode"),
+              ("task", ~df["task"].astype(np.int64).between(-1, len(gw.TASKS) - 1),
+               f"not a task id (0..{len(gw.TASKS) - 1}, or -1 on a row of several episodes)")]
+    checks += [(c, ~df[c].astype(np.int64).between(0, episodes), "not a count of the row's episodes")
+               for c in ("capped", "baseline_capped")]
+    for column, bad, problem in checks:
+        if bad.any():
+            row = int(bad.to_numpy().nonzero()[0][0]) + 2
+            raise ResultsError(f"{path}: line {row}, column {column!r}: {problem}")

@@ -1,23 +1,24 @@
 """The curriculum search: stage-2 cost over paired target-only cost by room relation for the natural
-curriculum, the rooms-only best, the per-task best and the beam's longer curricula, 95% bootstrap intervals over
-seeds, one panel per reading, from search.csv."""
+curriculum, the rooms-level best of at most 3 sources and of at most 5 (the CMDP's cap), the per-task best and
+the beam's longer curricula, 95% bootstrap intervals over seeds, one panel per reading, from search.csv."""
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.limits import SCOPES, load, ratios
+from curgen.analysis.limits import LONG, SCOPES, load, ratios
 from figures.style import READING_TITLES, plt, save
 
 READS: tuple[str, ...] = ("search",)
 """Experiments whose CSVs `main` reads, in run order."""
 
-SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best", "#dd8452"),
-          "best": ("per-task best", "#4c72b0")}
+SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best, at most 3 sources", "#dd8452"),
+          "rooms-cap": ("rooms-only best, at most 5 sources", "#c44e52"), "best": ("per-task best", "#4c72b0")}
 """Kinds drawn for every task -> (label, colour); the beam's long-L kinds follow in greys."""
 LONG_COLORS = ("#8c8c8c", "#4d4d4d", "#262626")
 
@@ -31,7 +32,7 @@ def plot(df: pd.DataFrame, axes) -> list:
         raise ValueError(f"{len(axes)} axes for {len(readings)} readings: give one Axes per reading")
     for ax, reading in zip(axes, readings, strict=True):
         part = table[table["reading"] == reading]
-        longs = sorted((k for k in dict.fromkeys(part["kind"]) if k.startswith("long-")),
+        longs = sorted((k for k in dict.fromkeys(part["kind"]) if re.fullmatch(LONG, k)),
                        key=lambda k: int(k.removeprefix("long-")))
         series = {**SERIES, **{k: (f"best {k.removeprefix('long-')} sources (beam tasks)", c)
                                for k, c in zip(longs, LONG_COLORS, strict=False)}}

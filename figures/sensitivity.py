@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.selection import paired_ratio, sweep_parts
+from curgen.analysis.selection import sweep_parts, sweep_ratio
 from curgen.analysis.stats import LAST
-from figures.style import plt, read_curricula, save
+from curgen.results import load
+from figures.style import plt, save
 
 READS: tuple[str, ...] = ("sensitivity",)
 """Experiments whose CSVs `main` reads, in run order."""
@@ -25,13 +26,14 @@ READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (teacher, relation, goal_reward): the paired ratio and its CI over seeds, on the rows
-    `curgen.analysis.selection.sweep_parts` takes (a learning teacher: the last LAST episodes of its run)."""
+    """One row per (teacher, relation, goal_reward) of sensitivity.csv's rows ``df``: the paired ratio and its CI
+    over seeds, on the sums `curgen.analysis.selection.sweep_parts` takes (a learning teacher: of the last LAST
+    episodes of its run)."""
     rows = []
-    for teacher, reward, part in sweep_parts(df):
+    for teacher, reward, sums in sweep_parts(df):
         for relation in RELATIONS:
-            sub = part if relation == "all" else part[part["relation"] == relation]
-            estimate, low, high = paired_ratio(sub) if len(sub) else (np.nan,) * 3
+            sub = sums if relation == "all" else sums[sums["relation"] == relation]
+            estimate, low, high = sweep_ratio(sub) if len(sub) else (np.nan,) * 3
             rows.append({"teacher": teacher, "relation": relation, "goal_reward": reward, "ratio": estimate,
                          "low": low, "high": high, "seeds": sub["seed"].nunique()})
     return pd.DataFrame(rows).sort_values(["teacher", "relation", "goal_reward"], kind="stable")
@@ -72,10 +74,12 @@ def plot(df: pd.DataFrame, axes=None):
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/sensitivity.png from results_dir/sensitivity.csv."""
-    df = read_curricula(results_dir, "sensitivity")
+    df = load(results_dir, "sensitivity")
     axes = plot(df)
     seeds = sorted(df["seed"].unique())
-    tasks = df.loc[df["phase"] == "sweep", "task"].nunique()
+    # A fixed curriculum runs every task of the sweep once per seed and R: the episodes its rows sum.
+    sweep = df[df["phase"] == "sweep"]
+    tasks = int(sweep.groupby(["teacher", "reading", "seed"])["episodes"].sum().max()) if len(sweep) else 0
     axes[0].figure.suptitle(
         f"Reward sensitivity \u2014 natural and random curricula on {tasks:,} tasks, seeds "
         f"{', '.join(map(str, seeds))}; 95% percentile bootstrap over seeds (below 1: cheaper than target-only)",

@@ -222,18 +222,26 @@ def ratio_curve(part: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray
 CURVE_COLORS = ("#c44e52", "#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#937860")
 
 
-def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
+def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING, style=None):
     """Two panels (interpolation, extrapolation test phase) of one reading's rows: each teacher's smoothed cost over
-    the paired target-only cost (`ratio_curve`), the paper's teacher drawn thicker; returns the axes."""
+    the paired target-only cost (`ratio_curve`), the paper's teacher drawn thicker; returns the axes. ``style``:
+    teacher name -> keyword arguments of its line (colour, line style); default one colour of CURVE_COLORS per
+    teacher in order, which allows at most that many teachers."""
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    if style is None:
+        names = list(dict.fromkeys(df["teacher"]))
+        if len(names) > len(CURVE_COLORS):
+            raise ValueError(f"{len(names)} teachers to draw and {len(CURVE_COLORS)} colours: pass a style")
+        colors = dict(zip(names, CURVE_COLORS, strict=False))
+        style = lambda teacher: {"color": colors[teacher]}  # noqa: E731
     for ax, experiment in zip(axes, ("interpolation", "extrapolation"), strict=True):
         rows = measured(df[df["experiment"] == experiment], experiment)
-        for color, teacher in zip(CURVE_COLORS, dict.fromkeys(rows["teacher"]), strict=False):
+        for teacher in dict.fromkeys(rows["teacher"]):
             part = rows[rows["teacher"] == teacher]
             used = effective_window(part["episode"].nunique(), window)
             episodes, ratio = ratio_curve(part, used)
-            ax.plot(episodes, ratio, color=color, linewidth=1.5 if teacher == "paper" else 1.1, label=teacher)
+            ax.plot(episodes, ratio, linewidth=1.5 if teacher == "paper" else 1.1, label=teacher, **style(teacher))
         ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
         ax.set_title(f"{experiment}{' (test phase)' if experiment == 'extrapolation' else ''}", fontsize=10)
         ax.set_xlabel("CMDP episode")

@@ -1,7 +1,8 @@
-"""The teachers from the literature: each one's smoothed cost over the paired target-only cost on
-interpolation and on extrapolation's test phase, beside the paper's teacher and the natural curriculum, and its
-frozen zero-shot ratio on the unseen test tasks, one PNG per reading, from teachers.csv (and interpolation.csv,
-extrapolation.csv, natural.csv, zero-shot.csv for the references, where they exist)."""
+"""The teachers study: each learned teacher's smoothed cost over the paired target-only cost on interpolation and on
+extrapolation's test phase, beside the natural curriculum, and its frozen zero-shot ratio on the unseen test
+tasks, one PNG per reading, from teachers.csv alone (the study runs the paper's teacher and the natural
+curriculum on its own seeds). A teacher's forms share its colour: the blind form solid, a form handed a prior
+(``+symmetry``, ``+model``) dashed."""
 
 from __future__ import annotations
 
@@ -11,8 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.selection import measured, on_seeds, paired_ratio
-from curgen.results import csv_path
+from curgen.analysis.selection import measured, paired_ratio
 from figures.style import (
     CURVE_COLORS,
     READING_TITLES,
@@ -24,11 +24,22 @@ from figures.style import (
     save_per_reading,
 )
 
-READS: tuple[str, ...] = ("natural", "interpolation", "extrapolation", "zero-shot", "teachers")
-"""Experiments whose CSVs `main` reads, in run order (all but teachers where present)."""
+READS: tuple[str, ...] = ("teachers",)
+"""Experiments whose CSVs `main` reads."""
 
-REFERENCES = ("paper", "natural")
-"""Curricula drawn beside the new teachers, from the main runs' CSVs."""
+
+def base_name(teacher: str) -> str:
+    """A teacher's name without the priors its label carries: 'tscl+symmetry+model' -> 'tscl'."""
+    return teacher.split("+")[0]
+
+
+def line_style(names) -> dict:
+    """Teacher name -> its line's keyword arguments: one colour per base name (in order of first appearance),
+    dashed where the label carries a prior."""
+    colors = {}
+    for name in names:
+        colors.setdefault(base_name(name), CURVE_COLORS[len(colors) % len(CURVE_COLORS)])
+    return {name: {"color": colors[base_name(name)], "linestyle": "--" if "+" in name else "-"} for name in names}
 
 
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
@@ -37,14 +48,15 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
     axes."""
     if axes is None:
         _, axes = plt.subplots(1, 3, figsize=(17, 4.2), gridspec_kw={"width_ratios": [1, 1, 0.8]})
-    plot_ratio_curves(df[df["experiment"] != "zero-shot"], axes[:2], window)
+    styles = line_style(dict.fromkeys(df["teacher"]))
+    plot_ratio_curves(df[df["experiment"] != "zero-shot"], axes[:2], window, style=styles.__getitem__)
     frozen = measured(df[df["experiment"] == "zero-shot"], "zero-shot")
     names = list(dict.fromkeys(frozen["teacher"]))
-    colors = dict(zip(dict.fromkeys(df.loc[df["experiment"] != "zero-shot", "teacher"]), CURVE_COLORS, strict=False))
     ratios = [paired_ratio(frozen[frozen["teacher"] == name]) for name in names]
     x = np.arange(len(names))
     err = np.array([[r.estimate - r.low, r.high - r.estimate] for r in ratios]).T if ratios else None
-    axes[2].bar(x, [r.estimate for r in ratios], color=[colors.get(n, "#8c8c8c") for n in names],
+    axes[2].bar(x, [r.estimate for r in ratios], color=[styles[n]["color"] for n in names],
+                hatch=["//" if "+" in n else "" for n in names], edgecolor="white",
                 yerr=None if err is None or np.isnan(err).any() else err, capsize=4)
     axes[2].axhline(1.0, color="black", linewidth=0.8, linestyle=":")
     axes[2].set_xticks(x, names, rotation=30, ha="right", fontsize=8)
@@ -54,22 +66,16 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/teachers_<reading>.png from results_dir/teachers.csv and the references beside it."""
-    new = read_curricula(results_dir, "teachers")
-    seeds = set(new["seed"])
-    frames = []
-    for experiment, teacher in (("interpolation", "paper"), ("extrapolation", "paper"), ("natural", "natural"),
-                                ("zero-shot", "paper"), ("zero-shot", "natural")):
-        if csv_path(results_dir, experiment).exists():
-            rows = read_curricula(results_dir, experiment)
-            frames.append(on_seeds(rows[rows["teacher"] == teacher], new))
-    df = pd.concat([*frames, new], ignore_index=True)
+    """Draw figures_dir/teachers_<reading>.png from results_dir/teachers.csv."""
+    df = read_curricula(results_dir, "teachers")
+    seeds = sorted(set(df["seed"]))
+    seeds_text = f"{seeds[0]}..{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
     used = effective_window(df.loc[df["experiment"] == "interpolation", "episode"].nunique())
 
     def draw(part: pd.DataFrame, reading: str):
         fig = plot(part)[0].figure
-        fig.suptitle(f"Teachers from the literature \u2014 {READING_TITLES.get(reading, reading)}; seeds "
-                     f"{', '.join(map(str, sorted(seeds)))}; curves: trailing {used}-episode averages; bars: 95% "
+        fig.suptitle(f"Teachers study \u2014 {READING_TITLES.get(reading, reading)}; seeds "
+                     f"{seeds_text}; curves: trailing {used}-episode averages; bars: 95% "
                      "percentile bootstrap over seeds (below 1: cheaper than target-only)", fontsize=11, y=1.02)
         return fig
 

@@ -1,8 +1,9 @@
-"""Tuning runs of the teachers from the literature on seeds 100..104 (never the reported 0..9): one teacher, one set of
-hyperparameters, the three runs, both readings, one process. Prints one line per (reading, run) with the
-numbers the teachers' docstrings record, and the teacher's wall time per CMDP episode.
+"""Tuning runs of the teachers from the literature on seeds 100..104 (never 0..19, the seeds reported runs use): one
+form of one teacher (any name of `curgen.teachers.FORMS`, blind or with its priors), one set of hyperparameters, the
+three runs, both readings, one process. Prints one line per (reading, run) with the numbers the teachers'
+docstrings record, and the teacher's wall time per CMDP episode.
 
-    nice -n 10 python scripts/teachers_tuning.py curriculum-bandit --set max_length=2 --seeds 100 101
+    nice -n 10 python scripts/teachers_tuning.py curriculum-bandit+symmetry --set max_length=2 --seeds 100 101
 """
 
 from __future__ import annotations
@@ -10,7 +11,6 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
-import importlib
 import time
 
 import numpy as np
@@ -23,8 +23,6 @@ from curgen.analysis.selection import last_episodes as _last
 from curgen.config import RunConfig
 from curgen.studies import experiments as ex
 
-MODULES = {"tscl": "curgen.teachers.tscl", "curriculum-bandit": "curgen.teachers.bandit",
-           "retrieval": "curgen.teachers.retrieval", "dqn-mc": "curgen.teachers.dqn_mc"}
 RUNS = ("interpolation", "extrapolation", "zero-shot")
 
 
@@ -35,9 +33,6 @@ def run_teacher(name: str, config: RunConfig, reading: str, seed: int, runs: tup
     functions = {"interpolation": ex.run_interpolation, "extrapolation": ex.run_extrapolation,
                  "zero-shot": ex.run_frozen}
     return pd.concat([functions[run](config, reading, seed, f"tuning-{name}") for run in runs], ignore_index=True)
-
-CONFIG_FIELD = {"tscl": "tscl", "curriculum-bandit": "bandit", "retrieval": "retrieval", "dqn-mc": "dqn_mc"}
-"""The RunConfig field holding each teacher's hyperparameters."""
 
 
 def summary(df: pd.DataFrame) -> dict:
@@ -61,7 +56,7 @@ def summary(df: pd.DataFrame) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("teacher", choices=list(MODULES))
+    parser.add_argument("teacher", choices=[label for labels in teachers.FORMS.values() for label in labels])
     parser.add_argument("--set", nargs="*", default=[], help="field=value overrides of the teacher's config")
     parser.add_argument("--seeds", nargs="*", type=int, default=[100, 101, 102, 103, 104])
     parser.add_argument("--readings", nargs="*", default=["goal-reward", "literal"])
@@ -69,16 +64,15 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=2000, help="interpolation episodes")
     parser.add_argument("--csv", default=None, help="write the rows here")
     args = parser.parse_args()
-    if min(args.seeds) < 10:
-        raise SystemExit("tuning runs on seeds 0..9 are not allowed: those are the reported seeds")
+    if min(args.seeds) < 20:
+        raise SystemExit("tuning runs on seeds 0..19 are not allowed: those are the reported runs' seeds")
     torch.set_num_threads(1)
-    module = importlib.import_module(MODULES[args.teacher])
     overrides = {k: ast.literal_eval(v) for k, v in (s.split("=", 1) for s in args.set)}
     config = RunConfig(interpolation_episodes=args.episodes)
-    field = CONFIG_FIELD[args.teacher]
+    field = teachers.SETTINGS[args.teacher]  # the RunConfig field holding the teacher's hyperparameters
     hyper = dataclasses.replace(getattr(config, field), **overrides)
     config = dataclasses.replace(config, **{field: hyper})
-    make = module.make  # reads its hyperparameters from config.<field>
+    make = teachers.REGISTRY[args.teacher]  # reads its hyperparameters from config.<field>
     frames, seconds, episodes = [], 0.0, 0
     for reading in args.readings:
         for seed in args.seeds:

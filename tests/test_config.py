@@ -142,7 +142,7 @@ def test_the_run_config_holds_every_teachers_settings_at_their_tuned_defaults():
     # The manifest's resolved config is json of asdict(config) (curgen/run/provenance.py): the teachers are in it.
     resolved = json.loads(json.dumps(asdict(config)))
     assert resolved["bandit"]["pessimism"] == 3.0 and resolved["tscl"]["variant"] == "sampling"
-    assert resolved["retrieval"]["k"] == 20 and resolved["dqn_mc"]["canonical"] is True
+    assert resolved["retrieval"]["k"] == 20 and resolved["dqn_mc"]["updates_per_episode"] == 4
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -187,7 +187,7 @@ def test_every_leaf_of_the_tree_can_be_set_from_its_own_text(config):
     ("student.alpha", "0.25", 0.25),
     ("bandit.prior_precision", "2", 2.0),
     ("tscl.variant", "window", "window"),
-    ("dqn_mc.canonical", "False", False),
+    ("dqn_mc.updates_per_episode", "8", 8),
     ("teacher.exploration_steps", "3000", 3000),
     ("teacher.exploration_steps", "none", None),
     ("search.stage1_seeds", "4, 5", (4, 5)),

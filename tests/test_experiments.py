@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from curgen import teachers
+from curgen.analysis import selection
 from curgen.cmdp import ACTION_NAMES, DYNAMIC, TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig
 from curgen.results import SCHEMAS, conform
@@ -206,6 +207,35 @@ def test_a_literature_teachers_setting_enters_the_teachers_unit_key_alone():
     assert {"bandit", "tscl", "retrieval", "dqn_mc"} <= set(ex.EXPERIMENTS["teachers"].fields)
 
 
+def test_teachers_study_runs_clean_seeds_with_every_form_and_the_references():
+    """Seeds from TEACHERS_FIRST_SEED on, capped by --seeds like every study's; the paper's teacher and its tuned
+    variant first, then every form of each teacher from the literature, blind first."""
+    study = ex.EXPERIMENTS["teachers"]
+    assert study.seeds(RunConfig()) == range(ex.TEACHERS_FIRST_SEED, ex.TEACHERS_FIRST_SEED + 10)
+    assert study.seeds(replace(RunConfig(), seeds=3)) == range(ex.TEACHERS_FIRST_SEED, ex.TEACHERS_FIRST_SEED + 3)
+    assert ex.TEACHERS_FIRST_SEED >= 10  # seeds 0..9 are the main runs'
+    assert ex.STUDY_TEACHERS[:2] == ("paper", "paper-tuned")
+    for name in ex.NEW_TEACHERS:
+        forms = teachers.FORMS[name]
+        assert forms[0] == name and len(forms) > 1 and set(forms) <= set(ex.STUDY_TEACHERS)
+        assert teachers.HANDED[name] == () and all(teachers.HANDED[form] for form in forms[1:])
+
+
+@pytest.mark.parametrize("teacher", ["random", "natural"])
+def test_shared_baseline_costs_are_each_runs_own(teacher):
+    """The teachers study computes the paired target-only costs once per run's targets: exactly what each run
+    computes alone (random trains the target first in some episodes, where the run takes its own steps)."""
+    tasks = ex.interpolation_tasks(SMALL, 3)
+    costs = ex.baseline_costs(SMALL, "goal-reward", 3, tasks)
+    own = ex.run_interpolation(SMALL, "goal-reward", 3, teacher)
+    pd.testing.assert_frame_equal(own, ex.run_interpolation(SMALL, "goal-reward", 3, teacher, costs))
+    assert (own["baseline_cost"].to_numpy() == costs).all()
+    train, test = ex.extrapolation_tasks(SMALL, 3)
+    costs = ex.baseline_costs(SMALL, "literal", 3, np.concatenate([train, test]))
+    pd.testing.assert_frame_equal(ex.run_extrapolation(SMALL, "literal", 3, teacher),
+                                  ex.run_extrapolation(SMALL, "literal", 3, teacher, costs))
+
+
 def test_long_run_extends_the_variants_interpolation():
     long = ex.run_long(replace(SMALL, long_episodes=60), "literal", 0)
     assert len(long) == 60 and set(long["teacher"]) == {ex.LONG_RUN_TEACHER}
@@ -216,24 +246,62 @@ def test_long_run_extends_the_variants_interpolation():
     assert long["epsilon"].iloc[1] > first["epsilon"].iloc[1]
 
 
+SWEEP = replace(SMALL, baseline_stride=330, sensitivity_rewards=(0, 5), sensitivity_teacher_rewards=(0,))
+"""A sweep of 30 tasks at R = 0 (with the teacher's 20 episodes) and R = 5."""
+
+
+def _alone(config, reading: str, seed: int, name: str) -> pd.DataFrame:
+    """The per-episode rows of fixed curriculum ``name`` on the sweep's tasks at ``reading`` and ``seed``, computed
+    alone: with its own paired target-only costs."""
+    tasks = ex.baseline_tasks(config)
+    policy = (RandomCurriculum(curriculum_seed(seed)) if name == "random"
+              else teachers.make(name, config, len(tasks), seed))
+    return ex.run_curricula("sensitivity", config, reading, seed, tasks, ["sweep"] * len(tasks), policy)
+
+
 def test_sensitivity_sweeps_the_goal_reward():
-    config = replace(SMALL, baseline_stride=330, sensitivity_rewards=(0, 5), sensitivity_teacher_rewards=(0,))
-    tasks = ex.baseline_tasks(config).tolist()
-    at_zero, at_five = ex.run_sensitivity(config, "R=0", 0), ex.run_sensitivity(config, "R=5", 0)
+    at_zero, at_five = ex.run_sensitivity(SWEEP, "R=0", 0), ex.run_sensitivity(SWEEP, "R=5", 0)
     assert set(at_five["goal_reward"]) == {5.0} and set(at_five["reading"]) == {"R=5"}
     assert list(dict.fromkeys(at_five["teacher"])) == ["natural", "random"]  # no teacher at R = 5
+    # One row per fixed curriculum and room relation the sweep's tasks have: at this stride, no diagonal one.
+    assert ex.sweep_relations(SWEEP) == ("same", "adjacent")
     for df in (at_zero, at_five):
-        natural, random = (df[df["teacher"] == t] for t in ("natural", "random"))
-        assert natural["task"].tolist() == tasks == random["task"].tolist()
-        assert (natural["phase"] == "sweep").all()
-        # The shared paired baseline is exactly what the random run would have computed itself.
-        alone = ex.run_curricula("x", config, df["reading"].iloc[0], 0, np.array(tasks), ["sweep"] * len(tasks),
-                                 RandomCurriculum(curriculum_seed(0)))
-        assert random["baseline_cost"].tolist() == alone["baseline_cost"].tolist()
-        assert random["cost"].tolist() == alone["cost"].tolist()
-    assert at_zero["baseline_cost"].tolist() != at_five["baseline_cost"].tolist()
-    # R = 0 is the literal reading: the sweep's teacher rows are the ablation variant's own.
-    teacher = at_zero[at_zero["teacher"] == ex.LONG_RUN_TEACHER]
-    variant = ex.run_interpolation(config, "literal", 0, teacher=ex.LONG_RUN_TEACHER)
-    columns = [c for c in SCHEMAS["curriculum"] if c != "reading"]
-    pd.testing.assert_frame_equal(teacher[columns].reset_index(drop=True), variant[columns])
+        assert list(df.columns) == list(SCHEMAS["sensitivity"])
+        sums = df[df["phase"] == "sweep"]
+        assert sums[["teacher", "relation"]].values.tolist() == [[t, r] for t in ("natural", "random")
+                                                                  for r in ("same", "adjacent")]
+        assert (sums["episodes"].groupby(sums["teacher"]).sum() == len(ex.baseline_tasks(SWEEP))).all()
+    swept = [df.loc[df["phase"] == "sweep", "baseline_cost"].tolist() for df in (at_zero, at_five)]
+    assert len(swept[0]) == len(swept[1]) and swept[0] != swept[1]
+    # R = 0 is the literal reading: the sweep's teacher rows are the ablation variant's own, one per episode.
+    teacher = at_zero[at_zero["teacher"] == ex.LONG_RUN_TEACHER].reset_index(drop=True)
+    variant = ex.run_interpolation(SWEEP, "literal", 0, teacher=ex.LONG_RUN_TEACHER)
+    columns = [c for c in SCHEMAS["sensitivity"] if c in SCHEMAS["curriculum"] and c != "reading"]
+    assert (teacher["episodes"] == 1).all() and (teacher["baseline_capped"] == 0).all()
+    pd.testing.assert_frame_equal(teacher[columns], variant[columns].astype({"capped": "int64"}))
+
+
+def test_the_sweeps_stored_sums_are_its_episodes_summed():
+    """What run_sensitivity stores of a fixed curriculum is, per room relation, the sums of its episodes as they are
+    computed alone (so the shared paired target-only costs are exactly each curriculum's own), and the readers'
+    numbers on those sums equal theirs on the episodes: the paired ratio with its bootstrap interval over two
+    seeds to the last bit, the mean target-only cost, the capped counts."""
+    seeds = (0, 1)
+    df = pd.concat([ex.run_sensitivity(SWEEP, "R=5", seed) for seed in seeds], ignore_index=True)
+    cap = SWEEP.student.max_steps
+    for name in ("natural", "random"):
+        alone = pd.concat([_alone(SWEEP, "R=5", seed, name) for seed in seeds], ignore_index=True)
+        full = alone.assign(capped=alone["capped"].astype("int64"),
+                            baseline_capped=(alone["baseline_cost"] >= cap).astype("int64"))
+        by_hand = full.groupby(["seed", "relation"], sort=False).agg(episodes=("task", "size"), **{
+            c: (c, "sum") for c in ("n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped",
+                                    "baseline_capped")}, epsilon=("epsilon", "mean"))
+        stored = df[df["teacher"] == name].set_index(["seed", "relation"])
+        pd.testing.assert_frame_equal(stored[list(by_hand.columns)], by_hand.loc[list(stored.index)])
+        assert (stored[["episode", "task"]] == -1).all().all() and (stored["curriculum"] == "").all()
+        sums = selection.sweep_sums(stored.reset_index())
+        assert selection.sweep_ratio(sums) == selection.paired_ratio(alone)
+        for relation, part in alone.groupby("relation"):
+            assert selection.sweep_ratio(sums[sums["relation"] == relation]) == selection.paired_ratio(part)
+        assert sums["baseline_cost"].sum() / sums["episodes"].sum() == alone["baseline_cost"].mean()
+        assert sums["capped"].sum() == alone["capped"].sum()

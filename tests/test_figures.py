@@ -17,8 +17,9 @@ import pandas as pd
 import pytest
 
 import curgen.results
+from curgen.analysis.selection import paired_ratio
 from curgen.results import SCHEMAS, ResultsError, csv_path, write_csv
-from curgen.studies.experiments import EXPERIMENTS
+from curgen.studies.experiments import EXPERIMENTS, sensitivity_rows
 from figures import DRAWN_BY, ablation, fig1a, fig1b, fig1c, for_experiments, long_run, sensitivity, style, zero_shot
 from figures.style import SMOOTHING, band, effective_window, moving_average, seed_matrix, smoothed_band
 
@@ -308,25 +309,32 @@ def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_
 
 
 def test_sensitivity_main_and_ratios(tmp_path):
-    frames = []
+    """The figure's ratios, from sensitivity.csv as a sweep stores it (each fixed curriculum's episodes summed per
+    seed and relation, the teacher's one per episode), equal those of the episodes it sums."""
+    fixed, sums = [], []
     for reward in (0.0, 10.0):
         base = curriculum_frame("sensitivity").query("reading == 'literal'").assign(reading=f"R={reward:g}",
                                                                                    goal_reward=reward)
-        frames += [_relabel(base, "sensitivity", t, "sweep") for t in ("natural", "random")]
+        for name in ("natural", "random"):
+            episodes = _relabel(base, "sensitivity", name, "sweep")
+            fixed.append(episodes)
+            sums += [sensitivity_rows([part.reset_index(drop=True)], None, ("diagonal",), 200_000)
+                     for _, part in episodes.groupby("seed")]
     teacher = _relabel(curriculum_frame("interpolation", n_episodes=600).query("reading == 'literal'"),
                        "interpolation", "mask-forced+time-aware").assign(reading="R=0")
-    df = pd.concat([*frames, teacher], ignore_index=True)
-    write_csv(df, csv_path(tmp_path, "sensitivity"), SCHEMAS["curriculum"])
+    write_csv(pd.concat([*sums, sensitivity_rows([], teacher, (), 200_000)], ignore_index=True),
+              csv_path(tmp_path, "sensitivity"), SCHEMAS["sensitivity"])
     _assert_pngs(sensitivity.main(tmp_path, tmp_path / "figures"), ["sensitivity.png"])
-    table = sensitivity.ratios(df)
+    table = sensitivity.ratios(curgen.results.load(tmp_path, "sensitivity"))
     assert len(table) == (2 * 2 + 1) * len(sensitivity.RELATIONS)
     # A learning teacher's ratio is over its last LAST episodes; a fixed curriculum's over every task.
     last = teacher[teacher["episode"] >= 100].groupby("seed")[["cost", "baseline_cost"]].mean()
     row = table[(table["teacher"] == "mask-forced+time-aware") & (table["relation"] == "all")]
     assert row["ratio"].item() == pytest.approx(last["cost"].mean() / last["baseline_cost"].mean())
-    natural = df[(df["teacher"] == "natural") & (df["goal_reward"] == 10.0)].groupby("seed")[["cost", "baseline_cost"]]
+    df = pd.concat(fixed, ignore_index=True)
+    natural = df[(df["teacher"] == "natural") & (df["goal_reward"] == 10.0)]
     row = table[(table["teacher"] == "natural") & (table["relation"] == "diagonal") & (table["goal_reward"] == 10.0)]
-    assert row["ratio"].item() == pytest.approx(natural.mean()["cost"].mean() / natural.mean()["baseline_cost"].mean())
+    assert tuple(row[["ratio", "low", "high"]].iloc[0]) == tuple(paired_ratio(natural))
     assert table.loc[table["relation"] == "same", "ratio"].isna().all()  # the synthetic tasks are all diagonal
 
 

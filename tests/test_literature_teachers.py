@@ -1,6 +1,7 @@
-"""Tests of the teachers from the literature (curgen/teachers/{tscl,bandit,retrieval,dqn_mc}.py) and the frame
-they share (curgen/teachers/frame.py): hand-checkable updates, seeded determinism, that each learns on a toy CMDP
-where one action is plainly best, and that each reads its hyperparameters from the run's config."""
+"""Tests of the teachers from the literature (curgen/teachers/{tscl,bandit,retrieval,dqn_mc}.py), in each of their
+forms (`curgen.teachers.FORMS`), and the frame the forms handed the symmetries share (curgen/teachers/frame.py):
+hand-checkable updates, seeded determinism, that each form learns on a toy CMDP where one action is plainly best,
+and that each reads its hyperparameters from the run's config. What each form may use is tests/test_protocol.py's."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curgen import teachers
 from curgen.config import BanditConfig, DQNMCConfig, RetrievalConfig, RunConfig, TSCLConfig, override
 from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
 from curgen.teachers.base import CurriculumPolicy
@@ -109,10 +111,11 @@ def episode(env: gym.Env, policy, learn: bool = True, explore: bool = True) -> t
         obs, info = next_obs, next_info
 
 
-ADJACENT_TASK = gw.task_id(gw.cell(1, 7), gw.cell(7, 8))  # BL -> BR
+ADJACENT_TASK = gw.task_id(gw.cell(1, 7), gw.cell(2, 1))  # BL -> TL
 GOOD = frame.to_world(ADJACENT_TASK, 5)
-"""The toy's plainly best action: S(TL>TR), a source away from the target's rooms, the 6th of the 9 in the
-target's canonical frame, so no teacher meets it first by the order in which it tries sources."""
+"""The toy's plainly best action: S(BR>TR), a source away from the target's rooms, the 7th of the 9 in the
+world's order and the 6th in the target's canonical frame, so no form of a teacher meets it first by the order
+in which it tries sources."""
 
 
 def learned(policy, episodes: int) -> tuple[list[list[int]], list[int]]:
@@ -180,17 +183,20 @@ def test_nig_posterior_after_two_rewards_by_hand():
     assert post.scale == pytest.approx(4.0)
 
 
-def test_bandit_learns_its_stats_from_two_episodes_by_hand():
-    teacher = bandit.make(replace(TINY, bandit=BanditConfig(max_length=2)), 10, seed=0)
+@pytest.mark.parametrize("symmetry", [False, True])
+def test_bandit_learns_its_stats_from_two_episodes_by_hand(symmetry):
+    teacher = bandit.make(replace(TINY, bandit=BanditConfig(max_length=2)), 10, seed=0, symmetry=symmetry)
     env = ToyCMDP(ADJACENT_TASK, GOOD)
     xs, ys, kinds = [], [], []
     for _ in range(2):
         actions, _ = episode(env, teacher)
-        sources = [frame.to_canonical(ADJACENT_TASK, a) for a in actions[:-1]]
+        # Handed the symmetries it learns canonical sources, else the world's.
+        sources = [frame.to_canonical(ADJACENT_TASK, a) if symmetry else a for a in actions[:-1]]
         xs.append(np.concatenate([[1.0, math.log(7)], bandit.arm_features(sources)]))  # ||start - goal|| = 7
         ys.append(math.log(100 if GOOD in actions else 1000))  # the target's steps, apart from the sources'
         kinds += bandit.source_kinds(sources, len(sources))
-    context = frame.relation_of(ADJACENT_TASK)
+    context = frame.relation_of(ADJACENT_TASK) if symmetry else 4 * 2 + 0  # adjacent, or BL -> TL
+    assert list(teacher.stats) == [context]
     stats = teacher.stats[context]
     assert stats.n == 2
     np.testing.assert_allclose(stats.xtx, np.outer(xs[0], xs[0]) + np.outer(xs[1], xs[1]))
@@ -216,7 +222,8 @@ def test_arm_features_count_pairs_and_repeats():
 
 
 def test_retrieval_on_a_tiny_memory_by_hand():
-    teacher = retrieval.make(replace(TINY, retrieval=RetrievalConfig(k=3, prior_count=1.0)), 10, seed=0)
+    teacher = retrieval.make(replace(TINY, retrieval=RetrievalConfig(k=3, prior_count=1.0)), 10, seed=0,
+                             symmetry=True)
     task = ADJACENT_TASK
     key, group = teacher.key(task)
     near, far = key + np.array([0.1, 0, 0, 0]), key + np.array([0.5, 0, 0, 0])
@@ -238,6 +245,23 @@ def test_retrieval_on_a_tiny_memory_by_hand():
     assert pessimistic[(0,)] == pytest.approx(scores[(0,)] + spread / math.sqrt(3))
     assert pessimistic[(0, 8)] == pytest.approx(scores[(0, 8)] + spread / math.sqrt(2))
     assert teacher.neighbours(gw.task_id(gw.cell(1, 1), gw.cell(2, 2))).size == 0  # other relation: none
+
+
+def test_retrieval_groups_by_relation_with_the_symmetries_and_by_room_pair_without():
+    """An adjacent target's image under a symmetry (TL -> TR and BL -> BR, mirrored in y) is the same key with
+    the symmetries, so it is found; blind, it is another room pair, so nothing is."""
+    remembered = gw.task_id(gw.cell(1, 2), gw.cell(7, 1))  # TL -> TR
+    image = gw.task_id(gw.cell(1, 7), gw.cell(7, 8))  # BL -> BR, its mirror image in y
+    for symmetry, found in ((True, [0]), (False, [])):
+        teacher = retrieval.make(TINY, 10, seed=0, symmetry=symmetry)
+        key, group = teacher.key(remembered)
+        teacher.keys.append(key)
+        teacher.groups.append(group)
+        teacher.curricula.append((0,))
+        teacher.log_costs.append(math.log(100))
+        assert teacher.neighbours(image).tolist() == found
+        assert teacher.neighbours(remembered).tolist() == [0]
+    assert np.allclose(teacher.key(remembered)[0], np.array([1, 2, 7, 1]) / 9)  # blind: world coordinates
 
 
 def test_mutation_makes_one_edit_within_the_length_cap():
@@ -288,7 +312,7 @@ def test_progress_scale_after_two_targets_by_hand():
 
 
 def test_tscl_rates_after_two_pulls_by_hand():
-    teacher = tscl.make(replace(TINY, tscl=TSCLConfig(variant="window")), 10, seed=0)
+    teacher = tscl.make(replace(TINY, tscl=TSCLConfig(variant="window")), 10, seed=0, symmetry=True, model=True)
     teacher.scale.add(1, 2.0, 100)
     teacher.scale.add(1, 4.0, 300)
     context = (1, 1)
@@ -298,6 +322,49 @@ def test_tscl_rates_after_two_pulls_by_hand():
     assert rates[0] == pytest.approx(saved / 75)
     assert np.isinf(rates[1:]).all() and (rates[1:] > 0).all()  # never pulled: first while exploring
     assert (teacher.rates(context, explore=False)[1:] == -np.inf).all()
+
+
+def test_target_cost_is_a_lognormal_mean_by_hand():
+    # Two targets at distance e^0 = 1, costs e^1 and e^3: with a slope prior of weight 1 at 1 the fit minimises
+    # (1 - a)^2 + (3 - a)^2 + (b - 1)^2 (p = 0 for both), so a = 2, b = 1, residual variance (1 + 1) / 1.
+    scale = tscl.ProgressScale(ridge=1.0, prior_slope=1.0, groups=1)
+    scale.add(0, 0.0, int(round(math.exp(1.0))))
+    scale.add(0, 0.0, int(round(math.exp(3.0))))
+    y = np.log([round(math.exp(1.0)), round(math.exp(3.0))])
+    a, s2 = y.mean(), float(((y - y.mean()) ** 2).sum())
+    assert scale.mean(0, 0.5) == pytest.approx(math.exp(a + 0.5 + s2 / 2), rel=1e-6)
+
+
+def test_blind_tscl_credits_each_pull_with_what_the_curriculum_from_it_on_saved_by_hand():
+    """Blind, an episode's pulls are measured at its end: each by T(its context) - (the target's steps), per
+    student step of the sources from it on."""
+    teacher = tscl.make(replace(TINY, tscl=TSCLConfig(variant="window", epsilon=0.0)), 10, seed=0)
+    env = ToyCMDP(ADJACENT_TASK, GOOD)
+    pair = teacher.context(env.reset()[0], ADJACENT_TASK)[0]
+    assert pair == gw.ROOM_PAIRS.index((2, 0))  # BL -> TL, in the world's frame
+    start, goal = (pair, 0), (pair, 15)  # fresh student; then GOOD's values fill every room
+    # Episode 1: sources 0..4, none of them GOOD (5 of the 9 untried, then the target forced); its target is
+    # trained in the start context, so T(start) is now that cost; source i's steps from it on are 50 (5 - i).
+    assert GOOD == 6
+    actions, cost = episode(env, teacher)
+    assert actions == [0, 1, 2, 3, 4, 9] and cost == 5 * 50 + 1000
+    p = math.log(gw.manhattan(*(int(c) for c in gw.TASKS[ADJACENT_TASK])))
+    for i in range(5):
+        assert list(teacher.pulls[(start, i)]) == [(p, 1000, 50, 50 * (5 - i))]
+    assert teacher.target_cost.mean(teacher.context_index(start), p) == pytest.approx(1000)
+    assert (teacher.rates(start, explore=False)[:5] == pytest.approx(0.0, abs=1e-6))
+    # Episode 2 tries sources 5.. in the start context: GOOD moves the student to `goal`, where every source is
+    # untried, so the sources after it are pulled there until the target is forced; each pull from the start
+    # context is credited T(start) - 100 per step of the sources from it on.
+    actions, cost = episode(env, teacher)
+    k = actions.index(GOOD)
+    assert actions[:k + 1] == list(range(5, GOOD + 1)) and len(actions) == 6 and cost == 5 * 50 + 100
+    rates = teacher.rates(start, explore=False)
+    for i in range(5, GOOD + 1):
+        assert rates[i] == pytest.approx((1000 - 100) / (50 * (10 - i)), rel=1e-6)
+    # In `goal` the target's cost was then 100 too: the sources pulled after GOOD saved nothing.
+    assert teacher.target_cost.mean(teacher.context_index(goal), p) == pytest.approx(100)
+    assert all(rate == pytest.approx(0.0, abs=1e-6) for rate in teacher.rates(goal, explore=False)[actions[k + 1:5]])
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -315,7 +382,7 @@ def test_dqn_mc_masks_the_forced_step_and_regresses_on_returns(one_thread):
     info = dict(info, n_sources=5, action_mask=np.eye(10, dtype=bool)[9])
     assert all(teacher.act(obs, info, explore=True) == 9 for _ in range(20))
     assert teacher.act(obs, info, explore=False) == 9
-    task = np.tile(dqn_mc.task_features(ADJACENT_TASK, 0, True), (64, 1))
+    task = np.tile(dqn_mc.task_features(ADJACENT_TASK, 0, symmetry=False), (64, 1))
     q = np.zeros((64, 400), dtype=np.float32)
     action, ret = np.full(64, 2), np.full(64, -1.5, dtype=np.float32)
     losses = [teacher.learn_step(q, task, action, ret) for _ in range(300)]
@@ -324,50 +391,69 @@ def test_dqn_mc_masks_the_forced_step_and_regresses_on_returns(one_thread):
 
 
 def test_dqn_mc_task_features_tell_rooms_apart():
-    a = dqn_mc.task_features(gw.task_id(gw.cell(1, 1), gw.cell(2, 2)), 0, canonical=False)
-    b = dqn_mc.task_features(gw.task_id(gw.cell(6, 1), gw.cell(7, 2)), 0, canonical=False)
+    a = dqn_mc.task_features(gw.task_id(gw.cell(1, 1), gw.cell(2, 2)), 0, symmetry=False)
+    b = dqn_mc.task_features(gw.task_id(gw.cell(6, 1), gw.cell(7, 2)), 0, symmetry=False)
     assert a[4:12].tolist() == [1, 0, 0, 0, 1, 0, 0, 0] and b[4:12].tolist() == [0, 1, 0, 0, 0, 1, 0, 0]
-    c = dqn_mc.task_features(gw.task_id(gw.cell(1, 1), gw.cell(8, 8)), 3, canonical=True)
-    assert c[4:7].tolist() == [0, 0, 1] and c[7] == pytest.approx(0.6)
+    assert len(a) == dqn_mc.task_dim(False) == 13
+    c = dqn_mc.task_features(gw.task_id(gw.cell(1, 1), gw.cell(8, 8)), 3, symmetry=True)
+    assert c[4:7].tolist() == [0, 0, 1] and c[7] == pytest.approx(0.6) and len(c) == dqn_mc.task_dim(True)
+    # The symmetry form sees an image of the target as the target: BR -> TL is TL -> BR rotated.
+    d = dqn_mc.task_features(gw.task_id(gw.cell(8, 8), gw.cell(1, 1)), 3, symmetry=True)
+    assert d.tolist() == c.tolist()
 
 
 # --------------------------------------------------------------------------------------------------------
 # Every teacher: interface, validation, determinism, learning on the toy CMDP
 
 
+MODULES = {"tscl": tscl, "curriculum-bandit": bandit, "retrieval": retrieval, "dqn-mc": dqn_mc}
+PRIORS = {"tscl": {"symmetry": True, "model": True}, "curriculum-bandit": {"symmetry": True},
+          "retrieval": {"symmetry": True}, "dqn-mc": {"symmetry": True}}
+"""Each teacher's module, and the keywords of its `make` that its form with priors is built with."""
 FACTORIES = {
-    "tscl": lambda seed: tscl.make(TINY, 300, seed),
-    "curriculum-bandit": lambda seed: bandit.make(TINY, 300, seed),
-    "retrieval": lambda seed: retrieval.make(TINY, 300, seed),
-    "dqn-mc": lambda seed: dqn_mc.make(TINY, 300, seed),
+    label: (lambda seed, plain=plain, priors=priors: MODULES[plain].make(TINY, 300, seed, **priors))
+    for plain in MODULES for label, priors in zip(teachers.FORMS[plain], ({}, PRIORS[plain]), strict=True)
 }
+"""Every form's label -> a factory of it from its module's `make` (so the registry is not what is tested)."""
 CONFIGS = {"tscl": (TSCLConfig, {"window": 0}), "curriculum-bandit": (BanditConfig, {"max_length": 6}),
            "retrieval": (RetrievalConfig, {"explore_final": 1.5}), "dqn-mc": (DQNMCConfig, {"exploration_episodes": 0})}
+
+
+def plain_name(label: str) -> str:
+    return next(plain for plain, labels in teachers.FORMS.items() if label in labels)
+
+
+def test_the_registry_builds_each_form_as_its_module_does():
+    for label, factory in FACTORIES.items():
+        built, direct = teachers.make(label, TINY, 300, 0), factory(0)
+        assert type(built) is type(direct) and built.label == label
+        assert (built.symmetry, getattr(built, "model", None)) == (direct.symmetry, getattr(direct, "model", None))
 
 
 @pytest.mark.parametrize("name", FACTORIES)
 def test_teacher_implements_the_interface_and_validates_its_config(name):
     teacher = FACTORIES[name](0)
     assert isinstance(teacher, CurriculumPolicy)
-    assert teacher.label == name and teacher.learning is True and 0.0 <= teacher.epsilon <= 1.0
-    cls, bad = CONFIGS[name]
+    assert teacher.label == plain_name(name) and teacher.learning is True and 0.0 <= teacher.epsilon <= 1.0
+    cls, bad = CONFIGS[plain_name(name)]
     with pytest.raises(ValueError, match=next(iter(bad))):
         cls(**bad)
 
 
 SETTINGS = {"tscl": ("tscl.window", "20", "window", 20),
             "curriculum-bandit": ("bandit.prior_precision", "2", "prior_precision", 2.0),
-            "retrieval": ("retrieval.k", "7", "k", 7), "dqn-mc": ("dqn_mc.canonical", "false", "canonical", False)}
-"""Per teacher: a --set key, its text, and the field and value its teacher must then be built with."""
+            "retrieval": ("retrieval.k", "7", "k", 7),
+            "dqn-mc": ("dqn_mc.updates_per_episode", "2", "updates_per_episode", 2)}
+"""Per teacher: a --set key, its text, and the field and value each of its forms must then be built with."""
 
 
-@pytest.mark.parametrize("name", SETTINGS)
+@pytest.mark.parametrize("name", FACTORIES)
 def test_a_setting_of_the_run_config_reaches_the_teacher(name):
     """`override` (what `replicate.py --set` calls) changes the run's config, and the registry's factory builds
-    the teacher from that config: the teacher holds the new value and nothing else changed."""
-    from curgen import teachers
-
-    key, text, field, value = SETTINGS[name]
+    the teacher from that config: the teacher holds the new value and nothing else changed. Both forms of a
+    teacher read the same field."""
+    key, text, field, value = SETTINGS[plain_name(name)]
+    assert teachers.SETTINGS[name] == key.split(".")[0]
     config = override(TINY, key, text)
     teacher = teachers.make(name, config, 10, 0)
     assert getattr(teacher.config, field) == value != getattr(teachers.make(name, TINY, 10, 0).config, field)
@@ -375,13 +461,14 @@ def test_a_setting_of_the_run_config_reaches_the_teacher(name):
 
 
 @pytest.mark.parametrize("module", [bandit, retrieval])
-def test_a_curriculum_longer_than_the_cmdp_allows_is_refused(module):
+@pytest.mark.parametrize("symmetry", [False, True])
+def test_a_curriculum_longer_than_the_cmdp_allows_is_refused(module, symmetry):
     config = override(TINY, "cmdp.max_sources", "2")
     with pytest.raises(ValueError, match=r"max_length = 3 is not allowed: it must be an integer in 0\.\.2 \(the CMDP "
                                          r"caps curricula at 2 sources\)"):
-        module.make(config, 10, 0)
+        module.make(config, 10, 0, symmetry=symmetry)
     with pytest.raises(ValueError, match="planned_episodes = 0 is not allowed: it must be a positive integer"):
-        module.make(TINY, 0, 0)
+        module.make(TINY, 0, 0, symmetry=symmetry)
 
 
 @pytest.mark.parametrize("name", FACTORIES)
@@ -433,6 +520,6 @@ def test_run_teacher_rows_and_determinism(one_thread):
     with pytest.raises(ValueError, match="unknown"):
         run_teacher("nope", TINY, "goal-reward", 100)
     whole = ex.run_teachers(TINY, "goal-reward", 100)
-    assert list(dict.fromkeys(whole["teacher"])) == list(ex.NEW_TEACHERS)
+    assert list(dict.fromkeys(whole["teacher"])) == [*ex.STUDY_TEACHERS, "natural"]
     assert len(whole) == ex.EXPERIMENTS["teachers"].rows(TINY, "goal-reward")
     pd.testing.assert_frame_equal(whole[whole["teacher"] == "curriculum-bandit"].reset_index(drop=True), df)

@@ -85,6 +85,43 @@ def test_damaged_gzip(tmp_path):
     assert str(path) in str(info.value) and "\n" not in str(info.value)
 
 
+SENSITIVITY = SCHEMAS["sensitivity"]
+SWEEP_ROW = "sensitivity,natural,R=5,0,sweep,same,25,-1,-1,,25,44329,52394,109240,0,0,0.0"
+"""A fixed curriculum's sums over its 25 episodes on same-room tasks: no episode, task or curriculum of its own."""
+ONLINE_ROW = "interpolation,mask-forced+time-aware,R=5,0,online,diagonal,1,7,7363,S(TL>TR) T,1,1600,4589,6363,0,0,0.02"
+"""One episode of a learning teacher."""
+
+
+def test_sensitivity_rows_round_trip(tmp_path):
+    path = csv_path(tmp_path, "sensitivity")
+    path.write_bytes(gzip.compress(f"{','.join(stored(SENSITIVITY))}\n{SWEEP_ROW}\n{ONLINE_ROW}\n".encode()))
+    df = load(tmp_path, "sensitivity")
+    assert list(df.columns) == list(SENSITIVITY) and df["curriculum"].tolist() == ["", "S(TL>TR) T"]
+    assert df["cost"].tolist() == [44329 + 52394, 1600 + 4589] and set(df["goal_reward"]) == {5.0}
+    write_csv(df, tmp_path / "again.csv.gz", SENSITIVITY)
+    assert gzip.decompress((tmp_path / "again.csv.gz").read_bytes()) == gzip.decompress(path.read_bytes())
+
+
+@pytest.mark.parametrize(("row", "message"), [
+    (SWEEP_ROW.replace(",same,", ",sideways,"), "line 2, column 'relation': not a room relation"),
+    (SWEEP_ROW.replace(",25,-1,", ",0,-1,"), "line 2, column 'episodes': fewer than 1 episode"),
+    (SWEEP_ROW.replace(",25,-1,", ",2.5,-1,"), "line 2, column 'episodes': bad value"),
+    (SWEEP_ROW.replace(",0,0,0.0", ",26,0,0.0"), "line 2, column 'capped': not a count of the row's episodes"),
+    (SWEEP_ROW.replace(",0,0,0.0", ",0,-1,0.0"), "line 2, column 'baseline_capped': not a count"),
+    (ONLINE_ROW.replace(",7363,", ",9900,"), "line 2, column 'task': not a task id"),
+    (ONLINE_ROW.replace(",R=5,", ",R=x,"), "column 'reading'"),
+    (SWEEP_ROW.rsplit(",", 3)[0], "column"),
+])
+def test_damaged_sensitivity_csv(tmp_path, row, message):
+    """A damaged sensitivity.csv, whose sweep rows are sums no other column checks, is one line naming the file,
+    the line and the column."""
+    path = csv_path(tmp_path, "sensitivity")
+    path.write_bytes(gzip.compress(f"{','.join(stored(SENSITIVITY))}\n{row}\n{ONLINE_ROW}\n".encode()))
+    with pytest.raises(ResultsError, match=message) as info:
+        load(tmp_path, "sensitivity")
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
 def test_row_count(tmp_path):
     write_csv(pd.DataFrame([ROW]), tmp_path / "b.csv", SCHEMA)
     with pytest.raises(ResultsError, match="1 rows, expected 2"):
@@ -92,7 +129,7 @@ def test_row_count(tmp_path):
 
 
 def test_load_knows_each_experiments_schema(repo):
-    for name in ("baseline", "search", "interpolation"):
+    for name in ("baseline", "search", "interpolation", "sensitivity"):
         df = load(repo / "results", name)
         assert list(df.columns) == list(SCHEMAS[EXPERIMENTS[name].schema])
         pd.testing.assert_frame_equal(df, load(repo / "results", name, EXPERIMENTS[name].schema))

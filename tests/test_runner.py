@@ -370,9 +370,10 @@ def test_plan_of_the_studies():
     sweep = [u for u in units if u.experiment == "sensitivity"]
     assert [(u.reading, u.seed) for u in sweep] == [("R=0", 0), ("R=10", 0)]
     assert len({unit_key(u, QUICK) for u in sweep}) == 2
-    n = len(range(0, 9900, QUICK.baseline_stride))
-    assert expected_rows(sweep[0], QUICK) == 2 * n + QUICK.interpolation_episodes  # the teacher runs at R = 0
-    assert expected_rows(sweep[1], QUICK) == 2 * n
+    # Natural and random stored as one row of sums per room relation (the tasks at stride 99 have all three), the
+    # teacher's episodes one row each.
+    assert expected_rows(sweep[0], QUICK) == 2 * 3 + QUICK.interpolation_episodes  # the teacher runs at R = 0
+    assert expected_rows(sweep[1], QUICK) == 2 * 3
     assert expected_rows(Unit("long-run", "literal", 0), QUICK) == QUICK.long_episodes
     assert EXPERIMENTS["sensitivity"].seeds(RunConfig()) == range(3)
     assert EXPERIMENTS["long-run"].seeds(RunConfig()) == range(5)

@@ -12,8 +12,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.analysis.limits import attainable, cross_fitted_best, per_seed, ratios, share_of_saving
-from curgen.analysis.stats import Interval
+from curgen.analysis.limits import (
+    LIMITS,
+    attainable,
+    cross_fitted_best,
+    in_scope,
+    judge,
+    limit_intervals,
+    per_seed,
+    ratios,
+    rooms_only_limits,
+    share_of_saving,
+)
 from curgen.config import QUICK_SEARCH, RunConfig, SearchConfig, StudentConfig
 from curgen.report import tables as report
 from curgen.report.tables import long_table, search_table
@@ -39,8 +49,12 @@ from curgen.world.gridworld import ROOM_PAIRS, TEST_PAIR
 from curgen.world.student import Student
 
 TINY = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0, 1), stage2_seeds=(1000, 1001, 1002),
-                    max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3)
-"""Small enough for seconds, big enough for every kind of row: 26 tasks, 91 curricula, a beam to 3 sources."""
+                    max_sources=2, top=2, beam_tasks=1, beam_width=2, long_max_sources=3, cap_beam_width=2)
+"""Small enough for seconds, big enough for every kind of row: 26 tasks, 91 curricula, beams to 3 sources."""
+EXHAUSTIVE = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0, 1), stage2_seeds=(1000, 1001),
+                          max_sources=1, top=1, beam_tasks=0, beam_width=1, long_max_sources=2, cap_beam_width=9)
+"""A rooms-level beam as wide as every curriculum of max_sources = 1: its candidates are every curriculum of 2
+sources, so the pick at the cap is the cheapest of every curriculum of at most 2."""
 CONFIG = RunConfig()
 GOAL = CONFIG.student_for("goal-reward")
 
@@ -139,12 +153,64 @@ def test_pair_rows_add_up_a_brute_force_loop_over_the_pairs_tasks(tiny):
     tasks = sample.loc[sample["pair"] == pair, "task"].tolist()
     curricula = all_curricula(TINY.max_sources)
     totals = np.sum([brute_force_sums(GOAL, t, TINY.stage1_seeds, curricula) for t in tasks], axis=0)
-    mine = rows(tiny, stage="stage1-pair", pair="TR>TR")
+    mine = rows(tiny, stage="stage1-pair", pair="TR>TR", kind="pair")
     assert mine["curriculum"].tolist() == [curriculum_name(c) for c in curricula]
     assert mine["cost"].tolist() == totals.tolist()
     assert (mine["baseline_cost"] == totals[0]).all() and (mine["runs"] == len(tasks) * 2).all()
     rooms_only = rows(tiny, stage="stage2", kind="rooms-only", pair="TR>TR")["curriculum"].unique()
     assert rooms_only.tolist() == [curriculum_name(curricula[int(np.argmin(totals))])]
+
+
+def pair_totals(tasks, seeds, curricula) -> np.ndarray:
+    """Each curriculum's cost summed over a pair's ``tasks`` and ``seeds``, every curriculum trained from scratch
+    (`run_reference`)."""
+    return np.sum([run_reference(GOAL, int(t), s, curricula).cost for t in tasks for s in seeds], axis=0)
+
+
+def test_rooms_cap_is_the_cheapest_curriculum_up_to_the_cap_when_the_beam_is_exhaustive():
+    df = run_search(CONFIG, "goal-reward", 0, EXHAUSTIVE)
+    sample = sample_tasks(EXHAUSTIVE)
+    curricula = all_curricula(2)
+    two = [i for i, c in enumerate(curricula) if len(c) == 2]
+    for pair in ((1, 1), (0, 1), TEST_PAIR):
+        name = gw.pair_name(pair)
+        tasks = sorted(sample.loc[sample["pair"] == ROOM_PAIRS.index(pair), "task"])
+        totals = pair_totals(tasks, EXHAUSTIVE.stage1_seeds, curricula)
+        best = int(np.argmin(totals))  # ties to the first: fewer sources, then lexicographically
+        cap = rows(df, stage="stage1-pair", kind="rooms-cap", pair=name)
+        assert cap["curriculum"].item() == curriculum_name(curricula[best]) and cap["cost"].item() == totals[best]
+        longest = two[int(np.argmin(totals[two]))]
+        beam = rows(df, stage="stage1-pair", kind="pair-2", pair=name)
+        assert beam["curriculum"].item() == curriculum_name(curricula[longest])
+        assert beam["cost"].item() == totals[longest] and beam["baseline_cost"].item() == totals[0]
+        # measured as the rooms-only pick is: every sampled task of the pair, every stage-2 seed
+        measured = rows(df, stage="stage2", kind="rooms-cap", pair=name).sort_values(["task", "seed"])
+        assert measured["cost"].tolist() == [int(run_reference(GOAL, t, s, [curricula[best]]).cost[0])
+                                             for t in tasks for s in EXHAUSTIVE.stage2_seeds]
+        assert (measured["n_sources"] == len(curricula[best])).all()
+
+
+def test_rooms_cap_follows_a_plain_beam(tiny):
+    """The narrow beam of TINY (width 2, from 2 sources to 3) on one pair, written out by hand."""
+    sample = sample_tasks(TINY)
+    pair = (2, 0)
+    name = gw.pair_name(pair)
+    tasks = sorted(sample.loc[sample["pair"] == ROOM_PAIRS.index(pair), "task"])
+    curricula = all_curricula(2)
+    totals = pair_totals(tasks, TINY.stage1_seeds, curricula)
+    exact = sorted((c for c in curricula if len(c) == 2), key=lambda c: (totals[curricula.index(c)], c))
+    beam = exact[:TINY.cap_beam_width]
+    candidates = sorted({b[:p] + (x,) + b[p:] for b in beam for p in range(len(b) + 1) for x in range(9)})
+    cost = pair_totals(tasks, TINY.stage1_seeds, candidates)
+    longest = min(range(len(candidates)), key=lambda i: (cost[i], candidates[i]))
+    assert rows(tiny, stage="stage1-pair", kind="pair-3", pair=name)["curriculum"].item() == curriculum_name(
+        candidates[longest])
+    short = int(np.argmin(totals))
+    pick = candidates[longest] if cost[longest] < totals[short] else curricula[short]
+    cap = rows(tiny, stage="stage1-pair", kind="rooms-cap", pair=name)
+    assert cap["curriculum"].item() == curriculum_name(pick)
+    assert cap["cost"].item() == min(cost[longest], totals[short])
+    assert set(rows(tiny, stage="stage2", kind="rooms-cap", pair=name)["curriculum"]) == {curriculum_name(pick)}
 
 
 @pytest.mark.parametrize("reading", ["literal", "goal-reward"])
@@ -193,13 +259,17 @@ def test_rows_and_schema(tiny, results_dir):
     assert (tiny["cost"] == tiny["source_steps"] + tiny["target_steps"]).all()
     assert (tiny["n_sources"] == tiny["curriculum"].str.count(" ")).all()
     stage2 = rows(tiny, stage="stage2")
-    assert set(stage2["kind"]) == {"target-only", "natural", "top-1", "top-2", "rooms-only", "transfer", "long-3"}
+    assert set(stage2["kind"]) == {"target-only", "natural", "top-1", "top-2", "rooms-only", "rooms-cap", "transfer",
+                                   "long-3"}
+    assert set(rows(tiny, stage="stage1-pair")["kind"]) == {"pair", "pair-3", "rooms-cap"}
+    assert (rows(tiny, stage="stage1-pair", kind="pair-3")["n_sources"] == 3).all()
+    assert rows(stage2, kind="rooms-cap")["task"].nunique() == stage2["task"].nunique()
     assert set(rows(stage2, kind="transfer")["pair"]) == {"TL>BR"}
     assert stage2.groupby("kind")["task"].nunique()["long-3"] == 4  # one beam task per stratum
     assert (rows(stage2, kind="long-3")["n_sources"] == 3).all()
     no_beam = replace(TINY, beam_tasks=0)
     assert expected_rows(CONFIG, "literal", no_beam) == expected_rows(CONFIG, "literal", TINY) - 4 - 4 * 3
-    assert expected_rows(CONFIG, "literal") == 192 * 5 + 64 * 2 + 16 * 820 + 30 * (192 * 6 + 48 + 64 * 2)
+    assert expected_rows(CONFIG, "literal") == 192 * 5 + 64 * 2 + 16 * (820 + 3) + 30 * (192 * 7 + 48 + 64 * 2)
 
 
 def test_run_search_wants_seed_zero():
@@ -270,6 +340,8 @@ def test_transfer_picks_the_image_of_what_the_other_pairs_favour():
     ({"beam_tasks": True}, "beam_tasks = True"),
     ({"beam_width": 0}, "beam_width = 0"),
     ({"long_max_sources": 2}, "long_max_sources = 2"),
+    ({"cap_beam_width": 0}, "cap_beam_width = 0"),
+    ({"max_sources": 1, "cap_beam_width": 10}, "cap_beam_width = 10"),
 ])
 def test_search_config_rejects_bad_values(overrides, match):
     with pytest.raises(ValueError, match=match) as error:
@@ -280,7 +352,8 @@ def test_search_config_rejects_bad_values(overrides, match):
 def test_search_config_defaults_are_the_specified_minimums():
     c = SearchConfig()
     assert (c.tasks_per_relation, c.test_tasks, len(c.stage1_seeds), len(c.stage2_seeds)) == (48, 48, 3, 30)
-    assert (c.max_sources, c.top, c.long_lengths) == (3, 3, (4, 5))
+    assert (c.max_sources, c.top, c.long_lengths, c.cap_lengths, c.cap_beam_width) == (3, 3, (4, 5), (4, 5), 3)
+    assert replace(c, beam_tasks=0).long_lengths == () and replace(c, beam_tasks=0).cap_lengths == (4, 5)
     assert search.n_curricula(3) == len(all_curricula(3)) == 820
     assert search.search_of(CONFIG) == c and search.search_of(CONFIG, QUICK_SEARCH) == QUICK_SEARCH
 
@@ -327,14 +400,14 @@ def test_weighting_and_cross_fitting_by_hand():
 
 def test_report_tables_and_limits(results_dir):
     table = search_table(results_dir)
-    assert table.count("| goal-reward |") == 5 + 3 and table.count("| literal |") == 5 + 3
+    assert table.count("| goal-reward |") == 5 + 3 + 3 and table.count("| literal |") == 5 + 3 + 3
     assert "`" in table and "nan" not in table
     long = long_table(results_dir)
-    assert "3 sources / at most 2" in long and "best of these, at most 3 / at most 2" in long
+    assert "3 sources / at most 2" in long and "per-task best, at most 3 / at most 2" in long
     assert long.count("| goal-reward |") == 5
     limits = attainable(results_dir, "goal-reward", "all")
-    assert set(limits) == {"natural", "rooms-only", "per-task"}
-    assert set(attainable(results_dir, "literal", "test")) == {"natural", "rooms-only", "per-task", "transfer"}
+    assert set(limits) == {"natural", "rooms-only", "rooms-cap", "per-task", "per-task-cap"}
+    assert set(attainable(results_dir, "literal", "test")) == set(LIMITS)
     table = ratios(read_csv(csv_path(results_dir, "search"), SCHEMAS["search"]))
     row = table[(table["reading"] == "goal-reward") & (table["scope"] == "all") & (table["kind"] == "rooms-only")]
     assert row["ratio"].item() == limits["rooms-only"] and row["low"].item() <= row["ratio"].item()
@@ -344,17 +417,58 @@ def test_report_tables_and_limits(results_dir):
         attainable(results_dir, "R=5", "all")
 
 
+def test_the_limits_at_the_cap(results_dir):
+    df = read_csv(csv_path(results_dir, "search"), SCHEMAS["search"])
+    table = ratios(df)
+    cap = limit_intervals(df)  # the yardstick: rooms-cap
+    assert set(cap) == {(r, s) for r in ("goal-reward", "literal") for s in ("all", "test")}
+    for (reading, scope), interval in cap.items():
+        row = table[(table["reading"] == reading) & (table["scope"] == scope) & (table["kind"] == "rooms-cap")]
+        assert interval == (row["ratio"].item(), row["low"].item(), row["high"].item())
+    assert rooms_only_limits(df) == limit_intervals(df, "rooms-only")
+    # the per-task limit at the cap lives on the beam's tasks: one per stratum in TINY
+    long_best = table[(table["kind"] == "long-best") & (table["reading"] == "goal-reward")].set_index("scope")
+    assert long_best.loc["all", "tasks"] == 4 and long_best.loc["test", "tasks"] == 1
+    with pytest.raises(ValueError, match="limit 'rooms' is unknown"):
+        limit_intervals(df, "rooms")
+
+
+@pytest.mark.parametrize("scope", ["test", "same", "adjacent", "diagonal", "all"])
+def test_a_curriculum_judged_against_itself_takes_all_of_its_saving(results_dir, scope):
+    """The natural curriculum's own stage-2 rows against the natural limit: the same rows on the same
+    population, under either way of matching it, give the limit's ratio and, where the limit saves, a share of
+    exactly 1 (in TINY, with 3 stage-2 seeds, on the test pair and the diagonal targets of the goal-reward
+    reading)."""
+    df = read_csv(csv_path(results_dir, "search"), SCHEMAS["search"])
+    natural = df[(df["reading"] == "goal-reward") & (df["stage"] == "stage2") & (df["kind"] == "natural")]
+    for population in ("tasks", "pairs"):
+        j = judge(natural, df, "goal-reward", scope, "natural", population)
+        assert j.ratio.estimate == pytest.approx(j.limit.estimate)
+        assert j.tasks == in_scope(natural, scope)["task"].nunique()
+        assert j.share.estimate == pytest.approx(1.0)
+        if scope in ("test", "diagonal"):
+            assert j.status == "share"
+            assert j.share.low < 1 < j.share.high  # the two sets of seeds are resampled apart
+
+
 def test_share_of_attainable_saving_in_the_teacher_tables(results_dir, tmp_path):
-    """A teacher table's share column is (1 - ratio) / (1 - the rooms-only limit of its targets): every task's for
-    interpolation, the test pair's for the runs taken on test tasks; '-' where there is no search study."""
-    everything, test = (attainable(results_dir, "goal-reward", s)["rooms-only"] for s in ("all", "test"))
-    assert everything < 1 and test < 1
-    halfway = Interval(1 - (1 - everything) / 2, 0.0, 0.0)
-    assert report._share(results_dir, "goal-reward", "interpolation", halfway) == "50%"
-    at_limit = Interval(test, 0.0, 0.0)
-    assert report._share(results_dir, "goal-reward", "extrapolation", at_limit) == "100%"
-    assert report._share(results_dir, "goal-reward", "zero-shot", Interval(1.0, 0.0, 0.0)) == "0%"
-    assert report._share(tmp_path, "goal-reward", "interpolation", halfway) == "-"  # no search.csv.gz there
+    """A teacher table's share cell is the curriculum judged against the yardstick at the cap on the limit's own
+    targets (`limits.judge`, `format.share_text`): the limit's own rows are at 100%, rows that cost what
+    target-only costs at 0%; '-' where there is no search study."""
+    from curgen.analysis import limits
+    from curgen.report.format import share_text
+
+    search_rows = limits.load(results_dir)
+    at_limit = limits.limit_rows(search_rows, "goal-reward", "test")
+    judged = limits.judge(at_limit, search_rows, "goal-reward", "test")
+    assert report._share(results_dir, "goal-reward", "zero-shot", at_limit) == share_text(judged)
+    if judged.status == "share":
+        assert judged.share.estimate == pytest.approx(1.0)
+        alone = at_limit.drop(columns="cost").assign(source_steps=0, target_steps=at_limit["baseline_cost"])
+        assert report._share(results_dir, "goal-reward", "zero-shot", alone).startswith("0% ")
+    else:
+        assert judged.status == "no saving"
+    assert report._share(tmp_path, "goal-reward", "interpolation", at_limit) == "-"  # no search.csv.gz there
 
 
 def test_figure_draws_one_png_and_redraws_identical_bytes(results_dir, tmp_path):

@@ -176,9 +176,35 @@ def test_natural_by_relation_takes_interpolation_per_relation_then_all():
                    ("literal", "all", 6)]
 
 
+def _sums(teacher: str, reading: str, goal_reward: float, seed: int, relation: str, episodes: int, cost: int,
+          baseline: int) -> dict:
+    """A stored row of the sensitivity schema that sums ``episodes`` episodes of a fixed curriculum."""
+    return {"experiment": "sensitivity", "teacher": teacher, "reading": reading, "goal_reward": goal_reward,
+            "seed": seed, "phase": "sweep", "relation": relation, "episodes": episodes, "episode": -1, "task": -1,
+            "curriculum": "", "n_sources": episodes, "source_steps": 0, "target_steps": cost, "cost": cost,
+            "baseline_cost": baseline, "capped": 0, "baseline_capped": 0, "epsilon": 0.0}
+
+
 def test_sweep_parts_take_a_learning_teacher_late_and_a_fixed_curriculum_whole():
-    fixed = run("sensitivity", "natural", "R=5", 0, [1] * 700, phase="sweep").assign(goal_reward=5.0)
-    learning = run("interpolation", "best", "R=0", 0, [1] * 700).assign(goal_reward=0.0)
-    got = [(teacher, reward, len(part)) for teacher, reward, part in selection.sweep_parts(
+    fixed = pd.DataFrame([_sums("natural", "R=5", 5.0, 0, rel, 100, 50, 100) for rel in RELATIONS])
+    learning = run("interpolation", "best", "R=0", 0, [1] * 200 + [3] * 500).assign(
+        goal_reward=0.0, episodes=1, capped=0, baseline_capped=0)
+    got = [(teacher, reward, sums) for teacher, reward, sums in selection.sweep_parts(
         pd.concat([fixed, learning], ignore_index=True))]
-    assert got == [("best", 0.0, 500), ("natural", 5.0, 700)]  # R ascending
+    assert [(teacher, reward) for teacher, reward, _ in got] == [("best", 0.0), ("natural", 5.0)]  # R ascending
+    best, natural = got[0][2], got[1][2]
+    # The teacher's last 500 episodes (cost 3 each, baseline 100), summed; the stored sums as they are.
+    assert best[["seed", "relation", "episodes", "cost", "baseline_cost"]].values.tolist() == [
+        [0, "adjacent", 500, 1500, 50_000]]
+    assert sorted(natural["relation"]) == sorted(RELATIONS) and natural["episodes"].tolist() == [100] * 3
+
+
+def test_sweep_ratio_by_hand():
+    """Seed 0 sums 100 episodes over two relations (mean cost 3, mean baseline 2), seed 1 sums 100 in one (4 and
+    1): the per-seed means divide each seed's sums by its episodes, and the ratio is 3.5 / 1.5."""
+    sums = selection.sweep_sums(pd.DataFrame([_sums("natural", "R=5", 5.0, 0, "same", 40, 60, 20),
+                                              _sums("natural", "R=5", 5.0, 0, "adjacent", 60, 240, 180),
+                                              _sums("natural", "R=5", 5.0, 1, "same", 100, 400, 100)]))
+    assert selection.sweep_means(sums).values.tolist() == [[3.0, 2.0], [4.0, 1.0]]
+    assert selection.sweep_ratio(sums) == ratio_interval([[3.0, 2.0], [4.0, 1.0]])
+    assert selection.sweep_ratio(sums).estimate == pytest.approx(3.5 / 1.5)

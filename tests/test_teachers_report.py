@@ -28,47 +28,65 @@ def test_the_marks_set_for_the_teachers(reading, test, ratio, cross, expected):
     assert report.goal_met(reading, test, ratio, cross) == expected
 
 
-def teacher_rows(name: str, seed: int, cost: int) -> list[pd.DataFrame]:
-    """One teacher's three tests: interpolation (600 episodes), extrapolation, zero-shot (train + frozen)."""
+def teacher_rows(name: str, seed: int, cost: int, frozen: bool = True) -> list[pd.DataFrame]:
+    """One teacher's three tests: interpolation (600 episodes), extrapolation, zero-shot (train + frozen; the
+    frozen episodes alone for a curriculum that does not learn)."""
+    train = [run("zero-shot", name, "literal", seed, [100] * 2, phase="train")] if frozen else []
     return [run("interpolation", name, "literal", seed, [cost] * 600),
-            extrapolation_run("extrapolation", name, "literal", seed, cost),
-            run("zero-shot", name, "literal", seed, [100] * 2, phase="train"),
+            extrapolation_run("extrapolation", name, "literal", seed, cost), *train,
             run("zero-shot", name, "literal", seed, [cost] * 3, phase="zero-shot", tasks=np.arange(1000, 1003))]
 
 
 @pytest.fixture
 def results(tmp_path):
-    """Baselines cost 100 everywhere; tscl 80 (seed 0) and 70 (seed 1), the paper's teacher 120, natural 90."""
-    write(tmp_path, "teachers", *teacher_rows("tscl", 0, 80), *teacher_rows("tscl", 1, 70))
-    write(tmp_path, "interpolation", *(run("interpolation", "paper", "literal", s, [120] * 600) for s in (0, 1)))
-    write(tmp_path, "extrapolation", *(extrapolation_run("extrapolation", "paper", "literal", s, 120) for s in (0, 1)))
-    write(tmp_path, "natural", *(run("interpolation", "natural", "literal", s, [90] * 600) for s in (0, 1)),
-          *(extrapolation_run("extrapolation", "natural", "literal", s, 90) for s in (0, 1)))
+    """Baselines cost 100 everywhere. The teachers study, seeds 10 and 11: tscl 80 and 70, tscl+symmetry+model 60,
+    the paper's teacher 120, natural 90. The main runs, seeds 0 and 1: the paper's teacher 130, natural 95, which
+    the teachers table must not mix in."""
+    study = [frame for seed, cost in ((10, 80), (11, 70)) for frame in teacher_rows("tscl", seed, cost)]
+    study += [frame for seed in (10, 11) for frame in (*teacher_rows("tscl+symmetry+model", seed, 60),
+                                                       *teacher_rows("paper", seed, 120),
+                                                       *teacher_rows("natural", seed, 90, frozen=False))]
+    write(tmp_path, "teachers", *study)
+    write(tmp_path, "interpolation", *(run("interpolation", "paper", "literal", s, [130] * 600) for s in (0, 1)))
+    write(tmp_path, "extrapolation", *(extrapolation_run("extrapolation", "paper", "literal", s, 130) for s in (0, 1)))
+    write(tmp_path, "natural", *(run("interpolation", "natural", "literal", s, [95] * 600) for s in (0, 1)),
+          *(extrapolation_run("extrapolation", "natural", "literal", s, 95) for s in (0, 1)))
     write(tmp_path, "zero-shot", *(run("zero-shot", t, "literal", s, [c] * 3, phase="zero-shot",
                                        tasks=np.arange(1000, 1003))
                                    for t, c in (("paper", 110), ("natural", 95)) for s in (0, 1)))
     return tmp_path
 
 
-def test_teachers_table_sets_each_teacher_beside_the_paper_and_natural(results):
-    got = {(r[1], r[2]): (r[4], r[5], r[6], r[7], r[8]) for r in rows(report.teachers_table(results))}
-    assert [key[1] for key in got if key[0] == "interpolation"] == ["paper", "tscl", "natural"]  # registry order
+def test_teachers_table_reads_the_study_alone_with_what_each_form_is_handed(results):
+    got = {(r[1], r[2]): (r[3], r[4], r[5], r[6], r[7], r[8], r[9]) for r in rows(report.teachers_table(results))}
+    assert [key[1] for key in got if key[0] == "interpolation"] == ["paper", "tscl", "tscl+symmetry+model",
+                                                                   "natural"]  # registry order
     # tscl: 80 and 70 over baselines of 100, cheaper from episode 0: ratio 0.75, its interval [0.7, 0.8].
-    assert got[("interpolation", "tscl")] == ("0 [0, 0]", "0.750 [0.700, 0.800]", "holds", "-", "met")
-    assert got[("interpolation", "paper")][1:3] == ("1.200 [1.200, 1.200]", "does not hold")
-    assert got[("extrapolation", "natural")][1:] == ("0.900 [0.900, 0.900]", "holds", "-", "met")
-    assert got[("zero-shot", "tscl")] == ("-", "0.750 [0.700, 0.800]", "holds", "-", "met")
-    assert got[("zero-shot", "paper")][1:3] == ("1.100 [1.100, 1.100]", "does not hold")
+    assert got[("interpolation", "tscl")] == ("nothing", "2", "0 [0, 0]", "0.750 [0.700, 0.800]", "holds", "-", "met")
+    assert got[("interpolation", "tscl+symmetry+model")][:1] + got[("interpolation", "tscl+symmetry+model")][3:5] \
+        == ("symmetry + model", "0.600 [0.600, 0.600]", "holds")
+    # The study's own runs of the paper's teacher and the natural curriculum (120, 90), not the main runs' (130, 95).
+    assert got[("interpolation", "paper")][3:5] == ("1.200 [1.200, 1.200]", "does not hold")
+    assert got[("extrapolation", "natural")][0] == "design"
+    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", "holds", "-", "met")
+    assert got[("zero-shot", "tscl")][2:] == ("-", "0.750 [0.700, 0.800]", "holds", "-", "met")
+    assert got[("zero-shot", "paper")][3:5] == ("1.200 [1.200, 1.200]", "does not hold")
+    assert got[("zero-shot", "natural")][3] == "0.900 [0.900, 0.900]"
 
 
-def test_the_teachers_join_the_baselines_zero_shot_and_composition_tables(results):
+def test_the_study_stays_out_of_the_main_runs_tables_but_joins_the_composition(results):
+    """The baselines and zero-shot tables compare curricula on the main runs' seeds, so the study (other seeds)
+    is not in them; the composition table adds its teachers, and never its own paper or natural rows."""
     write(results, "ablation", run("interpolation", "goal-blind", "literal", 0, [100] * 600),
           extrapolation_run("extrapolation", "goal-blind", "literal", 0, 100))
     write(results, "random", *(run("interpolation", "random", "literal", s, [150] * 600) for s in (0, 1)),
           *(extrapolation_run("extrapolation", "random", "literal", s, 150) for s in (0, 1)))
-    assert "| interpolation | literal | tscl | 2 |" in report.baselines_table(results)
-    assert "| literal | tscl | 3 | 2 |" in report.zero_shot_table(results)
-    assert "tscl" in set(composition.load(results)["teacher"])
+    assert "tscl" not in report.baselines_table(results)
+    assert "tscl" not in report.zero_shot_table(results)
+    assert "| literal | paper | 3 | 2 |" in report.zero_shot_table(results)
+    joined = composition.load(results)
+    assert "tscl" in set(joined["teacher"])
+    assert set(joined.loc[joined["teacher"].isin(["paper", "natural"]), "seed"]) == {0, 1}
 
 
 def test_teachers_figure_draws_one_png_per_reading(results, tmp_path):

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from curgen import results
+from curgen.analysis.selection import study_only
 from curgen.analysis.stats import LAST
 from curgen.config import CMDPConfig
 from curgen.world import gridworld as gw
@@ -208,5 +209,8 @@ def load(results_dir: Path) -> pd.DataFrame:
     results_dir = Path(results_dir)
     names = ["interpolation", "ablation"] + [name for name in ("teachers", "natural")
                                              if results.csv_path(results_dir, name).exists()]
-    frames = [results.load(results_dir, name) for name in names]
+    # The teachers study's own runs of the paper's teacher and the natural curriculum are on other seeds than
+    # the main runs': beside those, only its other teachers are taken.
+    frames = [study_only(results.load(results_dir, name)) if name == "teachers" else results.load(results_dir, name)
+              for name in names]
     return pd.concat([f[f["experiment"] == "interpolation"] for f in frames], ignore_index=True)

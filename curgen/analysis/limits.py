@@ -1,6 +1,6 @@
-"""The numbers of the `search` study from results/search.csv.gz alone: how far short curricula can take
-the student below target-only, for a teacher that knows the target exactly, or only its rooms, and what share of
-that saving a teacher attains.
+"""The numbers of the `search` study from results/search.csv.gz alone: how far curricula can take the student
+below target-only, for a teacher that knows the target exactly, or only its rooms, and what share of that saving
+a teacher attains (`judge`).
 
 Every number is a stage-2 number: measured on seeds that took no part in selecting the curricula. A ratio is the
 mean over stage-2 seeds of each seed's mean curriculum cost over the mean of its mean paired target-only cost,
@@ -9,17 +9,34 @@ with a 95% percentile bootstrap over seeds (`curgen.analysis.stats`). Means over
 otherwise) over the pair's sampled tasks, so each relation weighs its share of the 9900 tasks (same 2400, adjacent
 5000, diagonal 2500) although the sample holds equally many tasks of each, and the test pair (top-left to
 bottom-right) weighs 625 of the diagonal 2500. The markdown of these numbers is the report's
-(`curgen.report.tables.search_table`, `long_table`).
+(`curgen.report.tables.search_table`, `long_table`; a judgement's cell `curgen.report.format.share_text`).
+
+The limits (`LIMITS`): per room pair, the one curriculum cheapest over the pair's sampled tasks on the stage-1
+seeds among those of at most 3 sources (rooms-only) or of at most 5, the CMDP's cap (rooms-cap: the yardstick of
+every learned teacher, `YARDSTICK`); per task, the cross-fitted best of its stage-1 top 3 (per-task) or of those
+and the beam's 4- and 5-source curricula, on the beam's tasks only (per-task-cap); and the natural and the
+transferred curricula.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import Interval, bootstrap_means
+from curgen.analysis.stats import (
+    CI_SEED,
+    LEVEL,
+    N_RESAMPLES,
+    Interval,
+    bootstrap_means,
+    percentile_interval,
+    ratio_of_means,
+    resample_seeds,
+)
 from curgen.results import load as results_load
 from curgen.world import gridworld as gw
 
@@ -38,6 +55,7 @@ SCOPES: dict[str, str] = {**{rel: f"{rel} rooms ({_tasks_of(rel)})" for rel in g
                           "test": f"test, {TEST_PAIR} ({POPULATION[TEST_PAIR]})"}
 """Scope -> its row label: the three relations, every task, and the test pair."""
 TOP = r"top-\d+"
+LONG = r"long-\d+"
 
 
 def load(results: Path) -> pd.DataFrame:
@@ -100,9 +118,26 @@ def cross_fitted_best(stage2: pd.DataFrame, kinds: list[str] | None = None, labe
     return picked.drop(columns=["half", "rank"]).assign(kind=label)
 
 
-def _stage2(df: pd.DataFrame) -> pd.DataFrame:
+def cap_kinds(stage2: pd.DataFrame) -> list[str]:
+    """The candidates of the per-task limit at the cap among ``stage2``'s kinds: the stage-1 top-k in rank order,
+    then the beam's long-L by length (each of at most long_max_sources sources)."""
+    kinds = set(stage2["kind"])
+    top = sorted((k for k in kinds if re.fullmatch(TOP, k)), key=lambda k: int(k.removeprefix("top-")))
+    return top + sorted((k for k in kinds if re.fullmatch(LONG, k)), key=lambda k: int(k.removeprefix("long-")))
+
+
+def _stage2(df: pd.DataFrame, derived: tuple[str, ...] = ("best", "long-best")) -> pd.DataFrame:
+    """The stage-2 rows of ``df`` and the cross-fitted kinds ``derived``: 'best' (per task, of its stage-1 top k)
+    and 'long-best' (per beam task, of those and the beam's longer curricula)."""
     stage2 = df[df["stage"] == "stage2"]
-    return pd.concat([stage2, cross_fitted_best(stage2)], ignore_index=True)
+    frames = [stage2]
+    if "best" in derived:
+        frames.append(cross_fitted_best(stage2))
+    beam = beam_tasks(stage2)
+    if "long-best" in derived and beam:
+        on_beam = stage2[stage2["task"].isin(beam)]
+        frames.append(cross_fitted_best(on_beam, cap_kinds(on_beam), "long-best"))
+    return pd.concat(frames, ignore_index=True)
 
 
 def beam_tasks(rows: pd.DataFrame) -> set[int]:
@@ -124,9 +159,10 @@ def stage1_ratio(rows: pd.DataFrame) -> float:
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """Every ratio to target-only of the report and the figure, stage 2: one row per (reading, scope, kind) with
-    columns reading, scope, kind, tasks, ratio, low, high. Kinds: natural, rooms-only, top-1, best (per-task,
-    cross-fitted), transfer (test scope only), long-L (the beam's best L-source curricula) and beam-top-1 (top-1
-    on the beam's tasks, to compare with them). Plus kind target-only, whose ratio columns hold its mean steps."""
+    columns reading, scope, kind, tasks, ratio, low, high. Kinds: natural, rooms-only, rooms-cap, top-1, best
+    (per-task, cross-fitted), transfer (test scope only), long-L (the beam's best L-source curricula), long-best
+    (per beam task, cross-fitted at the cap) and beam-top-1 (top-1 on the beam's tasks, to compare with them).
+    Plus kind target-only, whose ratio columns hold its mean steps."""
     rows = []
     for reading in dict.fromkeys(df["reading"]):
         stage2 = _stage2(df[df["reading"] == reading])
@@ -148,15 +184,22 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-LIMITS = {"natural": "natural", "rooms-only": "rooms-only", "per-task": "best", "transfer": "transfer"}
-"""Names of `attainable`'s limits -> the kinds they are measured by."""
+LIMITS = {"natural": "natural", "rooms-only": "rooms-only", "rooms-cap": "rooms-cap", "per-task": "best",
+          "per-task-cap": "long-best", "transfer": "transfer"}
+"""Names of `attainable`'s limits -> the kinds they are measured by. rooms-only and per-task pick among curricula
+of at most 3 sources; rooms-cap and per-task-cap among those of at most 5, the CMDP's cap (per-task-cap on the
+beam's tasks alone, 16 per stratum)."""
+YARDSTICK = "rooms-cap"
+"""The limit a learned teacher's share of the attainable saving is taken against: what a teacher that knows only
+the target's rooms could reach with the curricula the CMDP lets it build."""
 
 
 def attainable(results: Path, reading: str, scope: str) -> dict[str, float]:
     """The ratios to target-only against which a teacher's saving is measured, for ``reading`` and ``scope`` ('all':
-    every task, weighted; 'test': the test pair; or a relation): 'rooms-only' (the limit for a teacher that knows
-    only the rooms, which a learned teacher's share should be taken against), 'per-task' (a teacher that knows the
-    task exactly), 'natural', and for 'test' also 'transfer'."""
+    every task, weighted; 'test': the test pair; or a relation): 'rooms-cap' (the limit for a teacher that knows
+    only the rooms and builds up to 5 sources, which a learned teacher's share should be taken against, see
+    `judge`), 'rooms-only' (the same among at most 3 sources), 'per-task' and, where the beam ran,
+    'per-task-cap' (a teacher that knows the task exactly), 'natural', and for 'test' also 'transfer'."""
     df = load(results)
     if reading not in set(df["reading"]):
         raise ValueError(f"reading {reading!r} is not in search.csv: it has {list(dict.fromkeys(df['reading']))}")
@@ -177,14 +220,21 @@ def share_of_saving(ratio: float, limit: float) -> float:
     return (1.0 - ratio) / (1.0 - limit)
 
 
-def rooms_only_limits(df: pd.DataFrame) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the rooms-only limit with its interval: the lowest ratio to target-only a teacher that
-    knows only the target's rooms could reach, over every task ('all') or on the test pair ('test'), from the
-    rows of search.csv."""
+def limit_intervals(df: pd.DataFrame, limit: str = YARDSTICK) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> ``limit`` (a key of LIMITS) with its interval, over every task ('all') and on the test
+    pair ('test'), from the rows of search.csv."""
+    if limit not in LIMITS:
+        raise ValueError(f"limit {limit!r} is unknown: choose from {list(LIMITS)}")
     table = ratios(df)
-    table = table[table["kind"] == LIMITS["rooms-only"]]
+    table = table[table["kind"] == LIMITS[limit]]
     return {(row.reading, row.scope): Interval(row.ratio, row.low, row.high) for row in table.itertuples()
             if row.scope in ("all", "test")}
+
+
+def rooms_only_limits(df: pd.DataFrame) -> dict[tuple[str, str], Interval]:
+    """`limit_intervals` of the rooms-only limit (at most 3 sources): the lowest ratio to target-only a teacher
+    that knows only the target's rooms could reach with such curricula."""
+    return limit_intervals(df, "rooms-only")
 
 
 def scope_of(experiment: str) -> str:
@@ -192,3 +242,153 @@ def scope_of(experiment: str) -> str:
     targets (interpolation and its longer run), the test pair ('test') for the runs measured on the test tasks
     (extrapolation, zero-shot)."""
     return "all" if experiment in ("interpolation", "long-run") else "test"
+
+
+# --- a curriculum against a limit, on the same population ---
+
+POPULATIONS = ("tasks", "pairs")
+"""How `judge` puts a curriculum's rows on its limit's population: 'tasks', only the rows on the limit's sampled
+tasks, each task weighted as the limit weighs it; 'pairs', every row in the scope, each room pair weighted by its
+population share as the limit weighs its pairs."""
+_PAIR_NAMES = np.array([gw.pair_name(pair) for pair in gw.ROOM_PAIRS])
+_PAIR_INDEX = {pair: i for i, pair in enumerate(gw.ROOM_PAIRS)}
+
+
+def pair_of(tasks) -> np.ndarray:
+    """The room pair of each task id, named as search.csv's ``pair`` column ('TL>BR'): str (n,)."""
+    rooms = gw.ROOM_OF[gw.TASKS[np.asarray(tasks, dtype=np.int64)]]
+    return _PAIR_NAMES[[_PAIR_INDEX[(int(a), int(b))] for a, b in rooms]]
+
+
+class Judgement(NamedTuple):
+    """A curriculum's cost against a limit's, on the same population of targets (`judge`)."""
+
+    status: str
+    """'share': ``share`` says it; 'beyond': the curriculum's ratio is below the limit's (a share above 100%
+    only says the limit is not one); 'no saving': the limit's interval reaches 1, so no saving is shown to be
+    attainable and a share would divide by noise."""
+    share: Interval
+    """(1 - ratio) / (1 - limit) and its 95% interval, resampling the curriculum's and the limit's seeds apart."""
+    ratio: Interval
+    """The curriculum's cost over its paired target-only cost on the limit's population, 95% CI over its seeds."""
+    limit: Interval
+    """The limit's ratio to target-only (as `ratios` has it), 95% CI over the stage-2 seeds."""
+    tasks: int
+    """Distinct target tasks of the curriculum's rows that entered."""
+    population: str
+    """How the rows were put on the limit's population: a value of POPULATIONS."""
+
+
+def limit_rows(search: pd.DataFrame, reading: str, scope: str, limit: str = YARDSTICK) -> pd.DataFrame:
+    """The stage-2 rows of search.csv (``search``) that measure ``limit`` (a key of LIMITS) for ``reading`` on
+    ``scope`` (a key of SCOPES)."""
+    if limit not in LIMITS:
+        raise ValueError(f"limit {limit!r} is unknown: choose from {list(LIMITS)}")
+    if scope not in SCOPES:
+        raise ValueError(f"scope {scope!r} is unknown: choose from {list(SCOPES)}")
+    df = search[search["reading"] == reading]
+    if df.empty:
+        raise ValueError(f"reading {reading!r} is not in search.csv: it has {list(dict.fromkeys(search['reading']))}")
+    kind = LIMITS[limit]
+    rows = in_scope(_stage2(df, (kind,) if kind in ("best", "long-best") else ()), scope)
+    rows = rows[rows["kind"] == kind]
+    if rows.empty:
+        raise ValueError(f"limit {limit!r} has no rows for scope {scope!r} in search.csv")
+    return rows
+
+
+def matched_per_seed(rows: pd.DataFrame, reference: pd.DataFrame, population: str) -> tuple[np.ndarray, int]:
+    """Each seed's weighted mean cost and weighted mean paired target-only cost of a curriculum's ``rows``
+    (columns seed, task, cost or source_steps and target_steps, baseline_cost), put on the population of
+    ``reference`` (a limit's stage-2 rows, `limit_rows`) as ``population`` says (a value of POPULATIONS): float64
+    (n_seeds, 2), seeds ascending, and the number of distinct tasks that entered.
+
+    'tasks': rows on the reference's tasks only, first averaged per (seed, task) so a task met twice in a seed
+    counts once, then weighted as `per_seed` weighs the reference's tasks (its pair's population over the pair's
+    tasks in the reference), over the tasks each seed has. 'pairs': rows on the reference's room pairs, averaged
+    per (seed, pair), then weighted by the pair's population (`POPULATION`), over the pairs each seed has."""
+    if population not in POPULATIONS:
+        raise ValueError(f"population {population!r} is unknown: choose from {list(POPULATIONS)}")
+    cost = rows["cost"] if "cost" in rows else rows["source_steps"] + rows["target_steps"]
+    frame = pd.DataFrame({"seed": rows["seed"].to_numpy(), "task": rows["task"].to_numpy(),
+                          "pair": pair_of(rows["task"]), "cost": cost.to_numpy(dtype=np.float64),
+                          "base": rows["baseline_cost"].to_numpy(dtype=np.float64)})
+    if population == "tasks":
+        frame = frame[frame["task"].isin(set(reference["task"]))]
+        sampled = reference.drop_duplicates("task")
+        unit, weight = "task", pd.Series((sampled["pair"].map(POPULATION)
+                                          / sampled.groupby("pair")["task"].transform("size")).to_numpy(),
+                                         index=sampled["task"].to_numpy())
+    else:
+        frame = frame[frame["pair"].isin(set(reference["pair"]))]
+        unit, weight = "pair", pd.Series(POPULATION)
+    if frame.empty:
+        raise ValueError(f"no row of the curriculum lies on the limit's {'tasks' if unit == 'task' else 'room pairs'}")
+    means = frame.groupby(["seed", unit], as_index=False)[["cost", "base"]].mean()
+    w = means[unit].map(weight).to_numpy(dtype=np.float64)
+    sums = pd.DataFrame({"seed": means["seed"], "w": w, "cost": w * means["cost"], "base": w * means["base"]})
+    sums = sums.groupby("seed")[["w", "cost", "base"]].sum()
+    return np.column_stack([sums["cost"] / sums["w"], sums["base"] / sums["w"]]), int(frame["task"].nunique())
+
+
+def share_interval(curriculum: np.ndarray, limit: np.ndarray, level: float = LEVEL,
+                   n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> Interval:
+    """The share of the attainable saving, (1 - r_c) / (1 - r_l) with r the `ratio_of_means` of per-seed (cost,
+    target-only cost) pairs of the curriculum (``curriculum``: float (n, 2)) and of the limit (``limit``: float
+    (m, 2)), and its percentile bootstrap interval: each resample draws the curriculum's seeds and the limit's
+    seeds apart (they are different seeds, measured apart), with two streams, so that even when n == m the two
+    draws are not the same indices. Resamples in which the limit saves nothing have no share and are left out
+    (fewer than 2.5% of them wherever the limit's own interval lies below 1); NaN bounds when either has a
+    single seed or no resample keeps a saving."""
+    curriculum, limit = np.asarray(curriculum, dtype=np.float64), np.asarray(limit, dtype=np.float64)
+    estimate = share_of_saving(ratio_of_means(curriculum), ratio_of_means(limit))
+    if len(curriculum) < 2 or len(limit) < 2:
+        return Interval(estimate, float("nan"), float("nan"))
+    c = curriculum[resample_seeds(len(curriculum), n_resamples, seed)].mean(axis=1)
+    m = limit[resample_seeds(len(limit), n_resamples, seed + 1)].mean(axis=1)
+    saving = 1.0 - m[:, 0] / m[:, 1]
+    kept = saving > 0
+    if not kept.any():
+        return Interval(estimate, float("nan"), float("nan"))
+    resampled = (1.0 - c[kept, 0] / c[kept, 1]) / saving[kept]
+    return Interval(estimate, *percentile_interval(resampled, level))
+
+
+def judge(rows: pd.DataFrame, search: pd.DataFrame, reading: str, scope: str, limit: str = YARDSTICK,
+          population: str | None = None) -> Judgement:
+    """A curriculum's share of the saving attainable under ``limit`` (a key of LIMITS; default the learned
+    teachers' YARDSTICK), on the limit's own population of targets.
+
+    ``rows``: the curriculum's measured rows (seed, task, cost or source_steps and target_steps, baseline_cost),
+    e.g. a run's last 500 episodes or zero-shot's frozen episodes (`curgen.analysis.selection` picks them);
+    ``search``: search.csv's rows (`load`); ``scope``: a key of SCOPES, the limit's targets (`scope_of` a run);
+    ``population``: a value of POPULATIONS, by default 'tasks' for the test pair and 'pairs' otherwise:
+
+    - on the test pair, the search measured its limits on a sample of the 625 test tasks, and a run measured on
+      test tasks (zero-shot's 625, extrapolation's test phase) holds those tasks too: restricting the run to
+      them compares the two on the very same targets, which removes the task-sampling difference between a
+      48-task and a 625-task mean (worth several points of share);
+    - over every task (or a relation), a run's targets are drawn from all 9900 (interpolation's last 500
+      episodes of a shuffle) and meet the search's 192 sampled tasks a few times per seed at most, too few to
+      restrict to; both the limit's weighted mean and the run's pair-weighted mean estimate the same quantity,
+      the mean over the scope's tasks with each room pair at its population share, so the run is reweighted to
+      exactly those pair shares (each seed's pair means, weighted by POPULATION), not left to its own draw.
+
+    The share's interval resamples the curriculum's seeds and the limit's stage-2 seeds apart (`share_interval`);
+    the task samples themselves are held fixed, as in every interval of the study. The status is 'no saving'
+    where the limit's ratio interval reaches 1 (the attainable saving's interval does not exclude 0), 'beyond'
+    where the curriculum's ratio is below the limit's, 'share' otherwise."""
+    if population is None:
+        population = "tasks" if scope == "test" else "pairs"
+    reference = limit_rows(search, reading, scope, limit)
+    mine, tasks = matched_per_seed(rows, reference, population)
+    theirs = per_seed(reference)
+    ratio, bound = bootstrap_means(mine), bootstrap_means(theirs)
+    share = share_interval(mine, theirs)
+    if not bound.high < 1:
+        status = "no saving"
+    elif ratio.estimate < bound.estimate and not np.isclose(ratio.estimate, bound.estimate, rtol=1e-9, atol=0.0):
+        status = "beyond"  # below the limit by more than float rounding (the limit's own rows are at it)
+    else:
+        status = "share"
+    return Judgement(status, share, ratio, bound, tasks, population)

@@ -13,7 +13,9 @@ report, the figures and the scripts call these rather than restate a rule.
     crossing          when a run's smoothed cost drops below target-only's for good
     crossing_limit    the episode a claim's crossing must come by, where it has one
     natural_by_relation   the natural curriculum on interpolation's targets, by room relation
-    sweep_parts       each curriculum at each goal reward of the sensitivity sweep
+    sweep_parts       each curriculum at each goal reward of the sensitivity sweep, as per-seed sums
+    sweep_sums        rows of the sensitivity schema summed per seed and room relation
+    sweep_ratio       the paired ratio with its interval over seeds, from those sums
 """
 
 from __future__ import annotations
@@ -57,6 +59,16 @@ def last_episodes(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
 def first_episodes(part: pd.DataFrame) -> pd.DataFrame:
     """The first LAST episodes of a run: what its last LAST are set against to see whether it improves."""
     return part[part["episode"] < part["episode"].min() + LAST]
+
+
+MAIN_RUNS = ("paper", "natural")
+"""Curricula of the paper's main runs (seeds 0..9) that the teachers study also runs on its own seeds."""
+
+
+def study_only(teachers: pd.DataFrame) -> pd.DataFrame:
+    """The rows of teachers.csv without its runs of MAIN_RUNS: what a table or figure beside the main runs adds
+    from the study, so that no curriculum's rows mix the main runs' seeds with the study's."""
+    return teachers[~teachers["teacher"].isin(MAIN_RUNS)]
 
 
 def on_seeds(rows: pd.DataFrame, of: pd.DataFrame) -> pd.DataFrame:
@@ -128,11 +140,39 @@ def natural_by_relation(natural: pd.DataFrame) -> Iterator[tuple[str, str, pd.Da
             yield reading, rel, part if rel == "all" else part[part["relation"] == rel]
 
 
+SWEEP_SUMS = ("episodes", "n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped",
+              "baseline_capped")
+"""What a row of the sensitivity schema (curgen.results) sums over its episodes: every number its readers take."""
+
+
+def sweep_sums(rows: pd.DataFrame) -> pd.DataFrame:
+    """Rows of the sensitivity schema summed per (seed, relation), both ascending: a frame with those two columns
+    and SWEEP_SUMS. A fixed curriculum's stored rows are such sums already; a learning teacher's rows, one per
+    episode, become them."""
+    return rows.groupby(["seed", "relation"])[list(SWEEP_SUMS)].sum().reset_index()
+
+
+def sweep_means(sums: pd.DataFrame) -> pd.DataFrame:
+    """Each seed's mean ``cost`` and mean paired ``baseline_cost`` from `sweep_sums` (a sum over its episodes over
+    their number): `per_seed_means` of the episodes they sum, to the last bit, since the sums are exact integers
+    and each mean one division."""
+    per_seed = sums.groupby("seed")[["cost", "baseline_cost", "episodes"]].sum()
+    return per_seed[["cost", "baseline_cost"]].div(per_seed["episodes"], axis=0)
+
+
+def sweep_ratio(sums: pd.DataFrame) -> Interval:
+    """`paired_ratio` of the episodes that `sweep_sums` ``sums``: mean cost over mean paired target-only cost, and
+    its percentile bootstrap interval resampling seeds."""
+    return ratio_interval(sweep_means(sums).to_numpy())
+
+
 def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:
-    """(teacher, goal reward, rows) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
-    a fixed curriculum's rows on every task of the sweep, a learning teacher's last LAST episodes of its run."""
+    """(teacher, goal reward, sums) of each curriculum at each R of sensitivity.csv, in CSV order, R ascending:
+    `sweep_sums` of a fixed curriculum's rows (every task of the sweep), of a learning teacher's last LAST episodes
+    of its run."""
     for reward in sorted(df["goal_reward"].unique()):
         at = df[df["goal_reward"] == reward]
         for teacher in dict.fromkeys(at["teacher"]):
             part = at[at["teacher"] == teacher]
-            yield teacher, reward, last_episodes(part, "interpolation") if (part["phase"] == "online").all() else part
+            learning = (part["phase"] == "online").all()
+            yield teacher, reward, sweep_sums(last_episodes(part, "interpolation") if learning else part)

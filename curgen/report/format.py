@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from curgen.analysis.limits import Judgement
 from curgen.analysis.stats import Crossing, Interval
 
 
@@ -36,3 +37,18 @@ def curricula_text(shares: pd.Series) -> str:
     """Curricula and their shares (a Series, curriculum -> share in [0, 1], in the order to list them) as
     '`S(TL>TR) D T` (40%); `T` (20%)'."""
     return "; ".join(f"`{c}` ({v:.0%})" for c, v in shares.items())
+
+
+def share_text(judgement: Judgement) -> str:
+    """A curriculum's share of the attainable saving (`curgen.analysis.limits.judge`) as a cell: '62% [55%, 70%]'
+    (the estimate alone with one seed); where the curriculum is cheaper than the limit, 'beyond' and the two
+    ratios, 'beyond: 0.601 vs limit 0.614' (a share above 100% would only say the limit is not one); where the
+    limit's interval reaches 1, 'no saving' (there is nothing to share)."""
+    if judgement.status == "no saving":
+        return "no saving"
+    if judgement.status == "beyond":
+        return f"beyond: {judgement.ratio.estimate:.3f} vs limit {judgement.limit.estimate:.3f}"
+    estimate, low, high = judgement.share
+    if np.isnan(low):
+        return f"{estimate:.0%}"
+    return f"{estimate:.0%} [{low:.0%}, {high:.0%}]"

@@ -20,17 +20,16 @@ from curgen.analysis.selection import (
     last_episodes,
     measured,
     natural_by_relation,
-    on_seeds,
     paired_ratio,
     per_seed_means,
     shorter_run,
     sweep_parts,
+    sweep_ratio,
 )
 from curgen.analysis.stats import Interval, bootstrap_ci, verdict
-from curgen.config import StudentConfig
-from curgen.report.format import ci, crossing_text, curricula_text, estimate_ci
+from curgen.report.format import ci, crossing_text, curricula_text, estimate_ci, share_text
 from curgen.results import csv_path, load
-from curgen.teachers import REGISTRY
+from curgen.teachers import HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
 
 
@@ -81,7 +80,7 @@ def claims_table(results: Path) -> str:
             held = verdict(r, c.episode, crossing_limit(experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
                          f"{crossing_text(c)} | {ci(r, digits=3)} | {held} | "
-                         f"{_share(results, reading, experiment, r)} |")
+                         f"{_share(results, reading, experiment, last_episodes(part, experiment))} |")
     return "\n".join(lines)
 
 
@@ -110,29 +109,34 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
-_LIMITS: dict[tuple[str, float], dict[tuple[str, str], Interval]] = {}
+_SEARCH: dict[tuple[str, float], pd.DataFrame | None] = {}
 
 
-def _cached_limits(results: Path) -> dict[tuple[str, str], Interval]:
-    """`limits.rooms_only_limits` of results' search study; empty when results holds none."""
-    # Every teacher table asks for the same limits, and computing them bootstraps every search ratio: once per
-    # version of the search CSV.
+def _search_rows(results: Path) -> pd.DataFrame | None:
+    """results' search.csv (`limits.load`), None when results holds none; read once per version of the file."""
     path = csv_path(results, "search")
     key = (str(Path(results).resolve()), path.stat().st_mtime if path.exists() else 0.0)
-    if key not in _LIMITS:
-        _LIMITS[key] = limits.rooms_only_limits(limits.load(results)) if path.exists() else {}
-    return _LIMITS[key]
+    if key not in _SEARCH:
+        _SEARCH[key] = limits.load(results) if path.exists() else None
+    return _SEARCH[key]
 
 
-def _share(results: Path, reading: str, experiment: str, ratio: Interval) -> str:
-    """The share of the attainable saving of a curriculum whose cost over target-only is ``ratio`` on
-    ``experiment``'s targets: (1 - ratio) / (1 - rooms-only limit of `limits.scope_of` the run). '-' without a
-    limit, or when the limit's interval reaches 1: where no saving is shown to be attainable there is none to
-    share."""
-    found = _cached_limits(results).get((reading, limits.scope_of(experiment)))
-    if found is None or not found.high < 1:
+def _yardstick(results: Path) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> the learned teachers' yardstick (`limits.YARDSTICK`) with its interval; empty without
+    a search study."""
+    search = _search_rows(results)
+    return {} if search is None else limits.limit_intervals(search)
+
+
+def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> str:
+    """The share of the attainable saving of a curriculum measured by ``rows`` (its last 500 episodes, or its
+    frozen episodes) on ``experiment``'s targets, against the yardstick of `limits.scope_of` the run, on the
+    limit's own population of targets (`limits.judge`, `format.share_text`); '-' without a search study of the
+    reading."""
+    search = _search_rows(results)
+    if search is None or reading not in set(search["reading"]):
         return "-"
-    return f"{limits.share_of_saving(ratio.estimate, found.estimate):.0%}"
+    return share_text(limits.judge(rows, search, reading, limits.scope_of(experiment)))
 
 
 def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
@@ -142,7 +146,7 @@ def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, 
     last = last_episodes(part, experiment)
     r = paired_ratio(last)
     return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {crossing_text(c)} | "
-            f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, r)} |")
+            f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, last)} |")
 
 
 def ablation_table(results: Path) -> str:
@@ -167,7 +171,6 @@ def baselines_table(results: Path) -> str:
     frames = [load(results, e) for e in ("interpolation", "extrapolation", "natural", "random")]
     ablation = load(results, "ablation")
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
-    frames += _optional(results, "teachers")
     df = pd.concat(frames, ignore_index=True)
     lines = ["| experiment | reading | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only, "
              "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
@@ -210,7 +213,7 @@ def long_run_table(results: Path) -> str:
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
                          f"{part['seed'].nunique()} | {crossing_text(c)} | {ci(r, digits=3)} | "
                          f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, crossing_limit('interpolation'))} | "
-                         f"{_share(results, reading, 'long-run', r)} |")
+                         f"{_share(results, reading, 'long-run', last)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
                  f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")
@@ -222,16 +225,14 @@ def sensitivity_table(results: Path) -> str:
     every task of the sweep, the best teacher variant over the last 500 episodes of interpolation; and the
     episodes in which the student hit its step cap, whose costs are lower bounds."""
     df = load(results, "sensitivity")
-    # A capped target-only run stops at exactly max_steps (the CSV has no flag for the paired baseline).
-    cap = StudentConfig().max_steps
     lines = ["| R | curriculum | seeds | target-only steps, mean | curriculum / target-only: all tasks [95% CI] | "
              "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for teacher, reward, part in sweep_parts(df):
-        cells = [f"{part['baseline_cost'].mean():,.0f}", ci(paired_ratio(part), digits=3)]
-        cells += [f"{paired_ratio(part[part['relation'] == rel]).estimate:.3f}" for rel in RELATIONS]
-        cells.append(f"{int(part['capped'].sum())}, {int((part['baseline_cost'] >= cap).sum())}")
-        lines.append(f"| {reward:g} | {teacher} | {part['seed'].nunique()} | {' | '.join(cells)} |")
+    for teacher, reward, sums in sweep_parts(df):
+        cells = [f"{sums['baseline_cost'].sum() / sums['episodes'].sum():,.0f}", ci(sweep_ratio(sums), digits=3)]
+        cells += [f"{sweep_ratio(sums[sums['relation'] == rel]).estimate:.3f}" for rel in RELATIONS]
+        cells.append(f"{int(sums['capped'].sum())}, {int(sums['baseline_capped'].sum())}")
+        lines.append(f"| {reward:g} | {teacher} | {sums['seed'].nunique()} | {' | '.join(cells)} |")
     return "\n".join(lines)
 
 
@@ -252,10 +253,10 @@ def composition_table(results: Path) -> str:
 
 
 def zero_shot_table(results: Path) -> str:
-    """Frozen teachers, random and natural curricula on the test tasks, against target-only on the same tasks
-    and paired student seeds, with the verdict of "the curriculum is cheaper than target-only" (`verdict`)."""
-    df = measured(pd.concat([load(results, "zero-shot"), *_optional(results, "teachers")], ignore_index=True),
-                  "zero-shot")
+    """The paper's frozen teachers, random and natural curricula on the test tasks (zero-shot.csv, the main runs'
+    seeds), against target-only on the same tasks and paired student seeds, with the verdict of "the curriculum
+    is cheaper than target-only" (`verdict`). The teachers study's frozen teachers are in `teachers_table`."""
+    df = measured(load(results, "zero-shot"), "zero-shot")
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
              "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -266,27 +267,28 @@ def zero_shot_table(results: Path) -> str:
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
                          f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} | "
                          f"{verdict(paired_ratio(part), None, None)} | "
-                         f"{_share(results, reading, 'zero-shot', paired_ratio(part))} |")
+                         f"{_share(results, reading, 'zero-shot', part)} |")
     return "\n".join(lines)
 
 
 def shares_table(results: Path) -> str:
     """The summary of the search study's limits: per reading, what the paper's teacher and the natural
-    curriculum cost against target-only on the paper's two runs, and what share of the attainable saving (the
-    rooms-only limit of their targets) that is."""
+    curriculum cost against target-only on the paper's two runs, the yardstick at the CMDP's cap for their
+    targets, and the share of its saving they attain, on its population of targets (`_share`)."""
     frames = [load(results, e) for e in ("interpolation", "extrapolation")]
     natural = load(results, "natural")
     lines = ["| reading | curriculum | run | curriculum / target-only, last 500 episodes [95% CI] | "
-             "rooms-only limit [95% CI] | share of attainable saving |", "|---|---|---|---|---|---|"]
+             "rooms-level limit at the cap [95% CI] | share of attainable saving [95% CI] |",
+             "|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(frames[0]["reading"]):
         for name, rows in (("paper", pd.concat(frames)), ("natural", natural)):
             for experiment in ("interpolation", "extrapolation"):
                 part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
-                r = paired_ratio(last_episodes(part, experiment))
-                limit = _cached_limits(results).get((reading, limits.scope_of(experiment)))
+                last = last_episodes(part, experiment)
+                limit = _yardstick(results).get((reading, limits.scope_of(experiment)))
                 shown = "-" if limit is None else ci(limit, digits=3)
-                lines.append(f"| {reading} | {name} | {experiment} | {ci(r, digits=3)} | {shown} | "
-                             f"{_share(results, reading, experiment, r)} |")
+                lines.append(f"| {reading} | {name} | {experiment} | {ci(paired_ratio(last), digits=3)} | {shown} | "
+                             f"{_share(results, reading, experiment, last)} |")
     return "\n".join(lines)
 
 
@@ -308,24 +310,24 @@ def goal_met(reading: str, run: str, ratio: Interval, cross: int | None) -> str:
     return "met" if ratio.estimate <= highest and crossed else "not met"
 
 
-def _teacher_runs(results: Path) -> pd.DataFrame:
-    """The rows of every learned teacher and of the natural curriculum on the three tests: teachers.csv, and the
-    paper's teacher and natural curriculum from the main runs on the same seeds."""
-    new = load(results, "teachers")
-    frames = [new]
-    for experiment in ("interpolation", "extrapolation", "natural", "zero-shot"):
-        rows = load(results, experiment)
-        frames.append(on_seeds(rows[rows["teacher"].isin(["paper", "natural"])], new))
-    return pd.concat(frames, ignore_index=True)
+def handed_text(teacher: str) -> str:
+    """What a teacher is handed beyond the CMDP's observation and the layout (`curgen.teachers.HANDED`), as a
+    cell: 'nothing', or its priors joined by ' + '; '?' for a teacher loaded from a file of its own."""
+    if teacher not in HANDED:
+        return "?"
+    return " + ".join(HANDED[teacher]) or "nothing"
 
 
 def teachers_table(results: Path) -> str:
-    """Every teacher from the literature beside the paper's teacher and the natural curriculum, per reading and
-    test: crossing, ratio to target-only (last 500 episodes; extrapolation: of the test phase; zero-shot: every
-    unseen test task, frozen), verdict, share of the attainable saving, and whether its mark (`GOALS`) is met."""
-    df = _teacher_runs(results)
-    lines = ["| reading | test | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only [95% CI] | "
-             "verdict | share of attainable saving | mark |", "|---|---|---|---|---|---|---|---|---|"]
+    """The teachers study (teachers.csv alone: every learned teacher in each of its forms, the paper's teacher and
+    its tuned variant, and the natural curriculum, on the study's own seeds), per reading and test: what each is
+    handed, crossing, ratio to target-only (last 500 episodes; extrapolation: of the test phase; zero-shot: every
+    unseen test task, frozen), verdict, share of the attainable saving at the CMDP's cap on the limit's targets
+    (`_share`), and whether its mark (`GOALS`) is met."""
+    df = load(results, "teachers")
+    lines = ["| reading | test | curriculum | handed | seeds | crossing episode [95% CI] | "
+             "curriculum / target-only [95% CI] | verdict | share of attainable saving [95% CI] | mark |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         for run in ("interpolation", "extrapolation", "zero-shot"):
             at = df[(df["reading"] == reading) & (df["experiment"] == run)]
@@ -337,9 +339,9 @@ def teachers_table(results: Path) -> str:
                     c, rows = crossing(measured(part, run)), last_episodes(part, run)
                 r = paired_ratio(rows)
                 cross = None if c is None else c.episode
-                lines.append(f"| {reading} | {run} | {teacher} | {part['seed'].nunique()} | "
+                lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
                              f"{'-' if c is None else crossing_text(c)} | {ci(r, digits=3)} | "
-                             f"{verdict(r, cross, crossing_limit(run))} | {_share(results, reading, run, r)} | "
+                             f"{verdict(r, cross, crossing_limit(run))} | {_share(results, reading, run, rows)} | "
                              f"{goal_met(reading, run, r, cross)} |")
     return "\n".join(lines)
 
@@ -369,15 +371,17 @@ def runs_table(results: Path) -> str:
 
 def search_table(results: Path) -> str:
     """Per reading and scope, target-only steps and each stage-2 ratio to target-only with its 95% CI: natural,
-    rooms-only best (one curriculum per room pair), the stage-1 winner, the per-task best (cross-fitted among the
-    stage-1 top k), the stage-1 winner's own stage-1 estimate (biased low: the winner's curse), and on the test
-    pair the curriculum transferred from the other diagonal pairs by symmetry. Then the most frequent best
-    curricula (`search_curricula_table`)."""
+    rooms-only best (one curriculum per room pair, at most 3 sources), rooms-level best at the cap (at most 5),
+    the stage-1 winner, the per-task best (cross-fitted among the stage-1 top k), the stage-1 winner's own stage-1
+    estimate (biased low: the winner's curse), and on the test pair the curriculum transferred from the other
+    diagonal pairs by symmetry. Then the most frequent best curricula (`search_curricula_table`) and the
+    rooms-level curricula at the cap (`search_cap_table`)."""
     df = limits.load(results)
     table = limits.ratios(df).set_index(["reading", "scope", "kind"])
     lines = ["| reading | targets | tasks | target-only steps [95% CI] | natural / target-only | rooms-only best / "
-             "target-only | stage-1 winner / target-only | per-task best / target-only | stage-1 winner, stage-1 "
-             "estimate | transferred by symmetry / target-only |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "target-only | rooms-level best, at most 5 sources / target-only | stage-1 winner / target-only | "
+             "per-task best / target-only | stage-1 winner, stage-1 estimate | transferred by symmetry / "
+             "target-only |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for reading in dict.fromkeys(df["reading"]):
         stage1 = df[(df["reading"] == reading) & (df["stage"] == "stage1")]
         for scope, label in limits.SCOPES.items():
@@ -386,9 +390,10 @@ def search_table(results: Path) -> str:
                 return estimate_ci(table.loc[key, ["ratio", "low", "high"]], digits) if key in table.index else "-"
             winner = limits.stage1_ratio(limits.in_scope(stage1[stage1["kind"] == "top-1"], scope))
             lines.append(f"| {reading} | {label} | {table.loc[(reading, scope, 'target-only'), 'tasks']} | "
-                         f"{cell('target-only', 0)} | {cell('natural')} | {cell('rooms-only')} | {cell('top-1')} | "
-                         f"{cell('best')} | {winner:.3f} | {cell('transfer')} |")
-    return "\n".join(lines) + "\n\n" + search_curricula_table(df)
+                         f"{cell('target-only', 0)} | {cell('natural')} | {cell('rooms-only')} | "
+                         f"{cell('rooms-cap')} | {cell('top-1')} | {cell('best')} | {winner:.3f} | "
+                         f"{cell('transfer')} |")
+    return "\n".join(lines) + "\n\n" + search_curricula_table(df) + "\n\n" + search_cap_table(df)
 
 
 def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
@@ -409,11 +414,32 @@ def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
     return "\n".join(lines)
 
 
+def search_cap_table(df: pd.DataFrame) -> str:
+    """Per reading and relation of search.csv's rows ``df``: the rooms-level curriculum at the cap of each room
+    pair, and its stage-1 cost over the rooms-only curriculum's (the pair's sampled tasks, the stage-1 seeds; 1
+    where the cap's pick is the rooms-only curriculum)."""
+    lines = ["| reading | relation | rooms-level curriculum at the cap of each room pair (stage-1 cost / "
+             "rooms-only's) |", "|---|---|---|"]
+    for reading in dict.fromkeys(df["reading"]):
+        pairs = df[(df["reading"] == reading) & (df["stage"] == "stage1-pair")]
+        cap = pairs[pairs["kind"] == "rooms-cap"].set_index("pair")
+        short = pairs[pairs["kind"] == "pair"].sort_values("cost", kind="stable").drop_duplicates("pair")
+        short = short.set_index("pair")["cost"]
+        for relation in RELATIONS:
+            at = cap[cap["relation"] == relation]
+            lines.append(f"| {reading} | {relation} | "
+                         + "; ".join(f"{p}: `{c}` ({cost / short[p]:.3f})"
+                                     for p, c, cost in zip(at.index, at["curriculum"], at["cost"], strict=True))
+                         + " |")
+    return "\n".join(lines)
+
+
 def long_table(results: Path) -> str:
     """Do 4 or 5 sources beat 3? On the beam search's tasks, stage 2: the stage-1 winner of at most 3 sources, the
-    beam's best 4- and 5-source curricula, and the best of these three per task (cross-fitted, as the per-task
-    best), each over target-only and then over the stage-1 winner (paired on the same seeds; below 1: cheaper than
-    the best of at most 3 sources), 95% CIs over seeds."""
+    beam's best 4- and 5-source curricula, and the per-task best at the cap (cross-fitted among the stage-1 top k
+    and the beam's longer curricula: `limits.cap_kinds`, the per-task-cap limit), each over target-only and then
+    over the stage-1 winner (paired on the same seeds; below 1: cheaper than the best of at most 3 sources), 95%
+    CIs over seeds."""
     df = limits.load(results)
     lines = None
     for reading in dict.fromkeys(df["reading"]):
@@ -423,13 +449,14 @@ def long_table(results: Path) -> str:
             continue
         short, kinds = min(lengths) - 1, ["top-1", *(f"long-{n}" for n in lengths)]
         names = [f"at most {short} sources", *(f"{n} sources" for n in lengths),
-                 f"best of these, at most {max(lengths)}"]
+                 f"per-task best, at most {max(lengths)}"]
         if lines is None:
             lines = ["| reading | targets | tasks | " + " | ".join(f"{n} / target-only" for n in names) + " | "
                      + " | ".join(f"{n} / at most {short}" for n in names[1:]) + " |",
                      "|---" * (2 * len(names) + 2) + "|"]
         stage2 = stage2[stage2["task"].isin(limits.beam_tasks(stage2))]
-        stage2 = pd.concat([stage2, limits.cross_fitted_best(stage2, kinds, "long-best")], ignore_index=True)
+        stage2 = pd.concat([stage2, limits.cross_fitted_best(stage2, limits.cap_kinds(stage2), "long-best")],
+                           ignore_index=True)
         for scope, label in limits.SCOPES.items():
             part = limits.in_scope(stage2, scope)
             winner = part[part["kind"] == "top-1"]

@@ -18,7 +18,7 @@ import pandas as pd
 from curgen import teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
-from curgen.results import schema_name
+from curgen.results import SCHEMAS, conform, schema_name
 from curgen.seeding import student_seed, task_rng
 from curgen.studies import search
 from curgen.teachers.base import CurriculumPolicy
@@ -110,13 +110,15 @@ def interpolation_tasks(config: RunConfig, seed: int) -> np.ndarray:
     return task_sequence(np.arange(len(gw.TASKS)), config.interpolation_episodes, task_rng(seed))
 
 
-def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str | None = None) -> pd.DataFrame:
+def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str | None = None,
+                      baseline_costs: np.ndarray | None = None) -> pd.DataFrame:
     """Interpolation (Figure 1(b)): one new target per CMDP episode, a fresh ``teacher`` (a name in
-    `curgen.teachers.REGISTRY`; default ``config.policy``, the paper's DQN) learning online throughout."""
+    `curgen.teachers.REGISTRY`; default ``config.policy``, the paper's DQN) learning online throughout.
+    ``baseline_costs``: the paired target-only costs if already computed (`baseline_costs`)."""
     name = teachers.resolve(teacher or config.policy)
     n = config.interpolation_episodes
     return run_curricula("interpolation", config, reading, seed, interpolation_tasks(config, seed), ["online"] * n,
-                         teachers.make(name, config, n, seed))
+                         teachers.make(name, config, n, seed), baseline_costs=baseline_costs)
 
 
 def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -128,15 +130,16 @@ def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.nd
             task_sequence(test, config.extrapolation_test_episodes, rng))
 
 
-def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str | None = None) -> pd.DataFrame:
+def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str | None = None,
+                      baseline_costs: np.ndarray | None = None) -> pd.DataFrame:
     """Extrapolation (Figure 1(c)): train-set targets for the first episodes, then test-set targets (start in
-    the top-left room, goal in the bottom-right room); the teacher keeps learning. ``teacher``: as for
-    `run_interpolation`."""
+    the top-left room, goal in the bottom-right room); the teacher keeps learning. ``teacher``, ``baseline_costs``:
+    as for `run_interpolation`."""
     name = teachers.resolve(teacher or config.policy)
     train, test = extrapolation_tasks(config, seed)
     return run_curricula("extrapolation", config, reading, seed, np.concatenate([train, test]),
                          ["train"] * len(train) + ["test"] * len(test),
-                         teachers.make(name, config, len(train) + len(test), seed))
+                         teachers.make(name, config, len(train) + len(test), seed), baseline_costs=baseline_costs)
 
 
 ABLATION = ("mask-forced", "time-aware", "mask-forced+time-aware", "slow-exploration", "learning-starts-1000",
@@ -171,21 +174,58 @@ def run_long(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 
 def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """One point of the reward-sensitivity sweep: ``reading`` is a `RunConfig.sweep_readings` name (goal reward
-    R). The natural and random curricula run every baseline task in id order (phase 'sweep'; episode i trains
-    the i-th of them, which at the default stride of 1 is task i, so that its paired target-only cost is the
-    baseline experiment's at the same R); at the ``sensitivity_teacher_rewards``, LONG_RUN_TEACHER also runs
-    interpolation, as in the ablation."""
+    R). The natural and random curricula run every baseline task in id order (episode i trains the i-th of them,
+    which at the default stride of 1 is task i, so that its paired target-only cost is the baseline experiment's
+    at the same R); at the ``sensitivity_teacher_rewards``, LONG_RUN_TEACHER also runs interpolation, as in the
+    ablation. Rows of the sensitivity schema (`sensitivity_rows`)."""
     tasks = baseline_tasks(config)
     phases = ["sweep"] * len(tasks)
     natural = run_curricula("sensitivity", config, reading, seed, tasks, phases,
                             teachers.make("natural", config, len(tasks), seed))
     # Same tasks, same seeds: the paired target-only costs are natural's, so compute them once.
-    frames = [natural, run_curricula("sensitivity", config, reading, seed, tasks, phases,
-                                     teachers.make("random", config, len(tasks), seed),
-                                     baseline_costs=natural["baseline_cost"].to_numpy())]
-    if sweep_runs_teacher(config, reading):
-        frames.append(run_interpolation(config, reading, seed, teacher=LONG_RUN_TEACHER))
-    return pd.concat(frames, ignore_index=True)
+    random = run_curricula("sensitivity", config, reading, seed, tasks, phases,
+                           teachers.make("random", config, len(tasks), seed),
+                           baseline_costs=natural["baseline_cost"].to_numpy())
+    teacher = (run_interpolation(config, reading, seed, teacher=LONG_RUN_TEACHER)
+               if sweep_runs_teacher(config, reading) else None)
+    return sensitivity_rows([natural, random], teacher, sweep_relations(config),
+                            config.student_for(reading).max_steps)
+
+
+SWEEP_SUMMED = ("n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped")
+"""Columns of curriculum rows that a row of the sensitivity schema sums over its episodes."""
+
+
+def sensitivity_rows(fixed: list[pd.DataFrame], teacher: pd.DataFrame | None, relations: tuple[str, ...],
+                     max_steps: int) -> pd.DataFrame:
+    """One sweep unit's rows of the sensitivity schema (curgen.results) from its curriculum rows: each frame of
+    ``fixed`` (one curriculum's episodes on the sweep's tasks) summed per room relation of ``relations``, in that
+    order, then the ``teacher``'s rows, if any, one per episode. A paired target-only run counts as capped when its
+    cost reached ``max_steps`` (where a capped student stops; the curriculum rows have no flag for it)."""
+    rows = []
+    for episodes in fixed:
+        first = episodes.iloc[0]
+        baseline_capped = episodes["baseline_cost"] >= max_steps
+        for relation in relations:
+            part = (episodes["relation"] == relation).to_numpy()
+            rows.append({**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
+                         "relation": relation, "episodes": int(part.sum()), "episode": -1, "task": -1,
+                         "curriculum": "", **{c: int(episodes.loc[part, c].sum()) for c in SWEEP_SUMMED},
+                         "baseline_capped": int(baseline_capped[part].sum()),
+                         "epsilon": float(episodes.loc[part, "epsilon"].mean())})
+    frames = [pd.DataFrame(rows)] if rows else []
+    if teacher is not None:
+        frames.append(teacher.assign(episodes=1, capped=teacher["capped"].astype(np.int64),
+                                     baseline_capped=(teacher["baseline_cost"] >= max_steps).astype(np.int64)))
+    return conform(pd.concat(frames, ignore_index=True), SCHEMAS["sensitivity"])
+
+
+def sweep_relations(config: RunConfig) -> tuple[str, ...]:
+    """The room relations of the sweep's tasks (`baseline_tasks`), in gridworld.RELATIONS order: a fixed
+    curriculum has one row per relation at each sweep point."""
+    pairs = np.unique(gw.ROOM_OF[gw.TASKS[baseline_tasks(config)]], axis=0)
+    present = {gw.pair_relation((int(start), int(goal))) for start, goal in pairs}
+    return tuple(relation for relation in gw.RELATIONS if relation in present)
 
 
 def sweep_runs_teacher(config: RunConfig, reading: str) -> bool:
@@ -204,18 +244,22 @@ def zero_shot_tasks(config: RunConfig) -> np.ndarray:
     return gw.split()[1][: config.zero_shot_tasks]
 
 
-def run_frozen(config: RunConfig, reading: str, seed: int, teacher: str) -> pd.DataFrame:
+def run_frozen(config: RunConfig, reading: str, seed: int, teacher: str,
+               baseline_costs: tuple[np.ndarray, np.ndarray] | None = None) -> pd.DataFrame:
     """A fresh ``teacher`` trained on the train phase of extrapolation (its targets and seeds, phase 'train'),
     then frozen (``learning`` False, no exploration) building one curriculum for each zero-shot test task
-    (phase 'zero-shot'); experiment 'zero-shot'."""
+    (phase 'zero-shot'); experiment 'zero-shot'. ``baseline_costs``: the paired target-only costs of the two
+    phases if already computed."""
     train, _ = extrapolation_tasks(config, seed)
     planned = config.extrapolation_train_episodes + config.extrapolation_test_episodes
     test = zero_shot_tasks(config)
+    train_costs, test_costs = baseline_costs if baseline_costs is not None else (None, None)
     policy = teachers.make(teachers.resolve(teacher), config, planned, seed)
-    frames = [run_curricula("zero-shot", config, reading, seed, train, ["train"] * len(train), policy)]
+    frames = [run_curricula("zero-shot", config, reading, seed, train, ["train"] * len(train), policy,
+                            baseline_costs=train_costs)]
     policy.learning = False
     frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test), policy,
-                                explore=False))
+                                explore=False, baseline_costs=test_costs))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -233,18 +277,46 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 
 
 NEW_TEACHERS: tuple[str, ...] = ("tscl", "curriculum-bandit", "retrieval", "dqn-mc")
-"""The teachers from the literature beyond the paper's (names in `curgen.teachers.REGISTRY`), run by
-`run_teachers`."""
+"""The teachers from the literature beyond the paper's (plain names in `curgen.teachers.FORMS`)."""
+STUDY_TEACHERS: tuple[str, ...] = ("paper", "paper-tuned", *(form for name in NEW_TEACHERS
+                                                            for form in teachers.FORMS[name]))
+"""The learned teachers of `run_teachers`: the paper's DQN, its variant tuned like the others, and every form of
+each teacher from the literature, blind first (labels in `curgen.teachers.HANDED`). The two DQNs come first:
+side by side (`curgen.teachers.lockstep`) the seeds then reach their gradient steps together."""
+TEACHERS_FIRST_SEED = 10
+"""The teachers study's first seed. Seeds 0..9 are the paper's runs', on which the literature teachers were
+once compared while their settings were still open; no run any tuning decision saw used a seed from 10 on
+(tuning runs use 100 and above), so the study reports seeds 10 onwards, the paper's teacher and the natural
+curriculum included."""
+
+
+def baseline_costs(config: RunConfig, reading: str, seed: int, tasks: np.ndarray) -> np.ndarray:
+    """The paired target-only cost of each episode of a run on ``tasks`` (int64 (len(tasks),)): what
+    `run_curricula` computes for each of them, once for all the curricula run on the same targets."""
+    student_config = config.student_for(reading)
+    return np.array([target_only(student_config, int(task), seed, episode).steps
+                     for episode, task in enumerate(tasks)], dtype=np.int64)
 
 
 def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
-    """Every teacher of NEW_TEACHERS on the paper's three tests, each with a fresh teacher on the targets and
-    paired student seeds of every other curriculum: interpolation, extrapolation (learning on the test tasks,
-    as Figure 1(c)) and zero-shot (frozen after the train phase, `run_frozen`); ``experiment`` says which."""
+    """Every teacher of STUDY_TEACHERS on the paper's three tests, each a fresh teacher on the targets and paired
+    student seeds of every other curriculum: interpolation, extrapolation (learning on the test tasks, as Figure
+    1(c)) and zero-shot (frozen after the train phase, `run_frozen`); then the natural curriculum on the same
+    targets (``experiment`` says which run's). The paired target-only costs are computed once per run's targets."""
+    train, test = extrapolation_tasks(config, seed)
+    interpolation = baseline_costs(config, reading, seed, interpolation_tasks(config, seed))
+    extrapolation = baseline_costs(config, reading, seed, np.concatenate([train, test]))
+    frozen_test = baseline_costs(config, reading, seed, zero_shot_tasks(config))
+    frozen = (extrapolation[: len(train)], frozen_test)
     frames = []
-    for name in NEW_TEACHERS:
-        frames += [run_interpolation(config, reading, seed, name), run_extrapolation(config, reading, seed, name),
-                   run_frozen(config, reading, seed, name)]
+    for name in (*STUDY_TEACHERS, "natural"):
+        frames += [run_interpolation(config, reading, seed, name, interpolation),
+                   run_extrapolation(config, reading, seed, name, extrapolation)]
+        if name != "natural":
+            frames.append(run_frozen(config, reading, seed, name, frozen))
+    tasks = zero_shot_tasks(config)
+    frames.append(run_curricula("zero-shot", config, reading, seed, tasks, ["zero-shot"] * len(tasks),
+                                teachers.make("natural", config, len(tasks), seed), baseline_costs=frozen_test))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -301,6 +373,8 @@ class Experiment:
     seeds_field: str | None = "seeds"
     """The RunConfig field giving its seed count (capped by ``seeds``); None: one unit per reading, seed 0 (the
     experiment derives its own seeds)."""
+    first_seed: int = 0
+    """Its first seed: it runs first_seed, first_seed + 1, ..."""
     sweep: bool = False
     """Runs every goal reward of the sensitivity sweep as its readings, instead of the config's readings."""
     torch: bool = False
@@ -315,8 +389,10 @@ class Experiment:
         return schema_name(self.name)
 
     def seeds(self, config: RunConfig) -> range:
-        """The seeds it runs: 0..n-1, n its seeds_field's value, at most ``config.seeds``."""
-        return range(1) if self.seeds_field is None else range(min(getattr(config, self.seeds_field), config.seeds))
+        """The seeds it runs: first_seed .. first_seed + n - 1, n its seeds_field's value, at most ``config.seeds``."""
+        if self.seeds_field is None:
+            return range(1)
+        return range(self.first_seed, self.first_seed + min(getattr(config, self.seeds_field), config.seeds))
 
     def readings(self, config: RunConfig) -> tuple[str, ...]:
         """The readings it runs."""
@@ -344,11 +420,11 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                seeds_field="ablation_seeds", torch=True, lockstep=True),
     Experiment("sensitivity", run_sensitivity,
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
-               lambda c, r: 2 * _n_baseline_tasks(c) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
+               lambda c, r: 2 * len(sweep_relations(c)) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True),
-    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *(teachers.SETTINGS[t] for t in NEW_TEACHERS)),
-               lambda c, r: len(NEW_TEACHERS) * (_both_runs(c) + _frozen_rows(c)),
-               seeds_field="teachers_seeds", torch=True),
+    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *dict.fromkeys(teachers.SETTINGS.values())),
+               lambda c, r: len(STUDY_TEACHERS) * (_both_runs(c) + _frozen_rows(c)) + _both_runs(c) + c.zero_shot_tasks,
+               seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows,
                seeds_field=None),
 )}

@@ -11,6 +11,14 @@ your own teacher").
 
 The DQN variants are factories over `TeacherConfig` overrides, so one class serves the paper's teacher and every
 ablation variant; torch is imported only when a DQN is built, so the fixed curricula never load it.
+
+What a teacher may know (the information protocol). Every teacher may use the CMDP's observation (the student's
+Q-table, the target's coordinates), its info and reward, and the layout's static facts (which room a cell lies
+in, the room pairs, what each source task is, Manhattan distances between cells). What it is handed beyond
+that is ``HANDED[name]``. A teacher from the literature comes in forms (``FORMS``): its plain name is its blind
+form, handed nothing more; a form handed a prior carries it in its label ("tscl+symmetry+model"), its module's
+``make`` called with that prior's keyword set (``symmetry=True``, ``model=True``). tests/test_protocol.py runs
+every blind form with the priors replaced by objects that fail when used.
 """
 
 from __future__ import annotations
@@ -63,14 +71,21 @@ def uniform(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPo
     return RandomCurriculum(curriculum_seed(seed))
 
 
-def lazy(module: str) -> Factory:
+def lazy(module: str, **priors: bool) -> Factory:
     """The ``make`` factory of a teacher module, imported when a teacher is first built (so the registry loads
-    no teacher's dependencies, torch for one, until they are used)."""
+    no teacher's dependencies, torch for one, until they are used), called with the keyword arguments
+    ``priors``: what the form is handed (``symmetry=True``, ``model=True``; none for the blind form)."""
 
     def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
-        return importlib.import_module(module).make(config, planned_episodes, seed)
+        return importlib.import_module(module).make(config, planned_episodes, seed, **priors)
 
     return factory
+
+
+PAPER_TUNED: dict[str, object] = {"mask_forced": True}
+"""The `TeacherConfig` overrides of ``paper-tuned``: the paper's DQN given the tuning budget of the other teachers
+on tuning seeds (10 settings on seeds 100..104, scripts/teachers-tuning.md, "The paper's DQN"), the setting that
+won there. The paper's teacher itself keeps the paper's values."""
 
 
 REGISTRY: dict[str, Factory] = {
@@ -81,22 +96,77 @@ REGISTRY: dict[str, Factory] = {
     "slow-exploration": dqn(exploration_steps=3000),
     "learning-starts-1000": dqn(learning_starts=1000),
     "goal-blind": dqn(goal_blind=True),
+    "paper-tuned": dqn(**PAPER_TUNED),
     "tscl": lazy("curgen.teachers.tscl"),
+    "tscl+symmetry+model": lazy("curgen.teachers.tscl", symmetry=True, model=True),
     "curriculum-bandit": lazy("curgen.teachers.bandit"),
+    "curriculum-bandit+symmetry": lazy("curgen.teachers.bandit", symmetry=True),
     "retrieval": lazy("curgen.teachers.retrieval"),
+    "retrieval+symmetry": lazy("curgen.teachers.retrieval", symmetry=True),
     "dqn-mc": lazy("curgen.teachers.dqn_mc"),
+    "dqn-mc+symmetry": lazy("curgen.teachers.dqn_mc", symmetry=True),
     "natural": natural,
     "random": uniform,
 }
 """Teacher name -> factory. The DQN variants after "paper" are the ablation's (paper.md, "Teacher ablation");
-"goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises.
-Then the teachers from the literature (paper.md, "Can any teacher do what the paper claims?"), and
-the curricula that are not learned."""
+"goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises;
+"paper-tuned" is the paper's DQN as tuned like the other teachers (``PAPER_TUNED``). Then the teachers from the
+literature (paper.md, "Can any teacher do what the paper claims?"), each blind form followed by its form with
+priors (``FORMS``), and the curricula that are not learned."""
 
 
-SETTINGS: dict[str, str] = {"tscl": "tscl", "curriculum-bandit": "bandit", "retrieval": "retrieval", "dqn-mc": "dqn_mc"}
+PRIORS: tuple[str, ...] = ("symmetry", "model", "design")
+"""The words of ``HANDED``: what a teacher can be handed beyond what the protocol gives every teacher."""
+
+
+HANDED: dict[str, tuple[str, ...]] = {
+    "paper": (),
+    "mask-forced": (),
+    "time-aware": (),
+    "mask-forced+time-aware": (),
+    "slow-exploration": (),
+    "learning-starts-1000": (),
+    "goal-blind": (),
+    "paper-tuned": (),
+    "tscl": (),
+    "tscl+symmetry+model": ("symmetry", "model"),
+    "curriculum-bandit": (),
+    "curriculum-bandit+symmetry": ("symmetry",),
+    "retrieval": (),
+    "retrieval+symmetry": ("symmetry",),
+    "dqn-mc": (),
+    "dqn-mc+symmetry": ("symmetry",),
+    "natural": ("design",),
+    "random": (),
+}
+"""Built-in teacher name -> what it is handed beyond what the protocol gives every teacher (the module
+docstring), in the words of ``PRIORS``: () nothing more; "symmetry" the square's 8 symmetries
+(`curgen.world.symmetry`, through the target's canonical frame `curgen.teachers.frame`), so what is learned on
+one target holds for its images; "model" the world's transition model (`gridworld.SUCCESSORS`) or any
+evaluation of the student that costs no student step (TSCL's `expected_steps`); "design" a curriculum designed
+by hand from the layout (the natural curriculum's room path, `fixed.natural_actions`). A teacher `load`ed from a
+file is not in it: what it uses is its author's to say."""
+
+
+FORMS: dict[str, tuple[str, ...]] = {
+    "tscl": ("tscl", "tscl+symmetry+model"),
+    "curriculum-bandit": ("curriculum-bandit", "curriculum-bandit+symmetry"),
+    "retrieval": ("retrieval", "retrieval+symmetry"),
+    "dqn-mc": ("dqn-mc", "dqn-mc+symmetry"),
+}
+"""A teacher from the literature's plain name -> the registry names of its forms, the blind one (its plain name)
+first; each other is the plain name followed by "+" and each of its ``HANDED`` priors."""
+
+
+SETTINGS: dict[str, str] = {
+    "tscl": "tscl", "tscl+symmetry+model": "tscl",
+    "curriculum-bandit": "bandit", "curriculum-bandit+symmetry": "bandit",
+    "retrieval": "retrieval", "retrieval+symmetry": "retrieval",
+    "dqn-mc": "dqn_mc", "dqn-mc+symmetry": "dqn_mc",
+}
 """Teacher name -> the RunConfig field holding its settings, for the teachers whose settings are not the DQN's
-(`RunConfig.teacher`): a run of one of them is keyed by that field too (`curgen.run.units.unit_settings`)."""
+(`RunConfig.teacher`): a run of one of them is keyed by that field too (`curgen.run.units.unit_settings`).
+Every form of a teacher reads the same field."""
 
 
 def make(name: str, config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:

@@ -7,11 +7,13 @@ At the start of each CMDP episode the bandit picks one arm for the episode's tar
 it learns from what the curriculum cost: every student step of its sources and of its target (the CMDP
 cost), each step's count read from the step's ``info["steps"]``.
 
-Features it uses. The context is the target's room relation (same, adjacent, diagonal) in the target's
-canonical frame (`curgen.teachers.frame`: the world's symmetry that carries the start room to TL), so an arm
-is a sequence of *canonical* sources, mapped back to the world for each target; the model also takes
-log ||start - goal||_1 of the target as a covariate. With ``canonical = False`` the context is the (start
-room, goal room) pair (16 contexts) and arms are world actions. It never reads the student's Q-table.
+Features it uses. Two forms (`curgen.teachers.FORMS`). Blind (``curriculum-bandit``): the context is the
+target's (start room, goal room) (16 contexts) and an arm is a sequence of world sources. Handed the square's
+symmetries (``curriculum-bandit+symmetry``): the context is the target's room relation (same, adjacent,
+diagonal) in the target's canonical frame (`curgen.teachers.frame`: the world's symmetry that carries the
+start room to TL), so an arm is a sequence of *canonical* sources, mapped back to the world for each target,
+and the targets alike up to symmetry share one model. Both take log ||start - goal||_1 of the target as a
+covariate, learn from the steps the CMDP reports, and never read the student's Q-table.
 
 The model, per context, predicts a curriculum's expected total cost as two parts:
 
@@ -51,9 +53,8 @@ from curgen.config import BanditConfig, RunConfig
 from curgen.teachers import frame, linalg
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
-from curgen.world.gridworld import N_SOURCES
+from curgen.world.gridworld import N_SOURCES, TARGET
 
-"""Sources an arm chooses from: the 8 static sources and the dynamic one (CMDP actions 0..8)."""
 SEED_KEY = (13, 2)
 """Spawn key of the bandit's generator under the run seed (distinct from curgen.seeding's keys)."""
 CANDIDATES = 32
@@ -144,12 +145,15 @@ class CurriculumBandit:
 
     State, learned only while ``learning``: per context, the target model's statistics (``stats``, `NIGStats`)
     and the source steps' sums and counts (``source_steps``, (18, 2)); ``episodes`` learned from. Per episode:
-    the arm chosen at its first step (``plan``, world actions) and the steps so far."""
+    the arm chosen at its first step (``plan``, world actions) and the steps so far. ``symmetry``: whether it
+    is handed the square's symmetries (contexts are relations and arms canonical; else room pairs and world
+    sources)."""
 
     label = "curriculum-bandit"
 
-    def __init__(self, config: BanditConfig, planned_episodes: int, seed: int) -> None:
+    def __init__(self, config: BanditConfig, planned_episodes: int, seed: int, symmetry: bool = False) -> None:
         self.config = config
+        self.symmetry = symmetry
         self.planned_episodes = planned_episodes
         self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=SEED_KEY))
         self.arms = all_arms(config.max_length)
@@ -183,17 +187,17 @@ class CurriculumBandit:
         return self.config.exploration_scale * max(0.0, 1.0 - self.episodes / span)
 
     def context(self, task: int) -> int:
-        """Index of target ``task``'s context: its relation (canonical) or 4 x start room + goal room."""
-        if self.config.canonical:
+        """Index of target ``task``'s context: its relation (with ``symmetry``) or 4 x start room + goal room."""
+        if self.symmetry:
             return frame.relation_of(task)
         start, goal = gw.TASKS[task]
         return int(4 * gw.ROOM_OF[start] + gw.ROOM_OF[goal])
 
     def _own_frame(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.config.canonical else action
+        return frame.to_canonical(task, action) if self.symmetry else action
 
     def _world(self, task: int, action: int) -> int:
-        return frame.to_world(task, action) if self.config.canonical else action
+        return frame.to_world(task, action) if self.symmetry else action
 
     @staticmethod
     def covariates(task: int) -> np.ndarray:
@@ -259,7 +263,7 @@ class CurriculumBandit:
     def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
         task, k = int(info["target"]), int(info["n_sources"])
         if k == 0:
-            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [frame.TARGET]
+            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [TARGET]
             self.sources, self.source_costs = [], []
         return self.plan[min(k, len(self.plan) - 1)]
 
@@ -286,9 +290,10 @@ class CurriculumBandit:
         return y
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumBandit:
+def make(config: RunConfig, planned_episodes: int, seed: int, symmetry: bool = False) -> CurriculumBandit:
     """A fresh `CurriculumBandit` with the hyperparameters ``config.bandit``, for a run of ``planned_episodes``
-    episodes with run seed ``seed``."""
+    episodes with run seed ``seed``, handed the square's symmetries if ``symmetry`` (else the blind form,
+    ``curriculum-bandit``)."""
     check_max_length(config.bandit.max_length, config.cmdp.max_sources)
     check_planned(planned_episodes)
-    return CurriculumBandit(config.bandit, planned_episodes, seed)
+    return CurriculumBandit(config.bandit, planned_episodes, seed, symmetry)

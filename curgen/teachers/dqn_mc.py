@@ -1,6 +1,7 @@
 """A DQN for this CMDP as an RL engineer would build it: the paper's two-stream network kept, with what
 paper.md found and what the CMDP's shape suggests changed. Each change is a named deviation from the paper's
-teacher (`curgen.teachers.dqn.DQNTeacher`), with the field of `curgen.config.DQNMCConfig` that controls it:
+teacher (`curgen.teachers.dqn.DQNTeacher`), with the field of `curgen.config.DQNMCConfig` that controls it (the
+frame of 4 is the form's, `curgen.teachers.FORMS`):
 
 1. **The forced step masked** (always on). After the 5th source the teacher acts, and its returns are
    computed, as the environment executes: only the target is allowed (`info["action_mask"]`). paper.md
@@ -13,13 +14,14 @@ teacher (`curgen.teachers.dqn.DQNTeacher`), with the field of `curgen.config.DQN
    hence no target network and none of the max-over-untrained-actions overestimation that paper.md blames
    for the paper's teacher using all 5 sources. The value learned is that of the exploring policy (as
    Sarsa's), which tends to the greedy one as epsilon falls.
-4. **Target features that tell rooms apart** (``canonical``). With ``canonical`` (default) the teacher works
-   in the target's canonical frame (`curgen.teachers.frame`): the Q-table is permuted into that frame, the
-   task stream sees the canonical (start x, start y, goal x, goal y) / 9 and the relation as one-hot (3),
-   and the network's 10 outputs are canonical actions, mapped back to the world for each target; the 8
-   targets alike up to symmetry are one to the network (as AlphaGo's dihedral symmetry is, here by
-   construction rather than by augmentation). Without it the task stream sees the world coordinates / 9 and
-   the start and goal rooms as one-hot (4 + 4).
+4. **Target features that tell rooms apart** (both forms). Blind (``dqn-mc``) the task stream sees the world
+   coordinates (start x, start y, goal x, goal y) / 9 and the start and goal rooms as one-hot (4 + 4), and
+   the network's 10 outputs are the CMDP's actions. Handed the square's symmetries (``dqn-mc+symmetry``) the
+   teacher works in the target's canonical frame (`curgen.teachers.frame`): the Q-table is permuted into that
+   frame, the task stream sees the canonical coordinates / 9 and the relation as one-hot (3), and the
+   outputs are canonical actions, mapped back to the world for each target; the 8 targets alike up to
+   symmetry are one to the network (as AlphaGo's dihedral symmetry is, here by construction rather than by
+   augmentation).
 5. **Updates per episode** (``updates_per_episode``): the returns exist only at the episode's end, so the
    gradient steps are taken then, a fixed number per episode, on minibatches drawn uniformly from the last
    ``buffer_size`` steps.
@@ -29,8 +31,9 @@ teacher (`curgen.teachers.dqn.DQNTeacher`), with the field of `curgen.config.DQN
 Kept from the paper's teacher: the network (task stream one layer, Q-table stream three, element-wise
 product, one hidden layer, 10 outputs; 128 tanh units; Glorot weights, zero biases), Adam at 5e-4 with TF's
 epsilon (`FusedAdam`), the Huber loss, per-tensor gradient clipping to norm 10, minibatches of 64, a replay
-memory of 5000 steps, the CMDP's reward scale. Features it uses: the student's Q-table (obs[:400]), the
-target's cells and rooms (or relation, canonical), the sources used so far.
+memory of 5000 steps, the CMDP's reward scale. Features it uses (`curgen.teachers.FORMS`): blind, the
+student's Q-table (obs[:400]), the target's cells and rooms, the sources used so far and the CMDP's rewards;
+with the symmetries, the same seen in the target's canonical frame (the relation in place of the rooms).
 """
 
 from __future__ import annotations
@@ -55,9 +58,16 @@ def monte_carlo_returns(rewards) -> np.ndarray:
     return np.cumsum(np.asarray(rewards, dtype=np.float64)[::-1])[::-1].copy()
 
 
-def task_features(task: int, n_sources: int, canonical: bool, max_sources: int = 5) -> np.ndarray:
-    """Task-stream input float32 (task_dim,) of target ``task`` after ``n_sources`` sources."""
-    if canonical:
+def task_dim(symmetry: bool) -> int:
+    """Width of the task stream's input: 4 coordinates + 3 relation (with ``symmetry``) or 8 room one-hots + 1
+    time."""
+    return 4 + (3 if symmetry else 8) + 1
+
+
+def task_features(task: int, n_sources: int, symmetry: bool, max_sources: int = 5) -> np.ndarray:
+    """Task-stream input float32 (task_dim(symmetry),) of target ``task`` after ``n_sources`` sources: in the
+    target's canonical frame with ``symmetry``, else in the world's."""
+    if symmetry:
         start, goal = frame.canonical_cells(task)
         rooms = np.eye(3)[frame.relation_of(task)]
     else:
@@ -103,20 +113,22 @@ class DQNMCTeacher:
     sampling. The global torch and NumPy generators are neither used nor advanced.
 
     State: ``episode`` (episodes learned from: the epsilon clock), ``n_updates``; the current episode's
-    steps (``trajectory``) until its end, when they enter the replay memory with their returns."""
+    steps (``trajectory``) until its end, when they enter the replay memory with their returns. ``symmetry``:
+    whether it is handed the square's symmetries (it then works in the target's canonical frame)."""
 
     label = "dqn-mc"
 
-    def __init__(self, config: DQNMCConfig, seed: int, max_sources: int = 5) -> None:
+    def __init__(self, config: DQNMCConfig, seed: int, max_sources: int = 5, symmetry: bool = False) -> None:
         self.config = config
         self.max_sources = max_sources
+        self.symmetry = symmetry
         init_seq, explore_seq, replay_seq = np.random.SeedSequence(seed, spawn_key=SEED_KEY).spawn(3)
         generator = torch.Generator().manual_seed(int(init_seq.generate_state(1, np.uint64)[0]))
         with torch.random.fork_rng(devices=[]):
-            self.network = TwoStreamQNetwork(config.task_dim, config.hidden, generator=generator)
+            self.network = TwoStreamQNetwork(task_dim(symmetry), config.hidden, generator=generator)
         self.optimizer = FusedAdam(self.network.parameters(), config.lr)
         self.rng = np.random.default_rng(explore_seq)
-        self.replay = MCReplay(config.buffer_size, config.task_dim, np.random.default_rng(replay_seq))
+        self.replay = MCReplay(config.buffer_size, task_dim(symmetry), np.random.default_rng(replay_seq))
         self.episode = 0
         self.n_updates = 0
         self.learning = True
@@ -129,15 +141,15 @@ class DQNMCTeacher:
     def inputs(self, obs: np.ndarray, task: int, n_sources: int) -> tuple[np.ndarray, np.ndarray]:
         """(Q-table features float32 (400,), task features float32 (task_dim,)) of one observation."""
         q = np.asarray(obs[:Q_DIM], dtype=np.float32)
-        if self.config.canonical:
+        if self.symmetry:
             q = frame.canonical_q(task, q)
-        return np.ascontiguousarray(q), task_features(task, n_sources, self.config.canonical, self.max_sources)
+        return np.ascontiguousarray(q), task_features(task, n_sources, self.symmetry, self.max_sources)
 
     def _own(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.config.canonical else action
+        return frame.to_canonical(task, action) if self.symmetry else action
 
     def _world(self, task: int, action: int) -> int:
-        return frame.to_world(task, action) if self.config.canonical else action
+        return frame.to_world(task, action) if self.symmetry else action
 
     @torch.no_grad()
     def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
@@ -150,7 +162,7 @@ class DQNMCTeacher:
         below epsilon), else the allowed action of highest value (ties: lowest own-frame index)."""
         task = int(info["target"])
         mask = np.asarray(info["action_mask"], dtype=bool)
-        own_mask = mask[frame.INVERSE_ACTION_MAP[frame.frame_of(task)]] if self.config.canonical else mask
+        own_mask = mask[frame.INVERSE_ACTION_MAP[frame.frame_of(task)]] if self.symmetry else mask
         allowed = np.flatnonzero(own_mask)
         if explore and self.rng.random() < self.epsilon:
             return self._world(task, int(allowed[self.rng.integers(allowed.size)]))
@@ -189,7 +201,8 @@ class DQNMCTeacher:
         return loss.item()
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int) -> DQNMCTeacher:
-    """A fresh `DQNMCTeacher` with the hyperparameters ``config.dqn_mc`` and run seed ``seed``."""
+def make(config: RunConfig, planned_episodes: int, seed: int, symmetry: bool = False) -> DQNMCTeacher:
+    """A fresh `DQNMCTeacher` with the hyperparameters ``config.dqn_mc`` and run seed ``seed``, handed the
+    square's symmetries if ``symmetry`` (else the blind form, ``dqn-mc``)."""
     check_planned(planned_episodes)
-    return DQNMCTeacher(config.dqn_mc, seed, config.cmdp.max_sources)
+    return DQNMCTeacher(config.dqn_mc, seed, config.cmdp.max_sources, symmetry)

@@ -11,7 +11,9 @@ start cell on or above that diagonal (x >= y) is taken, then the goal cell (x >=
 the target's own cells. A teacher that keys what it learns on canonical actions (`to_canonical`) and maps its
 choice back (`to_world`) learns one thing for all targets that are the same up to symmetry: e.g. every
 diagonal target, including the extrapolation test set's TL -> BR targets, shares one canonical context. This
-uses the world's geometry (a property of the environment), not any curriculum.
+uses the world's geometry (a property of the environment), not any curriculum; but it is more than the CMDP
+tells a teacher, so it is a prior, "symmetry" in `curgen.teachers.HANDED`: only a form handed it (its label
+says "+symmetry") reads this module, and tests/test_protocol.py checks that no blind form does.
 """
 
 from __future__ import annotations

@@ -8,12 +8,14 @@ learner is one CMDP episode of this teacher's own run: (key of its target, the c
 of that curriculum). Nothing else enters the memory: not another seed's run, not the search table, not the
 natural curriculum.
 
-Features it uses: the key of a target is its start and goal cells in its canonical frame
-(`curgen.teachers.frame`), (x, y, x, y) / 9, and its room relation; remembered curricula are stored as
-canonical sources and mapped back to the world for each new target. Neighbours are searched among the
-remembered targets of the same relation only, by Euclidean distance of the keys. With ``canonical = False``
-the key is the world coordinates and neighbours must share the (start room, goal room) pair. It never reads
-the student's Q-table.
+Features it uses. Two forms (`curgen.teachers.FORMS`). Blind (``retrieval``): the key of a target is its
+start and goal cells, (x, y, x, y) / 9, and its (start room, goal room); curricula are remembered as world
+sources, and neighbours must share the target's room pair. Handed the square's symmetries
+(``retrieval+symmetry``): the key is the start and goal cells in the target's canonical frame
+(`curgen.teachers.frame`) and its room relation; curricula are remembered as canonical sources and mapped back
+to the world for each new target, and neighbours must share the relation, so targets alike up to symmetry are
+near. Both search neighbours by Euclidean distance of the keys, learn from the steps the CMDP reports, and
+never read the student's Q-table.
 
 Choosing a curriculum for target x (`choose`): take the ``k`` remembered targets nearest to x; group them by
 curriculum; score each curriculum by its shrunk mean log cost over its entries among the k,
@@ -37,7 +39,7 @@ from curgen.config import RetrievalConfig, RunConfig
 from curgen.teachers import frame
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
-from curgen.world.gridworld import N_SOURCES
+from curgen.world.gridworld import N_SOURCES, TARGET
 
 SEED_KEY = (13, 3)
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
@@ -86,12 +88,14 @@ class RetrievalTeacher:
 
     Memory (grown only while ``learning``): ``keys`` float64 (n, 4), ``groups`` int (n,) (relation, or room
     pair), ``curricula`` (n tuples of own-frame sources), ``log_costs`` float64 (n,). ``episodes``: episodes
-    learned from (the exploration schedule's clock)."""
+    learned from (the exploration schedule's clock). ``symmetry``: whether it is handed the square's symmetries
+    (canonical keys and sources, groups by relation; else world keys and sources, groups by room pair)."""
 
     label = "retrieval"
 
-    def __init__(self, config: RetrievalConfig, seed: int) -> None:
+    def __init__(self, config: RetrievalConfig, seed: int, symmetry: bool = False) -> None:
         self.config = config
+        self.symmetry = symmetry
         self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=SEED_KEY))
         self.keys: list[np.ndarray] = []
         self.groups: list[int] = []
@@ -112,7 +116,7 @@ class RetrievalTeacher:
 
     def key(self, task: int) -> tuple[np.ndarray, int]:
         """(key float64 (4,), group) of target ``task``."""
-        if self.config.canonical:
+        if self.symmetry:
             cells, group = frame.canonical_cells(task), frame.relation_of(task)
         else:
             start, goal = (int(c) for c in gw.TASKS[task])
@@ -150,15 +154,15 @@ class RetrievalTeacher:
         return curriculum
 
     def _world(self, task: int, action: int) -> int:
-        return frame.to_world(task, action) if self.config.canonical else action
+        return frame.to_world(task, action) if self.symmetry else action
 
     def _own(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.config.canonical else action
+        return frame.to_canonical(task, action) if self.symmetry else action
 
     def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
         task, n = int(info["target"]), int(info["n_sources"])
         if n == 0:
-            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [frame.TARGET]
+            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [TARGET]
             self.sources, self.cost = [], 0
         return self.plan[min(n, len(self.plan) - 1)]
 
@@ -182,8 +186,9 @@ class RetrievalTeacher:
         return y
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int) -> RetrievalTeacher:
-    """A fresh `RetrievalTeacher` with the hyperparameters ``config.retrieval`` and run seed ``seed``."""
+def make(config: RunConfig, planned_episodes: int, seed: int, symmetry: bool = False) -> RetrievalTeacher:
+    """A fresh `RetrievalTeacher` with the hyperparameters ``config.retrieval`` and run seed ``seed``, handed the
+    square's symmetries if ``symmetry`` (else the blind form, ``retrieval``)."""
     check_max_length(config.retrieval.max_length, config.cmdp.max_sources)
     check_planned(planned_episodes)
-    return RetrievalTeacher(config.retrieval, seed)
+    return RetrievalTeacher(config.retrieval, seed, symmetry)

@@ -10,7 +10,7 @@ import pandas as pd
 from curgen.config import RunConfig, SearchConfig, StudentConfig
 from curgen.results import SCHEMAS, conform
 from curgen.studies.search.sample import all_curricula, curriculum_name, n_curricula, natural_sources, sample_tasks
-from curgen.studies.search.select import beam_search, ranking, transfer
+from curgen.studies.search.select import beam_search, cap_pick, pair_beam_search, ranking, transfer
 from curgen.studies.search.trie import Sums, Trie, _sum_over_seeds, _Tally, build_trie, run_trie
 from curgen.world import gridworld as gw
 
@@ -19,10 +19,13 @@ SEARCH_SCHEMA: dict[str, str] = SCHEMAS["search"]
 
 - stage ``stage1`` (selection; ``seed`` -1, sums over the stage-1 seeds): a sampled task's candidate, ``kind``
   one of target-only, natural, top-1..top-k, long-4.. (beam sample only);
-- stage ``stage1-pair`` (``task`` -1, ``kind`` pair, ``seed`` -1, sums over the pair's sampled tasks and the
-  stage-1 seeds): a (start room, goal room) pair and one curriculum of at most ``max_sources`` sources;
+- stage ``stage1-pair`` (``task`` -1, ``seed`` -1, sums over the pair's sampled tasks and the stage-1 seeds): a
+  (start room, goal room) pair and, ``kind`` pair, one curriculum of at most ``max_sources`` sources; ``kind``
+  pair-L for each L from max_sources + 1 to ``long_max_sources``, the rooms-level beam's best of L sources;
+  ``kind`` rooms-cap, the rooms-level pick at the cap (the cheapest of all these);
 - stage ``stage2`` (measurement, one row per stage-2 seed): a sampled task's candidate, ``kind`` one of
-  target-only, natural, top-1..top-k, rooms-only, transfer (test tasks only), long-4.. (beam sample only).
+  target-only, natural, top-1..top-k, rooms-only, rooms-cap, transfer (test tasks only), long-4.. (beam sample
+  only).
 
 ``runs`` is the number of (task, seed) trainings a row adds up (1 in stage 2), so a stage-1 row's ratio to
 target-only is ``cost / baseline_cost`` and its mean cost ``cost / runs``. ``pair`` names the rooms, e.g.
@@ -39,16 +42,17 @@ def search_of(config: RunConfig, search: SearchConfig | None = None) -> SearchCo
 def expected_rows(config: RunConfig, reading: str, search: SearchConfig | None = None) -> int:
     """Rows of `run_search`'s frame for any reading (the runner's unit integrity check):
     n_tasks * (2 + top) + n_beam * n_long                    stage 1, per task
-    + 16 * n_curricula(max_sources)                           stage 1, per room pair
-    + n_stage2_seeds * (n_tasks * (3 + top) + test_tasks + n_beam * n_long)   stage 2
-    with n_tasks = 3 * tasks_per_relation + test_tasks, n_beam = 4 * beam_tasks, n_long = long_max_sources -
-    max_sources (0 without a beam)."""
+    + 16 * (n_curricula(max_sources) + n_cap + 1)             stage 1, per room pair
+    + n_stage2_seeds * (n_tasks * (4 + top) + test_tasks + n_beam * n_long)   stage 2
+    with n_tasks = 3 * tasks_per_relation + test_tasks, n_beam = 4 * beam_tasks, n_cap = long_max_sources -
+    max_sources, n_long = n_cap (0 without a beam)."""
     s = search_of(config, search)
     n_tasks = 3 * s.tasks_per_relation + s.test_tasks
     n_long = len(s.long_lengths)
     n_beam = 4 * s.beam_tasks
-    stage1 = n_tasks * (2 + s.top) + n_beam * n_long + len(gw.ROOM_PAIRS) * n_curricula(s.max_sources)
-    return stage1 + len(s.stage2_seeds) * (n_tasks * (3 + s.top) + s.test_tasks + n_beam * n_long)
+    n_pair = n_curricula(s.max_sources) + len(s.cap_lengths) + 1
+    stage1 = n_tasks * (2 + s.top) + n_beam * n_long + len(gw.ROOM_PAIRS) * n_pair
+    return stage1 + len(s.stage2_seeds) * (n_tasks * (4 + s.top) + s.test_tasks + n_beam * n_long)
 
 
 def _row(reading: str, student: StudentConfig, stage: str, kind: str, task: int, pair: tuple[int, int], seed: int,
@@ -97,17 +101,23 @@ def study(config: RunConfig, reading: str, seed: int = 0,
     base1 = cost1[:, index[()]]
     tops = [[curricula[j] for j in ranking(cost1[i], s.top)] for i in range(len(tasks))]
 
-    pair_rows, pair_cost, rooms_only = [], {}, {}
+    pair_rows, pair_cost, rooms_only, rooms_cap = [], {}, {}, {}
     for pair in gw.ROOM_PAIRS:
         members = [i for i, p in enumerate(pairs) if p == pair]
-        src = np.sum([stage1[i].source_steps for i in members], axis=0)
-        tgt = np.sum([stage1[i].target_steps for i in members], axis=0)
-        capped = np.any([stage1[i].capped for i in members], axis=0)
-        pair_cost[pair] = src + tgt
+        sums = Sums(np.sum([stage1[i].source_steps for i in members], axis=0),
+                    np.sum([stage1[i].target_steps for i in members], axis=0),
+                    np.any([stage1[i].capped for i in members], axis=0))
+        pair_cost[pair] = sums.cost
         rooms_only[pair] = curricula[int(ranking(pair_cost[pair], 1)[0])]
+        # The rooms-level beam to the cap, on the same tasks and stage-1 seeds as the pair's rows above.
+        longer = pair_beam_search(student, tasks[members], s.stage1_seeds, curricula, sums.cost, s, tally)
+        rooms_cap[pair], cap_sums = cap_pick(curricula, sums, longer)
         base = int(base1[members].sum())
-        pair_rows += [_row(reading, student, "stage1-pair", "pair", -1, pair, -1, len(members) * n1, c, src[j],
-                           tgt[j], base, capped[j]) for j, c in enumerate(curricula)]
+        picked = [("pair", c, sums, j) for j, c in enumerate(curricula)]
+        picked += [(f"pair-{n}", c, beam_sums, 0) for n, (c, beam_sums) in longer.items()]
+        picked.append(("rooms-cap", rooms_cap[pair], cap_sums, 0))
+        pair_rows += [_row(reading, student, "stage1-pair", kind, -1, pair, -1, len(members) * n1, c,
+                           x.source_steps[j], x.target_steps[j], base, x.capped[j]) for kind, c, x, j in picked]
     transferred = transfer(pair_cost, curricula)
 
     # Longer curricula on the beam subset, selected on the stage-1 seeds too.
@@ -126,7 +136,7 @@ def study(config: RunConfig, reading: str, seed: int = 0,
     for i, task in enumerate(tasks):
         candidates = [("target-only", ()), ("natural", natural[i][0])]
         candidates += [(f"top-{k + 1}", c) for k, c in enumerate(tops[i])]
-        candidates.append(("rooms-only", rooms_only[pairs[i]]))
+        candidates += [("rooms-only", rooms_only[pairs[i]]), ("rooms-cap", rooms_cap[pairs[i]])]
         if pairs[i] == gw.TEST_PAIR:
             candidates.append(("transfer", transferred))
         candidates += [(f"long-{n}", c) for n, (c, _) in long.get(i, {}).items()]

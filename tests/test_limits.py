@@ -1,0 +1,172 @@
+"""A curriculum's share of the attainable saving (`curgen.analysis.limits.judge`) on hand-made rows: a share
+known by hand, 'beyond', 'no saving', the population it is taken on, and its bootstrap interval. No student
+runs: seconds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from curgen.analysis import limits
+from curgen.analysis.limits import Judgement, judge, matched_per_seed, pair_of, share_interval
+from curgen.analysis.stats import Interval
+from curgen.report.format import share_text
+from curgen.world import gridworld as gw
+
+TEST_TASKS = gw.split()[1][:4].tolist()
+"""Four test tasks (top-left to bottom-right): the limit is measured on the first two."""
+LIMIT_SEEDS = tuple(range(1000, 1030))
+RUN_SEEDS = tuple(range(10))
+
+
+def base(task: int, seed: int) -> int:
+    """A paired target-only cost that varies by task and seed, a multiple of 10 so that ratio * base is exact."""
+    return 1000 + 100 * (seed % 4) + 10 * (task % 3)
+
+
+def frame(tasks, seeds, ratio, **columns) -> pd.DataFrame:
+    """One row per (task, seed) costing ``ratio`` (a number, or task -> number) times its paired target-only cost."""
+    at = ratio if callable(ratio) else (lambda task: ratio)
+    rows = [{"task": t, "seed": s, "cost": at(t) * base(t, s), "baseline_cost": base(t, s)}
+            for t in tasks for s in seeds]
+    df = pd.DataFrame(rows)
+    return df.assign(**columns)
+
+
+def search_of(tasks, ratio, kind="rooms-cap", reading="goal-reward") -> pd.DataFrame:
+    """search.csv's stage-2 rows of one limit ``kind`` on ``tasks``, with their pairs and relations."""
+    df = frame(tasks, LIMIT_SEEDS, ratio, stage="stage2", kind=kind, reading=reading)
+    pairs = pair_of(df["task"])
+    relation = {gw.pair_name(p): gw.pair_relation(p) for p in gw.ROOM_PAIRS}
+    return df.assign(pair=pairs, relation=[relation[p] for p in pairs])
+
+
+def test_a_share_known_by_hand():
+    search = search_of(TEST_TASKS[:2], 0.6)
+    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.8), search, "goal-reward", "test")
+    assert j.status == "share" and j.population == "tasks" and j.tasks == 2
+    assert j.ratio.estimate == pytest.approx(0.8) and j.limit.estimate == pytest.approx(0.6)
+    # every resample keeps the ratios (cost is ratio * baseline on every seed): the interval is the point
+    assert j.share == pytest.approx(Interval(0.5, 0.5, 0.5))
+    assert share_text(j) == "50% [50%, 50%]"
+
+
+def test_a_curriculum_cheaper_than_the_limit_is_beyond_it():
+    search = search_of(TEST_TASKS[:2], 0.6)
+    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.5), search, "goal-reward", "test")
+    assert j.status == "beyond" and j.share.estimate == pytest.approx(1.25)
+    assert share_text(j) == "beyond: 0.500 vs limit 0.600"
+
+
+def test_a_limit_whose_interval_reaches_1_leaves_no_saving():
+    run = frame(TEST_TASKS[:2], RUN_SEEDS, 1.1)
+    exact = judge(run, search_of(TEST_TASKS[:2], 1.0), "goal-reward", "test")
+    assert exact.status == "no saving" and np.isnan(exact.share.estimate)
+    assert share_text(exact) == "no saving"
+    # a limit just below 1 whose seeds straddle it: its point saves, its interval does not exclude no saving
+    rng = np.random.default_rng(3)
+    noise = dict(zip(LIMIT_SEEDS, rng.normal(0.0, 0.02, len(LIMIT_SEEDS)), strict=True))
+    noisy = search_of(TEST_TASKS[:2], 1.0)
+    noisy["cost"] = [c * (0.997 + noise[s]) for c, s in zip(noisy["cost"], noisy["seed"], strict=True)]
+    j = judge(run, noisy, "goal-reward", "test")
+    assert j.limit.estimate < 1 <= j.limit.high
+    assert j.status == "no saving"
+
+
+def test_on_the_test_pair_only_the_limits_tasks_count():
+    search = search_of(TEST_TASKS[:2], 0.6)
+    # the run's other two test tasks cost twice target-only: they must not enter
+    run = frame(TEST_TASKS, RUN_SEEDS, lambda t: 0.8 if t in TEST_TASKS[:2] else 2.0)
+    j = judge(run, search, "goal-reward", "test")
+    assert j.tasks == 2 and j.share.estimate == pytest.approx(0.5)
+    # taken on every test task instead, the pooled ratio is 1.4 and the share (1 - 1.4) / 0.4
+    pooled = judge(run, search, "goal-reward", "test", population="pairs")
+    assert pooled.tasks == 4 and pooled.ratio.estimate == pytest.approx(1.4, rel=1e-2)
+    assert pooled.share.estimate == pytest.approx((1 - pooled.ratio.estimate) / 0.4)
+
+
+def test_a_task_met_twice_in_a_seed_counts_once():
+    search = search_of(TEST_TASKS[:2], 0.6)
+    run = frame(TEST_TASKS[:2], RUN_SEEDS, 0.8)
+    repeated = pd.concat([run, frame(TEST_TASKS[:1], RUN_SEEDS, 0.4)], ignore_index=True)
+    # task 0 averages 0.6 over its two rows, task 1 stays at 0.8: equal weights, not 2:1
+    per_seed, _ = matched_per_seed(repeated, search, "tasks")
+    b0, b1 = base(TEST_TASKS[0], 0), base(TEST_TASKS[1], 0)
+    assert per_seed[0] == pytest.approx([(0.6 * b0 + 0.8 * b1) / 2, (b0 + b1) / 2])
+
+
+def test_over_every_task_each_pair_weighs_its_population():
+    same, adjacent = gw.pair_tasks((0, 0))[:4].tolist(), gw.pair_tasks((0, 1))[:2].tolist()
+    search = pd.concat([search_of(same[:2], 0.5), search_of(adjacent[:1], 0.5)], ignore_index=True)
+    # the run meets three same-room targets and one adjacent one per seed; the pairs weigh 600 and 625
+    run = pd.concat([frame(same[1:], RUN_SEEDS, 0.5), frame(adjacent[1:], RUN_SEEDS, 1.0)], ignore_index=True)
+    j = judge(run, search, "goal-reward", "all")
+    assert j.population == "pairs" and j.tasks == 4
+    rows = run.assign(pair=pair_of(run["task"]))
+    means = rows.groupby(["seed", "pair"])[["cost", "baseline_cost"]].mean().reset_index()
+    w = means["pair"].map(limits.POPULATION)
+    per_seed = (means.assign(c=w * means["cost"], b=w * means["baseline_cost"], w=w)
+                .groupby("seed")[["c", "b", "w"]].sum())
+    expected = (per_seed["c"] / per_seed["w"]).mean() / (per_seed["b"] / per_seed["w"]).mean()
+    assert j.ratio.estimate == pytest.approx(expected)
+    pooled = run["cost"].sum() / run["baseline_cost"].sum()
+    assert abs(j.ratio.estimate - pooled) > 0.05  # the reweighting matters here: 3 of 4 rows are same-room
+    assert j.share.estimate == pytest.approx((1 - expected) / 0.5)
+
+
+def test_the_share_interval_covers_the_true_share():
+    rng = np.random.default_rng(11)
+    true_run, true_limit = 0.8, 0.6
+    truth = (1 - true_run) / (1 - true_limit)
+    covered, reps = 0, 300
+    for _ in range(reps):
+        b_run, b_limit = rng.uniform(900, 1100, 10), rng.uniform(900, 1100, 30)
+        run = np.column_stack([b_run * rng.normal(true_run, 0.05, 10), b_run])
+        limit = np.column_stack([b_limit * rng.normal(true_limit, 0.03, 30), b_limit])
+        estimate, low, high = share_interval(run, limit, n_resamples=2000)
+        assert low <= estimate <= high
+        covered += low <= truth <= high
+    assert 0.88 <= covered / reps <= 0.99
+
+
+def test_the_two_sets_of_seeds_are_resampled_apart():
+    rng = np.random.default_rng(5)
+    b = rng.uniform(900, 1100, 12)
+    seeds = np.column_stack([b * rng.normal(0.7, 0.05, 12), b])
+    # with the same indices for both, every resample's share would be exactly 1
+    estimate, low, high = share_interval(seeds, seeds)
+    assert estimate == pytest.approx(1.0) and low < 0.95 and high > 1.05
+    single = share_interval(seeds[:1], seeds)
+    assert np.isnan(single.low) and np.isnan(single.high)
+
+
+def test_judge_names_what_it_cannot_take():
+    search = search_of(TEST_TASKS[:2], 0.6)
+    run = frame(TEST_TASKS[:2], RUN_SEEDS, 0.8)
+    with pytest.raises(ValueError, match="limit 'rooms-everything' is unknown"):
+        judge(run, search, "goal-reward", "test", "rooms-everything")
+    with pytest.raises(ValueError, match="scope 'everywhere' is unknown"):
+        judge(run, search, "goal-reward", "everywhere")
+    with pytest.raises(ValueError, match="reading 'literal' is not in search.csv"):
+        judge(run, search, "literal", "test")
+    with pytest.raises(ValueError, match="population 'rooms' is unknown"):
+        judge(run, search, "goal-reward", "test", population="rooms")
+    with pytest.raises(ValueError, match="limit 'rooms-only' has no rows"):
+        judge(run, search, "goal-reward", "test", "rooms-only")
+    with pytest.raises(ValueError, match="no row of the curriculum lies on the limit's tasks"):
+        judge(frame(TEST_TASKS[2:], RUN_SEEDS, 0.8), search, "goal-reward", "test")
+
+
+def test_cost_may_come_as_its_two_parts():
+    search = search_of(TEST_TASKS[:2], 0.6)
+    run = frame(TEST_TASKS[:2], RUN_SEEDS, 0.8)
+    parts = run.drop(columns="cost").assign(source_steps=run["cost"] * 0.25, target_steps=run["cost"] * 0.75)
+    assert judge(parts, search, "goal-reward", "test") == judge(run, search, "goal-reward", "test")
+
+
+def test_share_text_without_an_interval():
+    one = Judgement("share", Interval(0.62, float("nan"), float("nan")), Interval(0.8, 0.7, 0.9),
+                    Interval(0.6, 0.5, 0.7), 2, "tasks")
+    assert share_text(one) == "62%"
+    assert share_text(one._replace(share=Interval(-1.444, -2.0, -1.0))) == "-144% [-200%, -100%]"
