@@ -197,6 +197,17 @@ def _import_figures(names: list[str]) -> None:
         pass
 
 
+def seed_ranges(seeds: list[int]) -> str:
+    """Sorted distinct seeds as runs of consecutive ones: [0, 1, 2, 10, 11] -> '0..2, 10..11'."""
+    runs: list[list[int]] = []
+    for seed in seeds:
+        if runs and seed == runs[-1][-1] + 1:
+            runs[-1].append(seed)
+        else:
+            runs.append([seed])
+    return ", ".join(str(r[0]) if len(r) == 1 else f"{r[0]}..{r[-1]}" for r in runs)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
@@ -227,8 +238,9 @@ def main(argv: list[str] | None = None) -> int:
                                f"{usable_cores()} usable cores and the run {len(units)} units, and more processes "
                                "than either would only compete for them")
                 where = f"{workers} worker(s)"
+            seeds = sorted({unit.seed for unit in units})
             print_line(f"running {len(units)} units ({', '.join(args.only)}; readings {', '.join(config.readings)}; "
-                       f"seeds 0..{config.seeds - 1}) on {where}")
+                       f"seeds {seed_ranges(seeds)}) on {where}")
             began = time.perf_counter()
             summary = run_units(units, config, results_dir, workers, fresh=args.fresh, cluster=args.cluster,
                                 report=print_line)

@@ -142,3 +142,11 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path):
     expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}
     expected |= {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}
     assert expected <= pngs
+
+
+def test_the_run_line_names_the_seeds_its_units_run():
+    """The teachers study runs seeds from 10 on: the line a run opens with names its units' seeds, not 0..N-1."""
+    import replicate as script
+
+    assert script.seed_ranges([0, 1, 2, 10, 11, 13]) == "0..2, 10..11, 13"
+    assert script.seed_ranges([10]) == "10"
