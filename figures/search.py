@@ -17,8 +17,8 @@ from figures.style import READING_TITLES, plt, save
 READS: tuple[str, ...] = ("search",)
 """Experiments whose CSVs `main` reads, in run order."""
 
-SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best, at most 3 sources", "#dd8452"),
-          "rooms-cap": ("rooms-only best, at most 5 sources", "#c44e52"), "best": ("per-task best", "#4c72b0")}
+SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best, \u2264 3 sources", "#dd8452"),
+          "rooms-cap": ("rooms-only best, \u2264 5 sources", "#c44e52"), "best": ("per-task best", "#4c72b0")}
 """Kinds drawn for every task -> (label, colour); the beam's long-L kinds follow in greys."""
 LONG_COLORS = ("#8c8c8c", "#4d4d4d", "#262626")
 
@@ -34,7 +34,7 @@ def plot(df: pd.DataFrame, axes) -> list:
         part = table[table["reading"] == reading]
         longs = sorted((k for k in dict.fromkeys(part["kind"]) if re.fullmatch(LONG, k)),
                        key=lambda k: int(k.removeprefix("long-")))
-        series = {**SERIES, **{k: (f"best {k.removeprefix('long-')} sources (beam tasks)", c)
+        series = {**SERIES, **{k: (f"best {k.removeprefix('long-')} sources, beam tasks", c)
                                for k, c in zip(longs, LONG_COLORS, strict=False)}}
         x = np.arange(len(SCOPES))
         width = 0.8 / len(series)
