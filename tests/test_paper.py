@@ -15,7 +15,7 @@ def test_every_block_matches_the_committed_results(repo, monkeypatch):
     """Each block equals its render; rendering it reads the CSVs of the experiments it declares (those its
     provenance line lists)."""
     results = repo / "results"
-    real_read, real_limits = curgen.results.read_csv, tables._cached_limits
+    real_read, real_search = curgen.results.read_csv, tables._search_rows
     read: set[str] = set()
 
     def recording_read(path, *args, **kwargs):
@@ -23,12 +23,12 @@ def test_every_block_matches_the_committed_results(repo, monkeypatch):
             read.add(Path(path).name.removesuffix(".csv.gz"))
         return real_read(path, *args, **kwargs)
 
-    def recording_limits(folder):
+    def recording_search(folder):
         read.add("search")  # cached after the first table asks: the search CSV is read once per process
-        return real_limits(folder)
+        return real_search(folder)
 
     monkeypatch.setattr(curgen.results, "read_csv", recording_read)
-    monkeypatch.setattr(tables, "_cached_limits", recording_limits)
+    monkeypatch.setattr(tables, "_search_rows", recording_search)
     text = (repo / "paper.md").read_text()
     found = report.blocks(text)
     assert found, "paper.md has no generated blocks"

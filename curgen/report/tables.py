@@ -121,11 +121,19 @@ def _search_rows(results: Path) -> pd.DataFrame | None:
     return _SEARCH[key]
 
 
+_YARDSTICKS: dict[int, dict[tuple[str, str], Interval]] = {}
+
+
 def _yardstick(results: Path) -> dict[tuple[str, str], Interval]:
     """(reading, scope) -> the learned teachers' yardstick (`limits.YARDSTICK`) with its interval; empty without
     a search study."""
     search = _search_rows(results)
-    return {} if search is None else limits.limit_intervals(search)
+    if search is None:
+        return {}
+    # Computing it bootstraps every ratio of the search: once per version of the search CSV (`_search_rows`).
+    if id(search) not in _YARDSTICKS:
+        _YARDSTICKS[id(search)] = limits.limit_intervals(search)
+    return _YARDSTICKS[id(search)]
 
 
 def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> str:
@@ -134,7 +142,7 @@ def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> 
     limit's own population of targets (`limits.judge`, `format.share_text`); '-' without a search study of the
     reading."""
     search = _search_rows(results)
-    if search is None or reading not in set(search["reading"]):
+    if search is None or not (search["reading"] == reading).any():
         return "-"
     return share_text(limits.judge(rows, search, reading, limits.scope_of(experiment)))
 
