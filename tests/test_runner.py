@@ -115,9 +115,12 @@ def test_check_unit(tmp_path, uninterrupted):
 
 def test_ctrl_c_stops_cleanly(repo, tmp_path):
     out = tmp_path / "interrupted"
+    # A suite started in the background of a non-interactive shell (`nohup ... &`) runs with SIGINT ignored, and
+    # a child inherits that: Python then installs no Ctrl-C handler. The run must meet Ctrl-C as a user's does.
     process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), "--quick", "--only", "interpolation",
                                 "--interpolation-episodes", "400", "--out", str(out)], cwd=repo,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     # The first unit written means the others are running (four units, two workers); a fixed delay instead
     # would race the run on a loaded machine.
