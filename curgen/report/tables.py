@@ -110,30 +110,33 @@ def curricula_table(results: Path, top: int = 3) -> str:
 
 
 _SEARCH: dict[tuple[str, float], pd.DataFrame | None] = {}
+_YARDSTICK: dict[tuple[str, float], dict[tuple[str, str], Interval]] = {}
+
+
+def _search_key(results: Path) -> tuple[str, float]:
+    """What identifies one version of results' search.csv: its folder and modification time."""
+    path = csv_path(results, "search")
+    return str(Path(results).resolve()), path.stat().st_mtime if path.exists() else 0.0
 
 
 def _search_rows(results: Path) -> pd.DataFrame | None:
     """results' search.csv (`limits.load`), None when results holds none; read once per version of the file."""
-    path = csv_path(results, "search")
-    key = (str(Path(results).resolve()), path.stat().st_mtime if path.exists() else 0.0)
+    key = _search_key(results)
     if key not in _SEARCH:
-        _SEARCH[key] = limits.load(results) if path.exists() else None
+        _SEARCH[key] = limits.load(results) if csv_path(results, "search").exists() else None
     return _SEARCH[key]
-
-
-_YARDSTICKS: dict[int, dict[tuple[str, str], Interval]] = {}
 
 
 def _yardstick(results: Path) -> dict[tuple[str, str], Interval]:
     """(reading, scope) -> the learned teachers' yardstick (`limits.YARDSTICK`) with its interval; empty without
-    a search study."""
+    a search study. Computed once per version of the search CSV: it bootstraps every ratio of the search."""
     search = _search_rows(results)
     if search is None:
         return {}
-    # Computing it bootstraps every ratio of the search: once per version of the search CSV (`_search_rows`).
-    if id(search) not in _YARDSTICKS:
-        _YARDSTICKS[id(search)] = limits.limit_intervals(search)
-    return _YARDSTICKS[id(search)]
+    key = _search_key(results)
+    if key not in _YARDSTICK:
+        _YARDSTICK[key] = limits.limit_intervals(search)
+    return _YARDSTICK[key]
 
 
 def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> str:
