@@ -101,10 +101,15 @@ def stored(schema: dict[str, str]) -> dict[str, str]:
 _RELATION_OF_ROOMS = np.array([[gw.room_distance(a, b) for b in range(4)] for a in range(4)])
 
 
+def goal_rewards(readings: pd.Series) -> dict[str, float]:
+    """`goal_reward_of` each distinct reading of a column (a results file has a handful, in millions of rows)."""
+    return {reading: goal_reward_of(reading) for reading in readings.unique()}
+
+
 def derive(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
     """``df`` (the stored columns) with the `derived` columns of ``schema`` computed, in schema order."""
     wanted = derived(schema)
-    columns = {"goal_reward": df["reading"].map(goal_reward_of).to_numpy(dtype=np.float64)}
+    columns = {"goal_reward": df["reading"].map(goal_rewards(df["reading"])).to_numpy(dtype=np.float64)}
     if "start_x" in wanted:
         cells = gw.TASKS[df["task"].to_numpy(dtype=np.int64)]
         start, goal = cells[:, 0], cells[:, 1]
@@ -230,7 +235,7 @@ def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.
     if full == SCHEMAS["sensitivity"]:
         _check_sums(df, path)
     try:
-        df["reading"].map(goal_reward_of)
+        goal_rewards(df["reading"])
     except ValueError as error:
         raise ResultsError(f"{path}: column 'reading': {error}") from None
     return derive(df.assign(**{c: df[c].astype(str).eq("True") for c, k in schema.items() if k == "b"}), full)

@@ -14,6 +14,8 @@ from curgen.analysis.stats import (
     bootstrap_means,
     crossing,
     first_stays_below,
+    moving_average,
+    percentile_interval,
     ratio_interval,
     ratio_of_means,
     ratio_of_ratios,
@@ -112,12 +114,51 @@ def test_last_episodes_of_a_run_and_of_a_test_phase():
     assert selection.first_episodes(df.iloc[100:])["episode"].tolist() == list(range(100, 600))
 
 
-def test_the_vectorised_bootstrap_of_means_is_bootstrap_ci():
-    rng = np.random.default_rng(1)
-    for n in (1, 2, 3, 30):
-        pairs = rng.random((n, 2)) * [3000, 4000]
-        np.testing.assert_allclose(bootstrap_means(pairs), bootstrap_ci(pairs, statistic=ratio_of_means), rtol=1e-12)
-        np.testing.assert_allclose(bootstrap_means(pairs[:, 0]), bootstrap_ci(pairs[:, 0]), rtol=1e-12)
+def _loop(values, statistic, n_resamples: int = 2_000):
+    """The bootstrap as the definition reads: the statistic of every resample, one at a time."""
+    values = np.asarray(values, dtype=np.float64)
+    resampled = np.array([statistic(values[p]) for p in resample_seeds(len(values), n_resamples)])
+    return Interval(float(statistic(values)), *percentile_interval(resampled))
+
+
+@pytest.mark.parametrize("n", [2, 3, 7, 8, 9, 10, 30, 129])
+def test_the_vectorised_bootstraps_are_the_loop_over_resamples_bit_for_bit(n):
+    """Means, ratios of means and ratios of ratios, for seed counts on both sides of numpy's 8-way pairwise sum."""
+    rng = np.random.default_rng(n)
+    quads = rng.random((n, 4)) * [3000, 4000, 2000, 2500]
+    assert bootstrap_ci(quads[:, 0], n_resamples=2_000) == _loop(quads[:, 0], np.mean)
+    assert bootstrap_means(quads[:, :2], n_resamples=2_000) == _loop(quads[:, :2], ratio_of_means)
+    assert bootstrap_ci(quads, n_resamples=2_000, statistic=ratio_of_ratios) == _loop(quads, ratio_of_ratios)
+
+
+def _crossing_loop(cost, baseline, episodes, window, n_resamples):
+    """`crossing` as the definition reads: one resample at a time, one curve at a time."""
+    def at(c, b):
+        i = first_stays_below(moving_average(c, window), moving_average(b, window))
+        return None if i is None else int(episodes[i])
+
+    found = [at(cost[p].mean(0), baseline[p].mean(0)) for p in resample_seeds(len(cost), n_resamples)]
+    crossed = np.array([f for f in found if f is not None], dtype=np.float64)
+    low, high = percentile_interval(crossed) if len(crossed) else (np.nan, np.nan)
+    return at(cost.mean(0), baseline.mean(0)), low, high, 1.0 - len(crossed) / len(found)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_vectorised_crossing_is_the_loop_over_resamples_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    n_seeds, n_episodes = int(rng.integers(2, 12)), int(rng.integers(5, 400))
+    cost = rng.random((n_seeds, n_episodes)) * 100 * np.linspace(1.2, 0.8, n_episodes)
+    baseline = rng.random((n_seeds, n_episodes)) * 100
+    episodes = np.arange(n_episodes) + int(rng.integers(0, 300))
+    window = int(rng.integers(1, 60))
+    got = crossing(cost, baseline, episodes, window, n_resamples=250)
+    np.testing.assert_array_equal(np.array(got, dtype=float),
+                                  np.array(_crossing_loop(cost, baseline, episodes, window, 250), dtype=float))
+
+
+def test_moving_average_of_rows_is_each_rows_own():
+    rows = np.random.default_rng(0).random((3, 40))
+    assert np.array_equal(moving_average(rows, 7), np.array([moving_average(row, 7) for row in rows]))
 
 
 # --- curgen.analysis.selection ---

@@ -100,7 +100,7 @@ def cross_fitted_best(stage2: pd.DataFrame, kinds: list[str] | None = None, labe
     seed of one half gets the candidate with the lowest mean cost on the other half (ties to the earlier of
     ``kinds``). Tasks lacking any of ``kinds`` are left out. Returns those rows, kind ``label``."""
     if kinds is None:
-        present = stage2.loc[stage2["kind"].str.fullmatch(TOP), "kind"].unique()
+        present = [k for k in stage2["kind"].unique() if re.fullmatch(TOP, k)]
         kinds = sorted(present, key=lambda k: int(k.removeprefix("top-")))
     rows = stage2[stage2["kind"].isin(kinds)]
     complete = rows.groupby("task")["kind"].nunique() == len(kinds)
@@ -142,7 +142,8 @@ def _stage2(df: pd.DataFrame, derived: tuple[str, ...] = ("best", "long-best")) 
 
 def beam_tasks(rows: pd.DataFrame) -> set[int]:
     """The tasks of ``rows`` that the beam search ran (those with a long-L curriculum)."""
-    return set(rows.loc[rows["kind"].str.startswith("long-"), "task"])
+    long = [k for k in rows["kind"].unique() if k.startswith("long-")]
+    return set(rows.loc[rows["kind"].isin(long), "task"])
 
 
 def relative_ratio(rows: pd.DataFrame, reference: pd.DataFrame) -> Interval:
@@ -251,13 +252,14 @@ POPULATIONS = ("tasks", "pairs")
 tasks, each task weighted as the limit weighs it; 'pairs', every row in the scope, each room pair weighted by its
 population share as the limit weighs its pairs."""
 _PAIR_NAMES = np.array([gw.pair_name(pair) for pair in gw.ROOM_PAIRS])
-_PAIR_INDEX = {pair: i for i, pair in enumerate(gw.ROOM_PAIRS)}
+_PAIR_INDEX = np.array([[gw.ROOM_PAIRS.index((start, goal)) for goal in range(4)] for start in range(4)])
+"""(start room, goal room) -> the index of their pair in gridworld.ROOM_PAIRS."""
 
 
 def pair_of(tasks) -> np.ndarray:
     """The room pair of each task id, named as search.csv's ``pair`` column ('TL>BR'): str (n,)."""
     rooms = gw.ROOM_OF[gw.TASKS[np.asarray(tasks, dtype=np.int64)]]
-    return _PAIR_NAMES[[_PAIR_INDEX[(int(a), int(b))] for a, b in rooms]]
+    return _PAIR_NAMES[_PAIR_INDEX[rooms[:, 0], rooms[:, 1]]]
 
 
 class Judgement(NamedTuple):

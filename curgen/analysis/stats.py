@@ -54,7 +54,9 @@ def percentile_interval(resampled, level: float = LEVEL) -> tuple[float, float]:
 def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
                  statistic=np.mean) -> Interval:
     """``statistic`` of per-seed ``values`` (shape (n_seeds,), or (n_seeds, k) for a statistic over axis 0
-    returning one number, e.g. a ratio of two means) and its percentile bootstrap interval over seeds."""
+    returning one number, e.g. a ratio of two means) and its percentile bootstrap interval over seeds. The
+    statistics of column means (`np.mean`, `ratio_of_means`, `ratio_of_ratios`) are computed for all resamples at
+    once (`resampled_column_means`), bit for bit what the loop over resamples gives; any other runs that loop."""
     values = np.asarray(values, dtype=np.float64)
     if values.shape[0] < 1:
         raise ValueError("bootstrap_ci needs at least one seed")
@@ -62,21 +64,28 @@ def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, s
     if values.shape[0] == 1:
         return Interval(estimate, float("nan"), float("nan"))
     picks = resample_seeds(values.shape[0], n_resamples, seed)
-    resampled = np.array([statistic(values[p]) for p in picks])
+    of_means = _OF_COLUMN_MEANS.get(statistic)
+    if of_means is not None and (values.ndim == 2) == (statistic is not np.mean):
+        resampled = of_means(resampled_column_means(values, picks))
+    else:
+        resampled = np.array([statistic(values[p]) for p in picks])
     return Interval(estimate, *percentile_interval(resampled, level))
+
+
+def resampled_column_means(values: np.ndarray, picks: np.ndarray) -> np.ndarray:
+    """Mean over each resample's seeds, float64 (n_resamples,) for values (n_seeds,), (n_resamples, k) for
+    (n_seeds, k); picks: `resample_seeds`'s indices. Each resample's column is laid out contiguously before it
+    is reduced, so numpy sums it in the order it sums ``values[p][:, j]`` alone (tests/test_stats.py)."""
+    if values.ndim == 1:
+        return values[picks].mean(axis=1)
+    return np.ascontiguousarray(values[picks].transpose(0, 2, 1)).mean(axis=2)
 
 
 def bootstrap_means(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> Interval:
     """`bootstrap_ci` of the mean of per-seed ``values`` (n_seeds,), or of the ratio of the two columns' means
-    (`ratio_of_means`) for (n_seeds, 2), on the same resamples, vectorised over them (the search study has about
-    a hundred intervals per reading); equal to `bootstrap_ci` up to float rounding (tests/test_stats.py)."""
+    (`ratio_of_means`) for (n_seeds, 2)."""
     values = np.asarray(values, dtype=np.float64)
-    estimate = ratio_of_means(values) if values.ndim == 2 else float(values.mean())
-    if len(values) == 1:
-        return Interval(estimate, float("nan"), float("nan"))
-    means = values[resample_seeds(len(values), n_resamples, seed)].mean(axis=1)
-    resampled = means[:, 0] / means[:, 1] if values.ndim == 2 else means
-    return Interval(estimate, *percentile_interval(resampled, level))
+    return bootstrap_ci(values, level, n_resamples, seed, ratio_of_means if values.ndim == 2 else np.mean)
 
 
 def ratio_of_means(pairs: np.ndarray) -> float:
@@ -96,29 +105,43 @@ def ratio_of_ratios(quads: np.ndarray) -> float:
     return float((quads[:, 0].mean() / quads[:, 1].mean()) / (quads[:, 2].mean() / quads[:, 3].mean()))
 
 
+_OF_COLUMN_MEANS = {
+    np.mean: lambda means: means,
+    ratio_of_means: lambda means: means[:, 0] / means[:, 1],
+    ratio_of_ratios: lambda means: (means[:, 0] / means[:, 1]) / (means[:, 2] / means[:, 3]),
+}
+"""Statistics that are a function of the column means -> that function applied to resampled means (R, k)."""
+
+
 def moving_average(values, window: int) -> np.ndarray:
-    """Trailing moving average, float64 (n,), of ``values`` (n,): entry i is the mean of
-    ``values[max(0, i - window + 1) : i + 1]``, the last ``window`` points up to and including i. The first
-    ``window - 1`` entries average what exists so far (entry 0 is values[0] itself), so the output has the
-    input's length and never looks ahead."""
+    """Trailing moving average, float64 (..., n), of ``values`` (..., n) along its last axis: entry i is the mean
+    of ``values[..., max(0, i - window + 1) : i + 1]``, the last ``window`` points up to and including i. The
+    first ``window - 1`` entries average what exists so far (entry 0 is values[..., 0] itself), so the output
+    has the input's length and never looks ahead. Each row is computed as it would be alone."""
     values = np.asarray(values, dtype=np.float64)
-    if values.ndim != 1:
-        raise ValueError(f"moving_average takes a 1-D array, got shape {values.shape}")
+    if values.ndim < 1:
+        raise ValueError("moving_average takes an array of at least one axis, got a scalar")
     if window < 1:
         raise ValueError(f"window {window} must be at least 1")
-    sums = np.cumsum(np.concatenate(([0.0], values)))
-    ends = np.arange(1, len(values) + 1)
+    zeros = np.zeros((*values.shape[:-1], 1))
+    sums = np.cumsum(np.concatenate((zeros, values), axis=-1), axis=-1)
+    ends = np.arange(1, values.shape[-1] + 1)
     starts = np.maximum(0, ends - window)
-    return (sums[ends] - sums[starts]) / (ends - starts)
+    return (sums[..., ends] - sums[..., starts]) / (ends - starts)
 
 
 def first_stays_below(a: np.ndarray, b: np.ndarray) -> int | None:
     """Index of the first point from which a < b holds at every later point; None if a >= b at the end."""
-    below = np.asarray(a) < np.asarray(b)
-    if not below[-1]:
-        return None
-    not_below = np.flatnonzero(~below)
-    return int(not_below[-1] + 1) if len(not_below) else 0
+    index = stays_below_from(np.asarray(a)[None], np.asarray(b)[None])[0]
+    return None if index < 0 else int(index)
+
+
+def stays_below_from(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """`first_stays_below` of every row of a, b (m, n): int64 (m,), -1 where a row never stays below."""
+    below = a < b
+    last_not_below = below.shape[1] - 1 - np.argmax(~below[:, ::-1], axis=1)
+    index = np.where(below.all(axis=1), 0, last_not_below + 1)
+    return np.where(below[:, -1], index, -1)
 
 
 class Crossing(NamedTuple):
@@ -138,15 +161,23 @@ def crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, windo
     """The episode from which the seed-mean trailing moving average (``window``) of ``cost`` stays below that of
     ``baseline`` to the end, with its bootstrap over seeds. cost, baseline: float (n_seeds, n_episodes), one row
     per seed; episodes: (n_episodes,), the episode numbers the columns stand for."""
-    def at(c: np.ndarray, b: np.ndarray) -> int | None:
-        i = first_stays_below(moving_average(c, window), moving_average(b, window))
-        return None if i is None else int(episodes[i])
+    def at(c: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Crossing episode of every row of seed-mean curves c, b (m, n_episodes); -1 where none."""
+        i = stays_below_from(moving_average(c, window), moving_average(b, window))
+        return np.where(i < 0, -1, episodes[np.maximum(i, 0)])
 
-    point = at(cost.mean(0), baseline.mean(0))
-    found = [at(cost[p].mean(0), baseline[p].mean(0)) for p in resample_seeds(len(cost), n_resamples)]
-    crossed = np.array([f for f in found if f is not None], dtype=np.float64)
+    episodes = np.asarray(episodes)
+    point = int(at(cost.mean(0)[None], baseline.mean(0)[None])[0])
+    found = np.concatenate([at(cost[p].mean(1), baseline[p].mean(1))  # (chunk, n_seeds, n) -> seed means
+                            for p in np.array_split(resample_seeds(len(cost), n_resamples),
+                                                    max(1, n_resamples // _CHUNK))])
+    crossed = found[found >= 0].astype(np.float64)
     low, high = percentile_interval(crossed, level) if len(crossed) else (np.nan, np.nan)
-    return Crossing(point, low, high, 1.0 - len(crossed) / len(found))
+    return Crossing(None if point < 0 else point, low, high, 1.0 - len(crossed) / len(found))
+
+
+_CHUNK = 100
+"""Resamples of a crossing's bootstrap resampled at once (100 x 10 seeds x 1000 episodes: 8 MB)."""
 
 
 def verdict(ratio: Interval, cross: int | None = None, limit: int | None = None) -> str:

@@ -76,7 +76,7 @@ def crossings_agree(a: Crossing, b: Crossing) -> bool:
 
 def _claim_parts(results: Path, experiment: str) -> dict[str, pd.DataFrame]:
     df = load(results, experiment)
-    return {reading: df[df["reading"] == reading] for reading in dict.fromkeys(df["reading"])}
+    return {reading: df[df["reading"] == reading] for reading in df["reading"].unique()}
 
 
 def _measures(part: pd.DataFrame, experiment: str) -> tuple[Crossing, Interval]:

@@ -37,7 +37,7 @@ def in_registry_order(names) -> list[str]:
     """The distinct teacher names of a results column, in the order of `curgen.teachers.REGISTRY` (the paper's
     teacher, its variants, the new teachers, then the fixed curricula); a user's own teachers after them."""
     rank = {name: i for i, name in enumerate(REGISTRY)}
-    return sorted(dict.fromkeys(names), key=lambda name: rank.get(name, len(rank)))
+    return sorted(pd.Series(names).unique(), key=lambda name: rank.get(name, len(rank)))
 
 
 def _optional(results: Path, experiment: str) -> list[pd.DataFrame]:
@@ -57,7 +57,7 @@ def baseline_table(results: Path) -> str:
     """Mean target-only cost by reading and room relation, 95% CI over seeds."""
     df = load(results, "baseline", "baseline")
     lines = ["| reading | relation | tasks | seeds | mean steps [95% CI] | capped |", "|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         part = df[df["reading"] == reading]
         for rel in RELATIONS:
             sub = part[part["relation"] == rel]
@@ -73,7 +73,7 @@ def claims_table(results: Path) -> str:
              "last 500 episodes [95% CI] | verdict | share of attainable saving |", "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         df = load(results, experiment)
-        for reading in dict.fromkeys(df["reading"]):
+        for reading in df["reading"].unique():
             part = df[df["reading"] == reading]
             c = crossing(measured(part, experiment))
             r = paired_ratio(last_episodes(part, experiment))
@@ -99,7 +99,7 @@ def curricula_table(results: Path, top: int = 3) -> str:
     df = load(results, "interpolation")
     lines = ["| reading | relation | most frequent curricula, last 500 episodes (share) | mean sources | "
              "teacher / target-only [95% CI] |", "|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         part = last_episodes(df[df["reading"] == reading], "interpolation")
         for rel in RELATIONS:
             sub = part[part["relation"] == rel]
@@ -169,7 +169,7 @@ def ablation_table(results: Path) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         both = ablation_runs(load(results, experiment), ablation, experiment)
-        for reading in dict.fromkeys(both["reading"]):
+        for reading in both["reading"].unique():
             for teacher in in_registry_order(both["teacher"]):
                 part = both[(both["reading"] == reading) & (both["teacher"] == teacher)]
                 lines.append(_comparison_row(results, experiment, reading, teacher, part))
@@ -187,7 +187,7 @@ def baselines_table(results: Path) -> str:
              "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
-        for reading in dict.fromkeys(df["reading"]):
+        for reading in df["reading"].unique():
             for teacher in in_registry_order(df["teacher"]):
                 part = df[(df["experiment"] == experiment) & (df["reading"] == reading) & (df["teacher"] == teacher)]
                 if part.empty:
@@ -211,10 +211,10 @@ def long_run_table(results: Path) -> str:
         return paired_ratio(last_episodes(part, experiment)).estimate
 
     means = {teacher: np.mean([cell(rows, e, r) for e in ("interpolation", "extrapolation")
-                               for r in dict.fromkeys(rows["reading"])])
+                               for r in rows["reading"].unique()])
              for teacher, rows in ablation.groupby("teacher", sort=False)}
     best = min(means, key=means.get)
-    for reading in dict.fromkeys(long["reading"]):
+    for reading in long["reading"].unique():
         # Both rows are runs of interpolation (the long run is the same run made longer): its claim's limit.
         for part in (short[short["reading"] == reading], long[long["reading"] == reading]):
             if part.empty:
@@ -227,7 +227,7 @@ def long_run_table(results: Path) -> str:
                          f"{_share(results, reading, 'long-run', last)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
-                 f"table: {ranking}. Best: {best}; the long run's: {', '.join(dict.fromkeys(long['teacher']))}.")
+                 f"table: {ranking}. Best: {best}; the long run's: {', '.join(long['teacher'].unique())}.")
     return "\n".join(lines)
 
 
@@ -271,7 +271,7 @@ def zero_shot_table(results: Path) -> str:
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
              "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         for teacher in in_registry_order(df["teacher"]):
             part = df[(df["reading"] == reading) & (df["teacher"] == teacher)]
             cost, baseline, r = _paired(part)
@@ -291,7 +291,7 @@ def shares_table(results: Path) -> str:
     lines = ["| reading | curriculum | run | curriculum / target-only, last 500 episodes [95% CI] | "
              "rooms-level limit at the cap [95% CI] | share of attainable saving [95% CI] |",
              "|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(frames[0]["reading"]):
+    for reading in frames[0]["reading"].unique():
         for name, rows in (("paper", pd.concat(frames)), ("natural", natural)):
             for experiment in ("interpolation", "extrapolation"):
                 part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
@@ -339,7 +339,7 @@ def teachers_table(results: Path) -> str:
     lines = ["| reading | test | curriculum | handed | seeds | crossing episode [95% CI] | "
              "curriculum / target-only [95% CI] | verdict | share of attainable saving [95% CI] | mark |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         for run in ("interpolation", "extrapolation", "zero-shot"):
             at = df[(df["reading"] == reading) & (df["experiment"] == run)]
             for teacher in in_registry_order(at["teacher"]):
@@ -393,7 +393,7 @@ def search_table(results: Path) -> str:
              "target-only | rooms-level best, at most 5 sources / target-only | stage-1 winner / target-only | "
              "per-task best / target-only | stage-1 winner, stage-1 estimate | transferred by symmetry / "
              "target-only |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         stage1 = df[(df["reading"] == reading) & (df["stage"] == "stage1")]
         for scope, label in limits.SCOPES.items():
             def cell(kind: str, digits: int = 3, scope=scope, reading=reading) -> str:
@@ -412,7 +412,7 @@ def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
     tasks (share of tasks), and the rooms-only curriculum of each room pair."""
     lines = ["| reading | relation | most frequent per-task winners (share of tasks) | rooms-only curriculum of "
              "each room pair |", "|---|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         part = df[df["reading"] == reading]
         winners = part[(part["stage"] == "stage1") & (part["kind"] == "top-1")]
         rooms = part[(part["stage"] == "stage2") & (part["kind"] == "rooms-only")].drop_duplicates("pair")
@@ -431,7 +431,7 @@ def search_cap_table(df: pd.DataFrame) -> str:
     where the cap's pick is the rooms-only curriculum)."""
     lines = ["| reading | relation | rooms-level curriculum at the cap of each room pair (stage-1 cost / "
              "rooms-only's) |", "|---|---|---|"]
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         pairs = df[(df["reading"] == reading) & (df["stage"] == "stage1-pair")]
         cap = pairs[pairs["kind"] == "rooms-cap"].set_index("pair")
         short = pairs[pairs["kind"] == "pair"].sort_values("cost", kind="stable").drop_duplicates("pair")
@@ -453,7 +453,7 @@ def long_table(results: Path) -> str:
     CIs over seeds."""
     df = limits.load(results)
     lines = None
-    for reading in dict.fromkeys(df["reading"]):
+    for reading in df["reading"].unique():
         stage2 = df[(df["reading"] == reading) & (df["stage"] == "stage2")]
         lengths = sorted({int(k.removeprefix("long-")) for k in stage2["kind"] if k.startswith("long-")})
         if not lengths:
