@@ -119,6 +119,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--figures-only", action="store_true",
                         help="redraw the figures of the --only experiments from the CSVs already in DIR/results; "
                              "run nothing")
+    parser.add_argument("--no-figures", action="store_true",
+                        help="compute and write the CSVs only, drawing nothing (a cluster node, say; draw them "
+                             "later with --figures-only)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="settings",
                         help="set any field of the run's config (curgen/config.py) by its dotted path, after the "
                              "other flags, e.g. --set bandit.pessimism=2 --set student.alpha=0.2; repeatable; "
@@ -133,6 +136,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         parser.error("--cluster '': give a scheduler address such as tcp://127.0.0.1:8786")
     if args.figures_only and (args.fresh or args.cluster or args.teacher or args.settings):
         parser.error("--figures-only runs nothing; it cannot be combined with --fresh, --cluster, --teacher or --set")
+    if args.figures_only and args.no_figures:
+        parser.error("--figures-only and --no-figures cannot be combined: one draws only, the other never draws")
     if args.teacher is not None:
         from curgen.teachers import resolve
 
@@ -224,7 +229,8 @@ def main(argv: list[str] | None = None) -> int:
     names = for_experiments(args.only)
     # matplotlib and the figure modules take about a second to import: do it while the units compute (the
     # student's kernel releases the GIL, and with worker processes this one only waits).
-    threading.Thread(target=_import_figures, args=(names,), daemon=True).start()
+    if not args.no_figures:
+        threading.Thread(target=_import_figures, args=(names,), daemon=True).start()
     signal.signal(signal.SIGTERM, _terminate)
     try:
         if not args.figures_only:
@@ -260,7 +266,8 @@ def main(argv: list[str] | None = None) -> int:
                        f"`python replicate.py --figures-only --only {','.join(args.only)} --out {args.out}` "
                        "draws them")
 
-        for path in draw(names, results_dir, figures_dir, on_missing=None if args.figures_only else skipped):
+        for path in [] if args.no_figures else draw(names, results_dir, figures_dir,
+                                                     on_missing=None if args.figures_only else skipped):
             print_line(f"drew {path}")
     except ResultsError as error:
         print_line(f"replicate.py: error: {error}")

@@ -23,6 +23,19 @@ def replicate(repo: Path, *args: str, timeout: float = 300) -> subprocess.Comple
                           cwd=repo, timeout=timeout)
 
 
+@pytest.fixture(scope="session")
+def quick_run(repo, tmp_path_factory) -> tuple[Path, float]:
+    """(--out folder, seconds) of one `python replicate.py --quick --workers 2` run, shared by the tests that read
+    a quick run's CSVs and figures; a test that writes into it works on a copy."""
+    import time
+
+    out = tmp_path_factory.mktemp("quick") / "out"
+    began = time.perf_counter()
+    run = replicate(repo, "--quick", "--workers", "2", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    return out, time.perf_counter() - began
+
+
 @pytest.fixture
 def one_thread():
     """Torch on one thread, as each worker of a run is (and as the golden values were made)."""

@@ -82,26 +82,26 @@ def test_quick_baseline_end_to_end(repo, tmp_path):
     assert redraw.returncode == 0, redraw.stderr
 
 
-def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path):
+def csv_bytes(out) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv.gz"))}
+
+
+def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path, quick_run):
     """`--quick` runs every experiment under a minute into --out; then every CSV has its schema and every
     figure exists; `--workers 1` gives the same bytes as `--workers 2`."""
     from curgen.run.units import schema_of
     from curgen.studies.experiments import PAPER
 
-    outs = {}
-    for workers in ("2", "1"):
-        out = tmp_path / workers
-        run = replicate(repo, "--quick", "--workers", workers, "--out", str(out))
-        assert run.returncode == 0, run.stderr
-        outs[workers] = {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv.gz"))}
-    out = tmp_path / "2"
+    out, _ = quick_run
     for experiment in PAPER:
         df = read_csv(csv_path(out / "results", experiment), schema_of(experiment))
         assert set(df["reading"]) == {"literal", "goal-reward"} and set(df["seed"]) == {0, 1}
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert pngs == {"baseline.png", "fig1a.png", "fig1b_literal.png", "fig1b_goal-reward.png",
                     "fig1c_literal.png", "fig1c_goal-reward.png"}
-    assert outs["1"] == outs["2"] and len(outs["1"]) == len(PAPER)
+    one = replicate(repo, "--quick", "--workers", "1", "--no-figures", "--out", str(tmp_path / "1"))
+    assert one.returncode == 0, one.stderr
+    assert csv_bytes(tmp_path / "1") == csv_bytes(out) and len(csv_bytes(out)) == len(PAPER)
 
 
 def test_figures_only_on_missing_csv(repo, tmp_path):
@@ -125,20 +125,26 @@ def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tm
     assert redraw.returncode == 2 and "file not found" in redraw.stderr and len(redraw.stderr.splitlines()) == 1
 
 
-def test_quick_all_runs_the_studies_too(repo, tmp_path):
-    """`--quick --all` runs every study too, and its CSVs do not depend on the number of workers either."""
-    from curgen.run.units import schema_of
-    from curgen.studies.experiments import EXPERIMENTS
+def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run):
+    """`--quick --all` runs every study too, reusing the paper's experiments' units of a `--quick` run in the same
+    --out, and its CSVs do not depend on the number of workers either."""
+    import shutil
 
-    outs = {}
-    for workers in ("2", "1"):
-        run = replicate(repo, "--quick", "--all", "--workers", workers, "--out", str(tmp_path / workers))
-        assert run.returncode == 0, run.stderr
-        outs[workers] = {p.name: p.read_bytes() for p in sorted((tmp_path / workers / "results").glob("*.csv.gz"))}
-    assert outs["1"] == outs["2"] and len(outs["1"]) == len(EXPERIMENTS)
+    from curgen.config import QUICK
+    from curgen.run.units import plan, schema_of
+    from curgen.studies.experiments import EXPERIMENTS, PAPER
+
+    both = tmp_path / "2"
+    shutil.copytree(quick_run[0], both)
+    run = replicate(repo, "--quick", "--all", "--workers", "2", "--out", str(both))
+    assert run.returncode == 0, run.stderr
+    assert f"{len(plan(QUICK, PAPER))} of {len(plan(QUICK, EXPERIMENTS))} units already complete" in run.stderr
+    one = replicate(repo, "--quick", "--all", "--workers", "1", "--no-figures", "--out", str(tmp_path / "1"))
+    assert one.returncode == 0, one.stderr
+    assert csv_bytes(tmp_path / "1") == csv_bytes(both) and len(csv_bytes(both)) == len(EXPERIMENTS)
     for experiment in EXPERIMENTS:
-        read_csv(csv_path(tmp_path / "2" / "results", experiment), schema_of(experiment))
-    pngs = {p.name for p in (tmp_path / "2" / "figures").glob("*.png")}
+        read_csv(csv_path(both / "results", experiment), schema_of(experiment))
+    pngs = {p.name for p in (both / "figures").glob("*.png")}
     expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}
     expected |= {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}
     assert expected <= pngs

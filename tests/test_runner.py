@@ -22,7 +22,9 @@ from curgen.run.units import Unit, check_unit, expected_rows, plan, unit_key, un
 from curgen.studies.experiments import EXPERIMENTS
 from tests.conftest import replicate
 
-QUICK_ARGS = ["--quick", "--only", "baseline,interpolation"]
+QUICK_ARGS = ["--quick", "--only", "baseline,interpolation", "--no-figures"]
+"""A quick run of two experiments, CSVs only: these tests are about the units and their bytes (drawing is
+tests/test_cli.py's and tests/test_figures.py's)."""
 
 
 def csv_bytes(out):
@@ -34,6 +36,7 @@ def uninterrupted(repo, tmp_path_factory):
     out = tmp_path_factory.mktemp("uninterrupted")
     run = replicate(repo, *QUICK_ARGS, "--out", str(out))
     assert run.returncode == 0, run.stderr
+    assert "drew" not in run.stderr and not list(out.rglob("*.png"))  # --no-figures
     return out
 
 
@@ -117,22 +120,15 @@ def test_ctrl_c_stops_cleanly(repo, tmp_path):
     out = tmp_path / "interrupted"
     # A suite started in the background of a non-interactive shell (`nohup ... &`) runs with SIGINT ignored, and
     # a child inherits that: Python then installs no Ctrl-C handler. The run must meet Ctrl-C as a user's does.
-    process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), "--quick", "--only", "interpolation",
-                                "--interpolation-episodes", "400", "--out", str(out)], cwd=repo,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 60
-    # The first unit written means the others are running (four units, two workers); a fixed delay instead
-    # would race the run on a loaded machine.
-    while time.monotonic() < deadline and not list((out / "results").glob("units/*/*.csv")):
-        time.sleep(0.05)
-    time.sleep(0.5)
+    process, _ = start_long_run(repo, out, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(1.0)  # into the units, which take about 20 s each (a signal while the workers start: the next test)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130, stderr
     assert "interrupted" in stderr and "run the same command again to resume" in stderr
     assert "Traceback" not in stderr
     assert not list((out / "results").glob("units/*/.*.tmp"))
+    assert not list((out / "results").glob("*.csv.gz"))  # stopped before any experiment's CSV was assembled
 
 
 def children_of(pid: int) -> set[int]:
@@ -160,11 +156,11 @@ def alive(pid: int) -> bool:
         return False
 
 
-def start_long_run(repo, out):
+def start_long_run(repo, out, preexec_fn=None):
     """A run of two workers on four units long enough to be stopped mid-run, once its workers are computing."""
     process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), "--quick", "--only", "interpolation",
                                 "--interpolation-episodes", "400", "--workers", "2", "--out", str(out)], cwd=repo,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
     deadline = time.monotonic() + 120
     workers: set[int] = set()
     while time.monotonic() < deadline and len(workers) < 2:
@@ -252,6 +248,7 @@ def test_manifest(uninterrupted):
     (["--test-episodes", "-5"], "positive integer"),
     (["--cluster", ""], "scheduler address"),
     (["--figures-only", "--fresh"], "cannot be combined"),
+    (["--figures-only", "--no-figures"], "cannot be combined"),
     (["--quick", "--bogus"], "unrecognized arguments"),
     (["--seeds"], "expected one argument"),
     (["--seeds", "99999999999999999999"], "up to 1,000"),
@@ -296,7 +293,7 @@ def test_out_that_cannot_be_created(repo, out):
 def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
     from curgen.run.backends import usable_cores
 
-    run = replicate(repo, "--quick", "--only", "baseline", "--workers", "64", "--out", str(tmp_path))
+    run = replicate(repo, "--quick", "--only", "baseline", "--workers", "64", "--no-figures", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
     units = 4  # two readings x two seeds
     capped = min(usable_cores(), units)
@@ -361,7 +358,7 @@ def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
 
 def test_unreachable_cluster(repo, tmp_path):
     pytest.importorskip("distributed", reason="the cluster extra is not installed: pip install -e '.[cluster]'")
-    run = replicate(repo, "--quick", "--only", "baseline", "--cluster", f"tcp://127.0.0.1:{_free_port()}",
+    run = replicate(repo, "--quick", "--only", "baseline", "--no-figures", "--cluster", f"tcp://127.0.0.1:{_free_port()}",
                     "--out", str(tmp_path), timeout=120)
     assert run.returncode == 2 and "cannot reach a Dask scheduler" in run.stderr
     assert len(run.stderr.strip().splitlines()) == 2  # the "running ..." line, then the error

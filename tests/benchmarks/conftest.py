@@ -18,3 +18,9 @@ def report_rate(benchmark, steps: int) -> None:
         rate = steps / stats.stats.mean
         benchmark.extra_info["env_steps_per_second"] = round(rate)
         print(f"\n{benchmark.name}: {steps} env steps, {rate / 1e6:.2f} M steps/s")
+
+
+def size(benchmark, timed, smoke):
+    """``timed`` when the benchmarks are timed (``--benchmark-enable``), else ``smoke``: in the default test run a
+    benchmark only shows that its code runs, and a workload of a few seconds shows that as well as a minute's."""
+    return smoke if benchmark.disabled else timed

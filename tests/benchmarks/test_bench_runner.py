@@ -6,22 +6,19 @@
 
 from __future__ import annotations
 
-import time
+import shutil
 
 from curgen.config import QUICK
 from curgen.run.provenance import write_manifest
 from curgen.run.runner import assemble, run_units
 from curgen.run.units import plan, unit_path, write_unit
 from curgen.studies.experiments import PAPER
-from tests.conftest import replicate
 
 
-def test_runner_overhead(benchmark, repo, tmp_path):
-    began = time.perf_counter()
-    run = replicate(repo, "--quick", "--out", str(tmp_path))
-    quick = time.perf_counter() - began
-    assert run.returncode == 0, run.stderr
-    results, units = tmp_path / "results", plan(QUICK, PAPER)
+def test_runner_overhead(benchmark, tmp_path, quick_run):
+    out, quick = quick_run  # the run's wall time, its figures included
+    shutil.copytree(out, tmp_path / "out")
+    results, units = tmp_path / "out" / "results", plan(QUICK, PAPER)
 
     def overhead():
         summary = run_units(units, QUICK, results, workers=1)  # every unit validated and reused

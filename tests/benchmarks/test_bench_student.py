@@ -15,7 +15,7 @@ from curgen.studies.experiments import run_baseline
 from curgen.world import gridworld as gw
 from curgen.world import reference
 from curgen.world.student import Student
-from tests.benchmarks.conftest import report_rate
+from tests.benchmarks.conftest import report_rate, size
 
 # Five target tasks of every relation, each from a fresh student: about 33,000 env steps.
 WORKLOAD = [gw.target_task(int(s), int(g)) for s, g in gw.TASKS[[10, 2500, 4321, 7777, 9876]]]
@@ -43,8 +43,10 @@ def test_reference_steps_per_second(benchmark):
 
 
 def test_baseline_9900_tasks_one_seed(benchmark):
+    """Every task (every 99th, untimed)."""
     kernel_workload()
-    config = replace(RunConfig(), baseline_stride=1)
+    stride = size(benchmark, 1, 99)
+    config = replace(RunConfig(), baseline_stride=stride)
     df = benchmark.pedantic(run_baseline, args=(config, "literal", 0), rounds=1, iterations=1)
-    assert len(df) == 9900
+    assert len(df) == 9900 // stride
     report_rate(benchmark, int(df["steps"].sum()))

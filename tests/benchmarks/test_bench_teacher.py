@@ -16,6 +16,7 @@ from curgen.cmdp import N_ACTIONS, OBS_DIM
 from curgen.config import TeacherConfig
 from curgen.teachers.dqn import DQNTeacher
 from curgen.teachers.stacked import Stack
+from tests.benchmarks.conftest import size
 
 MEANS: dict[str, float] = {}
 """Mean seconds of the benchmarks that ran in this session, by name: the stacked update's ratio reads the
@@ -209,8 +210,9 @@ def _interpolations(seeds: int, episodes: int, side_by_side: bool) -> None:
 
 @pytest.mark.parametrize("side_by_side", [False, True], ids=["alone", "side-by-side"])
 def test_bench_interpolation_of_three_seeds(benchmark, one_thread, side_by_side):
-    """Three seeds' 300-episode interpolation, one after another or side by side (`curgen.teachers.lockstep`): the
-    whole units, student and loop included, pinned to one core as a worker process of a run is."""
+    """Three seeds' 300-episode interpolation (20 episodes untimed, past the teacher's first gradient steps), one
+    after another or side by side (`curgen.teachers.lockstep`): the whole units, student and loop included, pinned
+    to one core as a worker process of a run is."""
     import os
 
     from curgen.run.backends import keep_freed_memory
@@ -220,7 +222,7 @@ def test_bench_interpolation_of_three_seeds(benchmark, one_thread, side_by_side)
     os.sched_setaffinity(0, {min(cores)})  # this thread, and the threads it starts
     try:
         _interpolations(1, 2, side_by_side)  # warm-up: numba's and torch's first calls
-        benchmark.pedantic(_interpolations, args=(3, 300, side_by_side), rounds=1, iterations=1)
+        benchmark.pedantic(_interpolations, args=(3, size(benchmark, 300, 20), side_by_side), rounds=1, iterations=1)
     finally:
         os.sched_setaffinity(0, cores)
 
