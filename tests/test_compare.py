@@ -16,7 +16,7 @@ from curgen.report.compare import compare, crossings_agree, main, ratios_agree
 from curgen.results import SCHEMAS, csv_path, load, write_csv
 from tests.conftest import replicate
 
-RUN = ("--quick", "--only", "interpolation,extrapolation", "--workers", "1")  # the CSVs compare reads
+RUN = ("--quick", "--only", "interpolation,extrapolation", "--workers", "1", "--no-figures")  # what compare reads
 
 
 @pytest.fixture(scope="module")

@@ -81,7 +81,7 @@ def test_editing_the_report_reuses_every_unit_and_editing_the_student_recomputes
 
     def run() -> str:
         done = subprocess.run([sys.executable, str(tree / "replicate.py"), "--quick", "--only", "baseline", "--seeds",
-                               "1", "--readings", "literal", "--out", str(tmp_path / "out")],
+                               "1", "--readings", "literal", "--no-figures", "--out", str(tmp_path / "out")],
                               capture_output=True, text=True, cwd=tree, timeout=300)
         assert done.returncode == 0, done.stderr
         return done.stderr
