@@ -279,6 +279,41 @@ class BanditConfig:
         check_bool("pairs", self.pairs)
 
 
+@dataclass(frozen=True)
+class FactoredConfig:
+    """Hyperparameters of `curgen.teachers.factored.FactoredTeacher`, chosen on tuning seeds 100..104
+    (scripts/teachers-tuning.md); the priors are the bandit's where the two models share a part."""
+
+    max_length: int = 5
+    """Longest curriculum searched, in sources (5, the CMDP's cap: 66,430 curricula)."""
+    prior_precision: float = 1.0
+    """Prior precision of the weights of the relational features, in units of 1 / sigma^2."""
+    intercept_precision: float = 0.01
+    """Prior precision of the intercepts and of the target's geometry (nearly flat)."""
+    presence_precision: float = 10.0
+    """Prior precision of the weights of each world source's presence in the target stage: they can only say what
+    a source did for the room pairs seen, so they are held nearer 0 than the relational ones."""
+    exploration_scale: float = 1.0
+    """Thompson scale at the first episode (1: exact posterior sampling)."""
+    exploration_fraction: float = 0.5
+    """Fraction of the planned episodes over which the Thompson scale falls linearly to 0."""
+    pessimism: float = 1.0
+    """Posterior sd of a mean log target cost added in greedy choices (the winner's curse over 66,430
+    curricula, as the bandit's)."""
+    noise_shape: float = 2.0
+    """Shape a0 of the inverse-gamma prior on each stage model's noise variance."""
+    noise_scale: float = 1.0
+    """Scale b0 of that prior (prior mean of sigma^2: b0 / (a0 - 1) = 1)."""
+
+    def __post_init__(self) -> None:
+        check_int("max_length", self.max_length, 0, 5)
+        check_unit_interval("exploration_fraction", self.exploration_fraction)
+        for name in ("pessimism", "exploration_scale"):
+            check_number(name, getattr(self, name), 0.0)
+        for name in ("prior_precision", "intercept_precision", "presence_precision", "noise_shape", "noise_scale"):
+            check_number(name, getattr(self, name), 0.0, low_open=True)
+
+
 TSCL_VARIANTS = ("sampling", "window")
 """The two bandits of Matiisen et al.'s TSCL that `curgen.teachers.tscl.TSCLTeacher` implements."""
 
@@ -433,6 +468,8 @@ class RunConfig:
     """The retrieval teacher of the teachers study (`curgen.teachers.retrieval`)."""
     dqn_mc: DQNMCConfig = DQNMCConfig()
     """The DQN with Monte-Carlo returns of the teachers study (`curgen.teachers.dqn_mc`)."""
+    factored: FactoredConfig = FactoredConfig()
+    """The factored cost model's teacher (`curgen.teachers.factored`)."""
     policy: str = "paper"
     """The teacher of interpolation and extrapolation: a name in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY
     for a teacher of your own (README, "Add your own teacher")."""

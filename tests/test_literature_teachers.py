@@ -15,8 +15,8 @@ import pandas as pd
 import pytest
 
 from curgen import teachers
-from curgen.config import BanditConfig, DQNMCConfig, RetrievalConfig, RunConfig, TSCLConfig, override
-from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
+from curgen.config import BanditConfig, DQNMCConfig, FactoredConfig, RetrievalConfig, RunConfig, TSCLConfig, override
+from curgen.teachers import bandit, dqn_mc, factored, frame, retrieval, tscl
 from curgen.teachers.base import CurriculumPolicy
 from curgen.world import gridworld as gw
 
@@ -406,17 +406,19 @@ def test_dqn_mc_task_features_tell_rooms_apart():
 # Every teacher: interface, validation, determinism, learning on the toy CMDP
 
 
-MODULES = {"tscl": tscl, "curriculum-bandit": bandit, "retrieval": retrieval, "dqn-mc": dqn_mc}
-PRIORS = {"tscl": {"symmetry": True, "model": True}, "curriculum-bandit": {"symmetry": True},
-          "retrieval": {"symmetry": True}, "dqn-mc": {"symmetry": True}}
-"""Each teacher's module, and the keywords of its `make` that its form with priors is built with."""
+MODULES = {"tscl": tscl, "curriculum-bandit": bandit, "retrieval": retrieval, "dqn-mc": dqn_mc,
+           "factored": factored}
+PRIORS = {"tscl": ({"symmetry": True, "model": True},), "curriculum-bandit": ({"symmetry": True},),
+          "retrieval": ({"symmetry": True},), "dqn-mc": ({"symmetry": True},), "factored": ()}
+"""Each teacher's module, and the keywords of its `make` that each of its forms with priors is built with."""
 FACTORIES = {
     label: (lambda seed, plain=plain, priors=priors: MODULES[plain].make(TINY, 300, seed, **priors))
-    for plain in MODULES for label, priors in zip(teachers.FORMS[plain], ({}, PRIORS[plain]), strict=True)
+    for plain in MODULES for label, priors in zip(teachers.FORMS[plain], ({}, *PRIORS[plain]), strict=True)
 }
 """Every form's label -> a factory of it from its module's `make` (so the registry is not what is tested)."""
 CONFIGS = {"tscl": (TSCLConfig, {"window": 0}), "curriculum-bandit": (BanditConfig, {"max_length": 6}),
-           "retrieval": (RetrievalConfig, {"explore_final": 1.5}), "dqn-mc": (DQNMCConfig, {"exploration_episodes": 0})}
+           "retrieval": (RetrievalConfig, {"explore_final": 1.5}), "dqn-mc": (DQNMCConfig, {"exploration_episodes": 0}),
+           "factored": (FactoredConfig, {"presence_precision": 0.0})}
 
 
 def plain_name(label: str) -> str:
@@ -443,7 +445,8 @@ def test_teacher_implements_the_interface_and_validates_its_config(name):
 SETTINGS = {"tscl": ("tscl.window", "20", "window", 20),
             "curriculum-bandit": ("bandit.prior_precision", "2", "prior_precision", 2.0),
             "retrieval": ("retrieval.k", "7", "k", 7),
-            "dqn-mc": ("dqn_mc.updates_per_episode", "2", "updates_per_episode", 2)}
+            "dqn-mc": ("dqn_mc.updates_per_episode", "2", "updates_per_episode", 2),
+            "factored": ("factored.pessimism", "2", "pessimism", 2.0)}
 """Per teacher: a --set key, its text, and the field and value each of its forms must then be built with."""
 
 

@@ -18,7 +18,7 @@ import pytest
 from curgen import cmdp, teachers
 from curgen.config import RunConfig
 from curgen.studies import experiments as ex
-from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
+from curgen.teachers import bandit, dqn_mc, factored, frame, retrieval, tscl
 from curgen.world import fourrooms, reference, student, symmetry
 from curgen.world import gridworld as gw
 
@@ -26,7 +26,7 @@ TINY = RunConfig(seeds=1, interpolation_episodes=6, extrapolation_train_episodes
                  zero_shot_tasks=2)
 SEED = 100
 """A tuning seed (the reported runs' seeds are never run here)."""
-MODULES = (tscl, bandit, retrieval, dqn_mc)
+MODULES = (tscl, bandit, retrieval, dqn_mc, factored)
 """The modules of the teachers from the literature."""
 BLIND = tuple(labels[0] for labels in teachers.FORMS.values())
 WITH_PRIORS = tuple((label, prior) for labels in teachers.FORMS.values() for label in labels[1:]

@@ -356,6 +356,12 @@ def _zero_shot_rows(config: RunConfig) -> int:
     return len(ZERO_SHOT_TEACHERS) * _frozen_rows(config) + len(ZERO_SHOT_FIXED) * config.zero_shot_tasks
 
 
+def _study_settings(names) -> tuple[str, ...]:
+    """The RunConfig fields holding the settings of the teachers ``names`` (`curgen.teachers.SETTINGS`), each once:
+    a study's units are keyed by its own teachers' settings, not by every teacher's."""
+    return tuple(dict.fromkeys(teachers.SETTINGS[name] for name in names if name in teachers.SETTINGS))
+
+
 @dataclass(frozen=True)
 class Experiment:
     """What one experiment is, declared once: what the runner and the CLI need to compute it."""
@@ -422,7 +428,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * len(sweep_relations(c)) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True),
-    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *dict.fromkeys(teachers.SETTINGS.values())),
+    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *_study_settings(STUDY_TEACHERS)),
                lambda c, r: len(STUDY_TEACHERS) * (_both_runs(c) + _frozen_rows(c)) + _both_runs(c) + c.zero_shot_tasks,
                seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows,

@@ -105,6 +105,7 @@ REGISTRY: dict[str, Factory] = {
     "retrieval+symmetry": lazy("curgen.teachers.retrieval", symmetry=True),
     "dqn-mc": lazy("curgen.teachers.dqn_mc"),
     "dqn-mc+symmetry": lazy("curgen.teachers.dqn_mc", symmetry=True),
+    "factored": lazy("curgen.teachers.factored"),
     "natural": natural,
     "random": uniform,
 }
@@ -112,7 +113,8 @@ REGISTRY: dict[str, Factory] = {
 "goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises;
 "paper-tuned" is the paper's DQN as tuned like the other teachers (``PAPER_TUNED``). Then the teachers from the
 literature (paper.md, "Can any teacher do what the paper claims?"), each blind form followed by its form with
-priors (``FORMS``), and the curricula that are not learned."""
+priors (``FORMS``); "factored", a teacher built to generalize (`curgen.teachers.factored`); and the curricula
+that are not learned."""
 
 
 PRIORS: tuple[str, ...] = ("symmetry", "model", "design")
@@ -136,6 +138,7 @@ HANDED: dict[str, tuple[str, ...]] = {
     "retrieval+symmetry": ("symmetry",),
     "dqn-mc": (),
     "dqn-mc+symmetry": ("symmetry",),
+    "factored": (),
     "natural": ("design",),
     "random": (),
 }
@@ -153,6 +156,7 @@ FORMS: dict[str, tuple[str, ...]] = {
     "curriculum-bandit": ("curriculum-bandit", "curriculum-bandit+symmetry"),
     "retrieval": ("retrieval", "retrieval+symmetry"),
     "dqn-mc": ("dqn-mc", "dqn-mc+symmetry"),
+    "factored": ("factored",),
 }
 """A teacher from the literature's plain name -> the registry names of its forms, the blind one (its plain name)
 first; each other is the plain name followed by "+" and each of its ``HANDED`` priors."""
@@ -163,6 +167,7 @@ SETTINGS: dict[str, str] = {
     "curriculum-bandit": "bandit", "curriculum-bandit+symmetry": "bandit",
     "retrieval": "retrieval", "retrieval+symmetry": "retrieval",
     "dqn-mc": "dqn_mc", "dqn-mc+symmetry": "dqn_mc",
+    "factored": "factored",
 }
 """Teacher name -> the RunConfig field holding its settings, for the teachers whose settings are not the DQN's
 (`RunConfig.teacher`): a run of one of them is keyed by that field too (`curgen.run.units.unit_settings`).
