@@ -290,16 +290,17 @@ class FactoredConfig:
     """Prior precision of the weights of the relational features, in units of 1 / sigma^2."""
     intercept_precision: float = 0.01
     """Prior precision of the intercepts and of the target's geometry (nearly flat)."""
-    presence_precision: float = 10.0
+    presence_precision: float = 100.0
     """Prior precision of the weights of each world source's presence in the target stage: they can only say what
-    a source did for the room pairs seen, so they are held nearer 0 than the relational ones."""
+    a source did for the room pairs seen, so they are held nearer 0 than the relational ones (tuned: 100 beat 1
+    and 10)."""
     exploration_scale: float = 1.0
     """Thompson scale at the first episode (1: exact posterior sampling)."""
     exploration_fraction: float = 0.5
     """Fraction of the planned episodes over which the Thompson scale falls linearly to 0."""
-    pessimism: float = 1.0
-    """Posterior sd of a mean log target cost added in greedy choices (the winner's curse over 66,430
-    curricula, as the bandit's)."""
+    pessimism: float = 0.0
+    """Posterior sd of a mean log target cost added in greedy choices, against the winner's curse over 66,430
+    curricula (tuned: 0 beat 0.5, 1 and 3; the curricula share their features, so few are estimated alone)."""
     noise_shape: float = 2.0
     """Shape a0 of the inverse-gamma prior on each stage model's noise variance."""
     noise_scale: float = 1.0
