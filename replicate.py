@@ -78,7 +78,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     from curgen.teachers import REGISTRY
 
     defaults = RunConfig()
-    studies = tuple(name for name in EXPERIMENTS if name not in PAPER)
+    studies = tuple(name for name, e in EXPERIMENTS.items() if name not in PAPER and e.in_all)
+    apart = tuple(name for name, e in EXPERIMENTS.items() if not e.in_all)
     parser = _Parser(
         description="Replicate Narvekar & Stone (2020): run the seeded experiments, write CSVs, draw figures. "
                     "Rerunning an interrupted command resumes it.")
@@ -86,7 +87,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help=f"experiments to run, comma-separated, from: {', '.join(EXPERIMENTS)} "
                              f"(default: {', '.join(PAPER)})")
     parser.add_argument("--all", action="store_true",
-                        help=f"run the studies beyond the paper too ({', '.join(studies)})")
+                        help=f"run the studies beyond the paper too ({', '.join(studies)}); not "
+                             f"{', '.join(apart)}, which runs with --only alone (README)")
     parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(defaults.readings),
                         help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: "
                              f"{', '.join(defaults.readings)}; the sensitivity study sweeps the goal reward instead)")
@@ -129,7 +131,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.all and args.only is not None:
         parser.error("--all and --only cannot be combined: --all runs everything")
-    args.only = (list(EXPERIMENTS) if args.all else list(PAPER) if args.only is None
+    args.only = ([n for n, e in EXPERIMENTS.items() if e.in_all] if args.all else list(PAPER) if args.only is None
                  else _names(parser, "--only", args.only, tuple(EXPERIMENTS)))
     args.readings = _names(parser, "--readings", args.readings, tuple(READINGS))
     if args.cluster is not None and not args.cluster.strip():

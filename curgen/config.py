@@ -453,6 +453,14 @@ class RunConfig:
     teachers_seeds: int = 10
     """Seeds of the teachers study: teachers_seeds of them from its first seed on
     (`curgen.studies.experiments.TEACHERS_FIRST_SEED`: seeds that no tuning decision saw)."""
+    generalization_lengths: tuple[int, ...] = (200, 500, 1000, 2000)
+    """Train-phase lengths, in CMDP episodes, after which the generalization study freezes each teacher (200:
+    the paper's zero-shot test)."""
+    generalization_seeds: int = 5
+    """Seeds of the generalization study, from the teachers study's first seed on (5: ten would take twice its
+    time, README)."""
+    generalization_readings: tuple[str, ...] = ("goal-reward",)
+    """Readings of the generalization study (the one under which learned teachers beat target-only zero-shot)."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()
@@ -478,7 +486,7 @@ class RunConfig:
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
                      "extrapolation_test_episodes", "ablation_seeds", "long_episodes", "sensitivity_seeds",
-                     "teachers_seeds"):
+                     "teachers_seeds", "generalization_seeds"):
             check_int(name, getattr(self, name), 1)
         check_int("zero_shot_tasks", self.zero_shot_tasks, 1, 625, " (there are 625 test tasks)")
         rewards = self.sensitivity_rewards
@@ -492,6 +500,11 @@ class RunConfig:
                              f"sensitivity_rewards {list(rewards)!r}")
         check_str("policy", self.policy, " (a teacher's name or FILE.py:FACTORY)")
         check_names("readings", self.readings, READINGS)
+        check_names("generalization_readings", self.generalization_readings, READINGS)
+        lengths = self.generalization_lengths
+        check_tuple("generalization_lengths", lengths, lambda n: is_int(n) and n >= 1, "positive integers")
+        if list(lengths) != sorted(set(lengths)):
+            raise ValueError(f"generalization_lengths {lengths!r} are not allowed: they must increase")
 
     @property
     def sweep_readings(self) -> dict[str, float]:
@@ -510,7 +523,7 @@ class RunConfig:
 QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
                   extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1, long_episodes=15,
                   sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1,
-                  teachers_seeds=1, search=QUICK_SEARCH)
+                  teachers_seeds=1, generalization_lengths=(3, 6), generalization_seeds=1, search=QUICK_SEARCH)
 """A tiny budget for a smoke run (`--quick`)."""
 
 

@@ -42,6 +42,15 @@ SCHEMAS: dict[str, dict[str, str]] = {
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
+    # The generalization curve (curgen.studies.experiments.run_generalization): the frozen zero-shot episodes of
+    # teachers trained for ``train_episodes`` CMDP episodes first (0 for the natural curriculum, which does not
+    # learn); the train phases are not stored.
+    "generalization": {
+        "experiment": "s", "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "train_episodes": "i",
+        "episode": "i", "phase": "s",
+        **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
+        "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
+    },
     # The curriculum search (curgen/studies/search/study.py documents each column). It lives here, beside the
     # others, so that figures/search.py can read the CSV without importing the student.
     "search": {
@@ -65,7 +74,8 @@ SCHEMAS: dict[str, dict[str, str]] = {
     },
 }
 """Schema of each kind of CSV."""
-SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search", "sensitivity": "sensitivity"}
+SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search", "sensitivity": "sensitivity",
+                             "generalization": "generalization"}
 """The kind of CSV (a key of SCHEMAS) of the experiments whose rows are not one curriculum episode each; every
 other experiment's rows are curriculum rows. The experiment registry (`curgen.studies.experiments.Experiment.schema`)
 reads it."""

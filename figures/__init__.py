@@ -24,6 +24,7 @@ DRAWN_BY: dict[str, str] = {
     "sensitivity": "sensitivity",
     "teachers": "teachers",
     "search": "search",
+    "generalization": "generalization",
 }
 """Figure module -> the experiment whose run draws it, in drawing order within an experiment. A figure may read
 other experiments' CSVs too (its ``READS``), and is skipped when they are missing (`draw`'s ``on_missing``);

@@ -222,6 +222,20 @@ def ratio_curve(part: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray
 CURVE_COLORS = ("#c44e52", "#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#937860")
 
 
+def base_name(teacher: str) -> str:
+    """A teacher's name without the priors its label carries: 'tscl+symmetry+model' -> 'tscl'."""
+    return teacher.split("+")[0]
+
+
+def line_style(names) -> dict:
+    """Teacher name -> its line's keyword arguments: one colour per base name (in order of first appearance),
+    dashed where the label carries a prior."""
+    colors = {}
+    for name in names:
+        colors.setdefault(base_name(name), CURVE_COLORS[len(colors) % len(CURVE_COLORS)])
+    return {name: {"color": colors[base_name(name)], "linestyle": "--" if "+" in name else "-"} for name in names}
+
+
 def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING, style=None):
     """Two panels (interpolation, extrapolation test phase) of one reading's rows: each teacher's smoothed cost over
     the paired target-only cost (`ratio_curve`), the paper's teacher drawn thicker; returns the axes. ``style``:

@@ -14,10 +14,10 @@ import pandas as pd
 
 from curgen.analysis.selection import measured, paired_ratio
 from figures.style import (
-    CURVE_COLORS,
     READING_TITLES,
     SMOOTHING,
     effective_window,
+    line_style,
     plot_ratio_curves,
     plt,
     read_curricula,
@@ -26,20 +26,6 @@ from figures.style import (
 
 READS: tuple[str, ...] = ("teachers",)
 """Experiments whose CSVs `main` reads."""
-
-
-def base_name(teacher: str) -> str:
-    """A teacher's name without the priors its label carries: 'tscl+symmetry+model' -> 'tscl'."""
-    return teacher.split("+")[0]
-
-
-def line_style(names) -> dict:
-    """Teacher name -> its line's keyword arguments: one colour per base name (in order of first appearance),
-    dashed where the label carries a prior."""
-    colors = {}
-    for name in names:
-        colors.setdefault(base_name(name), CURVE_COLORS[len(colors) % len(CURVE_COLORS)])
-    return {name: {"color": colors[base_name(name)], "linestyle": "--" if "+" in name else "-"} for name in names}
 
 
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):

@@ -134,15 +134,17 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run):
     from curgen.run.units import plan, schema_of
     from curgen.studies.experiments import EXPERIMENTS, PAPER
 
+    every = [name for name, e in EXPERIMENTS.items() if e.in_all]
     both = tmp_path / "2"
     shutil.copytree(quick_run[0], both)
     run = replicate(repo, "--quick", "--all", "--workers", "2", "--out", str(both))
     assert run.returncode == 0, run.stderr
-    assert f"{len(plan(QUICK, PAPER))} of {len(plan(QUICK, EXPERIMENTS))} units already complete" in run.stderr
+    assert f"{len(plan(QUICK, PAPER))} of {len(plan(QUICK, every))} units already complete" in run.stderr
     one = replicate(repo, "--quick", "--all", "--workers", "1", "--no-figures", "--out", str(tmp_path / "1"))
     assert one.returncode == 0, one.stderr
-    assert csv_bytes(tmp_path / "1") == csv_bytes(both) and len(csv_bytes(both)) == len(EXPERIMENTS)
-    for experiment in EXPERIMENTS:
+    assert csv_bytes(tmp_path / "1") == csv_bytes(both) and len(csv_bytes(both)) == len(every)
+    assert "generalization" not in every  # its own --only study
+    for experiment in every:
         read_csv(csv_path(both / "results", experiment), schema_of(experiment))
     pngs = {p.name for p in (both / "figures").glob("*.png")}
     expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}

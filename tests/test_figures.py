@@ -9,6 +9,7 @@ import importlib
 import inspect
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 from unittest import mock
 
@@ -216,7 +217,8 @@ def test_every_figure_module_is_drawn_by_one_experiment():
 
 def test_a_run_draws_its_experiments_figures_in_order():
     assert for_experiments(EXPERIMENTS) == ["baseline", "fig1a", "fig1b", "fig1c", "zero_shot", "ablation",
-                                            "curriculum_map", "long_run", "sensitivity", "teachers", "search"]
+                                            "curriculum_map", "long_run", "sensitivity", "teachers", "search",
+                                            "generalization"]
     # The order is the run's, each figure once; an experiment that draws nothing adds nothing.
     assert for_experiments(["ablation", "natural", "interpolation", "ablation"]) == ["ablation", "curriculum_map",
                                                                                      "fig1a", "fig1b"]
@@ -224,8 +226,18 @@ def test_a_run_draws_its_experiments_figures_in_order():
 
 
 def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
-    """Every figure's main, on the committed results (which hold every CSV, so the optional ones are read too),
-    reads the experiments of its READS, in run order. Drawing is replaced by a mock: the reads are the point."""
+    """Every figure's main, on the committed results (which hold every CSV, so the optional ones are read too;
+    a study's CSV that is not committed yet is a tiny run's), reads the experiments of its READS, in run order.
+    Drawing is replaced by a mock: the reads are the point."""
+    from tests.test_generalization import SEED, TINY
+
+    results = tmp_path / "results"
+    results.mkdir()
+    for path in (repo / "results").glob("*.csv.gz"):
+        (results / path.name).symlink_to(path)
+    if not csv_path(results, "generalization").exists():
+        write_csv(EXPERIMENTS["generalization"].run(replace(TINY, generalization_lengths=(1,)), "goal-reward", SEED),
+                  csv_path(results, "generalization"), SCHEMAS["generalization"])
     real = curgen.results.read_csv
     seen: list[str] = []
 
@@ -245,7 +257,7 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
         if hasattr(module, "save"):
             monkeypatch.setattr(module, "save", lambda fig, path: [Path(path)])
         seen.clear()
-        module.main(repo / "results", tmp_path)
+        module.main(results, tmp_path)
         assert list(module.READS) == sorted(set(seen), key=order.index), name
     style.plt.close("all")
 

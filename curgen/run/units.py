@@ -218,6 +218,8 @@ def expected_cost(unit: Unit, config: RunConfig) -> float:
         tasks = 3 * s.tasks_per_relation + s.test_tasks
         stage1 = tasks * len(s.stage1_seeds) * 2 * n_curricula(s.max_sources)
         return float(stage1 + len(s.stage2_seeds) * tasks * (3 + s.top) * TRAININGS_PER_EPISODE)
+    if experiment.episodes is not None:
+        rows = experiment.episodes(config, unit.reading)
     return rows * (TRAININGS_PER_EPISODE + (TEACHER_STEP_COST if experiment.torch else 0))
 
 

@@ -320,6 +320,39 @@ def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+GENERALIZATION_TEACHERS: tuple[str, ...] = (*STUDY_TEACHERS, "factored")
+"""The learned teachers of the generalization curve: the teachers study's, blind and with priors, and the teacher
+built to generalize (`curgen.teachers.factored`)."""
+
+
+def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """The generalization curve's unit: for each N of ``generalization_lengths`` and each teacher of
+    GENERALIZATION_TEACHERS, a fresh teacher trained on the first N targets of the extrapolation train set's seeded
+    shuffle, planning N + extrapolation_test_episodes episodes, then frozen on the zero-shot test tasks, and the
+    natural curriculum on those tasks (``train_episodes`` 0). Only the frozen episodes are rows. At N =
+    extrapolation_train_episodes a teacher's rows are `run_frozen`'s zero-shot rows: same targets, student seeds
+    and plan. Each teacher's train phases are prefixes of one sequence, and share its paired target-only costs."""
+    train_set, _ = gw.split()
+    lengths = config.generalization_lengths
+    train = task_sequence(train_set, lengths[-1], task_rng(seed))
+    test = zero_shot_tasks(config)
+    train_costs = baseline_costs(config, reading, seed, train)
+    test_costs = baseline_costs(config, reading, seed, test)
+    frames = []
+    for name in GENERALIZATION_TEACHERS:
+        for n in lengths:
+            policy = teachers.make(name, config, n + config.extrapolation_test_episodes, seed)
+            run_curricula("generalization", config, reading, seed, train[:n], ["train"] * n, policy,
+                          baseline_costs=train_costs[:n])
+            policy.learning = False
+            frames.append(run_curricula("generalization", config, reading, seed, test, ["zero-shot"] * len(test),
+                                        policy, explore=False, baseline_costs=test_costs).assign(train_episodes=n))
+    natural = teachers.make("natural", config, len(test), seed)
+    frames.append(run_curricula("generalization", config, reading, seed, test, ["zero-shot"] * len(test), natural,
+                                baseline_costs=test_costs).assign(train_episodes=0))
+    return pd.concat(frames, ignore_index=True)
+
+
 def run_natural(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """The hand-designed curriculum (static sources along the room path, the dynamic source, the target) on
     the targets of interpolation and of extrapolation, episode for episode: same tasks, same student seeds, so
@@ -356,6 +389,14 @@ def _zero_shot_rows(config: RunConfig) -> int:
     return len(ZERO_SHOT_TEACHERS) * _frozen_rows(config) + len(ZERO_SHOT_FIXED) * config.zero_shot_tasks
 
 
+def _generalization_episodes(config: RunConfig, reading: str) -> int:
+    """CMDP episodes of one generalization unit: every teacher's train phases and frozen test runs, and the natural
+    curriculum's test run."""
+    lengths = config.generalization_lengths
+    per_teacher = sum(lengths) + len(lengths) * config.zero_shot_tasks
+    return len(GENERALIZATION_TEACHERS) * per_teacher + config.zero_shot_tasks
+
+
 def _study_settings(names) -> tuple[str, ...]:
     """The RunConfig fields holding the settings of the teachers ``names`` (`curgen.teachers.SETTINGS`), each once:
     a study's units are keyed by its own teachers' settings, not by every teacher's."""
@@ -388,6 +429,13 @@ class Experiment:
     lockstep: bool = False
     """Its units of one reading may run side by side in one process (`curgen.teachers.lockstep`), their DQN teachers'
     gradient steps batched: set where the paper's DQN or a variant of it does most of the work."""
+    readings_field: str | None = None
+    """The RunConfig field giving its readings, where they are its own (default: the run's ``readings``)."""
+    in_all: bool = True
+    """Run by ``--all``; otherwise only by ``--only`` (a study too long for the hour ``--all`` is meant to take)."""
+    episodes: Callable[[RunConfig, str], int] | None = None
+    """CMDP episodes one unit computes where they are more than its rows (phases it does not store), for the time
+    left a run's progress shows; None: one per row."""
 
     @property
     def schema(self) -> str:
@@ -402,7 +450,9 @@ class Experiment:
 
     def readings(self, config: RunConfig) -> tuple[str, ...]:
         """The readings it runs."""
-        return tuple(config.sweep_readings) if self.sweep else config.readings
+        if self.sweep:
+            return tuple(config.sweep_readings)
+        return getattr(config, self.readings_field) if self.readings_field else config.readings
 
 
 _EPISODES = ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes")
@@ -433,6 +483,13 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows,
                seeds_field=None),
+    Experiment("generalization", run_generalization,
+               ("generalization_lengths", "extrapolation_test_episodes", "zero_shot_tasks",
+                *_study_settings(GENERALIZATION_TEACHERS)),
+               lambda c, r: (len(GENERALIZATION_TEACHERS) * len(c.generalization_lengths) + 1) * c.zero_shot_tasks,
+               seeds_field="generalization_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
+               readings_field="generalization_readings", in_all=False,
+               episodes=_generalization_episodes),
 )}
 """Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
 

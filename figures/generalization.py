@@ -1,0 +1,89 @@
+"""The generalization curve: each learned teacher's zero-shot ratio (its frozen curricula's cost over the paired
+target-only cost on the unseen test tasks) against the length of the train phase it was frozen after, with 95%
+bootstrap intervals over seeds; the natural curriculum, which does not learn, and the search's limits on the test
+pair as horizontal lines. One PNG per reading, from generalization.csv and search.csv. A teacher's forms share
+its colour: the blind form solid, a form handed a prior dashed (`figures.style.line_style`)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from curgen.analysis import limits
+from curgen.analysis.selection import paired_ratio
+from curgen.results import load
+from figures.style import READING_TITLES, line_style, plt, save_per_reading
+
+READS: tuple[str, ...] = ("search", "generalization")
+"""Experiments whose CSVs `main` reads."""
+LIMITS = {"rooms-cap": "limit: one curriculum per room pair, up to 5 sources",
+          "per-task-cap": "limit: one curriculum per task, up to 5 sources"}
+"""The search's limits drawn, each on the test pair, and their legend text."""
+
+
+def curve(df: pd.DataFrame) -> pd.DataFrame:
+    """Per (teacher, train_episodes) of one reading's rows: the paired ratio and its interval over seeds, in the
+    order the teachers first appear."""
+    rows = []
+    for (teacher, n), part in df.groupby(["teacher", "train_episodes"], sort=False):
+        r = paired_ratio(part)
+        rows.append({"teacher": teacher, "train_episodes": int(n), "ratio": r.estimate, "low": r.low, "high": r.high})
+    return pd.DataFrame(rows)
+
+
+def plot(df: pd.DataFrame, search: dict | None = None, ax=None):
+    """One reading's rows of generalization.csv on ``ax``; ``search``: limit name -> Interval on the test pair, the
+    lines drawn (none if empty). Returns the axes."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 5))
+    table = curve(df)
+    learned = table[table["train_episodes"] > 0]
+    styles = line_style(dict.fromkeys(learned["teacher"]))
+    for teacher, part in learned.groupby("teacher", sort=False):
+        x = part["train_episodes"].to_numpy()
+        ax.errorbar(x, part["ratio"], yerr=np.vstack([part["ratio"] - part["low"], part["high"] - part["ratio"]]),
+                    capsize=3, marker="o", markersize=4, label=teacher, **styles[teacher])
+    for _, row in table[table["train_episodes"] == 0].iterrows():
+        ax.axhline(row["ratio"], color="black", linewidth=2.0, label=f"{row['teacher']} curriculum (not learned)")
+        ax.axhspan(row["low"], row["high"], color="black", alpha=0.1)
+    for (name, text), style in zip(LIMITS.items(), (":", "-."), strict=True):
+        if search and name in search:
+            ax.axhline(search[name].estimate, color="#555555", linewidth=1.2, linestyle=style, label=text)
+    ax.axhline(1.0, color="#4c72b0", linewidth=1.0, label="target only")
+    ax.set_xscale("log")
+    lengths = sorted(set(learned["train_episodes"]))
+    ax.set_xticks(lengths, [str(n) for n in lengths])
+    ax.minorticks_off()  # a log axis's minor labels (4 x 10^2, ...) would crowd the lengths
+    ax.set_xlabel("train episodes before the teacher is frozen")
+    ax.set_ylabel("zero-shot cost / paired target-only cost")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return ax
+
+
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/generalization_<reading>.png from results_dir/generalization.csv and search.csv."""
+    df = load(results_dir, "generalization")
+    search = load(results_dir, "search")
+    seeds = sorted(set(df["seed"]))
+    seeds_text = f"{seeds[0]}..{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
+
+    def draw(part: pd.DataFrame, reading: str):
+        found = {}
+        for name in LIMITS:
+            intervals = limits.limit_intervals(search, name) if reading in set(search["reading"]) else {}
+            if (reading, "test") in intervals:
+                found[name] = intervals[(reading, "test")]
+        ax = plot(part, found)
+        ax.set_title(f"Generalization to the unseen test pair \u2014 {READING_TITLES.get(reading, reading)}; seeds "
+                     f"{seeds_text}; 95% percentile bootstrap over seeds", fontsize=10)
+        return ax.figure
+
+    return save_per_reading(df, figures_dir, "generalization", draw)
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]), Path(sys.argv[2]))

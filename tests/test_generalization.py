@@ -1,0 +1,72 @@
+"""The generalization study (curgen.studies.experiments.run_generalization) on a tiny budget: its rows, that its
+shortest train phase is the zero-shot test itself, that it stays out of --all, and its figure."""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+
+from curgen.config import RunConfig
+from curgen.results import SCHEMAS, conform, csv_path, load, write_csv
+from curgen.studies import experiments as ex
+from figures import generalization as figure
+
+TINY = replace(RunConfig(), extrapolation_train_episodes=3, extrapolation_test_episodes=2, zero_shot_tasks=4,
+               generalization_lengths=(3, 5), teacher=replace(RunConfig().teacher, learning_starts=8))
+SEED = ex.TEACHERS_FIRST_SEED
+
+
+@pytest.fixture(scope="module")
+def rows() -> pd.DataFrame:
+    return ex.run_generalization(TINY, "goal-reward", SEED)
+
+
+def test_every_teacher_after_every_train_length_and_the_natural_curriculum_once(rows):
+    assert len(rows) == ex.EXPERIMENTS["generalization"].rows(TINY, "goal-reward")
+    assert len(rows) == (len(ex.GENERALIZATION_TEACHERS) * 2 + 1) * TINY.zero_shot_tasks
+    counts = rows.groupby(["teacher", "train_episodes"]).size()
+    assert set(counts) == {TINY.zero_shot_tasks}
+    assert set(rows.loc[rows["teacher"] == "natural", "train_episodes"]) == {0}
+    assert set(rows["phase"]) == {"zero-shot"} and set(rows["epsilon"][rows["teacher"] == "paper"]) <= {0.02, 0.0}
+    assert (rows["task"].to_numpy()[: TINY.zero_shot_tasks] == ex.zero_shot_tasks(TINY)).all()
+    conform(rows, SCHEMAS["generalization"])  # every column of its schema
+
+
+@pytest.mark.parametrize("teacher", ["paper", "curriculum-bandit", "factored"])
+def test_the_shortest_train_phase_is_the_zero_shot_test_itself(rows, teacher):
+    """At N = extrapolation_train_episodes a teacher plans and trains as `run_frozen` does: the same curricula,
+    steps and paired costs on every test task."""
+    frozen = ex.run_frozen(TINY, "goal-reward", SEED, teacher)
+    frozen = frozen[frozen["phase"] == "zero-shot"].reset_index(drop=True)
+    mine = rows[(rows["teacher"] == teacher) & (rows["train_episodes"] == 3)].reset_index(drop=True)
+    columns = ["task", "curriculum", "source_steps", "target_steps", "baseline_cost", "episode"]
+    pd.testing.assert_frame_equal(mine[columns], frozen[columns])
+
+
+def test_it_runs_with_only_and_not_with_all():
+    import replicate
+
+    assert "generalization" not in replicate.parse_args(["--all"]).only
+    assert replicate.parse_args(["--only", "generalization"]).only == ["generalization"]
+    assert ex.EXPERIMENTS["generalization"].readings(RunConfig()) == ("goal-reward",)
+    assert list(ex.EXPERIMENTS["generalization"].seeds(RunConfig())) == list(range(SEED, SEED + 5))
+
+
+def test_lengths_must_increase():
+    with pytest.raises(ValueError, match="must increase"):
+        RunConfig(generalization_lengths=(500, 200))
+
+
+def test_the_figure_draws_one_png_per_reading_with_the_limits(rows, repo, tmp_path):
+    results = tmp_path / "results"
+    results.mkdir()
+    write_csv(rows, csv_path(results, "generalization"), SCHEMAS["generalization"])
+    shutil.copy(csv_path(repo / "results", "search"), csv_path(results, "search"))
+    assert load(results, "generalization").equals(conform(rows, SCHEMAS["generalization"]))
+    paths = figure.main(results, tmp_path / "figures")
+    assert [p.name for p in paths] == ["generalization_goal-reward.png"] and paths[0].stat().st_size > 10_000
+    table = figure.curve(rows)
+    assert len(table) == len(ex.GENERALIZATION_TEACHERS) * 2 + 1
