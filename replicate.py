@@ -247,7 +247,8 @@ def main(argv: list[str] | None = None) -> int:
                                "than either would only compete for them")
                 where = f"{workers} worker(s)"
             seeds = sorted({unit.seed for unit in units})
-            print_line(f"running {len(units)} units ({', '.join(args.only)}; readings {', '.join(config.readings)}; "
+            readings = dict.fromkeys(unit.reading for unit in units)  # a study may run readings of its own
+            print_line(f"running {len(units)} units ({', '.join(args.only)}; readings {', '.join(readings)}; "
                        f"seeds {seed_ranges(seeds)}) on {where}")
             began = time.perf_counter()
             summary = run_units(units, config, results_dir, workers, fresh=args.fresh, cluster=args.cluster,

@@ -70,3 +70,13 @@ def test_the_figure_draws_one_png_per_reading_with_the_limits(rows, repo, tmp_pa
     assert [p.name for p in paths] == ["generalization_goal-reward.png"] and paths[0].stat().st_size > 10_000
     table = figure.curve(rows)
     assert len(table) == len(ex.GENERALIZATION_TEACHERS) * 2 + 1
+
+
+def test_its_run_line_names_the_readings_its_units_run(repo, tmp_path):
+    """--readings is the paper's experiments'; the study runs its own (goal-reward), and the first line says so."""
+    from tests.conftest import replicate
+
+    run = replicate(repo, "--quick", "--only", "generalization", "--no-figures", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    assert "(generalization; readings goal-reward; seeds 10)" in run.stderr.splitlines()[0]
+    assert set(load(tmp_path / "results", "generalization")["reading"]) == {"goal-reward"}
