@@ -138,6 +138,28 @@ def nig_posterior(stats: NIGStats, prior_mean: np.ndarray, prior_precision: np.n
     return NIGPosterior(mean, precision, a0 + 0.5 * stats.n, b0 + 0.5 * max(residual, 0.0), chol)
 
 
+def thompson_scale(config, episodes: int, planned_episodes: int) -> float:
+    """The scale of a Thompson draw after ``episodes`` learned from: ``config.exploration_scale`` falling linearly
+    to 0 over ``config.exploration_fraction`` x ``planned_episodes`` (the bandit's and the factored teacher's)."""
+    span = config.exploration_fraction * planned_episodes
+    if span <= 0:
+        return 0.0
+    return config.exploration_scale * max(0.0, 1.0 - episodes / span)
+
+
+def thompson_draw(post: NIGPosterior, rng: np.random.Generator, scale: float) -> tuple[np.ndarray, float]:
+    """(weights, sigma^2) drawn from ``post``: sigma^2 from its inverse gamma, then the weights' deviation from the
+    mean, drawn given sigma^2, scaled by ``scale`` (two draws of ``rng``: a gamma, then d standard normals)."""
+    sigma2 = post.scale / rng.gamma(post.shape)
+    z = rng.standard_normal(len(post.mean))
+    return post.mean + scale * math.sqrt(sigma2) * linalg.solve_upper_transposed(post.chol, z), sigma2
+
+
+def expected_noise(post: NIGPosterior) -> float:
+    """E[sigma^2] under ``post``, scale / (shape - 1), its shape floored at 2 so the prior's mean stays finite."""
+    return post.scale / max(post.shape - 1.0, 1.0)
+
+
 class CurriculumBandit:
     """Thompson sampling over whole curricula (see the module docstring). ``planned_episodes``: the episodes
     the run plans (the Thompson scale's schedule); ``seed``: the run seed, the generator being
@@ -179,12 +201,8 @@ class CurriculumBandit:
 
     @property
     def thompson_scale(self) -> float:
-        """The scale of the next episode's Thompson draw: exploration_scale falling linearly to 0 over
-        exploration_fraction x planned episodes."""
-        span = self.config.exploration_fraction * self.planned_episodes
-        if span <= 0:
-            return 0.0
-        return self.config.exploration_scale * max(0.0, 1.0 - self.episodes / span)
+        """The scale of the next episode's Thompson draw (`thompson_scale`)."""
+        return thompson_scale(self.config, self.episodes, self.planned_episodes)
 
     def context(self, task: int) -> int:
         """Index of target ``task``'s context: its relation (with ``symmetry``) or 4 x start room + goal room."""
@@ -248,11 +266,9 @@ class CurriculumBandit:
         post = self.posterior(context)
         scale = self.thompson_scale
         if explore and scale > 0:
-            sigma2 = post.scale / self.rng.gamma(post.shape)
-            z = self.rng.standard_normal(self.dim)
-            weights = post.mean + scale * math.sqrt(sigma2) * linalg.solve_upper_transposed(post.chol, z)
+            weights, sigma2 = thompson_draw(post, self.rng, scale)
             return self.arms[int(np.argmin(self.costs(context, self.predicted(task, weights), sigma2)))]
-        sigma2 = post.scale / max(post.shape - 1.0, 1.0)
+        sigma2 = expected_noise(post)
         log_target = self.predicted(task, post.mean)
         if self.config.pessimism == 0:
             return self.arms[int(np.argmin(self.costs(context, log_target, sigma2)))]

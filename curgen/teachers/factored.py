@@ -52,7 +52,15 @@ import numpy as np
 
 from curgen.config import FactoredConfig, RunConfig
 from curgen.teachers import linalg
-from curgen.teachers.bandit import CANDIDATES, NIGPosterior, NIGStats, nig_posterior
+from curgen.teachers.bandit import (
+    CANDIDATES,
+    NIGPosterior,
+    NIGStats,
+    expected_noise,
+    nig_posterior,
+    thompson_draw,
+    thompson_scale,
+)
 from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
 from curgen.world.gridworld import DYNAMIC, N_SOURCES, STATIC_SOURCES, TARGET
@@ -314,12 +322,8 @@ class FactoredTeacher:
 
     @property
     def thompson_scale(self) -> float:
-        """The scale of the next episode's Thompson draw: exploration_scale falling linearly to 0 over
-        exploration_fraction x planned episodes."""
-        span = self.config.exploration_fraction * self.planned_episodes
-        if span <= 0:
-            return 0.0
-        return self.config.exploration_scale * max(0.0, 1.0 - self.episodes / span)
+        """The scale of the next episode's Thompson draw (`curgen.teachers.bandit.thompson_scale`)."""
+        return thompson_scale(self.config, self.episodes, self.planned_episodes)
 
     def posterior(self, stage: str) -> NIGPosterior:
         """The posterior of stage model ``stage`` ('static', 'dynamic', 'target'); the prior before any data."""
@@ -330,10 +334,8 @@ class FactoredTeacher:
     def _draw(self, post: NIGPosterior, scale: float) -> tuple[np.ndarray, float]:
         """(weights, sigma^2): a Thompson draw at ``scale``, or the posterior mean and E[sigma^2] at 0."""
         if scale <= 0:
-            return post.mean, post.scale / max(post.shape - 1.0, 1.0)
-        sigma2 = post.scale / self.rng.gamma(post.shape)
-        z = self.rng.standard_normal(len(post.mean))
-        return post.mean + scale * math.sqrt(sigma2) * linalg.solve_upper_transposed(post.chol, z), sigma2
+            return post.mean, expected_noise(post)
+        return thompson_draw(post, self.rng, scale)
 
     def source_costs(self, task: int, static: tuple[np.ndarray, float], dynamic: tuple[np.ndarray, float]
                      ) -> np.ndarray:
