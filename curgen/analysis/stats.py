@@ -65,6 +65,7 @@ def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, s
         return Interval(estimate, float("nan"), float("nan"))
     picks = resample_seeds(values.shape[0], n_resamples, seed)
     of_means = _OF_COLUMN_MEANS.get(statistic)
+    # np.mean of a 2-D resample is the mean of all its entries, not of its columns: that case takes the loop.
     if of_means is not None and (values.ndim == 2) == (statistic is not np.mean):
         resampled = of_means(resampled_column_means(values, picks))
     else:

@@ -236,12 +236,10 @@ def target_features(task: int, sources: list[int]) -> np.ndarray:
     distance, each world source's presence (9)]."""
     start, goal = (int(c) for c in gw.TASKS[task])
     relational = pair_features(np.array([list(sources) + [-1]], dtype=np.int64), int(gw.ROOM_OF[start]),
-                               int(gw.ROOM_OF[goal]))[0]
-    geo = geometry(task)
-    holds = np.zeros(N_SOURCES)
-    holds[list(sources)] = 1.0
-    interactions = [relational[0] * geo[1], relational[5] * door_distances(task)[1]]
-    return np.concatenate([geo, relational, interactions, holds])
+                               int(gw.ROOM_OF[goal]))
+    holds = np.zeros((1, N_SOURCES))
+    holds[0, list(sources)] = 1.0
+    return target_rows(task, np.concatenate([relational, holds], axis=1))[0]
 
 
 def target_log_steps(task: int, weights: np.ndarray, block: np.ndarray) -> np.ndarray:
