@@ -308,6 +308,7 @@ class FactoredTeacher:
                             np.full(N_SOURCES, c.presence_precision)],
         }
         self.stats = {stage: NIGStats.empty(len(prior)) for stage, prior in self.priors.items()}
+        self._posteriors: dict[str, tuple[int, NIGPosterior]] = {}
         self.episodes = 0
         self.learning = True
         self.plan: list[int] = []
@@ -324,10 +325,16 @@ class FactoredTeacher:
         return thompson_scale(self.config, self.episodes, self.planned_episodes)
 
     def posterior(self, stage: str) -> NIGPosterior:
-        """The posterior of stage model ``stage`` ('static', 'dynamic', 'target'); the prior before any data."""
-        d = len(self.priors[stage])
-        return nig_posterior(self.stats[stage], np.zeros(d), self.priors[stage], self.config.noise_shape,
-                             self.config.noise_scale)
+        """The posterior of stage model ``stage`` ('static', 'dynamic', 'target'); the prior before any data.
+        Kept until the model learns from another row: a frozen teacher factorises each model once, not once per
+        target."""
+        stats = self.stats[stage]
+        cached = self._posteriors.get(stage)
+        if cached is None or cached[0] != stats.n:
+            post = nig_posterior(stats, np.zeros(len(self.priors[stage])), self.priors[stage], self.config.noise_shape,
+                                 self.config.noise_scale)
+            cached = self._posteriors[stage] = (stats.n, post)
+        return cached[1]
 
     def _draw(self, post: NIGPosterior, scale: float) -> tuple[np.ndarray, float]:
         """(weights, sigma^2): a Thompson draw at ``scale``, or the posterior mean and E[sigma^2] at 0."""
