@@ -525,4 +525,10 @@ def test_run_teacher_rows_and_determinism(one_thread):
     whole = ex.run_teachers(TINY, "goal-reward", 100)
     assert list(dict.fromkeys(whole["teacher"])) == [*ex.STUDY_TEACHERS, "natural"]
     assert len(whole) == ex.EXPERIMENTS["teachers"].rows(TINY, "goal-reward")
-    pd.testing.assert_frame_equal(whole[whole["teacher"] == "curriculum-bandit"].reset_index(drop=True), df)
+    # The study stores a frozen run's test phase only: its train phase is the extrapolation run's first episodes.
+    frozen_train = df[(df["experiment"] == "zero-shot") & (df["phase"] == "train")].drop(columns="experiment")
+    extrapolation = df[df["experiment"] == "extrapolation"].drop(columns="experiment")
+    pd.testing.assert_frame_equal(frozen_train.reset_index(drop=True),
+                                  extrapolation.iloc[: len(frozen_train)].reset_index(drop=True))
+    pd.testing.assert_frame_equal(whole[whole["teacher"] == "curriculum-bandit"].reset_index(drop=True),
+                                  df.drop(index=frozen_train.index).reset_index(drop=True))

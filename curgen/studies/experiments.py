@@ -279,10 +279,11 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 NEW_TEACHERS: tuple[str, ...] = ("tscl", "curriculum-bandit", "retrieval", "dqn-mc")
 """The teachers from the literature beyond the paper's (plain names in `curgen.teachers.FORMS`)."""
 STUDY_TEACHERS: tuple[str, ...] = ("paper", "paper-tuned", *(form for name in NEW_TEACHERS
-                                                            for form in teachers.FORMS[name]))
-"""The learned teachers of `run_teachers`: the paper's DQN, its variant tuned like the others, and every form of
-each teacher from the literature, blind first (labels in `curgen.teachers.HANDED`). The two DQNs come first:
-side by side (`curgen.teachers.lockstep`) the seeds then reach their gradient steps together."""
+                                                            for form in teachers.FORMS[name]), "factored")
+"""The learned teachers of `run_teachers`: the paper's DQN, its variant tuned like the others, every form of each
+teacher from the literature, blind first (labels in `curgen.teachers.HANDED`), and the blind teacher built to
+generalize (`curgen.teachers.factored`). The two DQNs come first: side by side (`curgen.teachers.lockstep`) the
+seeds then reach their gradient steps together."""
 TEACHERS_FIRST_SEED = 10
 """The teachers study's first seed. Seeds 0..9 are the paper's runs', on which the literature teachers were
 once compared while their settings were still open; no run any tuning decision saw used a seed from 10 on
@@ -302,7 +303,9 @@ def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """Every teacher of STUDY_TEACHERS on the paper's three tests, each a fresh teacher on the targets and paired
     student seeds of every other curriculum: interpolation, extrapolation (learning on the test tasks, as Figure
     1(c)) and zero-shot (frozen after the train phase, `run_frozen`); then the natural curriculum on the same
-    targets (``experiment`` says which run's). The paired target-only costs are computed once per run's targets."""
+    targets (``experiment`` says which run's). The paired target-only costs are computed once per run's targets.
+    A frozen run stores its test phase only: its train phase is the extrapolation run's first episodes row for
+    row (the same fresh teacher, seed, plan, targets and student seeds), which the extrapolation rows hold."""
     train, test = extrapolation_tasks(config, seed)
     interpolation = baseline_costs(config, reading, seed, interpolation_tasks(config, seed))
     extrapolation = baseline_costs(config, reading, seed, np.concatenate([train, test]))
@@ -313,16 +316,16 @@ def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
         frames += [run_interpolation(config, reading, seed, name, interpolation),
                    run_extrapolation(config, reading, seed, name, extrapolation)]
         if name != "natural":
-            frames.append(run_frozen(config, reading, seed, name, frozen))
+            rows = run_frozen(config, reading, seed, name, frozen)
+            frames.append(rows[rows["phase"] == "zero-shot"])
     tasks = zero_shot_tasks(config)
     frames.append(run_curricula("zero-shot", config, reading, seed, tasks, ["zero-shot"] * len(tasks),
                                 teachers.make("natural", config, len(tasks), seed), baseline_costs=frozen_test))
     return pd.concat(frames, ignore_index=True)
 
 
-GENERALIZATION_TEACHERS: tuple[str, ...] = (*STUDY_TEACHERS, "factored")
-"""The learned teachers of the generalization curve: the teachers study's, blind and with priors, and the teacher
-built to generalize (`curgen.teachers.factored`)."""
+GENERALIZATION_TEACHERS: tuple[str, ...] = STUDY_TEACHERS
+"""The learned teachers of the generalization curve: the teachers study's, blind and with priors."""
 
 
 def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
@@ -395,6 +398,13 @@ def _generalization_episodes(config: RunConfig, reading: str) -> int:
     lengths = config.generalization_lengths
     per_teacher = sum(lengths) + len(lengths) * config.zero_shot_tasks
     return len(GENERALIZATION_TEACHERS) * per_teacher + config.zero_shot_tasks
+
+
+def _teachers_episodes(config: RunConfig, reading: str) -> int:
+    """CMDP episodes of one teachers-study unit: its rows and the frozen runs' train phases, which it does not
+    store."""
+    return (len(STUDY_TEACHERS) + 1) * (_both_runs(config) + config.zero_shot_tasks) \
+        + len(STUDY_TEACHERS) * config.extrapolation_train_episodes
 
 
 def _study_settings(names) -> tuple[str, ...]:
@@ -479,8 +489,9 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                lambda c, r: 2 * len(sweep_relations(c)) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True),
     Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *_study_settings(STUDY_TEACHERS)),
-               lambda c, r: len(STUDY_TEACHERS) * (_both_runs(c) + _frozen_rows(c)) + _both_runs(c) + c.zero_shot_tasks,
-               seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True),
+               lambda c, r: (len(STUDY_TEACHERS) + 1) * (_both_runs(c) + c.zero_shot_tasks),
+               seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
+               in_all=False, episodes=_teachers_episodes),
     Experiment("search", search.run_search, ("search",), search.expected_rows,
                seeds_field=None),
     Experiment("generalization", run_generalization,
