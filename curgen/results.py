@@ -8,8 +8,9 @@ experiment's results are ``results/<experiment>.csv.gz`` (`csv_path`), gzip writ
 no time stamp), which ``pandas.read_csv`` opens as it is; `load` returns them whole in one line.
 
 The reward-sensitivity sweep stores its fixed curricula's episodes as sums per seed and room relation
-(SCHEMAS["sensitivity"], each row with the number of ``episodes`` it sums); every other row is one episode, task
-or curriculum.
+(SCHEMAS["sensitivity"], each row with the number of ``episodes`` it sums), the generalization curve its frozen
+test episodes as sums per teacher, train phase length and seed; every other row is one episode, task or
+curriculum.
 
 A read checks the columns, their types and that the file is not empty, and raises `ResultsError` with one line
 naming the file and the problem: a damaged CSV is reported, never read as data.
@@ -42,14 +43,15 @@ SCHEMAS: dict[str, dict[str, str]] = {
         **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
         "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
     },
-    # The generalization curve (curgen.studies.experiments.run_generalization): the frozen zero-shot episodes of
-    # teachers trained for ``train_episodes`` CMDP episodes first (0 for the natural curriculum, which does not
-    # learn); the train phases are not stored.
+    # The generalization curve (curgen.studies.experiments.run_generalization): per teacher, train phase length
+    # and seed, the sums over the frozen zero-shot episodes of a teacher trained for ``train_episodes`` CMDP
+    # episodes first (0 for the natural curriculum, which does not learn); ``episodes`` says how many each row
+    # sums. Its readers take only per-seed means, and one row per episode (140,625 in the canonical run) would
+    # take 1.8 MB of the results budget for them. capped and baseline_capped count the episodes, as in the sweep.
     "generalization": {
-        "experiment": "s", "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "train_episodes": "i",
-        "episode": "i", "phase": "s",
-        **_TASK_COLUMNS, "curriculum": "s", "n_sources": "i", "source_steps": "i", "target_steps": "i",
-        "cost": "i", "baseline_cost": "i", "capped": "b", "epsilon": "f",
+        "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "train_episodes": "i", "episodes": "i",
+        "n_sources": "i", "source_steps": "i", "target_steps": "i", "cost": "i", "baseline_cost": "i",
+        "capped": "i", "baseline_capped": "i",
     },
     # The curriculum search (curgen/studies/search/study.py documents each column). It lives here, beside the
     # others, so that figures/search.py can read the CSV without importing the student.

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis import limits
-from curgen.analysis.selection import paired_ratio
+from curgen.analysis.selection import summed_ratio
 from curgen.results import load
 from figures.style import READING_TITLES, line_style, plt, save_per_reading
 
@@ -25,11 +25,11 @@ LIMITS = {"rooms-cap": "limit: one curriculum per room pair, up to 5 sources",
 
 
 def curve(df: pd.DataFrame) -> pd.DataFrame:
-    """Per (teacher, train_episodes) of one reading's rows: the paired ratio and its interval over seeds, in the
-    order the teachers first appear."""
+    """Per (teacher, train_episodes) of one reading's rows: the paired ratio of the episodes they sum and its
+    interval over seeds, in the order the teachers first appear."""
     rows = []
     for (teacher, n), part in df.groupby(["teacher", "train_episodes"], sort=False):
-        r = paired_ratio(part)
+        r = summed_ratio(part)
         rows.append({"teacher": teacher, "train_episodes": int(n), "ratio": r.estimate, "low": r.low, "high": r.high})
     return pd.DataFrame(rows)
 

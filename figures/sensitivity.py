@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.selection import sweep_parts, sweep_ratio
+from curgen.analysis.selection import summed_ratio, sweep_parts
 from curgen.analysis.stats import LAST
 from curgen.results import load
 from figures.style import plt, save
@@ -33,7 +33,7 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
     for teacher, reward, sums in sweep_parts(df):
         for relation in RELATIONS:
             sub = sums if relation == "all" else sums[sums["relation"] == relation]
-            estimate, low, high = sweep_ratio(sub) if len(sub) else (np.nan,) * 3
+            estimate, low, high = summed_ratio(sub) if len(sub) else (np.nan,) * 3
             rows.append({"teacher": teacher, "relation": relation, "goal_reward": reward, "ratio": estimate,
                          "low": low, "high": high, "seeds": sub["seed"].nunique()})
     return pd.DataFrame(rows).sort_values(["teacher", "relation", "goal_reward"], kind="stable")

@@ -306,8 +306,8 @@ def test_the_sweeps_stored_sums_are_its_episodes_summed():
         pd.testing.assert_frame_equal(stored[list(by_hand.columns)], by_hand.loc[list(stored.index)])
         assert (stored[["episode", "task"]] == -1).all().all() and (stored["curriculum"] == "").all()
         sums = selection.sweep_sums(stored.reset_index())
-        assert selection.sweep_ratio(sums) == selection.paired_ratio(alone)
+        assert selection.summed_ratio(sums) == selection.paired_ratio(alone)
         for relation, part in alone.groupby("relation"):
-            assert selection.sweep_ratio(sums[sums["relation"] == relation]) == selection.paired_ratio(part)
+            assert selection.summed_ratio(sums[sums["relation"] == relation]) == selection.paired_ratio(part)
         assert sums["baseline_cost"].sum() / sums["episodes"].sum() == alone["baseline_cost"].mean()
         assert sums["capped"].sum() == alone["capped"].sum()

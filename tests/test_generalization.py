@@ -26,24 +26,35 @@ def rows() -> pd.DataFrame:
 
 def test_every_teacher_after_every_train_length_and_the_natural_curriculum_once(rows):
     assert len(rows) == ex.EXPERIMENTS["generalization"].rows(TINY, "goal-reward")
-    assert len(rows) == (len(ex.GENERALIZATION_TEACHERS) * 2 + 1) * TINY.zero_shot_tasks
-    counts = rows.groupby(["teacher", "train_episodes"]).size()
-    assert set(counts) == {TINY.zero_shot_tasks}
-    assert set(rows.loc[rows["teacher"] == "natural", "train_episodes"]) == {0}
-    assert set(rows["phase"]) == {"zero-shot"} and set(rows["epsilon"][rows["teacher"] == "paper"]) <= {0.02, 0.0}
-    assert (rows["task"].to_numpy()[: TINY.zero_shot_tasks] == ex.zero_shot_tasks(TINY)).all()
+    assert len(rows) == len(ex.GENERALIZATION_TEACHERS) * 2 + 1
+    assert list(rows["teacher"]) == [*(t for t in ex.GENERALIZATION_TEACHERS for _ in range(2)), "natural"]
+    assert list(rows["train_episodes"]) == [*TINY.generalization_lengths * len(ex.GENERALIZATION_TEACHERS), 0]
+    assert set(rows["episodes"]) == {TINY.zero_shot_tasks}
+    assert (rows["cost"] == rows["source_steps"] + rows["target_steps"]).all()
     conform(rows, SCHEMAS["generalization"])  # every column of its schema
 
 
 @pytest.mark.parametrize("teacher", ["paper", "curriculum-bandit", "factored"])
 def test_the_shortest_train_phase_is_the_zero_shot_test_itself(rows, teacher):
     """At N = extrapolation_train_episodes a teacher plans and trains as `run_frozen` does: the same curricula,
-    steps and paired costs on every test task."""
+    steps and paired costs on every test task, so its row sums `run_frozen`'s zero-shot episodes."""
+    from curgen.analysis.selection import paired_ratio, summed_ratio
+
     frozen = ex.run_frozen(TINY, "goal-reward", SEED, teacher)
-    frozen = frozen[frozen["phase"] == "zero-shot"].reset_index(drop=True)
-    mine = rows[(rows["teacher"] == teacher) & (rows["train_episodes"] == 3)].reset_index(drop=True)
-    columns = ["task", "curriculum", "source_steps", "target_steps", "baseline_cost", "episode"]
-    pd.testing.assert_frame_equal(mine[columns], frozen[columns])
+    frozen = frozen[frozen["phase"] == "zero-shot"]
+    max_steps = TINY.student_for("goal-reward").max_steps
+    mine = rows[(rows["teacher"] == teacher) & (rows["train_episodes"] == 3)]
+    assert mine.drop(columns=["teacher", "reading", "goal_reward", "seed", "train_episodes"]).to_dict("records") \
+        == [ex.episode_sums(frozen, max_steps)]
+    assert summed_ratio(mine).estimate == paired_ratio(frozen).estimate  # one seed: no interval
+
+
+def test_a_row_sums_its_episodes_by_hand():
+    episodes = pd.DataFrame({"n_sources": [2, 5], "source_steps": [10, 30], "target_steps": [4, 6], "cost": [14, 36],
+                             "baseline_cost": [20, 100], "capped": [False, True]})
+    assert ex.episode_sums(episodes, max_steps=100) == {
+        "episodes": 2, "n_sources": 7, "source_steps": 40, "target_steps": 10, "cost": 50, "baseline_cost": 120,
+        "capped": 1, "baseline_capped": 1}
 
 
 def test_it_runs_with_only_and_not_with_all():
@@ -70,6 +81,8 @@ def test_the_figure_draws_one_png_per_reading_with_the_limits(rows, repo, tmp_pa
     assert [p.name for p in paths] == ["generalization_goal-reward.png"] and paths[0].stat().st_size > 10_000
     table = figure.curve(rows)
     assert len(table) == len(ex.GENERALIZATION_TEACHERS) * 2 + 1
+    natural = rows[rows["teacher"] == "natural"]
+    assert table["ratio"].iloc[-1] == natural["cost"].sum() / natural["baseline_cost"].sum()  # one seed
 
 
 def test_its_run_line_names_the_readings_its_units_run(repo, tmp_path):

@@ -246,6 +246,6 @@ def test_sweep_ratio_by_hand():
     sums = selection.sweep_sums(pd.DataFrame([_sums("natural", "R=5", 5.0, 0, "same", 40, 60, 20),
                                               _sums("natural", "R=5", 5.0, 0, "adjacent", 60, 240, 180),
                                               _sums("natural", "R=5", 5.0, 1, "same", 100, 400, 100)]))
-    assert selection.sweep_means(sums).values.tolist() == [[3.0, 2.0], [4.0, 1.0]]
-    assert selection.sweep_ratio(sums) == ratio_interval([[3.0, 2.0], [4.0, 1.0]])
-    assert selection.sweep_ratio(sums).estimate == pytest.approx(3.5 / 1.5)
+    assert selection.summed_means(sums).values.tolist() == [[3.0, 2.0], [4.0, 1.0]]
+    assert selection.summed_ratio(sums) == ratio_interval([[3.0, 2.0], [4.0, 1.0]])
+    assert selection.summed_ratio(sums).estimate == pytest.approx(3.5 / 1.5)

@@ -15,7 +15,8 @@ report, the figures and the scripts call these rather than restate a rule.
     natural_by_relation   the natural curriculum on interpolation's targets, by room relation
     sweep_parts       each curriculum at each goal reward of the sensitivity sweep, as per-seed sums
     sweep_sums        rows of the sensitivity schema summed per seed and room relation
-    sweep_ratio       the paired ratio with its interval over seeds, from those sums
+    summed_ratio      the paired ratio with its interval over seeds, from rows that each sum episodes (the sweep's,
+                      the generalization curve's)
 """
 
 from __future__ import annotations
@@ -152,18 +153,19 @@ def sweep_sums(rows: pd.DataFrame) -> pd.DataFrame:
     return rows.groupby(["seed", "relation"])[list(SWEEP_SUMS)].sum().reset_index()
 
 
-def sweep_means(sums: pd.DataFrame) -> pd.DataFrame:
-    """Each seed's mean ``cost`` and mean paired ``baseline_cost`` from `sweep_sums` (a sum over its episodes over
-    their number): `per_seed_means` of the episodes they sum, to the last bit, since the sums are exact integers
-    and each mean one division."""
+def summed_means(sums: pd.DataFrame) -> pd.DataFrame:
+    """Each seed's mean ``cost`` and mean paired ``baseline_cost`` from rows that each sum ``episodes`` episodes
+    (`sweep_sums`, or rows of the generalization schema), a sum over its episodes over their number:
+    `per_seed_means` of the episodes they sum, to the last bit, since the sums are exact integers and each mean
+    one division."""
     per_seed = sums.groupby("seed")[["cost", "baseline_cost", "episodes"]].sum()
     return per_seed[["cost", "baseline_cost"]].div(per_seed["episodes"], axis=0)
 
 
-def sweep_ratio(sums: pd.DataFrame) -> Interval:
-    """`paired_ratio` of the episodes that `sweep_sums` ``sums``: mean cost over mean paired target-only cost, and
-    its percentile bootstrap interval resampling seeds."""
-    return ratio_interval(sweep_means(sums).to_numpy())
+def summed_ratio(sums: pd.DataFrame) -> Interval:
+    """`paired_ratio` of the episodes that the rows ``sums`` sum (`summed_means`): mean cost over mean paired
+    target-only cost, and its percentile bootstrap interval resampling seeds."""
+    return ratio_interval(summed_means(sums).to_numpy())
 
 
 def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:

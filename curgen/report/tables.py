@@ -23,8 +23,8 @@ from curgen.analysis.selection import (
     paired_ratio,
     per_seed_means,
     shorter_run,
+    summed_ratio,
     sweep_parts,
-    sweep_ratio,
 )
 from curgen.analysis.stats import Interval, bootstrap_ci, verdict
 from curgen.report.format import ci, crossing_text, curricula_text, estimate_ci, share_text
@@ -240,8 +240,8 @@ def sensitivity_table(results: Path) -> str:
              "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
              "|---|---|---|---|---|---|---|---|---|"]
     for teacher, reward, sums in sweep_parts(df):
-        cells = [f"{sums['baseline_cost'].sum() / sums['episodes'].sum():,.0f}", ci(sweep_ratio(sums), digits=3)]
-        cells += [f"{sweep_ratio(sums[sums['relation'] == rel]).estimate:.3f}" for rel in RELATIONS]
+        cells = [f"{sums['baseline_cost'].sum() / sums['episodes'].sum():,.0f}", ci(summed_ratio(sums), digits=3)]
+        cells += [f"{summed_ratio(sums[sums['relation'] == rel]).estimate:.3f}" for rel in RELATIONS]
         cells.append(f"{int(sums['capped'].sum())}, {int(sums['baseline_capped'].sum())}")
         lines.append(f"| {reward:g} | {teacher} | {sums['seed'].nunique()} | {' | '.join(cells)} |")
     return "\n".join(lines)

@@ -18,7 +18,7 @@ import pandas as pd
 from curgen import teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
-from curgen.results import SCHEMAS, conform, schema_name
+from curgen.results import SCHEMAS, conform, derive, schema_name
 from curgen.seeding import student_seed, task_rng
 from curgen.studies import search
 from curgen.teachers.base import CurriculumPolicy
@@ -193,26 +193,30 @@ def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 
 
 SWEEP_SUMMED = ("n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped")
-"""Columns of curriculum rows that a row of the sensitivity schema sums over its episodes."""
+"""Columns of curriculum rows that a row of the sensitivity or the generalization schema sums over its episodes."""
+
+
+def episode_sums(episodes: pd.DataFrame, max_steps: int) -> dict[str, int]:
+    """What a row of the sensitivity or the generalization schema holds for the curriculum rows ``episodes``:
+    their number, the sums of SWEEP_SUMMED, and how many paired target-only runs were capped (their cost reached
+    ``max_steps``, where a capped student stops; the curriculum rows have no flag for it)."""
+    return {"episodes": len(episodes), **{c: int(episodes[c].sum()) for c in SWEEP_SUMMED},
+            "baseline_capped": int((episodes["baseline_cost"] >= max_steps).sum())}
 
 
 def sensitivity_rows(fixed: list[pd.DataFrame], teacher: pd.DataFrame | None, relations: tuple[str, ...],
                      max_steps: int) -> pd.DataFrame:
     """One sweep unit's rows of the sensitivity schema (curgen.results) from its curriculum rows: each frame of
     ``fixed`` (one curriculum's episodes on the sweep's tasks) summed per room relation of ``relations``, in that
-    order, then the ``teacher``'s rows, if any, one per episode. A paired target-only run counts as capped when its
-    cost reached ``max_steps`` (where a capped student stops; the curriculum rows have no flag for it)."""
+    order, then the ``teacher``'s rows, if any, one per episode (`episode_sums`: what counts as capped)."""
     rows = []
     for episodes in fixed:
         first = episodes.iloc[0]
-        baseline_capped = episodes["baseline_cost"] >= max_steps
         for relation in relations:
-            part = (episodes["relation"] == relation).to_numpy()
+            part = episodes[(episodes["relation"] == relation).to_numpy()]
             rows.append({**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
-                         "relation": relation, "episodes": int(part.sum()), "episode": -1, "task": -1,
-                         "curriculum": "", **{c: int(episodes.loc[part, c].sum()) for c in SWEEP_SUMMED},
-                         "baseline_capped": int(baseline_capped[part].sum()),
-                         "epsilon": float(episodes.loc[part, "epsilon"].mean())})
+                         "relation": relation, "episode": -1, "task": -1, "curriculum": "",
+                         **episode_sums(part, max_steps), "epsilon": float(part["epsilon"].mean())})
     frames = [pd.DataFrame(rows)] if rows else []
     if teacher is not None:
         frames.append(teacher.assign(episodes=1, capped=teacher["capped"].astype(np.int64),
@@ -332,28 +336,35 @@ def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFra
     """The generalization curve's unit: for each N of ``generalization_lengths`` and each teacher of
     GENERALIZATION_TEACHERS, a fresh teacher trained on the first N targets of the extrapolation train set's seeded
     shuffle, planning N + extrapolation_test_episodes episodes, then frozen on the zero-shot test tasks, and the
-    natural curriculum on those tasks (``train_episodes`` 0). Only the frozen episodes are rows. At N =
-    extrapolation_train_episodes a teacher's rows are `run_frozen`'s zero-shot rows: same targets, student seeds
-    and plan. Each teacher's train phases are prefixes of one sequence, and share its paired target-only costs."""
+    natural curriculum on those tasks (``train_episodes`` 0). A row sums one teacher's frozen episodes after one
+    train phase (SCHEMAS["generalization"], `episode_sums`); the train phases are not stored. At N =
+    extrapolation_train_episodes a teacher's frozen episodes are `run_frozen`'s zero-shot episodes: same targets,
+    student seeds and plan. Each teacher's train phases are prefixes of one sequence, and share its paired
+    target-only costs."""
     train_set, _ = gw.split()
     lengths = config.generalization_lengths
     train = task_sequence(train_set, lengths[-1], task_rng(seed))
     test = zero_shot_tasks(config)
     train_costs = baseline_costs(config, reading, seed, train)
     test_costs = baseline_costs(config, reading, seed, test)
-    frames = []
+    max_steps = config.student_for(reading).max_steps
+    rows = []
+
+    def frozen(policy: CurriculumPolicy, n: int) -> None:
+        episodes = run_curricula("generalization", config, reading, seed, test, ["zero-shot"] * len(test), policy,
+                                 explore=False, baseline_costs=test_costs)
+        rows.append({"teacher": policy.label, "reading": reading, "seed": seed, "train_episodes": n,
+                     **episode_sums(episodes, max_steps)})
+
     for name in GENERALIZATION_TEACHERS:
         for n in lengths:
             policy = teachers.make(name, config, n + config.extrapolation_test_episodes, seed)
             run_curricula("generalization", config, reading, seed, train[:n], ["train"] * n, policy,
                           baseline_costs=train_costs[:n])
             policy.learning = False
-            frames.append(run_curricula("generalization", config, reading, seed, test, ["zero-shot"] * len(test),
-                                        policy, explore=False, baseline_costs=test_costs).assign(train_episodes=n))
-    natural = teachers.make("natural", config, len(test), seed)
-    frames.append(run_curricula("generalization", config, reading, seed, test, ["zero-shot"] * len(test), natural,
-                                baseline_costs=test_costs).assign(train_episodes=0))
-    return pd.concat(frames, ignore_index=True)
+            frozen(policy, n)
+    frozen(teachers.make("natural", config, len(test), seed), 0)
+    return derive(pd.DataFrame(rows), SCHEMAS["generalization"])
 
 
 def run_natural(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
@@ -497,7 +508,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("generalization", run_generalization,
                ("generalization_lengths", "extrapolation_test_episodes", "zero_shot_tasks",
                 *_study_settings(GENERALIZATION_TEACHERS)),
-               lambda c, r: (len(GENERALIZATION_TEACHERS) * len(c.generalization_lengths) + 1) * c.zero_shot_tasks,
+               lambda c, r: len(GENERALIZATION_TEACHERS) * len(c.generalization_lengths) + 1,
                seeds_field="generalization_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
                readings_field="generalization_readings", in_all=False,
                episodes=_generalization_episodes),
