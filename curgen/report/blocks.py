@@ -56,6 +56,8 @@ BLOCKS: dict[str, Block] = {
     "search": Block(tables.search_table, ("search",)),
     "shares": Block(tables.shares_table, ("natural", "interpolation", "extrapolation", "search")),
     "teachers": Block(tables.teachers_table, ("teachers", "search")),
+    "generalization": Block(tables.generalization_table, ("search", "generalization")),
+    "marks": Block(tables.marks_table, ("teachers", "generalization")),
     "search-long": Block(tables.long_table, ("search",)),
     "cross-cpu": Block(compare.cross_cpu_table, ("interpolation", "extrapolation")),
 }

@@ -26,10 +26,10 @@ from curgen.analysis.selection import (
     summed_ratio,
     sweep_parts,
 )
-from curgen.analysis.stats import Interval, bootstrap_ci, verdict
+from curgen.analysis.stats import Crossing, Interval, bootstrap_ci, verdict
 from curgen.report.format import ci, crossing_text, curricula_text, estimate_ci, share_text
 from curgen.results import csv_path, load
-from curgen.teachers import HANDED, REGISTRY
+from curgen.teachers import FIXED, HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
 
 
@@ -329,6 +329,17 @@ def handed_text(teacher: str) -> str:
     return " + ".join(HANDED[teacher]) or "nothing"
 
 
+def study_run(part: pd.DataFrame, run: str) -> tuple[Crossing | None, pd.DataFrame, Interval]:
+    """One curriculum's rows ``part`` of one run of the teachers study: its crossing (None for a frozen run, which
+    has no learning curve to cross), the rows its ratio is taken over (the last 500 episodes; every unseen test
+    task when frozen) and that ratio to target-only."""
+    if run == "zero-shot":
+        c, rows = None, measured(part, run)
+    else:
+        c, rows = crossing(measured(part, run)), last_episodes(part, run)
+    return c, rows, paired_ratio(rows)
+
+
 def teachers_table(results: Path) -> str:
     """The teachers study (teachers.csv alone: every learned teacher in each of its forms, the paper's teacher and
     its tuned variant, and the natural curriculum, on the study's own seeds), per reading and test: what each is
@@ -344,16 +355,120 @@ def teachers_table(results: Path) -> str:
             at = df[(df["reading"] == reading) & (df["experiment"] == run)]
             for teacher in in_registry_order(at["teacher"]):
                 part = at[at["teacher"] == teacher]
-                if run == "zero-shot":  # frozen: no learning curve to cross, every test task counts
-                    c, rows = None, measured(part, run)
-                else:
-                    c, rows = crossing(measured(part, run)), last_episodes(part, run)
-                r = paired_ratio(rows)
+                c, rows, r = study_run(part, run)
                 cross = None if c is None else c.episode
                 lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
                              f"{'-' if c is None else crossing_text(c)} | {ci(r, digits=3)} | "
                              f"{verdict(r, cross, crossing_limit(run))} | {_share(results, reading, run, rows)} | "
                              f"{goal_met(reading, run, r, cross)} |")
+    return "\n".join(lines)
+
+
+def _generalization_limits(results: Path, reading: str) -> str:
+    """The search's limits' ratios on the test pair, as text under the generalization table: what the curve is
+    measured against ('' without search.csv)."""
+    if not csv_path(results, "search").exists():
+        return ""
+    search = limits.load(results)
+    found = [f"{text} {ci(limits.limit_intervals(search, name)[(reading, 'test')], digits=3)}"
+             for name, text in (("rooms-cap", "one curriculum per room pair"),
+                                ("per-task-cap", "one curriculum per task"))
+             if (reading, "test") in limits.limit_intervals(search, name)]
+    return "; ".join(found)
+
+
+def generalization_table(results: Path) -> str:
+    """The generalization curve (generalization.csv): per reading, each learned teacher's zero-shot ratio to
+    target-only on the unseen test tasks after each train phase length, with its 95% CI over seeds; then the
+    natural curriculum on the same tasks and seeds, and the search's limits on the test pair (at most 5 sources)."""
+    df = load(results, "generalization")
+    out = []
+    for reading in df["reading"].unique():
+        at = df[df["reading"] == reading]
+        lengths = sorted(int(n) for n in at["train_episodes"].unique() if n > 0)
+        lines = [f"| reading | teacher | handed | seeds | {' | '.join(f'after {n} train episodes' for n in lengths)} |",
+                 "|---|---|---|---|" + "---|" * len(lengths)]
+        learned = at[at["train_episodes"] > 0]
+        for teacher in in_registry_order(learned["teacher"]):
+            part = learned[learned["teacher"] == teacher]
+            cells = [ci(summed_ratio(part[part["train_episodes"] == n]), digits=3) for n in lengths]
+            lines.append(f"| {reading} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
+                         f"{' | '.join(cells)} |")
+        fixed = at[at["train_episodes"] == 0]
+        references = [f"{t} curriculum (not learned) {ci(summed_ratio(fixed[fixed['teacher'] == t]), digits=3)}"
+                      for t in in_registry_order(fixed["teacher"])]
+        search = _generalization_limits(results, reading)
+        out.append("\n".join(lines) + f"\n\nOn the same tasks and seeds ({reading}): {'; '.join(references)}. "
+                   + (f"Limits on the test pair, at most 5 sources (search.csv): {search}." if search else ""))
+    return "\n\n".join(out)
+
+
+MARKS = {"zero-shot-200": 0.55, "zero-shot-longest": 0.50, "interpolation": (0.55, 300)}
+"""The marks set for a teacher built to generalize, blind, under the goal-reward reading, before it was run:
+the highest zero-shot ratio to target-only after the paper's 200 train episodes (and an interval wholly below the
+natural curriculum's) and after the longest train phase of the generalization curve, and the highest
+interpolation ratio over the last 500 episodes with the latest crossing episode. Under the literal reading the
+mark is that some learned teacher's interpolation interval lies wholly below 1."""
+
+
+def _blind(names) -> list[str]:
+    """The learned teachers among ``names`` handed nothing beyond the CMDP's observation and the layout."""
+    return [t for t in in_registry_order(names) if HANDED.get(t, ("unknown",)) == () and t not in FIXED]
+
+
+def _closest(rows: pd.DataFrame, run: str, names: list[str]) -> tuple[str, Crossing | None, Interval]:
+    """Of the teachers ``names`` in one run's rows of the teachers study, the one with the lowest ratio to
+    target-only (`study_run`): its name, crossing and ratio."""
+    found = [(t, *study_run(rows[rows["teacher"] == t], run)) for t in names]
+    teacher, c, _, r = min(found, key=lambda f: f[3].estimate)
+    return teacher, c, r
+
+
+def marks_table(results: Path) -> str:
+    """Each mark of MARKS: what it asks, of which teachers, the one closest to it (the lowest ratio) with its
+    measurement, and whether it is met. Zero-shot after 200 train episodes and interpolation come from the
+    teachers study (teachers.csv, its seeds); zero-shot after the longest train phase from the generalization
+    curve (generalization.csv, its seeds)."""
+    study = load(results, "teachers")
+    goal = study[study["reading"] == "goal-reward"]
+    lines = ["| reading | mark | asked of | closest teacher | seeds | measured [95% CI] | met |",
+             "|---|---|---|---|---|---|---|"]
+
+    def line(reading: str, mark: str, asked: str, teacher: str, rows: pd.DataFrame, measured_text: str, met: bool):
+        lines.append(f"| {reading} | {mark} | {asked} | {teacher} | {rows['seed'].nunique()} | {measured_text} | "
+                     f"{'met' if met else 'not met'} |")
+
+    zero_shot = goal[goal["experiment"] == "zero-shot"]
+    teacher, _, r = _closest(zero_shot, "zero-shot", _blind(zero_shot["teacher"]))
+    natural = study_run(zero_shot[zero_shot["teacher"] == "natural"], "zero-shot")[2]
+    highest = MARKS["zero-shot-200"]
+    line("goal-reward", f"zero-shot after 200 train episodes: at most {highest:.2f}, the interval wholly below the "
+         "natural curriculum's", "a blind learned teacher", teacher, zero_shot,
+         f"{ci(r, digits=3)}; natural {ci(natural, digits=3)}", r.estimate <= highest and r.high < natural.low)
+
+    curve = load(results, "generalization")
+    at = curve[curve["reading"] == "goal-reward"]
+    longest = int(at["train_episodes"].max())
+    last = at[at["train_episodes"] == longest]
+    ratios = {t: summed_ratio(last[last["teacher"] == t]) for t in _blind(last["teacher"])}
+    teacher = min(ratios, key=lambda t: ratios[t].estimate)
+    highest = MARKS["zero-shot-longest"]
+    line("goal-reward", f"zero-shot after {longest} train episodes: at most {highest:.2f}", "a blind learned teacher",
+         teacher, last, ci(ratios[teacher], digits=3), ratios[teacher].estimate <= highest)
+
+    interpolation = goal[goal["experiment"] == "interpolation"]
+    teacher, c, r = _closest(interpolation, "interpolation", _blind(interpolation["teacher"]))
+    highest, latest = MARKS["interpolation"]
+    line("goal-reward", f"interpolation: at most {highest:.2f} over the last 500 episodes, below target-only for good "
+         f"by episode {latest}", "a blind learned teacher", teacher, interpolation,
+         f"{ci(r, digits=3)}, crossing {crossing_text(c)}",
+         r.estimate <= highest and c.episode is not None and c.episode <= latest)
+
+    literal = study[(study["reading"] == "literal") & (study["experiment"] == "interpolation")]
+    learned = [t for t in in_registry_order(literal["teacher"]) if t not in FIXED]
+    teacher, _, r = _closest(literal, "interpolation", learned)
+    line("literal", "interpolation: an interval wholly below 1", "any learned teacher", teacher, literal,
+         ci(r, digits=3), r.high < 1)
     return "\n".join(lines)
 
 

@@ -151,6 +151,10 @@ by hand from the layout (the natural curriculum's room path, `fixed.natural_acti
 file is not in it: what it uses is its author's to say."""
 
 
+FIXED: tuple[str, ...] = ("natural", "random")
+"""The curricula of the registry that do not learn; every other built-in teacher learns from its own runs."""
+
+
 FORMS: dict[str, tuple[str, ...]] = {
     "tscl": ("tscl", "tscl+symmetry+model"),
     "curriculum-bandit": ("curriculum-bandit", "curriculum-bandit+symmetry"),
