@@ -22,6 +22,8 @@ READS: tuple[str, ...] = ("search", "generalization")
 LIMITS = {"rooms-cap": "limit: one curriculum per room pair, up to 5 sources",
           "per-task-cap": "limit: one curriculum per task, up to 5 sources"}
 """The search's limits drawn, each on the test pair, and their legend text."""
+DODGE = 0.025
+"""How far apart, as a factor on the log axis, neighbouring teachers' points at one train phase length sit."""
 
 
 def curve(df: pd.DataFrame) -> pd.DataFrame:
@@ -42,8 +44,12 @@ def plot(df: pd.DataFrame, search: dict | None = None, ax=None):
     table = curve(df)
     learned = table[table["train_episodes"] > 0]
     styles = line_style(dict.fromkeys(learned["teacher"]))
+    names = list(styles)
     for teacher, part in learned.groupby("teacher", sort=False):
-        x = part["train_episodes"].to_numpy()
+        # Each teacher's points a little apart on the log axis, so that the intervals at one length do not hide
+        # each other; the ticks stay at the lengths.
+        dodge = 1.0 + DODGE * (names.index(teacher) - (len(names) - 1) / 2)
+        x = part["train_episodes"].to_numpy() * dodge
         ax.errorbar(x, part["ratio"], yerr=np.vstack([part["ratio"] - part["low"], part["high"] - part["ratio"]]),
                     capsize=3, marker="o", markersize=4, label=teacher, **styles[teacher])
     for _, row in table[table["train_episodes"] == 0].iterrows():
