@@ -1,6 +1,8 @@
 """Teacher ablation: each variant's smoothed curriculum cost over the paired target-only cost, interpolation
 and extrapolation, one PNG per reading, from ablation.csv (the variants) and interpolation.csv /
-extrapolation.csv (the paper's teacher, on the ablation's seeds)."""
+extrapolation.csv (the paper's teacher, on the ablation's seeds), with the search's rooms-level limit at the cap
+from search.csv where it exists (over every task beside interpolation, on the test pair beside the test
+phase)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.analysis.limits import scope_of
 from curgen.analysis.selection import on_seeds
+from curgen.analysis.stats import Interval
 from figures.style import (
     READING_TITLES,
     SMOOTHING,
@@ -17,15 +21,17 @@ from figures.style import (
     plot_ratio_curves,
     read_curricula,
     save_per_reading,
+    search_limits,
 )
 
-READS: tuple[str, ...] = ("interpolation", "extrapolation", "ablation")
-"""Experiments whose CSVs `main` reads, in run order."""
+READS: tuple[str, ...] = ("interpolation", "extrapolation", "ablation", "search")
+"""Experiments whose CSVs `main` reads, in run order (search where present)."""
 
 
-def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING):
-    """Two panels (interpolation, extrapolation test phase) of one reading's rows; returns the axes."""
-    return plot_ratio_curves(df, axes, window)
+def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str, Interval] | None = None):
+    """Two panels (interpolation, extrapolation test phase) of one reading's rows, with ``limits`` (experiment ->
+    the search's limit for its targets) where given; returns the axes."""
+    return plot_ratio_curves(df, axes, window, limits_by_experiment=limits)
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
@@ -35,15 +41,20 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     main_runs = [read_curricula(results_dir, e) for e in ("interpolation", "extrapolation")]
     df = pd.concat([*(on_seeds(m, ablation) for m in main_runs), ablation], ignore_index=True)
     used = effective_window(df["episode"].nunique())
+    found = search_limits(results_dir)
 
     def draw(part: pd.DataFrame, reading: str):
-        fig = plot(part)[0].figure
+        limits = {e: found[(reading, scope_of(e))] for e in ("interpolation", "extrapolation")
+                  if (reading, scope_of(e)) in found}
+        fig = plot(part, limits=limits)[0].figure
         fig.suptitle(f"Teacher ablation \u2014 {READING_TITLES.get(reading, reading)}; seeds "
-                     f"{', '.join(map(str, sorted(seeds)))}; trailing {used}-episode averages "
-                     "(below 1: cheaper than target-only)", fontsize=11, y=1.02)
+                     f"{', '.join(map(str, sorted(seeds)))} (below 1: cheaper than target-only)\ntrailing "
+                     f"{used}-episode averages, each y-axis clipped to full {used}-episode windows", fontsize=11,
+                     y=1.05)
         return fig
 
     return save_per_reading(df, figures_dir, "ablation", draw)
+
 
 if __name__ == "__main__":
     main(Path(sys.argv[1]), Path(sys.argv[2]))

@@ -1,4 +1,5 @@
-"""Cost of the target-only baseline by room relation: one box per (reading, relation), from baseline.csv."""
+"""Cost of the target-only baseline by room relation: one box per (reading, relation), from baseline.csv, every box
+in the target-only baseline's colour (`figures.style.COLORS`): the relation is the x-axis already."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import pandas as pd
 
 from curgen.results import load
 from curgen.world.gridworld import RELATIONS
-from figures.style import READING_TITLES, RELATION_COLORS, plt, save
+from figures.style import COLORS, READING_TITLES, TARGET_ONLY, plt, save
 
 READS: tuple[str, ...] = ("baseline",)
 """Experiments whose CSVs `main` reads, in run order."""
@@ -28,9 +29,11 @@ def plot(df: pd.DataFrame, ax=None):
         data = [part.loc[part["relation"] == r, "steps"].to_numpy() for r in RELATIONS]
         labels = [f"{r}\nmean {v.mean():.0f}" for r, v in zip(RELATIONS, data, strict=True)]
         boxes = axis.boxplot(data, tick_labels=labels, patch_artist=True, showfliers=False, showmeans=True,
-                             meanprops={"marker": "D", "markerfacecolor": "white", "markeredgecolor": "black"})
-        for patch, rel in zip(boxes["boxes"], RELATIONS, strict=True):
-            patch.set_facecolor(RELATION_COLORS[rel])
+                             meanprops={"marker": "D", "markerfacecolor": "white", "markeredgecolor": "black"},
+                             medianprops={"color": "white", "linewidth": 1.5})
+        for patch in boxes["boxes"]:
+            patch.set_facecolor(COLORS[TARGET_ONLY])
+            patch.set_alpha(0.75)
         n_seeds, n_tasks = part["seed"].nunique(), part["task"].nunique()
         axis.set_title(f"{READING_TITLES.get(reading, reading)}\n{n_tasks} tasks x {n_seeds} seeds", fontsize=10)
         axis.set_xlabel("room relation of start and goal")

@@ -4,7 +4,9 @@ extrapolation.csv.
 The teacher trains on the train tasks (every start/goal pair except top-left -> bottom-right) for the first
 CMDP episodes, then meets the unseen test tasks (top-left -> bottom-right). As in the paper, the test curve is
 offset by the train episodes: the x axis counts CMDP episodes from the first train episode, and a dashed line
-marks the first test episode.
+marks the first test episode. Beside the paper's cost panel, a ratio panel divides each curriculum's smoothed
+cost by its paired target-only cost, so that a gap of a few percent can be read; it draws the search's limit on
+the test pair over the test phase where search.csv exists.
 """
 
 from __future__ import annotations
@@ -14,10 +16,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.analysis.stats import Interval
 from figures.style import READING_TITLES, SMOOTHING, draw_per_reading, only_reading, plot_learning_curves, plt
 
-READS: tuple[str, ...] = ("natural", "extrapolation", "random")
-"""Experiments whose CSVs `main` reads, in run order (natural and random where present)."""
+READS: tuple[str, ...] = ("natural", "extrapolation", "random", "search")
+"""Experiments whose CSVs `main` reads, in run order (natural, random and search where present)."""
 
 TITLE = "Figure 1(c), extrapolation"
 
@@ -28,19 +31,22 @@ def phase_boundary(df: pd.DataFrame) -> int | None:
     return None if test.empty else int(test.min())
 
 
-def plot(df: pd.DataFrame, ax=None, window: int = SMOOTHING, others: dict[str, pd.DataFrame] | None = None):
-    """Learning curves of the rows of one reading of extrapolation.csv, train and test phases; returns the
-    Axes."""
+def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, others: dict[str, pd.DataFrame] | None = None,
+         limit: Interval | None = None):
+    """Learning curves of the rows of one reading of extrapolation.csv, train and test phases, cost and ratio to
+    target-only (`figures.style.plot_learning_curves`), with the search's ``limit`` on the test pair over the
+    test phase where given; returns the two axes."""
     reading = only_reading(df)
-    if ax is None:
-        _, ax = plt.subplots(figsize=(8, 4.5))
-    plot_learning_curves(ax, df, window, phase_boundary(df), others=others)
-    ax.set_title(f"{TITLE} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=11, pad=16)
-    return ax
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(14, 4.6))
+    plot_learning_curves(axes, df, window, phase_boundary(df), others=others, limit=limit)
+    axes[0].figure.suptitle(f"{TITLE} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=11, y=1.03)
+    return axes
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/fig1c_<reading>.png for each reading in extrapolation.csv."""
+    """Draw figures_dir/fig1c_<reading>.png for each reading in extrapolation.csv, with the natural and random
+    curricula and the search's limit beside it where their CSVs exist."""
     return draw_per_reading(results_dir, figures_dir, "fig1c", plot, experiment="extrapolation")
 
 

@@ -1,8 +1,10 @@
 """The generalization curve: each learned teacher's zero-shot ratio (its frozen curricula's cost over the paired
 target-only cost on the unseen test tasks) against the length of the train phase it was frozen after, with 95%
 bootstrap intervals over seeds; the natural curriculum, which does not learn, and the search's limits on the test
-pair as horizontal lines. One PNG per reading, from generalization.csv and search.csv. A teacher's forms share
-its colour: the blind form solid, a form handed a prior dashed (`figures.style.line_style`)."""
+pair as horizontal lines. One PNG per reading, from generalization.csv and search.csv. Every curriculum keeps its
+colour of every figure (`figures.style.COLORS`): a teacher's forms share it, the blind form solid, a form handed
+a prior dashed (`figures.style.line_style`); each limit is drawn in the colour of the search's curriculum that
+measures it."""
 
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ import pandas as pd
 from curgen.analysis import limits
 from curgen.analysis.selection import summed_ratio
 from curgen.results import load
-from figures.style import READING_TITLES, line_style, plt, save_per_reading
+from figures.style import READING_TITLES, color, line_style, plt, save_per_reading, target_only_line
 
 READS: tuple[str, ...] = ("search", "generalization")
 """Experiments whose CSVs `main` reads."""
@@ -53,12 +55,14 @@ def plot(df: pd.DataFrame, search: dict | None = None, ax=None):
         ax.errorbar(x, part["ratio"], yerr=np.vstack([part["ratio"] - part["low"], part["high"] - part["ratio"]]),
                     capsize=3, marker="o", markersize=4, label=teacher, **styles[teacher])
     for _, row in table[table["train_episodes"] == 0].iterrows():
-        ax.axhline(row["ratio"], color="black", linewidth=2.0, label=f"{row['teacher']} curriculum (not learned)")
-        ax.axhspan(row["low"], row["high"], color="black", alpha=0.1)
-    for (name, text), style in zip(LIMITS.items(), (":", "-."), strict=True):
+        ax.axhline(row["ratio"], color=color(row["teacher"]), linewidth=2.0,
+                   label=f"{row['teacher']} curriculum (not learned)")
+        ax.axhspan(row["low"], row["high"], color=color(row["teacher"]), alpha=0.12)
+    for (name, text), style in zip(LIMITS.items(), ("-.", ":"), strict=True):
         if search and name in search:
-            ax.axhline(search[name].estimate, color="#555555", linewidth=1.2, linestyle=style, label=text)
-    ax.axhline(1.0, color="#4c72b0", linewidth=1.0, label="target only")
+            ax.axhline(search[name].estimate, color=color(limits.LIMITS[name]), linewidth=1.3, linestyle=style,
+                       label=text)
+    target_only_line(ax, "target only")
     ax.set_xscale("log")
     lengths = sorted(set(learned["train_episodes"]))
     ax.set_xticks(lengths, [str(n) for n in lengths])

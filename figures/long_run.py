@@ -1,6 +1,7 @@
 """The ablation's longer run: the best teacher variant's smoothed cost over the paired target-only cost on
 interpolation for its long run beside its 2000-episode run, one panel per reading, from long-run.csv and the
-ablation.csv beside it."""
+ablation.csv beside it, with the search's rooms-level limit at the cap over every task from search.csv. The two
+runs are one curriculum, so they share its colour (`figures.style.COLORS`); the shorter is drawn lighter."""
 
 from __future__ import annotations
 
@@ -11,52 +12,79 @@ import pandas as pd
 
 from curgen.analysis.selection import shorter_run
 from curgen.results import csv_path
-from figures.style import READING_TITLES, TEACHER_COLOR, effective_window, plt, ratio_curve, read_curricula, save
+from figures.style import (
+    READING_TITLES,
+    clip_early,
+    color,
+    draw_limit,
+    effective_window,
+    full_windows,
+    legend_below,
+    limit_values,
+    mark_clipped,
+    plt,
+    ratio_curve,
+    read_curricula,
+    save,
+    search_limits,
+    target_only_line,
+)
 
-READS: tuple[str, ...] = ("ablation", "long-run")
-"""Experiments whose CSVs `main` reads, in run order (ablation where present)."""
-
-SHORT_COLOR = "#8172b2"
+READS: tuple[str, ...] = ("ablation", "long-run", "search")
+"""Experiments whose CSVs `main` reads, in run order (ablation and search where present)."""
 
 
-def plot(long: pd.DataFrame, short: pd.DataFrame | None, axes=None):
-    """One panel per reading of ``long`` (and of ``short``, the same teacher's ablation run); returns the axes."""
+def plot(long: pd.DataFrame, short: pd.DataFrame | None, axes=None, limits: dict | None = None):
+    """One panel per reading of ``long`` (and of ``short``, the same teacher's ablation run), with ``limits``
+    (reading -> the search's limit over every task) where given; each y-axis clipped to full windows
+    (`figures.style.clip_early`). Returns the axes."""
     readings = list(dict.fromkeys(long["reading"]))
     if axes is None:
-        _, axes = plt.subplots(1, len(readings), figsize=(6.5 * len(readings), 4.2), sharey=True, squeeze=False)
+        _, axes = plt.subplots(1, len(readings), figsize=(6.5 * len(readings), 4.2), squeeze=False)
         axes = axes[0]
     for ax, reading in zip(axes, readings, strict=True):
-        runs = [(long[long["reading"] == reading], TEACHER_COLOR)]
+        runs = [(long[long["reading"] == reading], 1.0)]
         if short is not None:
-            runs.append((short[short["reading"] == reading], SHORT_COLOR))
-        for part, color in runs:
+            runs.append((short[short["reading"] == reading], 0.55))
+        curves, window = [], 1
+        for part, alpha in runs:
             if part.empty:
                 continue
             n = part["episode"].nunique()
+            window = max(window, effective_window(n))
             episodes, ratio = ratio_curve(part, effective_window(n))
-            ax.plot(episodes, ratio, color=color, linewidth=1.2,
-                    label=f"{n:,}-episode run, seeds {', '.join(map(str, sorted(part['seed'].unique())))}")
-        ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
+            teacher = str(part["teacher"].iloc[0])
+            ax.plot(episodes, ratio, color=color(teacher), alpha=alpha, linewidth=1.2 if alpha == 1.0 else 1.0,
+                    label=f"{teacher}, {n:,}-episode run, seeds {', '.join(map(str, sorted(part['seed'].unique())))}")
+            curves.append((f"{n:,}-episode run", episodes, ratio, ratio, ratio,
+                           full_windows(len(episodes), effective_window(n))))
+        target_only_line(ax)
+        limit = (limits or {}).get(reading)
+        if limit is not None:
+            draw_limit(ax, limit)
+        mark_clipped(ax, clip_early(ax, curves, keep=(1.0, *limit_values(limit))), window, "{:.2f}")
         ax.set_title(READING_TITLES.get(reading, reading), fontsize=10)
         ax.set_xlabel("CMDP episode")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
     axes[0].set_ylabel("teacher cost / target-only cost\n(trailing moving averages, mean over seeds)")
+    legend_below(axes[0].figure, list(axes), ncol=2)
     return axes
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/long_run.png from results_dir/long-run.csv, with the same teacher's interpolation rows
-    of ablation.csv beside it when that file exists."""
+    of ablation.csv beside it and the search's limit from search.csv, where those files exist."""
     long = read_curricula(results_dir, "long-run")
     short = None
     if csv_path(results_dir, "ablation").exists():
         short = shorter_run(long, read_curricula(results_dir, "ablation"))
-    axes = plot(long, short)
+    limits = {reading: interval for (reading, scope), interval in search_limits(results_dir).items()
+              if scope == "all"}
+    axes = plot(long, short, limits=limits)
     window = effective_window(long["episode"].nunique())
     axes[0].figure.suptitle(f"Longer run of the best ablation variant ({', '.join(dict.fromkeys(long['teacher']))}) "
-                            f"on interpolation; trailing {window}-episode averages (below 1: cheaper than "
-                            "target-only)", fontsize=11, y=1.03)
+                            f"on interpolation (below 1: cheaper than target-only)\ntrailing {window}-episode "
+                            f"averages, each y-axis clipped to full {window}-episode windows", fontsize=11, y=1.05)
     return save(axes[0].figure, Path(figures_dir) / "long_run.png")
 
 

@@ -13,14 +13,15 @@ import pandas as pd
 from curgen.analysis.selection import summed_ratio, sweep_parts
 from curgen.analysis.stats import LAST
 from curgen.results import load
-from figures.style import plt, save
+from figures.style import color, plt, save, target_only_line
 
 READS: tuple[str, ...] = ("sensitivity",)
 """Experiments whose CSVs `main` reads, in run order."""
 
 RELATIONS = ("all", "same", "adjacent", "diagonal")
-COLORS = {"natural": "#55a868", "random": "#8c8c8c"}
-TEACHER_COLOR = "#c44e52"
+FIXED = ("natural", "random")
+"""The curricula that are not learned, drawn as lines over every R of the sweep; a learning teacher is drawn as
+points at the R it was run at."""
 READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 """The goal rewards of the two readings the main runs use, marked on the x-axis."""
 
@@ -49,19 +50,19 @@ def plot(df: pd.DataFrame, axes=None):
         for teacher in dict.fromkeys(df["teacher"]):
             line = rows[rows["teacher"] == teacher]
             x = line["goal_reward"].to_numpy()
-            if teacher in COLORS:
-                ax.plot(x, line["ratio"], color=COLORS[teacher], marker="o", markersize=3.5, label=teacher)
-                ax.fill_between(x, line["low"], line["high"], color=COLORS[teacher], alpha=0.2, linewidth=0)
+            if teacher in FIXED:
+                ax.plot(x, line["ratio"], color=color(teacher), marker="o", markersize=3.5, label=teacher)
+                ax.fill_between(x, line["low"], line["high"], color=color(teacher), alpha=0.2, linewidth=0)
             else:
                 err = np.vstack([line["ratio"] - line["low"], line["high"] - line["ratio"]])
-                ax.errorbar(x, line["ratio"], yerr=None if np.isnan(err).any() else err, color=TEACHER_COLOR,
+                ax.errorbar(x, line["ratio"], yerr=None if np.isnan(err).any() else err, color=color(teacher),
                             marker="s", markersize=5, linestyle="none", capsize=3,
                             label=f"{teacher} (interpolation, last {LAST})")
         for reward, name in READING_MARKS.items():
             ax.axvline(reward, color="0.6", linewidth=0.8, linestyle="--")
             ax.text(reward, 0.02, f" {name}", transform=ax.get_xaxis_transform(), fontsize=7, color="0.4",
                     va="bottom", rotation=90)
-        ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
+        target_only_line(ax)
         ax.set_title("all tasks" if relation == "all" else f"{relation} rooms", fontsize=10)
         ax.set_xlabel("goal reward R")
         ax.grid(alpha=0.3)

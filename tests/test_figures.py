@@ -315,9 +315,11 @@ def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_
     literal = rows[rows["reading"] == "literal"]
     with_natural = fig1b.plot(literal, others={"natural": natural[natural["reading"] == "literal"]})
     without = fig1b.plot(literal)
-    assert len(with_natural.get_lines()) == len(without.get_lines()) + 1
-    labels = [t.get_text() for t in with_natural.get_legend().get_texts()]
+    # Both panels, the cost and the ratio to target-only, gain the natural curriculum's curve.
+    assert [len(ax.get_lines()) for ax in with_natural] == [len(ax.get_lines()) + 1 for ax in without]
+    labels = [t.get_text() for t in with_natural[0].figure.legends[0].get_texts()]
     assert any("natural" in label for label in labels)
+    style.plt.close("all")
 
 
 def test_sensitivity_main_and_ratios(tmp_path):
@@ -360,3 +362,94 @@ def test_long_run_main_draws_beside_the_ablation_run(tmp_path):
     assert [len(ax.get_lines()) for ax in axes] == [3, 3]  # two runs and the line at 1
     write_csv(ablation, csv_path(tmp_path, "ablation"), SCHEMAS["curriculum"])
     _assert_pngs(long_run.main(tmp_path, tmp_path / "figures"), ["long_run.png"])
+
+
+def test_one_colour_per_curriculum_in_every_figure(repo):
+    """Every teacher of the registry, the target-only baseline and the search's curricula have their colour in
+    figures.style; curricula drawn together never share one; a form with a prior keeps its blind form's colour,
+    dashed."""
+    from curgen.teachers import PRIORS, REGISTRY
+
+    assert style.PRIORS == PRIORS
+    assert all(style.base_name(name) in style.COLORS for name in REGISTRY)
+    drawn_together = [
+        ("target-only", "paper", "natural", "random", "mask-forced", "paper-tuned", "tscl", "curriculum-bandit",
+         "retrieval", "dqn-mc", "factored", "rooms-cap", "long-best"),  # zero-shot, the teachers study
+        ("target-only", "paper", "mask-forced", "time-aware", "mask-forced+time-aware", "slow-exploration",
+         "learning-starts-1000", "goal-blind", "rooms-cap"),  # the ablation
+        ("target-only", "natural", "rooms-only", "rooms-cap", "best", "beam-top-1", "long-4", "long-5",
+         "long-best")]  # the search
+    for names in drawn_together:
+        assert len({style.color(name) for name in names}) == len(names), names
+    styles = style.line_style(["tscl", "tscl+symmetry+model", "mask-forced+time-aware"])
+    assert styles["tscl"] == {"color": style.COLORS["tscl"], "linestyle": "-"}
+    assert styles["tscl+symmetry+model"] == {"color": style.COLORS["tscl"], "linestyle": "--"}
+    # A combination of ablation variants is a curriculum of its own, not a form with a prior.
+    assert styles["mask-forced+time-aware"] == {"color": style.COLORS["mask-forced+time-aware"], "linestyle": "-"}
+    assert style.color("my-teacher") == style.color("my-teacher+symmetry") in style.SPARE_COLORS
+
+
+def test_search_limits_are_the_limit_intervals(repo, tmp_path):
+    from curgen.analysis import limits
+
+    found = style.search_limits(repo / "results")
+    expected = limits.limit_intervals(limits.load(repo / "results"))
+    assert found.keys() == expected.keys()
+    for key, interval in expected.items():
+        np.testing.assert_allclose(found[key], interval, rtol=1e-12)
+    assert style.search_limits(tmp_path) == {}  # no search.csv: no limit to draw
+
+
+def test_full_windows_restart_at_the_split():
+    assert style.full_windows(6, 3).tolist() == [False, False, True, True, True, True]
+    assert style.full_windows(8, 3, split=4).tolist() == [False, False, True, True, False, False, True, True]
+
+
+def test_clip_early_leaves_out_the_first_episodes_and_says_so():
+    _, ax = style.plt.subplots()
+    episodes = np.arange(100)
+    spiky = np.full(100, 2.0)
+    spiky[0] = 50.0
+    full = style.full_windows(100, 10)
+    clipped = style.clip_early(ax, [("spiky", episodes, spiky, spiky, spiky, full)], keep=(1.0,))
+    assert clipped == [("spiky", 0, 50.0)]
+    low, high = ax.get_ylim()
+    assert low < 1.0 and 2.0 < high < 3.0  # 1 is kept in view, the spike is not
+    assert "spiky 50 at episode 0" in style.clip_text(clipped, 10)
+    # A spike after the windows fill sets the range like any other point: nothing is clipped.
+    late = np.full(100, 2.0)
+    late[50] = 50.0
+    assert style.clip_early(ax, [("late", episodes, late, late, late, full)], bottom=0.0) == []
+    assert ax.get_ylim()[0] == 0.0 and ax.get_ylim()[1] > 50.0
+    assert style.clip_text([], 10) is None
+    style.plt.close("all")
+
+
+def test_smoothed_ratio_band_by_hand():
+    df = pd.DataFrame({"seed": [0] * 4 + [1] * 4, "episode": list(range(4)) * 2,
+                       "cost": [4.0, 2, 6, 6, 8, 4, 2, 2], "baseline_cost": [2.0, 2, 2, 4, 4, 4, 2, 2]})
+    episodes, ratio, low, high = style.smoothed_ratio_band(df, window=2)
+    cost = np.array([moving_average([4, 2, 6, 6], 2), moving_average([8, 4, 2, 2], 2)])
+    base = np.array([moving_average([2, 2, 2, 4], 2), moving_average([4, 4, 2, 2], 2)])
+    assert episodes.tolist() == [0, 1, 2, 3]
+    np.testing.assert_allclose(ratio, cost.mean(0) / base.mean(0))
+    assert (low <= ratio + 1e-12).all() and (ratio <= high + 1e-12).all()
+    # The curve of the studies' panels (mean cost averaged, over mean baseline averaged) is the same line.
+    np.testing.assert_allclose(style.ratio_curve(df, 2)[1], ratio)
+    one = style.smoothed_ratio_band(df[df["seed"] == 0], window=2)
+    np.testing.assert_array_equal(one[2], one[1])
+    np.testing.assert_array_equal(one[3], one[1])
+    restarted = style.smoothed_ratio_band(df, window=2, boundary=2)[1]
+    assert restarted[2] == pytest.approx((6 + 2) / (2 + 2))  # the average restarts at episode 2
+
+
+def test_fig1b_draws_the_search_limit_on_its_ratio_panel(interpolation_csv):
+    from curgen.analysis.stats import Interval
+
+    literal = curriculum_frame("interpolation").query("reading == 'literal'")
+    cost_ax, ratio_ax = fig1b.plot(literal, limit=Interval(0.6, 0.55, 0.65))
+    assert style.LIMIT_LABEL in [line.get_label() for line in ratio_ax.get_lines()]
+    assert style.LIMIT_LABEL not in [line.get_label() for line in cost_ax.get_lines()]
+    assert ratio_ax.get_ylim()[0] < 0.55  # the limit's band is in view
+    style.plt.close("all")
+
