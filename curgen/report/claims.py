@@ -31,7 +31,7 @@ from curgen.analysis.selection import (
 )
 from curgen.analysis.stats import SMOOTHING, Interval, moving_average, verdict
 from curgen.config import CMDPConfig
-from curgen.report.format import ci, crossing_text
+from curgen.report.format import CROSSING_HEADER, ci, crossing_cell
 from curgen.results import load
 from curgen.world.gridworld import RELATIONS
 
@@ -151,7 +151,7 @@ def natural_crossing_table(results: Path) -> str:
     both runs' targets (extrapolation: the test phase, averages restarting there, as Figure 1(c)); the share of
     episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict."""
     df = load(results, "natural")
-    lines = ["| experiment | reading | seeds | crossing episode [95% CI] | episodes with its moving average below "
+    lines = [f"| experiment | reading | seeds | {CROSSING_HEADER} | episodes with its moving average below "
              "target-only's | natural / target-only, last 500 episodes [95% CI] | verdict |",
              "|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
@@ -162,7 +162,7 @@ def natural_crossing_table(results: Path) -> str:
             below = (moving_average(mean["cost"].to_numpy(), SMOOTHING)
                      < moving_average(mean["baseline_cost"].to_numpy(), SMOOTHING)).mean()
             r = paired_ratio(last_episodes(part, experiment))
-            lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {crossing_text(c)} | "
+            lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {crossing_cell(c, part)} | "
                          f"{below:.1%} | {_ratio(r)} | {verdict(r, c.episode, crossing_limit(experiment))} |")
     return "\n".join(lines)
 

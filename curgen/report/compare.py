@@ -33,10 +33,13 @@ import pandas as pd
 from curgen.analysis.selection import crossing, last_episodes, measured, paired_ratio
 from curgen.analysis.stats import Crossing, Interval
 from curgen.report import REPO
-from curgen.report.format import ci, crossing_text
+from curgen.report.format import ci, crossing_cell
 from curgen.results import ResultsError, csv_path, load
 
 CLAIMS = ("interpolation", "extrapolation")
+CROSSING_MEASURE = {"interpolation": "crossing episode",
+                    "extrapolation": "crossing episode of the test phase (0 its first)"}
+"""Claim -> the name of its crossing's row: extrapolation's counts from its test phase's first episode."""
 NEVER_SHARE = 0.025
 """A run counts "never crosses" as plausible when at least this share of its resamples never cross."""
 EARLIER_CPU = "epyc"
@@ -79,9 +82,12 @@ def _claim_parts(results: Path, experiment: str) -> dict[str, pd.DataFrame]:
     return {reading: df[df["reading"] == reading] for reading in df["reading"].unique()}
 
 
-def _measures(part: pd.DataFrame, experiment: str) -> tuple[Crossing, Interval]:
-    """(crossing, ratio) of one claim and reading, as `curgen.report.tables.claims_table` computes them."""
-    return crossing(measured(part, experiment)), paired_ratio(last_episodes(part, experiment))
+def _measures(part: pd.DataFrame, experiment: str) -> tuple[Crossing, str, Interval]:
+    """(crossing, its cell, ratio) of one claim and reading, as `curgen.report.tables.claims_table` computes and
+    writes them."""
+    on = measured(part, experiment)
+    c = crossing(on)
+    return c, crossing_cell(c, on), paired_ratio(last_episodes(part, experiment))
 
 
 def _shape(part: pd.DataFrame) -> str:
@@ -106,10 +112,10 @@ def _compare(reference_results: Path, other_results: Path,
             if ref["episode"].nunique() != oth["episode"].nunique():
                 raise ValueError(f"{experiment} ({reading}) has {_shape(ref)} in the reference run and "
                                  f"{_shape(oth)} in the other: compare runs of the same length")
-            (ref_cross, ref_ratio), (oth_cross, oth_ratio) = _measures(ref, experiment), _measures(oth, experiment)
+            (ref_cross, ref_text, ref_ratio) = _measures(ref, experiment)
+            (oth_cross, oth_text, oth_ratio) = _measures(oth, experiment)
             for measure, a, b, same in (
-                ("crossing episode", crossing_text(ref_cross), crossing_text(oth_cross),
-                 crossings_agree(ref_cross, oth_cross)),
+                (CROSSING_MEASURE[experiment], ref_text, oth_text, crossings_agree(ref_cross, oth_cross)),
                 ("teacher / target-only, last 500", ci(ref_ratio, digits=3), ci(oth_ratio, digits=3),
                  ratios_agree(ref_ratio, oth_ratio)),
             ):

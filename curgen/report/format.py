@@ -8,6 +8,7 @@ import pandas as pd
 
 from curgen.analysis.limits import Judgement
 from curgen.analysis.stats import Crossing, Interval
+from curgen.teachers import FIXED
 
 
 def ci(interval: Interval, digits: int = 0) -> str:
@@ -23,14 +24,45 @@ def estimate_ci(interval: Interval, digits: int = 3) -> str:
     return f"{estimate:,.{digits}f} [{low:,.{digits}f}, {high:,.{digits}f}]"
 
 
-def crossing_text(c: Crossing) -> str:
-    """'episode [low, high]', 'never', and the share of resamples that never cross where some do not."""
-    text = "never" if c.episode is None else f"{c.episode}"
-    if not np.isnan(c.low):
-        text += f" [{c.low:.0f}, {c.high:.0f}]"
-    if c.never > 0:
-        text += f" (no crossing in {c.never:.0%} of resamples)"
+def resample_share(share: float) -> str:
+    """A share of resamples in [0, 1] as a whole percentage that never rounds to 0% or 100% when it is not
+    either: '<1%', '>99%'."""
+    text = f"{share:.0%}"
+    if text == "0%" and share > 0:
+        return "<1%"
+    if text == "100%" and share < 1:
+        return ">99%"
     return text
+
+
+def crossing_text(c: Crossing, origin: int = 0) -> str:
+    """'episode [low, high]', and '(no crossing in 12% of resamples)' where some resamples never cross; for a
+    curve that never crosses, 'never (in 98% of resamples)' and no interval: the interval is of the resamples
+    that do cross, so beside "never" it would read as one. Episodes count from ``origin``, the first episode of
+    the rows the crossing is measured on (extrapolation's test phase), so 0 is the first episode measured."""
+    if c.episode is None:
+        return f"never (in {resample_share(c.never)} of resamples)"
+    text = f"{c.episode - origin}"
+    if not np.isnan(c.low):
+        text += f" [{c.low - origin:.0f}, {c.high - origin:.0f}]"
+    if c.never > 0:
+        text += f" (no crossing in {resample_share(c.never)} of resamples)"
+    return text
+
+
+def crossing_cell(c: Crossing | None, measured: pd.DataFrame) -> str:
+    """A crossing column's cell for one curriculum, whose crossing ``c`` was taken on the rows ``measured``
+    (`curgen.analysis.selection.measured` of its run): `crossing_text` counted from their first episode; '-' for a
+    frozen run (``c`` None) and for a curriculum that does not learn (`curgen.teachers.FIXED`), whose cost has no
+    learning curve: its crossing would only say from when two noisy moving averages stay apart."""
+    if c is None or set(measured["teacher"]) <= set(FIXED):
+        return "-"
+    return crossing_text(c, int(measured["episode"].min()))
+
+
+CROSSING_HEADER = "crossing episode [95% CI] (extrapolation: episode of the test phase, 0 its first)"
+"""The header of a crossing column whose rows include extrapolation's, counted from its test phase's first
+episode (`crossing_cell`)."""
 
 
 def curricula_text(shares: pd.Series) -> str:

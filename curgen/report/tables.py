@@ -27,7 +27,15 @@ from curgen.analysis.selection import (
     sweep_parts,
 )
 from curgen.analysis.stats import Crossing, Interval, bootstrap_ci, verdict
-from curgen.report.format import ci, crossing_text, curricula_text, estimate_ci, share_text
+from curgen.report.format import (
+    CROSSING_HEADER,
+    ci,
+    crossing_cell,
+    crossing_text,
+    curricula_text,
+    estimate_ci,
+    share_text,
+)
 from curgen.results import csv_path, load
 from curgen.teachers import FIXED, HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
@@ -69,17 +77,18 @@ def baseline_table(results: Path) -> str:
 
 def claims_table(results: Path) -> str:
     """The paper's two claims, per reading: crossing episode, ratio to target-only, verdict."""
-    lines = ["| claim | reading | seeds | episodes | crossing episode [95% CI] | teacher / target-only, "
+    lines = [f"| claim | reading | seeds | episodes | {CROSSING_HEADER} | teacher / target-only, "
              "last 500 episodes [95% CI] | verdict | share of attainable saving |", "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         df = load(results, experiment)
         for reading in df["reading"].unique():
             part = df[df["reading"] == reading]
-            c = crossing(measured(part, experiment))
+            on = measured(part, experiment)
+            c = crossing(on)
             r = paired_ratio(last_episodes(part, experiment))
             held = verdict(r, c.episode, crossing_limit(experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
-                         f"{crossing_text(c)} | {ci(r, digits=3)} | {held} | "
+                         f"{crossing_cell(c, on)} | {ci(r, digits=3)} | {held} | "
                          f"{_share(results, reading, experiment, last_episodes(part, experiment))} |")
     return "\n".join(lines)
 
@@ -153,10 +162,11 @@ def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> 
 def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
     """One row of a comparison table: seeds, crossing episode and ratio over the last 500 episodes (of the test
     phase, for extrapolation), the mean number of sources there, and the share of the attainable saving."""
-    c = crossing(measured(part, experiment))
+    on = measured(part, experiment)
+    c = crossing(on)
     last = last_episodes(part, experiment)
     r = paired_ratio(last)
-    return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {crossing_text(c)} | "
+    return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {crossing_cell(c, on)} | "
             f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, last)} |")
 
 
@@ -164,7 +174,7 @@ def ablation_table(results: Path) -> str:
     """Every teacher variant against target-only, on the ablation's seeds; the paper's teacher is the main
     runs restricted to the same seeds."""
     ablation = load(results, "ablation")
-    lines = ["| experiment | reading | teacher | seeds | crossing episode [95% CI] | teacher / target-only, "
+    lines = [f"| experiment | reading | teacher | seeds | {CROSSING_HEADER} | teacher / target-only, "
              "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
@@ -183,7 +193,7 @@ def baselines_table(results: Path) -> str:
     ablation = load(results, "ablation")
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
     df = pd.concat(frames, ignore_index=True)
-    lines = ["| experiment | reading | curriculum | seeds | crossing episode [95% CI] | curriculum / target-only, "
+    lines = [f"| experiment | reading | curriculum | seeds | {CROSSING_HEADER} | curriculum / target-only, "
              "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
@@ -222,7 +232,7 @@ def long_run_table(results: Path) -> str:
             last = last_episodes(part, "interpolation")
             c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
-                         f"{part['seed'].nunique()} | {crossing_text(c)} | {ci(r, digits=3)} | "
+                         f"{part['seed'].nunique()} | {crossing_cell(c, part)} | {ci(r, digits=3)} | "
                          f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, crossing_limit('interpolation'))} | "
                          f"{_share(results, reading, 'long-run', last)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
@@ -347,7 +357,7 @@ def teachers_table(results: Path) -> str:
     unseen test task, frozen), verdict, share of the attainable saving at the CMDP's cap on the limit's targets
     (`_share`), and whether its mark (`GOALS`) is met."""
     df = load(results, "teachers")
-    lines = ["| reading | test | curriculum | handed | seeds | crossing episode [95% CI] | "
+    lines = [f"| reading | test | curriculum | handed | seeds | {CROSSING_HEADER} | "
              "curriculum / target-only [95% CI] | verdict | share of attainable saving [95% CI] | mark |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for reading in df["reading"].unique():
@@ -358,7 +368,7 @@ def teachers_table(results: Path) -> str:
                 c, rows, r = study_run(part, run)
                 cross = None if c is None else c.episode
                 lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
-                             f"{'-' if c is None else crossing_text(c)} | {ci(r, digits=3)} | "
+                             f"{crossing_cell(c, measured(part, run))} | {ci(r, digits=3)} | "
                              f"{verdict(r, cross, crossing_limit(run))} | {_share(results, reading, run, rows)} | "
                              f"{goal_met(reading, run, r, cross)} |")
     return "\n".join(lines)
