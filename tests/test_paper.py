@@ -1,5 +1,5 @@
-"""paper.md cannot drift from results/: every generated block equals what the committed CSVs give, and each
-block's provenance names the experiments it reads in run order."""
+"""paper.md cannot drift from results/: every generated block equals what the committed CSVs give, reads the
+experiments it declares in run order, and the runs block says where each of them comes from."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import curgen.results
 from curgen.report import blocks as report
 from curgen.report import tables
 from curgen.studies.experiments import EXPERIMENTS
+from tests.helpers import rows
 
 
 def test_every_block_matches_the_committed_results(repo, monkeypatch):
-    """Each block equals its render; rendering it reads the CSVs of the experiments it declares (those its
-    provenance line lists)."""
+    """Each block equals its render; rendering it reads the CSVs of the experiments it declares."""
     results = repo / "results"
     real_read, real_search = curgen.results.read_csv, tables._search_rows
     read: set[str] = set()
@@ -54,13 +54,11 @@ def test_every_block_reads_experiments_in_run_order():
         assert bool(block.reads) == (name != "runs"), name
 
 
-def test_provenance_lists_the_reads_in_order(tmp_path):
-    (tmp_path / "manifest.json").write_text(
-        '{"experiments": {"natural": {"git_commit": "0123456789abcdef", "git_dirty": true, "code_version": "c1", '
-        '"finished": "2026-01-02T03:04:05"}}}')
-    assert report.provenance(tmp_path, ("natural", "interpolation")) == (
-        "results/manifest.json (natural: commit 0123456789+dirty, code c1, 2026-01-02; interpolation: not in "
-        "manifest.json)")
-    assert report.provenance(tmp_path, ()) == "results/manifest.json"
-    assert report.provenance(tmp_path / "elsewhere", ("natural",)) == "no manifest.json beside the CSVs"
-    assert report.sources("natural") == ("natural",)
+def test_each_block_ends_with_its_command_and_the_runs_block_names_what_it_reads(repo):
+    """A block's footnote is the command that prints it, no more: where its runs come from (command, code version,
+    CPU, date) is the runs block's, which must name every experiment some block reads."""
+    for name, body in report.blocks((repo / "paper.md").read_text()).items():
+        assert body.endswith(f"\n\n<sub>`python -m curgen.report {name}`</sub>\n"), name
+    named = {e for row in rows(tables.runs_table(repo / "results")) for e in row[0].split(", ")}
+    read = {e for block in report.BLOCKS.values() for e in block.reads}
+    assert read <= named, f"the runs block names no run of {sorted(read - named)}"

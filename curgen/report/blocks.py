@@ -5,13 +5,12 @@ paper.md holds generated blocks between ``<!-- report:NAME -->`` and ``<!-- /rep
     python -m curgen.report --write paper.md
 
 and tests/test_paper.py checks that every block in paper.md equals what the committed CSVs give, so the
-report cannot drift from the results. Each block ends with the command that regenerates it and the provenance
-of the runs it cites (`provenance`): the manifest entries of its ``reads``.
+report cannot drift from the results. Each block ends with the command that prints it; where its runs come from
+(command, code version, CPU, date) is the runs block's (`curgen.report.tables.runs_table`), once for all blocks.
 """
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -29,8 +28,8 @@ class Block:
     table: Callable[[Path], str]
     """Function of the results folder giving the block's markdown."""
     reads: tuple[str, ...]
-    """The experiments whose runs its provenance line cites, in run order (that of
-    `curgen.studies.experiments.EXPERIMENTS`; tests/test_paper.py checks it)."""
+    """The experiments whose CSVs it reads, in run order (that of `curgen.studies.experiments.EXPERIMENTS`;
+    tests/test_paper.py checks both)."""
 
 
 BLOCKS: dict[str, Block] = {
@@ -64,36 +63,11 @@ BLOCKS: dict[str, Block] = {
 """Block name -> its table and the experiments it reads, in the order `python -m curgen.report` prints them."""
 
 
-def sources(name: str) -> tuple[str, ...]:
-    """The experiments block ``name`` reads, in run order."""
-    return BLOCKS[name].reads
-
-
-def provenance(results: Path, experiments: tuple[str, ...]) -> str:
-    """Where a block's CSVs come from, per results/manifest.json: the run's commit, code version and date."""
-    path = Path(results) / "manifest.json"
-    try:
-        entries = json.loads(path.read_text())["experiments"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return "no manifest.json beside the CSVs"
-    parts = []
-    for experiment in experiments:
-        entry = entries.get(experiment)
-        if entry is None:
-            parts.append(f"{experiment}: not in manifest.json")
-            continue
-        commit = (entry.get("git_commit") or "unknown")[:10] + ("+dirty" if entry.get("git_dirty") else "")
-        parts.append(f"{experiment}: commit {commit}, code {entry.get('code_version')}, "
-                     f"{str(entry.get('finished', ''))[:10]}")
-    return f"results/manifest.json ({'; '.join(parts)})" if parts else "results/manifest.json"
-
-
 def render(name: str, results: Path = REPO / "results") -> str:
-    """The markdown of block ``name``, with the command that regenerates it and the manifest it comes from."""
+    """The markdown of block ``name``, ending with the command that prints it."""
     if name not in BLOCKS:
         raise ValueError(f"report block {name!r} is unknown: choose from {sorted(BLOCKS)}")
-    return (f"{BLOCKS[name].table(Path(results))}\n\n<sub>`python -m curgen.report {name}` from "
-            f"{provenance(Path(results), sources(name))}</sub>\n")
+    return f"{BLOCKS[name].table(Path(results))}\n\n<sub>`python -m curgen.report {name}`</sub>\n"
 
 
 def update(text: str, results: Path = REPO / "results") -> str:
