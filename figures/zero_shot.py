@@ -1,61 +1,98 @@
-"""Zero-shot transfer: frozen teachers, random and natural curricula on the test tasks, as cost over the
-paired target-only cost with 95% bootstrap intervals over seeds, one panel per reading, from zero-shot.csv."""
+"""Zero-shot transfer: every frozen teacher, and the random and natural curricula, on the unseen test tasks, as cost
+over the paired target-only cost with 95% bootstrap intervals over seeds, one panel per reading: the paper's
+experiments' curricula from zero-shot.csv and the teachers study's frozen teachers from teachers.csv (where it
+exists), grouped by the seeds they ran on, since a comparison across groups is across seeds. Dots on a ratio
+axis centred on 1, the target-only line, so that 1.00 and 1.05 read apart; the search's rooms-level limit at the
+cap on the test pair, from search.csv where it exists."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from curgen.analysis.selection import measured, paired_ratio
-from figures.style import READING_TITLES, plt, read_curricula, save
+from curgen.analysis.selection import measured, paired_ratio, study_only
+from curgen.results import csv_path
+from figures.style import (
+    READING_TITLES,
+    legend_below,
+    plot_ratio_dots,
+    plt,
+    read_curricula,
+    save,
+    search_limits,
+    seeds_text,
+)
 
-READS: tuple[str, ...] = ("zero-shot",)
-"""Experiments whose CSVs `main` reads, in run order."""
+READS: tuple[str, ...] = ("zero-shot", "teachers", "search")
+"""Experiments whose CSVs `main` reads, in run order (teachers and search where present)."""
+
+GROUPS = {"zero-shot": "the paper's experiments", "teachers": "the teachers study"}
+"""Experiment whose CSV a group comes from -> its name on the figure."""
 
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
-    """Per curriculum ('teacher' column): ratio of mean cost to mean target-only cost, with its bootstrap CI
-    over seeds, of the zero-shot episodes of one reading."""
+    """Per curriculum ('teacher' column, within its 'group' where the rows have one): ratio of mean cost to mean
+    target-only cost, with its bootstrap CI over seeds, of the zero-shot episodes of one reading."""
+    keys = ["group", "teacher"] if "group" in df else ["teacher"]
     rows = []
-    for teacher in dict.fromkeys(df["teacher"]):
-        estimate, low, high = paired_ratio(df[df["teacher"] == teacher])
-        rows.append({"teacher": teacher, "ratio": estimate, "low": low, "high": high})
+    for key, part in df.groupby(keys, sort=False):
+        estimate, low, high = paired_ratio(part)
+        rows.append({**dict(zip(keys, key if isinstance(key, tuple) else (key,), strict=True)),
+                     "ratio": estimate, "low": low, "high": high})
     return pd.DataFrame(rows)
 
 
-def plot(df: pd.DataFrame, ax=None):
-    """Bars of one reading's zero-shot ratios; returns the Axes."""
+def plot(df: pd.DataFrame, ax=None, limit=None):
+    """Dots of one reading's zero-shot ratios, grouped by the rows' 'group' where they have one, with the search's
+    ``limit`` on the test pair where given; returns the Axes."""
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 3.8))
-    table = ratios(df)
-    x = np.arange(len(table))
-    err = np.vstack([table["ratio"] - table["low"], table["high"] - table["ratio"]])
-    ax.bar(x, table["ratio"], color=["#c44e52", "#dd8452", "#8c8c8c", "#55a868"][: len(table)],
-           yerr=None if np.isnan(err).any() else err, capsize=4)
-    ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
-    ax.set_xticks(x, table["teacher"])
-    ax.set_ylabel("cost / target-only cost")
-    ax.grid(axis="y", alpha=0.3)
+        _, ax = plt.subplots(figsize=(10, 4))
+    plot_ratio_dots(ax, ratios(df), limit)
+    ax.set_ylabel("zero-shot cost / target-only cost")
     return ax
 
 
+def frozen_rows(results_dir: Path) -> tuple[pd.DataFrame, list[int]]:
+    """The frozen episodes of every zero-shot run, and the train phase lengths (episodes) the teachers were frozen
+    after: zero-shot.csv's, and teachers.csv's teachers that the paper's experiments do not run (`study_only`, so
+    no curriculum's rows mix two groups' seeds) where teachers.csv exists; column 'group' names each group and
+    its seeds."""
+    runs = [("zero-shot", read_curricula(results_dir, "zero-shot"))]
+    if csv_path(results_dir, "teachers").exists():
+        study = read_curricula(results_dir, "teachers")
+        runs.append(("teachers", study_only(study[study["experiment"] == "zero-shot"])))
+    df = pd.concat([measured(rows, "zero-shot").assign(source=source) for source, rows in runs], ignore_index=True)
+    trained = pd.concat([rows[rows["phase"] == "train"] for _, rows in runs])
+    lengths = sorted(set(trained.groupby(["teacher", "reading", "seed"])["episode"].nunique()))
+    names = {source: f"{GROUPS[source]}, seeds {seeds_text(part['seed'])}"
+             for source, part in df.groupby("source", sort=False)}
+    return df.assign(group=df["source"].map(names)).drop(columns="source"), lengths
+
+
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/zero_shot.png from results_dir/zero-shot.csv: one panel per reading."""
-    df = measured(read_curricula(results_dir, "zero-shot"), "zero-shot")
+    """Draw figures_dir/zero_shot.png from results_dir/zero-shot.csv and, where they exist, teachers.csv and
+    search.csv: one panel per reading."""
+    df, lengths = frozen_rows(results_dir)
+    found = search_limits(results_dir)
     readings = list(dict.fromkeys(df["reading"]))
-    fig, axes = plt.subplots(1, len(readings), figsize=(6 * len(readings), 4), squeeze=False)
-    for ax, reading in zip(axes[0], readings, strict=True):
+    n_names = df.groupby("group")["teacher"].nunique().sum()
+    fig, axes = plt.subplots(len(readings), 1, figsize=(max(7.0, 0.55 * n_names + 2), 3.6 * len(readings)),
+                             squeeze=False)
+    axes = axes[:, 0]
+    for ax, reading in zip(axes, readings, strict=True):
         part = df[df["reading"] == reading]
-        plot(part, ax)
-        ax.set_title(f"{READING_TITLES.get(reading, reading)}\n{part['task'].nunique()} test tasks x "
-                     f"{part['seed'].nunique()} seeds", fontsize=10)
-    fig.suptitle("Zero-shot: curricula for the unseen test tasks (teachers frozen after 200 train episodes)",
-                 fontsize=11, y=1.04)
-    fig.text(0.5, -0.04, "bars: mean cost over mean paired target-only cost; whiskers: 95% percentile bootstrap "
-             "over seeds; below 1: cheaper than training on the target alone", ha="center", fontsize=8)
+        plot(part, ax, found.get((reading, "test")))
+        counts = ", ".join(f"{n} test tasks" for n in sorted(set(part.groupby("group")["task"].nunique())))
+        ax.set_title(f"{READING_TITLES.get(reading, reading)} \u2014 {counts}", fontsize=10, pad=18)
+    fig.subplots_adjust(hspace=0.75)
+    frozen = f" (teachers frozen after {' or '.join(map(str, lengths))} train episodes)" if lengths else ""
+    fig.suptitle(f"Zero-shot: every curriculum for the unseen test tasks{frozen}", fontsize=11, y=1.0)
+    legend_below(fig, list(axes), "dot: mean cost over mean paired target-only cost; bar: 95% percentile bootstrap "
+                 "over seeds; open dot, dashed bar: a form handed a prior; y-axis centred on 1 (target-only)\n"
+                 "groups ran on different seeds: compare within a group; the limit is measured on the search's own "
+                 "seeds and sampled test tasks", ncol=2)
     return save(fig, Path(figures_dir) / "zero_shot.png")
 
 

@@ -453,3 +453,21 @@ def test_fig1b_draws_the_search_limit_on_its_ratio_panel(interpolation_csv):
     assert ratio_ax.get_ylim()[0] < 0.55  # the limit's band is in view
     style.plt.close("all")
 
+
+def test_zero_shot_draws_every_teacher_grouped_by_its_seeds(tmp_path):
+    """zero-shot.csv's curricula on their seeds, and the teachers study's frozen teachers on its own, each
+    curriculum in one group only: the study's runs of the paper's teacher are not mixed in."""
+    main_runs = pd.concat([_relabel(curriculum_frame("zero-shot", n_seeds=2), "zero-shot", t, "zero-shot")
+                           for t in ("paper", "natural")], ignore_index=True)
+    study = pd.concat([_relabel(curriculum_frame("zero-shot", n_seeds=2), "zero-shot", t, "zero-shot")
+                       for t in ("tscl", "tscl+symmetry+model", "paper")], ignore_index=True)
+    study = study.assign(seed=study["seed"] + 10)
+    write_csv(main_runs, csv_path(tmp_path, "zero-shot"), SCHEMAS["curriculum"])
+    _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])  # without teachers.csv
+    write_csv(study, csv_path(tmp_path, "teachers"), SCHEMAS["curriculum"])
+    df, _ = zero_shot.frozen_rows(tmp_path)
+    table = zero_shot.ratios(df[df["reading"] == "literal"])
+    assert list(zip(table["group"], table["teacher"], strict=True)) == [
+        ("the paper's experiments, seeds 0..1", "paper"), ("the paper's experiments, seeds 0..1", "natural"),
+        ("the teachers study, seeds 10..11", "tscl"), ("the teachers study, seeds 10..11", "tscl+symmetry+model")]
+    _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])
