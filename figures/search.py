@@ -1,6 +1,10 @@
-"""The curriculum search: stage-2 cost over paired target-only cost by room relation for the natural
-curriculum, the rooms-level best of at most 3 sources and of at most 5 (the CMDP's cap), the per-task best and
-the beam's longer curricula, 95% bootstrap intervals over seeds, one panel per reading, from search.csv."""
+"""The curriculum search: stage-2 cost over paired target-only cost by room relation, 95% bootstrap intervals over
+seeds, one column of panels per reading, from search.csv. The top row holds the curricula measured on every
+sampled task (the natural curriculum, the rooms-level best of at most 3 sources and of at most 5, the CMDP's cap,
+and the per-task best); the bottom row those the beam ran on a subsample of the tasks (its 4- and 5-source
+curricula and the per-task best at the cap) beside the stage-1 best curriculum on the same subsample, so that
+every bar is set only beside bars of the same tasks. Each scope's tick names its number of tasks, and a column's
+two panels share their y-axis."""
 
 from __future__ import annotations
 
@@ -12,59 +16,90 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis.limits import LONG, SCOPES, load, ratios
-from figures.style import READING_TITLES, plt, save
+from figures.style import READING_TITLES, color, plt, save, target_only_line
 
 READS: tuple[str, ...] = ("search",)
 """Experiments whose CSVs `main` reads, in run order."""
 
-SERIES = {"natural": ("natural", "#55a868"), "rooms-only": ("rooms-only best, \u2264 3 sources", "#dd8452"),
-          "rooms-cap": ("rooms-only best, \u2264 5 sources", "#c44e52"), "best": ("per-task best", "#4c72b0")}
-"""Kinds drawn for every task -> (label, colour); the beam's long-L kinds follow in greys."""
-LONG_COLORS = ("#8c8c8c", "#4d4d4d", "#262626")
+SAMPLED = {"natural": "natural", "rooms-only": "rooms-only best, \u2264 3 sources",
+           "rooms-cap": "rooms-only best, \u2264 5 sources (the limit beside the teachers)", "best": "per-task best"}
+"""Kinds measured on every sampled task -> their label."""
+BEAM = {"beam-top-1": "stage-1 best (\u2264 3 sources) on the beam's tasks"}
+"""Kinds on the beam's tasks besides its long-L ones -> their label; the long-L kinds and the per-task best at
+the cap ('long-best') follow."""
+
+
+def _rows(part: pd.DataFrame) -> dict[str, dict[str, str]]:
+    """The kinds of each row of panels -> their labels, for one reading's rows of `ratios`."""
+    longs = sorted((k for k in dict.fromkeys(part["kind"]) if re.fullmatch(LONG, k)),
+                   key=lambda k: int(k.removeprefix("long-")))
+    beam = {**BEAM, **{k: f"best {k.removeprefix('long-')} sources (beam)" for k in longs}}
+    if "long-best" in set(part["kind"]):
+        beam["long-best"] = "per-task best at the cap (beam)"
+    return {"sampled": SAMPLED, "beam": beam if longs else {}}
+
+
+def _bars(ax, part: pd.DataFrame, series: dict[str, str]) -> list[str]:
+    """Grouped bars of ``series`` (kind -> label) by scope on ``ax``; returns each scope's tick label with its
+    number of tasks."""
+    x = np.arange(len(SCOPES))
+    width = 0.8 / max(len(series), 1)
+    tasks = {}
+    for i, (kind, label) in enumerate(series.items()):
+        rows = part[part["kind"] == kind].set_index("scope").reindex(list(SCOPES))
+        tasks.update({s: int(n) for s, n in rows["tasks"].dropna().items()})
+        err = np.vstack([rows["ratio"] - rows["low"], rows["high"] - rows["ratio"]])
+        ax.bar(x + (i - (len(series) - 1) / 2) * width, rows["ratio"], width, color=color(kind), label=label,
+               yerr=np.nan_to_num(err), capsize=2, edgecolor="white", linewidth=0.5)
+    return [f"{label.replace(' (', chr(10) + '(')}\n{tasks[s]} tasks" if s in tasks else label
+            for s, label in SCOPES.items()]
 
 
 def plot(df: pd.DataFrame, axes) -> list:
-    """One panel per reading of ``df`` (search.csv rows) on ``axes`` (a sequence, one Axes per reading): grouped
-    bars of ratio to target-only by scope; returns the Axes."""
+    """Panels of ``df`` (search.csv rows) on ``axes``, an (2, n_readings) array: one column per reading, the top
+    row the kinds measured on every sampled task, the bottom row those on the beam's tasks; grouped bars of ratio
+    to target-only by scope. Returns the Axes drawn on, row by row."""
     table = ratios(df)
     readings = list(dict.fromkeys(df["reading"]))
-    if len(axes) != len(readings):
-        raise ValueError(f"{len(axes)} axes for {len(readings)} readings: give one Axes per reading")
-    for ax, reading in zip(axes, readings, strict=True):
+    axes = np.asarray(axes, dtype=object).reshape(2, -1)
+    if axes.shape[1] != len(readings):
+        raise ValueError(f"{axes.shape[1]} columns of axes for {len(readings)} readings: give one column per reading")
+    for column, reading in enumerate(readings):
         part = table[table["reading"] == reading]
-        longs = sorted((k for k in dict.fromkeys(part["kind"]) if re.fullmatch(LONG, k)),
-                       key=lambda k: int(k.removeprefix("long-")))
-        series = {**SERIES, **{k: (f"best {k.removeprefix('long-')} sources, beam tasks", c)
-                               for k, c in zip(longs, LONG_COLORS, strict=False)}}
-        x = np.arange(len(SCOPES))
-        width = 0.8 / len(series)
-        for i, (kind, (label, color)) in enumerate(series.items()):
-            rows = part[part["kind"] == kind].set_index("scope").reindex(list(SCOPES))
-            err = np.vstack([rows["ratio"] - rows["low"], rows["high"] - rows["ratio"]])
-            ax.bar(x + (i - (len(series) - 1) / 2) * width, rows["ratio"], width, color=color, label=label,
-                   yerr=np.nan_to_num(err), capsize=2)
-        ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
-        ax.set_xticks(x, [label.replace(" (", "\n(") for label in SCOPES.values()], fontsize=8)
-        ax.set_ylabel("stage-2 cost / target-only cost")
-        ax.set_title(READING_TITLES.get(reading, reading), fontsize=10)
-        ax.grid(axis="y", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
-    return list(axes)
+        for row, (sample, series) in enumerate(_rows(part).items()):
+            ax = axes[row, column]
+            if not series:
+                ax.set_visible(False)
+                continue
+            ticks = _bars(ax, part, series)
+            target_only_line(ax, "target-only (ratio 1)")
+            ax.set_xticks(np.arange(len(SCOPES)), ticks, fontsize=7.5)
+            ax.set_ylabel("stage-2 cost / target-only cost")
+            n = part.loc[(part["scope"] == "all") & part["kind"].isin(series), "tasks"].max()
+            where = "every sampled task" if sample == "sampled" else "the beam's tasks only"
+            ax.set_title(f"{READING_TITLES.get(reading, reading)} \u2014 on {where} ({n} in all)", fontsize=10)
+            ax.grid(axis="y", alpha=0.3)
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=2, frameon=False)
+    return [ax for ax in axes.ravel() if ax.get_visible()]
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/search.png from results_dir/search.csv: one panel per reading."""
+    """Draw figures_dir/search.png from results_dir/search.csv: one column of panels per reading."""
     df = load(results_dir)
     readings = list(dict.fromkeys(df["reading"]))
-    fig, axes = plt.subplots(1, len(readings), figsize=(7 * len(readings), 4.2), squeeze=False)
-    plot(df, list(axes[0]))
+    fig, axes = plt.subplots(2, len(readings), figsize=(7.5 * len(readings), 9.5), squeeze=False, sharey="col")
+    plot(df, axes)
+    fig.subplots_adjust(hspace=0.75)
     stage2 = df[df["stage"] == "stage2"]
     fig.suptitle(f"Curriculum search: the best short curricula on {stage2['task'].nunique()} sampled tasks, "
-                 f"measured on {stage2['seed'].nunique()} fresh seeds", fontsize=11, y=1.03)
-    fig.text(0.5, -0.2, "bars: mean cost over mean paired target-only cost on seeds that did not select the "
+                 f"measured on {stage2['seed'].nunique()} fresh seeds\ntop: every sampled task; bottom: the "
+                 "beam's subsample, with the stage-1 best on the same tasks; a bar is beside bars of the same tasks "
+                 "only", fontsize=11, y=0.97)
+    fig.text(0.5, -0.03, "bars: mean cost over mean paired target-only cost on seeds that did not select the "
              "curricula, tasks weighted by their room pair's share of the 9900;\nper-task best: the best of each "
-             "task's stage-1 top 3, chosen on the other half of the seeds; whiskers: 95% percentile bootstrap over "
-             "seeds; below 1: cheaper than the target alone", ha="center", fontsize=8)
+             "task's stage-1 top 3 (at the cap: and of the beam's), chosen on the other half of the seeds; "
+             "whiskers: 95% percentile bootstrap over seeds; below 1: cheaper than the target alone", ha="center",
+             va="top", fontsize=8)
     return save(fig, Path(figures_dir) / "search.png")
 
 

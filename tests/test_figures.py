@@ -7,6 +7,7 @@ import ast
 import gzip
 import importlib
 import inspect
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -367,7 +368,7 @@ def test_long_run_main_draws_beside_the_ablation_run(tmp_path):
 def test_one_colour_per_curriculum_in_every_figure(repo):
     """Every teacher of the registry, the target-only baseline and the search's curricula have their colour in
     figures.style; curricula drawn together never share one; a form with a prior keeps its blind form's colour,
-    dashed."""
+    dashed; and no figure module names a colour of its own."""
     from curgen.teachers import PRIORS, REGISTRY
 
     assert style.PRIORS == PRIORS
@@ -387,6 +388,10 @@ def test_one_colour_per_curriculum_in_every_figure(repo):
     # A combination of ablation variants is a curriculum of its own, not a form with a prior.
     assert styles["mask-forced+time-aware"] == {"color": style.COLORS["mask-forced+time-aware"], "linestyle": "-"}
     assert style.color("my-teacher") == style.color("my-teacher+symmetry") in style.SPARE_COLORS
+    for name in MODULES:
+        if name not in (*HELPERS, "fig1a"):  # fig1a draws no curriculum: its agent and goal are the paper's colours
+            source = (repo / "figures" / f"{name}.py").read_text()
+            assert not re.search(r"[\"']#[0-9a-fA-F]{6}[\"']", source), name
 
 
 def test_search_limits_are_the_limit_intervals(repo, tmp_path):
