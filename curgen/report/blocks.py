@@ -33,6 +33,8 @@ class Block:
 
 
 BLOCKS: dict[str, Block] = {
+    "headline": Block(tables.headline_table, ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
+                                              "search")),
     "runs": Block(tables.runs_table, ()),
     "baseline": Block(tables.baseline_table, ("baseline",)),
     "natural": Block(tables.natural_table, ("natural",)),

@@ -23,6 +23,7 @@ from curgen.analysis.selection import (
     paired_ratio,
     per_seed_means,
     shorter_run,
+    study_only,
     summed_ratio,
     sweep_parts,
 )
@@ -119,7 +120,7 @@ def curricula_table(results: Path, top: int = 3) -> str:
 
 
 _SEARCH: dict[tuple[str, float], pd.DataFrame | None] = {}
-_YARDSTICK: dict[tuple[str, float], dict[tuple[str, str], Interval]] = {}
+_LIMITS: dict[tuple[tuple[str, float], str], dict[tuple[str, str], Interval]] = {}
 
 
 def _search_key(results: Path) -> tuple[str, float]:
@@ -136,16 +137,22 @@ def _search_rows(results: Path) -> pd.DataFrame | None:
     return _SEARCH[key]
 
 
-def _yardstick(results: Path) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the learned teachers' yardstick (`limits.YARDSTICK`) with its interval; empty without
-    a search study. Computed once per version of the search CSV: it bootstraps every ratio of the search."""
+def _limit(results: Path, name: str = limits.YARDSTICK) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> the search's limit ``name`` (a key of `limits.LIMITS`; by default the learned teachers'
+    yardstick) with its interval (`limits.limit_intervals`); empty without a search study. Computed once per
+    limit and version of the search CSV: it bootstraps every ratio of the search."""
     search = _search_rows(results)
     if search is None:
         return {}
-    key = _search_key(results)
-    if key not in _YARDSTICK:
-        _YARDSTICK[key] = limits.limit_intervals(search)
-    return _YARDSTICK[key]
+    key = (_search_key(results), name)
+    if key not in _LIMITS:
+        _LIMITS[key] = limits.limit_intervals(search, name)
+    return _LIMITS[key]
+
+
+def _yardstick(results: Path) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> the learned teachers' yardstick (`limits.YARDSTICK`) with its interval (`_limit`)."""
+    return _limit(results)
 
 
 def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> str:
@@ -480,6 +487,116 @@ def marks_table(results: Path) -> str:
     line("literal", "interpolation: an interval wholly below 1", "any learned teacher", teacher, literal,
          ci(r, digits=3), r.high < 1)
     return "\n".join(lines)
+
+
+HEADLINE_RUNS = ("interpolation", "extrapolation", "zero-shot")
+"""The headline's columns: the paper's two claims and the frozen test."""
+HEADLINE_LIMITS = {"rooms-cap": "limit: one curriculum per room pair, at most 5 sources",
+                   "per-task-cap": "limit: one curriculum per task, at most 5 sources (the beam's tasks)"}
+"""The search's limits the headline lists (keys of `limits.LIMITS`) -> their row labels."""
+
+Held = tuple[Interval, str] | None
+"""A headline cell: a ratio to target-only and its verdict; None where there is no such run."""
+
+
+def _seeds_text(seeds) -> str:
+    """Seeds as 'first..last' when they run without a gap, else listed."""
+    seeds = sorted(int(s) for s in set(seeds))
+    if len(seeds) > 2 and seeds[-1] - seeds[0] == len(seeds) - 1:
+        return f"{seeds[0]}..{seeds[-1]}"
+    return ", ".join(str(s) for s in seeds)
+
+
+def _held(part: pd.DataFrame, run: str) -> Held:
+    """One curriculum's rows ``part`` of ``run`` (one reading): its ratio to target-only (`study_run`) and the
+    verdict the run's other tables give it (interpolation's with its crossing limit)."""
+    if part.empty:
+        return None
+    c, _, r = study_run(part, run)
+    return r, verdict(r, None if c is None else c.episode, crossing_limit(run))
+
+
+def _held_cells(frames: dict[str, pd.DataFrame], teacher: str, readings: list[str]) -> tuple[set, dict]:
+    """The seeds and the cells, reading -> run -> `Held`, of ``teacher`` in the rows ``frames`` (run -> rows
+    holding that run's)."""
+    parts = {run: rows[(rows["experiment"] == run) & (rows["teacher"] == teacher)] for run, rows in frames.items()}
+    seeds = set().union(*(set(part["seed"]) for part in parts.values()))
+    return seeds, {reading: {run: _held(part[part["reading"] == reading], run) for run, part in parts.items()}
+                   for reading in readings}
+
+
+def _limit_cells(found: dict[tuple[str, str], Interval], readings: list[str]) -> dict:
+    """A limit's cells, reading -> run -> `Held`, from its intervals ``found`` ((reading, scope) -> ratio): each
+    run's on the scope of its targets (`limits.scope_of`), its verdict asking no crossing."""
+    cells = {}
+    for reading in readings:
+        ratios = {run: found.get((reading, limits.scope_of(run))) for run in HEADLINE_RUNS}
+        cells[reading] = {run: None if r is None else (r, verdict(r)) for run, r in ratios.items()}
+    return cells
+
+
+def headline_table(results: Path) -> str:
+    """The first screen of paper.md: per curriculum, its ratio to target-only [95% CI] and verdict on
+    interpolation (last 500 episodes), extrapolation (last 500 test episodes) and zero-shot (every unseen test
+    task, frozen) under the goal-reward reading, and its three verdicts under the literal reading. Rows: the
+    paper's DQN and the natural curriculum (the main runs); the teachers study's best blind teacher and best
+    teacher with priors, best being the lowest zero-shot ratio under the goal-reward reading (`_closest`; the
+    study's own runs of the main runs' curricula aside, `study_only`), and the factored teacher where the study
+    ran it and it is not the best blind one; the search's limits `HEADLINE_LIMITS` (on every task for
+    interpolation, on the test pair for extrapolation and zero-shot)."""
+    main = {run: load(results, run) for run in HEADLINE_RUNS}
+    natural = load(results, "natural")
+    study = study_only(load(results, "teachers"))
+    readings = list(dict.fromkeys(main["interpolation"]["reading"]))
+    found: list[tuple[str, str, dict]] = []  # (label, seeds cell, reading -> run -> Held)
+
+    def curriculum(label: str, where: str, frames: dict[str, pd.DataFrame], teacher: str) -> None:
+        seeds, cells = _held_cells(frames, teacher, readings)
+        found.append((label, f"{_seeds_text(seeds)} ({where})", cells))
+
+    curriculum(f"the paper's DQN, `paper` (handed {handed_text('paper')})", "main runs", main, "paper")
+    frozen = study[(study["experiment"] == "zero-shot") & (study["reading"] == "goal-reward")]
+    learned = [t for t in in_registry_order(frozen["teacher"]) if t not in FIXED]
+    blind, priors = _blind(learned), [t for t in learned if HANDED.get(t)]
+    in_study = dict.fromkeys(HEADLINE_RUNS, study)
+    best_blind = _closest(frozen, "zero-shot", blind)[0] if blind else None
+    if best_blind is not None:
+        curriculum(f"best blind teacher: `{best_blind}` (handed {handed_text(best_blind)})", "teachers study",
+                   in_study, best_blind)
+    if "factored" in set(study["teacher"]) and best_blind != "factored":
+        curriculum(f"`factored` (handed {handed_text('factored')})", "teachers study", in_study, "factored")
+    if priors:
+        best = _closest(frozen, "zero-shot", priors)[0]
+        curriculum(f"best teacher with priors: `{best}` (handed {handed_text(best)})", "teachers study", in_study,
+                   best)
+    curriculum(f"natural curriculum (handed {handed_text('natural')}; not learned)", "main runs",
+               {"interpolation": natural, "extrapolation": natural, "zero-shot": main["zero-shot"]}, "natural")
+    search = _search_rows(results)
+    if search is not None:
+        seeds = f"{_seeds_text(search.loc[search['stage'] == 'stage2', 'seed'])} (search, stage 2)"
+        for name, label in HEADLINE_LIMITS.items():
+            found.append((label, seeds, _limit_cells(_limit(results, name), readings)))
+
+    def cell(held: Held) -> str:
+        return "-" if held is None else f"{ci(held[0], digits=3)}: {held[1]}"
+
+    lines = ["| goal-reward reading: curriculum | seeds | interpolation, last 500 episodes: curriculum / "
+             "target-only [95% CI]: verdict | extrapolation, last 500 test episodes | zero-shot, every unseen test "
+             "task | literal reading, same curricula: verdicts (interpolation / extrapolation / zero-shot) |",
+             "|---|---|---|---|---|---|"]
+    for label, seeds, cells in found:
+        goal = cells.get("goal-reward", dict.fromkeys(HEADLINE_RUNS))
+        literal = cells.get("literal")
+        verdicts = "-" if literal is None else " / ".join("-" if literal[run] is None else literal[run][1]
+                                                         for run in HEADLINE_RUNS)
+        lines.append(f"| {label} | {seeds} | {' | '.join(cell(goal[run]) for run in HEADLINE_RUNS)} | {verdicts} |")
+    return "\n".join(lines) + (
+        "\n\nVerdict: of \"cheaper than target-only\", holding when the interval lies wholly below 1; interpolation "
+        "also asks for a crossing by episode 600, except of a limit, which has no learning curve. Best: the lowest "
+        "zero-shot ratio under the goal-reward reading among the teachers study's learned teachers other than its "
+        f"own runs of `paper`. A limit's interpolation is on all {sum(limits.POPULATION.values())} tasks, its "
+        f"extrapolation and zero-shot on the test pair {limits.TEST_PAIR} ({limits.POPULATION[limits.TEST_PAIR]} "
+        "tasks).")
 
 
 def runs_table(results: Path) -> str:

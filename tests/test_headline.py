@@ -1,0 +1,124 @@
+"""paper.md's headline table on a small results folder whose answers are known by hand: which curricula it lists,
+each one's three ratios and verdicts, the best teachers of the study picked by their zero-shot ratio, the
+factored teacher where the study ran it, and the search's limits on each run's targets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from curgen.analysis import limits
+from curgen.report import blocks
+from curgen.report import tables as report
+from curgen.results import SCHEMAS, csv_path, write_csv
+from curgen.world import gridworld as gw
+from tests.helpers import extrapolation_run, rows, run, write
+
+LATE = np.where(np.arange(1300) < 700, 200, 50)
+"""Twice the baseline of 100 until episode 700, half after: its 50-episode average stays below from episode 733,
+after the crossing limit of 600."""
+TEST_TASKS = gw.split()[1][:2]
+"""Two tasks of the test pair (top-left to bottom-right)."""
+OTHER_TASKS = np.flatnonzero(limits.pair_of(np.arange(len(gw.TASKS))) == "TL>TR")[:2]
+"""Two tasks of an adjacent pair that weighs as much as the test pair (625 tasks each)."""
+
+
+def frozen(teacher: str, reading: str, seed: int, cost: int) -> pd.DataFrame:
+    """A frozen run: 3 zero-shot test episodes, each costing ``cost`` against 100."""
+    return run("zero-shot", teacher, reading, seed, [cost] * 3, phase="zero-shot", tasks=np.arange(1000, 1003))
+
+
+def study_rows(teacher: str, seed: int, cost: int) -> list[pd.DataFrame]:
+    """One teacher of the teachers study, goal-reward reading: ``cost`` in every episode of its three runs."""
+    return [run("interpolation", teacher, "goal-reward", seed, [cost] * 600),
+            extrapolation_run("extrapolation", teacher, "goal-reward", seed, cost),
+            frozen(teacher, "goal-reward", seed, cost)]
+
+
+def search_rows(kind: str, test_ratio: float, other_ratio: float) -> list[dict]:
+    """search.csv's stage-2 rows of one kind on seeds 1000 and 1001: the test pair's tasks at ``test_ratio`` of a
+    target-only cost of 1000, the other pair's at ``other_ratio``."""
+    pairs = {gw.pair_name(p): gw.pair_relation(p) for p in gw.ROOM_PAIRS}
+    out = []
+    for tasks, ratio in ((TEST_TASKS, test_ratio), (OTHER_TASKS, other_ratio)):
+        for task, pair in zip(tasks, limits.pair_of(tasks), strict=True):
+            out += [{"reading": "goal-reward", "goal_reward": 0.0, "stage": "stage2", "kind": kind, "task": int(task),
+                     "relation": pairs[pair], "pair": pair, "seed": seed, "runs": 1, "curriculum": "T",
+                     "n_sources": 0, "source_steps": 0, "target_steps": round(1000 * ratio),
+                     "cost": round(1000 * ratio), "baseline_cost": 1000, "capped": False} for seed in (1000, 1001)]
+    return out
+
+
+def make_results(folder, factored: int | None) -> None:
+    """Baselines cost 100. The main runs, seeds 0 and 1: the paper's DQN 130 on interpolation, 110 on
+    extrapolation's test phase, 90 zero-shot (goal-reward), and 120, 105, 100 (literal); the natural curriculum
+    LATE on interpolation (half the baseline over the last 500 episodes, crossing too late: "partly"), 80 on
+    extrapolation, 85 zero-shot, and 110 on literal interpolation alone. The teachers study, seeds 10 and 11,
+    goal-reward: blind tscl 95 and dqn-mc 85 and 87 by seed (0.860 [0.850, 0.870]); with priors
+    tscl+symmetry+model 60 and curriculum-bandit+symmetry 70; its own runs of the paper's DQN (50) and natural
+    curriculum (40), which the headline must not pick; and ``factored`` where given. The search: the rooms-level
+    limit at the cap 0.5 on the test pair and 0.7 on the other (0.6 over both), the per-task limit at the cap
+    0.4 and 0.55 (0.475), cross-fitted between a stage-1 winner and a 4-source curriculum."""
+    write(folder, "interpolation", *(run("interpolation", "paper", r, s, [c] * 600)
+                                     for r, c in (("goal-reward", 130), ("literal", 120)) for s in (0, 1)))
+    write(folder, "extrapolation", *(extrapolation_run("extrapolation", "paper", r, s, c)
+                                     for r, c in (("goal-reward", 110), ("literal", 105)) for s in (0, 1)))
+    write(folder, "zero-shot", *(frozen(t, r, s, c) for t, r, c in (("paper", "goal-reward", 90),
+                                                                      ("paper", "literal", 100),
+                                                                      ("natural", "goal-reward", 85)) for s in (0, 1)))
+    write(folder, "natural", *(run("interpolation", "natural", "goal-reward", s, LATE) for s in (0, 1)),
+          *(run("interpolation", "natural", "literal", s, [110] * 600) for s in (0, 1)),
+          *(extrapolation_run("extrapolation", "natural", "goal-reward", s, 80) for s in (0, 1)))
+    costs = {"paper": (50, 50), "natural": (40, 40), "tscl": (95, 95), "dqn-mc": (85, 87),
+             "tscl+symmetry+model": (60, 60), "curriculum-bandit+symmetry": (70, 70)}
+    if factored is not None:
+        costs["factored"] = (factored, factored)
+    write(folder, "teachers", *(frame for teacher, by_seed in costs.items()
+                                for seed, cost in zip((10, 11), by_seed, strict=True)
+                                for frame in study_rows(teacher, seed, cost)))
+    search = [*search_rows("rooms-cap", 0.5, 0.7), *search_rows("top-1", 0.45, 0.65),
+              *search_rows("long-4", 0.4, 0.55)]
+    write_csv(pd.DataFrame(search), csv_path(folder, "search"), SCHEMAS["search"])
+
+
+PAPER = ["the paper's DQN, `paper` (handed nothing)", "0, 1 (main runs)", "1.300 [1.300, 1.300]: does not hold",
+         "1.100 [1.100, 1.100]: does not hold", "0.900 [0.900, 0.900]: holds",
+         "does not hold / does not hold / does not hold"]
+DQN_MC = ["best blind teacher: `dqn-mc` (handed nothing)", "10, 11 (teachers study)",
+          "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds", "- / - / -"]
+PRIORS = ["best teacher with priors: `tscl+symmetry+model` (handed symmetry + model)", "10, 11 (teachers study)",
+          *["0.600 [0.600, 0.600]: holds"] * 3, "- / - / -"]
+NATURAL = ["natural curriculum (handed design; not learned)", "0, 1 (main runs)", "0.500 [0.500, 0.500]: partly",
+           "0.800 [0.800, 0.800]: holds", "0.850 [0.850, 0.850]: holds", "does not hold / - / -"]
+LIMITS = [["limit: one curriculum per room pair, at most 5 sources", "1000, 1001 (search, stage 2)",
+           "0.600 [0.600, 0.600]: holds", *["0.500 [0.500, 0.500]: holds"] * 2, "- / - / -"],
+          ["limit: one curriculum per task, at most 5 sources (the beam's tasks)", "1000, 1001 (search, stage 2)",
+           "0.475 [0.475, 0.475]: holds", *["0.400 [0.400, 0.400]: holds"] * 2, "- / - / -"]]
+
+
+@pytest.mark.parametrize(("factored", "expected"), [
+    (None, [PAPER, DQN_MC, PRIORS, NATURAL, *LIMITS]),  # the study has not run it: no row
+    (90, [PAPER, DQN_MC, ["`factored` (handed nothing)", "10, 11 (teachers study)",
+                          *["0.900 [0.900, 0.900]: holds"] * 3, "- / - / -"], PRIORS, NATURAL, *LIMITS]),
+    (80, [PAPER, ["best blind teacher: `factored` (handed nothing)", *DQN_MC[1:2],
+                  *["0.800 [0.800, 0.800]: holds"] * 3, "- / - / -"], PRIORS, NATURAL, *LIMITS]),  # the best blind
+])
+def test_the_headline_lists_each_curriculum_once_with_its_three_ratios(tmp_path, factored, expected):
+    make_results(tmp_path, factored)
+    table = report.headline_table(tmp_path)
+    assert rows(table) == expected
+    assert len(rows(table)) <= 8
+    assert table.splitlines()[0].startswith("| goal-reward reading: curriculum | seeds | interpolation")
+
+
+def test_the_headline_is_a_block_read_in_run_order():
+    assert blocks.BLOCKS["headline"].reads == ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
+                                               "search")
+    assert list(blocks.BLOCKS)[0] == "headline"  # the first block printed, for the first screen
+
+
+@pytest.mark.parametrize(("seeds", "expected"), [(range(10), "0..9"), ([10, 11], "10, 11"), ([0, 2, 3], "0, 2, 3"),
+                                                 ([1000 + i for i in range(30)], "1000..1029")])
+def test_seeds_read_as_a_range_where_they_have_no_gap(seeds, expected):
+    assert report._seeds_text(seeds) == expected
