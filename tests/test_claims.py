@@ -101,12 +101,12 @@ def test_natural_crossing_applies_the_crossing_limit(tmp_path):
             for s in (0, 1)))
     got = rows(claims.natural_crossing_table(tmp_path))
     assert CROSSING_LIMIT < 733
-    assert got[0] == ["interpolation", "literal", "2", "0 [0, 0]", "100.0%", "0.900 [0.900, 0.900]", "holds"]
-    assert got[1] == ["interpolation", "goal-reward", "2", "733 [733, 733]", f"{(n - 733) / n:.1%}",
+    # The natural curriculum does not learn: no crossing cell, but its verdict still applies the limit.
+    assert got[0] == ["interpolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", "holds"]
+    assert got[1] == ["interpolation", "goal-reward", "2", "-", f"{(n - 733) / n:.1%}",
                       "0.500 [0.500, 0.500]", "partly"]
-    # Extrapolation: the test phase alone, so the costly train phase does not count; it crosses at its first
-    # episode, number 2.
-    assert got[2] == ["extrapolation", "literal", "2", "2 [2, 2]", "100.0%", "0.900 [0.900, 0.900]", "holds"]
+    # Extrapolation: the test phase alone, so the costly train phase does not count.
+    assert got[2] == ["extrapolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", "holds"]
 
 
 def test_drift_compares_the_first_and_last_500_episodes(tmp_path):
