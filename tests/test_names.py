@@ -12,7 +12,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 DOCUMENTS = ("README.md", "paper.md", "scripts/teachers-tuning.md", "docs/running.md", "docs/engineering.md",
-             "docs/reproducibility.md")
+             "docs/reproducibility.md", "docs/engineering-notes.md")
 CODE = ("curgen", "figures", "tests", "scripts")
 DOTTED = re.compile(r"(?<![\w./-])curgen(?:\.[A-Za-z_]\w*)+")
 PATH = re.compile(r"(?<![\w./-])(?:curgen|tests|figures|scripts|results|\.ci)/[\w./*<>-]*[\w*>]")

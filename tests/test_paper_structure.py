@@ -1,0 +1,149 @@
+"""paper.md reads in one pass: its title and a short summary give the verdict before the headline table, every
+term of the body is defined before it is used, every committed figure is shown, and neither paper.md nor the
+README carries tracker numbers, working notes or hand-written timings. tests/test_paper.py checks the generated
+blocks' bodies; this file checks the prose around them."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = REPO / "paper.md"
+BLOCK = re.compile(r"<!-- report:[\w-]+ -->\n.*?<!-- /report -->", re.DOTALL)
+
+SUMMARY_MAX_LINES = 45
+"""From the title line to the line before the headline block, inclusive."""
+SUMMARY_FIELDS = ("**Scope.**", "**What was done.**", "**Results.**", "**What was easy.**",
+                  "**What was difficult.**", "**Choices the paper leaves open that change the answer.**")
+"""The fields a replication report's summary gives, in this order."""
+BODY_START, BODY_END = "## The paper in brief", "## Appendix A"
+"""The main body runs from its first section to the first appendix."""
+
+GLOSSARY: tuple[tuple[str, str, str], ...] = (
+    # (name, a regex for any use of the term, a regex for the prose that defines it)
+    ("CMDP", r"\bCMDP\b", r"curriculum MDP \(CMDP\)"),
+    ("room pair", r"\broom pairs?\b", r"A \*room pair\* `A>B`"),
+    ("Eq. 2", r"\bEq\. 2\b", r"the paper's Eq\. 2, the student's convergence criterion"),
+    ("static source", r"\bstatic sources?\b", r"The eight \*static sources\*"),
+    ("dynamic source", r"\bdynamic sources?\b", r"The one \*dynamic source\*"),
+    ("S(A>B)", r"S\([A-Z]{1,2}>[A-Z]{1,2}\)", r"`S\(A>B\)` is the static source"),
+    ("D and T", r"`(?:D|T|D T)`", r"`D` the dynamic source and `T` the target"),
+    ("natural curriculum", r"\bnatural curriculum\b", r"The \*natural curriculum\* is"),
+    ("the cap", r"\bcap\b", r"This \*cap\* makes a curriculum at most 5 sources"),
+    ("the forced step", r"\bforced step\b", r"calls it the \*forced step\*"),
+    ("mask-forced", r"\bmask-forced\b", r"The `mask-forced` variant instead acts"),
+    ("reading", r"\breadings?\b|`literal`|\bgoal-reward\b", r"two \*readings\* of the student's reward"),
+    ("interpolation", r"\binterpolation\b", r"\*Interpolation\* \(Figure 1\(b\)\)"),
+    ("extrapolation", r"\bextrapolation\b", r"\*Extrapolation\* \(Figure 1\(c\)\)"),
+    ("test pair", r"\btest pair\b", r"the \*test pair\* `TL>BR`"),
+    ("zero-shot", r"\bzero-shot\b", r"\*Zero-shot\*: the abstract"),
+    ("target-only", r"\btarget-only\b", r"\*Target-only\* is the paper's baseline"),
+    ("ratio", r"\bratios?\b", r"The \*ratio\* of a curriculum is"),
+    ("crossing", r"\bcrossings?\b", r"The \*crossing episode\* is"),
+    ("verdict", r"\bverdicts?\b", r"The \*verdict\* is \"holds\""),
+    ("goal-blind", r"\bgoal-blind\b", r"The \*goal-blind\* teacher is"),
+    ("rooms-level limit", r"\brooms-level limit\b", r"The \*rooms-level limit at the cap\*"),
+    ("share of attainable saving", r"\bshare of attainable saving\b", r"The \*share of attainable saving\*"),
+    ("blind", r"(?<![\w-])blind\b", r"its \*blind\* form"),
+    ("+symmetry", r"\+symmetry\b", r"A \*\+symmetry\* form is also handed"),
+)
+
+WORKING_NOTES = ("this session", "the session's", "the other engineers", "other engineers'", "we then",
+                 "until 2026", "today", "as of", "TODO", "FIXME", "XXX", "20% budget", "this project's machines",
+                 "for now", "at the moment", "yesterday", "last week", "work in progress", "the brief")
+"""Phrases of a working log, not of a report."""
+TRACKER = re.compile(r"(?<![\w&/])#\d+\b|\b(?:issue|issues|PR|pull request|ticket|bug)\s*#?\d+\b", re.IGNORECASE)
+TIMING = re.compile(r"\b\d+(?:\.\d+)?\s*(?:ms|min|minutes?|seconds?|hours?|h)\b(?! ?[-=]\s*\w)")
+"""A hand-written duration; durations live in the runs block and results/manifest.json."""
+
+
+def paper() -> str:
+    return PAPER.read_text()
+
+
+def prose(text: str) -> str:
+    """``text`` with every generated block's body removed (test_paper.py checks those)."""
+    return BLOCK.sub("", text)
+
+
+def body() -> str:
+    """The main body's prose, headings blanked: a heading may name a term its section goes on to define."""
+    text = prose(paper())
+    start, end = text.index(BODY_START), text.index(BODY_END)
+    return re.sub(r"(?m)^#+ .*$", "", text[start:end])
+
+
+def test_title_carries_the_verdict():
+    title = paper().splitlines()[0]
+    assert title.startswith("# ") and "do not replicate" in title, title
+
+
+def test_summary_is_short_and_complete():
+    lines = paper().splitlines()
+    headline = lines.index("<!-- report:headline -->")
+    assert headline <= SUMMARY_MAX_LINES, f"title to headline block is {headline} lines, at most {SUMMARY_MAX_LINES}"
+    summary = "\n".join(lines[:headline])
+    assert "## Summary" in summary
+    places = [summary.find(field) for field in SUMMARY_FIELDS]
+    assert -1 not in places, [f for f, p in zip(SUMMARY_FIELDS, places, strict=True) if p == -1]
+    assert places == sorted(places), "the summary's fields are out of order"
+    assert "after" in summary[places[-1]:] and "goal-reward" in summary[places[-1]:], (
+        "the summary must say that the goal-reward reading was added after the literal reading's result was seen")
+
+
+def test_headline_figure_follows_the_headline_block():
+    text = paper()
+    after = text[text.index("<!-- report:headline -->"):]
+    after = after[after.index("<!-- /report -->") + len("<!-- /report -->"):]
+    assert after.lstrip().startswith("![") and after.lstrip().split("\n")[0].endswith("](figures/headline.png)")
+
+
+def test_body_comes_before_the_appendices():
+    text = paper()
+    assert text.index(BODY_START) < text.index(BODY_END)
+    appendices = re.findall(r"(?m)^## Appendix ([A-Z]):", text)
+    assert appendices == sorted(appendices) and appendices[0] == "A", appendices
+    assert not re.search(r"(?m)^## (?!Appendix)", text[text.index(BODY_END):]), "a body section after an appendix"
+
+
+@pytest.mark.parametrize(("name", "term", "definition"), GLOSSARY, ids=[g[0] for g in GLOSSARY])
+def test_each_term_is_defined_before_its_first_use(name, term, definition):
+    text = body()
+    defined = re.search(definition, text)
+    assert defined, f"{name}: no definition matching {definition!r} in the body"
+    first = re.search(term, text)
+    assert first.start() >= defined.start(), (
+        f"{name} is used before it is defined: {text[max(0, first.start() - 80):first.end() + 40]!r}")
+
+
+def committed_figures() -> list[str]:
+    listed = subprocess.run(["git", "ls-files", "figures/*.png"], cwd=REPO, capture_output=True, text=True,
+                            check=True).stdout.split()
+    return [Path(name).name for name in listed]
+
+
+def test_every_committed_figure_is_embedded():
+    text = paper()
+    figures = committed_figures()
+    assert figures, "git lists no figures"
+    missing = [name for name in figures if f"](figures/{name})" not in text]
+    assert not missing, f"committed figures paper.md does not show: {missing}"
+
+
+@pytest.mark.parametrize("document", ["paper.md", "README.md"])
+def test_no_tracker_numbers_or_working_notes(document):
+    text = (REPO / document).read_text()
+    found = [m.group(0) for m in TRACKER.finditer(text)]
+    assert not found, f"{document} names tracker items: {found}"
+    notes = [phrase for phrase in WORKING_NOTES
+             if re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", text, 0 if phrase.isupper() else re.IGNORECASE)]
+    assert not notes, f"{document} reads as a working log: {notes}"
+
+
+def test_prose_writes_no_timings():
+    found = [m.group(0) for m in TIMING.finditer(prose(paper()))]
+    assert not found, f"hand-written durations in paper.md's prose: {found}"
