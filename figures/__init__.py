@@ -12,7 +12,7 @@ from pathlib import Path
 
 from curgen.results import MissingResults
 
-DRAWN_BY: dict[str, str] = {
+DRAWN_BY: dict[str, str | tuple[str, ...]] = {
     "baseline": "baseline",
     "fig1a": "interpolation",
     "fig1b": "interpolation",
@@ -25,19 +25,28 @@ DRAWN_BY: dict[str, str] = {
     "teachers": "teachers",
     "search": "search",
     "generalization": "generalization",
+    "headline": ("natural", "interpolation", "zero-shot", "teachers", "search"),
 }
-"""Figure module -> the experiment whose run draws it, in drawing order within an experiment. A figure may read
-other experiments' CSVs too (its ``READS``), and is skipped when they are missing (`draw`'s ``on_missing``);
-Figure 1(a) is drawn with interpolation, the first run on the grid, although it reads no CSV. Kept here rather
+"""Figure module -> the experiment whose run draws it, in drawing order within an experiment, or the experiments
+any of whose runs does. A figure may read other experiments' CSVs too (its ``READS``), and is skipped when they are
+missing (`draw`'s ``on_missing``); Figure 1(a) is drawn with interpolation, the first run on the grid, although it
+reads no CSV. The headline figure is drawn by a run of any experiment it reads (its READS, repeated here): it sums
+up them all, so a rerun of any one, the teachers study gaining a teacher, say, must redraw it. Kept here rather
 than beside each module's READS so that choosing the figures imports no figure module (matplotlib is slow to
 import)."""
 
 
+def drawn_by(name: str) -> tuple[str, ...]:
+    """The experiments whose runs draw figure module ``name`` (`DRAWN_BY`)."""
+    by = DRAWN_BY[name]
+    return (by,) if isinstance(by, str) else by
+
+
 def for_experiments(experiments: Iterable[str]) -> list[str]:
     """The figure modules a run of ``experiments`` draws, in order: for each experiment in the given order, the
-    figures it draws (`DRAWN_BY`), each figure once."""
-    return list(dict.fromkeys(name for experiment in experiments for name, by in DRAWN_BY.items()
-                              if by == experiment))
+    figures it draws (`DRAWN_BY`), each figure once, where it is first drawn."""
+    return list(dict.fromkeys(name for experiment in experiments for name in DRAWN_BY
+                              if experiment in drawn_by(name)))
 
 
 def draw(names: Iterable[str], results_dir: Path, figures_dir: Path,

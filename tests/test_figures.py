@@ -22,7 +22,19 @@ import curgen.results
 from curgen.analysis.selection import paired_ratio
 from curgen.results import SCHEMAS, ResultsError, csv_path, write_csv
 from curgen.studies.experiments import EXPERIMENTS, sensitivity_rows
-from figures import DRAWN_BY, ablation, fig1a, fig1b, fig1c, for_experiments, long_run, sensitivity, style, zero_shot
+from figures import (
+    DRAWN_BY,
+    ablation,
+    drawn_by,
+    fig1a,
+    fig1b,
+    fig1c,
+    for_experiments,
+    long_run,
+    sensitivity,
+    style,
+    zero_shot,
+)
 from figures.style import SMOOTHING, band, effective_window, moving_average, seed_matrix, smoothed_band
 
 MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").glob("*.py") if p.stem != "__init__"))
@@ -213,16 +225,22 @@ def test_figure_modules_import_no_experiment_code(repo):
 
 def test_every_figure_module_is_drawn_by_one_experiment():
     assert sorted(DRAWN_BY) == sorted(set(MODULES) - set(HELPERS))
-    assert set(DRAWN_BY.values()) <= set(EXPERIMENTS)
+    assert {by for name in DRAWN_BY for by in drawn_by(name)} <= set(EXPERIMENTS)
+    # The headline sums up every experiment it reads: a run of any of them redraws it.
+    assert drawn_by("headline") == importlib.import_module("figures.headline").READS
+    assert drawn_by("fig1b") == ("interpolation",)
 
 
 def test_a_run_draws_its_experiments_figures_in_order():
-    assert for_experiments(EXPERIMENTS) == ["baseline", "fig1a", "fig1b", "fig1c", "zero_shot", "ablation",
-                                            "curriculum_map", "long_run", "sensitivity", "teachers", "search",
-                                            "generalization"]
-    # The order is the run's, each figure once; an experiment that draws nothing adds nothing.
+    assert for_experiments(EXPERIMENTS) == ["baseline", "headline", "fig1a", "fig1b", "fig1c", "zero_shot",
+                                            "ablation", "curriculum_map", "long_run", "sensitivity", "teachers",
+                                            "search", "generalization"]
+    # The order is the run's, each figure once, where it is first drawn; an experiment that draws nothing adds
+    # nothing.
     assert for_experiments(["ablation", "natural", "interpolation", "ablation"]) == ["ablation", "curriculum_map",
-                                                                                     "fig1a", "fig1b"]
+                                                                                     "headline", "fig1a", "fig1b"]
+    assert for_experiments(["zero-shot"]) == ["zero_shot", "headline"]
+    assert for_experiments(["teachers"]) == ["teachers", "headline"]
     assert for_experiments(["random"]) == []
 
 

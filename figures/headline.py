@@ -1,0 +1,245 @@
+"""The headline figure: what the replication finds, in one PNG, from the CSVs alone.
+
+Left, one panel per reading: Figure 1(b)'s run (interpolation: every CMDP episode a new target task), each
+curriculum's smoothed cost over its paired target-only cost (`figures.style.smoothed_ratio_band`), for the paper's
+DQN teacher (interpolation.csv) and the natural curriculum on the same targets and student seeds (natural.csv),
+with the line at 1 (target-only), the search's rooms-level limit at the cap over every task (search.csv, where it
+exists) and the paper's claim, that its teacher passes the baseline after about 300 tasks. Right, beside each: the
+zero-shot ratio on the unseen test tasks, with its 95% interval over seeds, of the same two curricula
+(zero-shot.csv) and of the teachers study's best frozen teacher (teachers.csv, where it exists; on its own seeds),
+with the search's limit on the test pair.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from curgen.analysis.selection import measured, on_seeds, paired_ratio, study_only
+from curgen.analysis.stats import CURVE_RESAMPLES, LEVEL, SMOOTHING, Interval
+from curgen.results import csv_path
+from figures.style import (
+    COLORS,
+    CURVE_LABELS,
+    READING_TITLES,
+    clip_early,
+    clip_text,
+    color,
+    draw_limit,
+    effective_window,
+    full_windows,
+    legend_below,
+    limit_values,
+    mark_clipped,
+    plot_ratio_dots,
+    plt,
+    read_curricula,
+    save,
+    search_limits,
+    seeds_text,
+    smoothed_ratio_band,
+    target_only_line,
+)
+
+READS: tuple[str, ...] = ("natural", "interpolation", "zero-shot", "teachers", "search")
+"""Experiments whose CSVs `main` reads, in run order (teachers and search where present)."""
+
+PAPER_CROSSING = 300
+"""Narvekar & Stone (2020), Figure 1(b): the teacher's curriculum cost passes the target-only baseline "after
+having seen 300 tasks"."""
+PAPER_CROSSING_LABEL = f"paper: passes the baseline after {PAPER_CROSSING} tasks"
+NATURAL = "natural"
+SHORT_NAMES = {"paper": "paper's DQN"}
+"""A curve's or a dot's name on the panel, where it is not the curriculum's."""
+
+
+def figsize(n_readings: int) -> tuple[float, float]:
+    """A page's width, and a row of panels per reading with room for the legend and caption under them."""
+    return (14.0, 2.9 * n_readings + 1.2)
+
+
+GRID = {"width_ratios": (2.3, 1), "hspace": 0.55, "wspace": 0.16}
+
+
+def curves(interpolation: pd.DataFrame, natural: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """(curriculum, rows) of the interpolation run: its learned teacher's rows, then the natural curriculum's on
+    the teacher's seeds (same targets, same student seeds), where there are any."""
+    teacher = str(interpolation["teacher"].iloc[0])
+    natural = on_seeds(measured(natural[natural["experiment"] == "interpolation"], "interpolation"), interpolation)
+    return [(teacher, measured(interpolation, "interpolation")), *([(NATURAL, natural)] if len(natural) else [])]
+
+
+def frozen_study(study: pd.DataFrame) -> pd.DataFrame:
+    """The zero-shot episodes of teachers.csv's rows ``study`` (one reading) of the teachers the main runs do not
+    run (`study_only`): the frozen teachers the best is picked from."""
+    return measured(study_only(study[study["experiment"] == "zero-shot"]), "zero-shot")
+
+
+def ranking(frozen: pd.DataFrame) -> pd.Series:
+    """Teacher -> its paired zero-shot ratio (`paired_ratio`) of ``frozen`` (`frozen_study`'s rows), lowest first;
+    teachers that tie keep their order in the CSV."""
+    ratios = {teacher: paired_ratio(part).estimate for teacher, part in frozen.groupby("teacher", sort=False)}
+    return pd.Series(ratios, dtype=np.float64).sort_values(kind="stable")
+
+
+def best_teacher(study: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
+    """The zero-shot episodes of the teachers study's best frozen teacher, the one of lowest ratio (`ranking`),
+    from the rows of one reading of teachers.csv, and the teachers whose ratio ties with it (a teacher that
+    always picks target-only has exactly 1); (empty rows, []) if it has none."""
+    frozen = frozen_study(study)
+    if frozen.empty:
+        return frozen, []
+    ranked = ranking(frozen)
+    tied = ranked.index[1:][np.isclose(ranked.iloc[1:], ranked.iloc[0], rtol=1e-12, atol=0.0)]
+    return frozen[frozen["teacher"] == ranked.index[0]], list(tied)
+
+
+def zero_shot_table(main_runs: pd.DataFrame, best: pd.DataFrame, teacher: str) -> pd.DataFrame:
+    """One row per dot (group, teacher, ratio, low, high) of one reading: ``teacher`` and the natural curriculum
+    from zero-shot.csv's frozen episodes (``main_runs``), then the study's ``best``, each group named by its
+    seeds, since a comparison across groups is across seeds."""
+    frozen = measured(main_runs, "zero-shot")
+    parts = [("main runs", frozen[frozen["teacher"] == name]) for name in (teacher, NATURAL)]
+    parts += [("best of the teachers study", best)]
+    rows = []
+    for group, part in parts:
+        if part.empty:
+            continue
+        estimate, low, high = paired_ratio(part)
+        rows.append({"group": f"{group}\nseeds {seeds_text(part['seed'])}", "teacher": str(part["teacher"].iloc[0]),
+                     "ratio": estimate, "low": low, "high": high})
+    return pd.DataFrame(rows, columns=["group", "teacher", "ratio", "low", "high"])
+
+
+def name_curves(ax, drawn, gap: float = 0.08):
+    """Name each curve in a margin right of its end, at its last value, the names pushed at least ``gap`` of the
+    y-range apart: the panel then reads without the legend, and no name sits on a curve."""
+    low, high = ax.get_ylim()
+    margin = 0.04 * (high - low)
+    # A short run's last value may be one the y-axis leaves out: its name stays in the panel.
+    ends = sorted((min(max(float(ratio[-1]), low + margin), high - margin), name) for name, _, ratio, *_ in drawn)
+    placed: list[float] = []
+    for value, _ in ends:
+        placed.append(max(value, placed[-1] + gap * (high - low)) if placed else value)
+    shift = max(0.0, placed[-1] - (high - margin)) if placed else 0.0
+    first = min(float(episodes[0]) for _, episodes, *_ in drawn)
+    last = max(float(episodes[-1]) for _, episodes, *_ in drawn)
+    ax.set_xlim(right=last + 0.15 * max(last - first, 1.0))
+    for (_, name), y in zip(ends, placed, strict=True):
+        ax.annotate(SHORT_NAMES.get(name, name), xy=(last, y - shift), xytext=(6, 0), textcoords="offset points",
+                    ha="left", va="center", fontsize=9, fontweight="bold", color=color(name))
+
+
+def plot_curves(ax, runs: list[tuple[str, pd.DataFrame]], limit: Interval | None = None, window: int = SMOOTHING):
+    """The ratio panel of one reading: each run's (`curves`) smoothed ratio to target-only with its band over
+    seeds, the line at 1, the search's ``limit`` and the paper's crossing; the y-axis clipped to the averages
+    over full windows. Returns (window used, what the clipping leaves out)."""
+    drawn, used = [], window
+    for name, rows in runs:
+        used = effective_window(rows["episode"].nunique(), window)
+        episodes, ratio, low, high = smoothed_ratio_band(rows, used)
+        label = f"{CURVE_LABELS.get(name, name)}, seeds {seeds_text(rows['seed'])}"
+        ax.fill_between(episodes, low, high, color=color(name), alpha=0.2, linewidth=0)
+        ax.plot(episodes, ratio, color=color(name), linewidth=1.6, label=label)
+        drawn.append((name, episodes, ratio, low, high, full_windows(len(episodes), used)))
+    target_only_line(ax)
+    if limit is not None:
+        draw_limit(ax, limit)
+    last = max(int(episodes[-1]) for _, episodes, *_ in drawn)
+    if PAPER_CROSSING <= last:  # a short (quick) run does not reach it: the mark would only stretch the x-axis
+        ax.axvline(PAPER_CROSSING, color=COLORS["paper"], linestyle=":", linewidth=1.5, zorder=1.7)
+        # Above the panel, as Figure 1(c)'s boundary is labelled: inside, it would sit on the curves or the limit.
+        ax.annotate(f"\u2193 {PAPER_CROSSING_LABEL}", xy=(PAPER_CROSSING, 1), xycoords=("data", "axes fraction"),
+                    xytext=(-4, 2), textcoords="offset points", ha="left", va="bottom", fontsize=8.5,
+                    color=COLORS["paper"])
+    clipped = clip_early(ax, drawn, keep=(1.0, *limit_values(limit)))
+    name_curves(ax, drawn)
+    mark_clipped(ax, clipped, used, "{:.2f}")
+    ax.set_ylabel("cost / paired target-only cost")
+    ax.grid(alpha=0.3)
+    return used, clipped
+
+
+def plot_zero_shot(ax, reading: str, main_runs: pd.DataFrame, teacher: str, study: pd.DataFrame | None,
+                   limit: Interval | None = None):
+    """The zero-shot panel of one reading: ``teacher`` and the natural curriculum (zero-shot.csv's rows
+    ``main_runs``) and the best of the teachers study (teachers.csv's rows ``study``; None: not drawn) as dots with
+    their intervals on an axis centred on 1, with the search's ``limit`` on the test pair."""
+    best, tied = (main_runs.iloc[:0], []) if study is None else best_teacher(study)
+    table = zero_shot_table(main_runs, best, teacher)
+    if len(table):
+        plot_ratio_dots(ax, table, limit)
+        names = [SHORT_NAMES.get(name, name) for name in table["teacher"]]
+        if tied:  # the pick among equals is the CSV's order: say so rather than let one name stand for them all
+            names[-1] += f"\n(tied with {len(tied)} other{'s' if len(tied) > 1 else ''})"
+        ax.set_xticks(ax.get_xticks(), names, rotation=0, ha="center", fontsize=8)
+    ax.set_ylabel("zero-shot cost / target-only cost", fontsize=9)
+    tasks = sorted({measured(rows, "zero-shot")["task"].nunique() for rows in (main_runs, best) if len(rows)})
+    ax.set_title(f"{reading} reading: zero-shot, {' or '.join(map(str, tasks))} unseen test tasks", fontsize=10,
+                 pad=26)
+
+
+def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_shot: pd.DataFrame | None = None,
+         study: pd.DataFrame | None = None, found: dict[tuple[str, str], Interval] | None = None):
+    """The headline's panels, (curves, dots) for each reading of ``df`` (interpolation.csv's rows), on ``axes`` of
+    shape (n_readings, 2), with one legend and caption under them: ``natural``, ``zero_shot`` and ``study`` are
+    natural.csv's, zero-shot.csv's and teachers.csv's rows (None: not drawn), ``found`` the search's limits
+    (`search_limits`). Returns the axes."""
+    readings = list(dict.fromkeys(df["reading"]))
+    if axes is None:
+        _, axes = plt.subplots(len(readings), 2, figsize=figsize(len(readings)), squeeze=False, gridspec_kw=GRID)
+    empty = df.iloc[:0]
+    natural, zero_shot = (empty if rows is None else rows for rows in (natural, zero_shot))
+    found = found or {}
+    notes, window = [], SMOOTHING
+    for (curve_ax, dot_ax), reading in zip(axes, readings, strict=True):
+        part = df[df["reading"] == reading]
+        teacher = str(part["teacher"].iloc[0])
+        window, clipped = plot_curves(curve_ax, curves(part, natural[natural["reading"] == reading]),
+                                      found.get((reading, "all")))
+        title = READING_TITLES.get(reading, reading)
+        curve_ax.set_title(f"{title}: interpolation, a new target task every CMDP episode", fontsize=10, pad=16)
+        plot_zero_shot(dot_ax, reading, zero_shot[zero_shot["reading"] == reading], teacher,
+                       None if study is None else study[study["reading"] == reading], found.get((reading, "test")))
+        text = clip_text(clipped, window, "{:.2f}")
+        if text:
+            notes.append(f"{reading}: {text}")
+    axes[-1][0].set_xlabel("CMDP episode (target tasks seen)")
+    fig = axes[0][0].figure
+    fig.suptitle("The paper's DQN teacher and the natural curriculum against target-only (1): on every task "
+                 "(left) and zero-shot on the unseen test tasks (right)", fontsize=11.5, y=0.995)
+    lines = [f"left: mean over seeds of each seed's trailing {window}-episode moving average of cost, over that of "
+             f"the paired target-only cost; band: {LEVEL:.0%} percentile bootstrap over seeds ({CURVE_RESAMPLES} "
+             "resamples)",
+             "right: mean cost over mean paired target-only cost of the frozen episodes, bar: 95% bootstrap "
+             "interval over seeds; y-axis centred on 1; groups ran on different seeds",
+             "the study's best: its frozen teacher of lowest ratio (open dot, dashed bar: a form handed a prior)",
+             *(["dash-dot: the search's limit (every task, left; the test pair, right), on its own seeds and "
+                "sampled tasks, with its 95% interval"] if found else []), *notes]
+    if df["episode"].max() < PAPER_CROSSING:
+        lines.append(f"the paper's crossing at {PAPER_CROSSING} tasks lies beyond this run's "
+                     f"{df['episode'].nunique()} episodes")
+    legend_below(fig, list(np.ravel(axes)), "\n".join(lines), ncol=3)
+    return axes
+
+
+def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+    """Draw figures_dir/headline.png from results_dir's natural.csv, interpolation.csv and zero-shot.csv, and
+    teachers.csv and search.csv where they exist."""
+    results_dir = Path(results_dir)
+    natural = read_curricula(results_dir, "natural")
+    df = read_curricula(results_dir, "interpolation")
+    zero_shot = read_curricula(results_dir, "zero-shot")
+    study = read_curricula(results_dir, "teachers") if csv_path(results_dir, "teachers").exists() else None
+    found = search_limits(results_dir)
+    n_readings = df["reading"].nunique()
+    fig, axes = plt.subplots(n_readings, 2, figsize=figsize(n_readings), squeeze=False, gridspec_kw=GRID)
+    plot(df, axes, natural, zero_shot, study, found)
+    return save(fig, Path(figures_dir) / "headline.png")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]), Path(sys.argv[2]))
