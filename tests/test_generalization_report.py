@@ -56,13 +56,16 @@ def make_results(folder, natural_zero_shot: int, longest: int) -> None:
 def test_each_mark_names_the_closest_teacher_it_is_asked_of(tmp_path, natural_zero_shot, longest, expected):
     make_results(tmp_path, natural_zero_shot, longest)
     got = rows(report.marks_table(tmp_path))
-    assert [r[-1] for r in got] == expected
+    assert [r[6] for r in got] == expected
     assert [r[3] for r in got] == ["factored", "factored", "factored", "tscl"]
     assert got[0][5] == f"0.520 [0.500, 0.540]; natural {natural_zero_shot / 100:.3f} " \
                         f"[{natural_zero_shot / 100:.3f}, {natural_zero_shot / 100:.3f}]"
     assert got[1][1].startswith("zero-shot after 2000 train episodes") and got[1][4] == "2"
     assert got[2][5] == "0.500 [0.500, 0.500], crossing 0 [0, 0]"
     assert got[3][5] == "0.985 [0.980, 0.990]"
+    # Missed by: 0.51 over 0.50 at the longest train phase; the first mark's estimate (0.52) is within its 0.55,
+    # so where only the interval's overlap misses it there is no ratio gap to show.
+    assert [r[7] for r in got] == (["-"] * 4 if longest == 49 else ["-", "0.010", "-", "-"])
 
 
 def test_the_generalization_table_has_each_length_and_the_natural_curriculum_below(tmp_path):

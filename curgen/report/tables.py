@@ -443,17 +443,21 @@ def _closest(rows: pd.DataFrame, run: str, names: list[str]) -> tuple[str, Cross
 
 def marks_table(results: Path) -> str:
     """Each mark of MARKS: what it asks, of which teachers, the one closest to it (the lowest ratio) with its
-    measurement, and whether it is met. Zero-shot after 200 train episodes and interpolation come from the
-    teachers study (teachers.csv, its seeds); zero-shot after the longest train phase from the generalization
-    curve (generalization.csv, its seeds)."""
+    measurement, whether it is met, and by how much the ratio misses it where it does. Zero-shot after 200 train
+    episodes and interpolation come from the teachers study (teachers.csv, its seeds); zero-shot after the longest
+    train phase from the generalization curve (generalization.csv, its seeds)."""
     study = load(results, "teachers")
     goal = study[study["reading"] == "goal-reward"]
-    lines = ["| reading | mark | asked of | closest teacher | seeds | measured [95% CI] | met |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| reading | mark | asked of | closest teacher | seeds | measured [95% CI] | met | missed by |",
+             "|---|---|---|---|---|---|---|---|"]
 
-    def line(reading: str, mark: str, asked: str, teacher: str, rows: pd.DataFrame, measured_text: str, met: bool):
+    def line(reading: str, mark: str, asked: str, teacher: str, rows: pd.DataFrame, measured_text: str, met: bool,
+             over: float):
+        """``over``: how far the measure lies beyond its mark's threshold (the estimate above the highest ratio, or
+        the interval's upper end above 1), shown where the mark is missed and the measure is why."""
+        missed = f"{over:.3f}" if not met and over > 0 else "-"
         lines.append(f"| {reading} | {mark} | {asked} | {teacher} | {rows['seed'].nunique()} | {measured_text} | "
-                     f"{'met' if met else 'not met'} |")
+                     f"{'met' if met else 'not met'} | {missed} |")
 
     zero_shot = goal[goal["experiment"] == "zero-shot"]
     teacher, _, r = _closest(zero_shot, "zero-shot", _blind(zero_shot["teacher"]))
@@ -461,7 +465,8 @@ def marks_table(results: Path) -> str:
     highest = MARKS["zero-shot-200"]
     line("goal-reward", f"zero-shot after 200 train episodes: at most {highest:.2f}, the interval wholly below the "
          "natural curriculum's", "a blind learned teacher", teacher, zero_shot,
-         f"{ci(r, digits=3)}; natural {ci(natural, digits=3)}", r.estimate <= highest and r.high < natural.low)
+         f"{ci(r, digits=3)}; natural {ci(natural, digits=3)}", r.estimate <= highest and r.high < natural.low,
+         r.estimate - highest)
 
     curve = load(results, "generalization")
     at = curve[curve["reading"] == "goal-reward"]
@@ -471,7 +476,8 @@ def marks_table(results: Path) -> str:
     teacher = min(ratios, key=lambda t: ratios[t].estimate)
     highest = MARKS["zero-shot-longest"]
     line("goal-reward", f"zero-shot after {longest} train episodes: at most {highest:.2f}", "a blind learned teacher",
-         teacher, last, ci(ratios[teacher], digits=3), ratios[teacher].estimate <= highest)
+         teacher, last, ci(ratios[teacher], digits=3), ratios[teacher].estimate <= highest,
+         ratios[teacher].estimate - highest)
 
     interpolation = goal[goal["experiment"] == "interpolation"]
     teacher, c, r = _closest(interpolation, "interpolation", _blind(interpolation["teacher"]))
@@ -479,13 +485,13 @@ def marks_table(results: Path) -> str:
     line("goal-reward", f"interpolation: at most {highest:.2f} over the last 500 episodes, below target-only for good "
          f"by episode {latest}", "a blind learned teacher", teacher, interpolation,
          f"{ci(r, digits=3)}, crossing {crossing_text(c)}",
-         r.estimate <= highest and c.episode is not None and c.episode <= latest)
+         r.estimate <= highest and c.episode is not None and c.episode <= latest, r.estimate - highest)
 
     literal = study[(study["reading"] == "literal") & (study["experiment"] == "interpolation")]
     learned = [t for t in in_registry_order(literal["teacher"]) if t not in FIXED]
     teacher, _, r = _closest(literal, "interpolation", learned)
     line("literal", "interpolation: an interval wholly below 1", "any learned teacher", teacher, literal,
-         ci(r, digits=3), r.high < 1)
+         ci(r, digits=3), r.high < 1, r.high - 1)
     return "\n".join(lines)
 
 
