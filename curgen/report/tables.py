@@ -455,7 +455,7 @@ def marks_table(results: Path) -> str:
              over: float):
         """``over``: how far the measure lies beyond its mark's threshold (the estimate above the highest ratio, or
         the interval's upper end above 1), shown where the mark is missed and the measure is why."""
-        missed = f"{over:.3f}" if not met and over > 0 else "-"
+        missed = "-" if met or over <= 0 else f"{over:.3f}" if over >= 0.0005 else "<0.001"
         lines.append(f"| {reading} | {mark} | {asked} | {teacher} | {rows['seed'].nunique()} | {measured_text} | "
                      f"{'met' if met else 'not met'} | {missed} |")
 
