@@ -25,13 +25,14 @@ DRAWN_BY: dict[str, str | tuple[str, ...]] = {
     "teachers": "teachers",
     "search": "search",
     "generalization": "generalization",
-    "headline": ("natural", "interpolation", "zero-shot", "teachers", "search"),
+    "headline": ("zero-shot", "teachers"),
 }
 """Figure module -> the experiment whose run draws it, in drawing order within an experiment, or the experiments
 any of whose runs does. A figure may read other experiments' CSVs too (its ``READS``), and is skipped when they are
 missing (`draw`'s ``on_missing``); Figure 1(a) is drawn with interpolation, the first run on the grid, although it
-reads no CSV. The headline figure is drawn by a run of any experiment it reads (its READS, repeated here): it sums
-up them all, so a rerun of any one, the teachers study gaining a teacher, say, must redraw it. Kept here rather
+reads no CSV. The headline figure is drawn by the runs of the frozen tests it sets beside the paper's curves, the
+zero-shot test's and the teachers study's (the teachers study gaining a teacher must redraw it), not by the
+paper's experiments: a run of those alone, into an empty --out, has no zero-shot CSV for it. Kept here rather
 than beside each module's READS so that choosing the figures imports no figure module (matplotlib is slow to
 import)."""
 

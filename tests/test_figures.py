@@ -226,19 +226,21 @@ def test_figure_modules_import_no_experiment_code(repo):
 def test_every_figure_module_is_drawn_by_one_experiment():
     assert sorted(DRAWN_BY) == sorted(set(MODULES) - set(HELPERS))
     assert {by for name in DRAWN_BY for by in drawn_by(name)} <= set(EXPERIMENTS)
-    # The headline sums up every experiment it reads: a run of any of them redraws it.
-    assert drawn_by("headline") == importlib.import_module("figures.headline").READS
+    # The headline is redrawn by the frozen tests' runs, each an experiment it reads; the paper's experiments
+    # alone lack the zero-shot CSV it needs.
+    assert set(drawn_by("headline")) == {"zero-shot", "teachers"}
+    assert set(drawn_by("headline")) <= set(importlib.import_module("figures.headline").READS)
     assert drawn_by("fig1b") == ("interpolation",)
 
 
 def test_a_run_draws_its_experiments_figures_in_order():
-    assert for_experiments(EXPERIMENTS) == ["baseline", "headline", "fig1a", "fig1b", "fig1c", "zero_shot",
+    assert for_experiments(EXPERIMENTS) == ["baseline", "fig1a", "fig1b", "fig1c", "zero_shot", "headline",
                                             "ablation", "curriculum_map", "long_run", "sensitivity", "teachers",
                                             "search", "generalization"]
     # The order is the run's, each figure once, where it is first drawn; an experiment that draws nothing adds
     # nothing.
     assert for_experiments(["ablation", "natural", "interpolation", "ablation"]) == ["ablation", "curriculum_map",
-                                                                                     "headline", "fig1a", "fig1b"]
+                                                                                     "fig1a", "fig1b"]
     assert for_experiments(["zero-shot"]) == ["zero_shot", "headline"]
     assert for_experiments(["teachers"]) == ["teachers", "headline"]
     assert for_experiments(["random"]) == []
