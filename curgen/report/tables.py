@@ -384,13 +384,10 @@ def teachers_table(results: Path) -> str:
 def _generalization_limits(results: Path, reading: str) -> str:
     """The search's limits' ratios on the test pair, as text under the generalization table: what the curve is
     measured against ('' without search.csv)."""
-    if not csv_path(results, "search").exists():
-        return ""
-    search = limits.load(results)
-    found = [f"{text} {ci(limits.limit_intervals(search, name)[(reading, 'test')], digits=3)}"
+    found = [f"{text} {ci(_limit(results, name)[(reading, 'test')], digits=3)}"
              for name, text in (("rooms-cap", "one curriculum per room pair"),
                                 ("per-task-cap", "one curriculum per task"))
-             if (reading, "test") in limits.limit_intervals(search, name)]
+             if (reading, "test") in _limit(results, name)]
     return "; ".join(found)
 
 
