@@ -82,11 +82,11 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     seeds_text = f"{seeds[0]}..{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
 
     def draw(part: pd.DataFrame, reading: str):
-        found = {}
-        for name in LIMITS:
-            intervals = limits.limit_intervals(search, name) if reading in set(search["reading"]) else {}
-            if (reading, "test") in intervals:
-                found[name] = intervals[(reading, "test")]
+        # Each limit from its own rows (`limits.limit_rows`), as `figures.style.search_limits` takes the yardstick:
+        # `limits.limit_intervals` would bootstrap every kind of the search first.
+        measured = reading in set(search["reading"])
+        found = {name: limits.paired_ratio(limits.limit_rows(search, reading, "test", name))
+                 for name in LIMITS if measured}
         ax = plot(part, found)
         ax.set_title(f"Generalization to the unseen test pair \u2014 {READING_TITLES.get(reading, reading)}; seeds "
                      f"{seeds_text}; 95% percentile bootstrap over seeds", fontsize=10)
