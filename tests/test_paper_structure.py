@@ -1,7 +1,8 @@
-"""paper.md reads in one pass: its title and a short summary give the verdict before the headline table, every
-term of the body is defined before it is used, every committed figure is shown, and neither paper.md nor the
-README carries tracker numbers, working notes or hand-written timings. tests/test_paper.py checks the generated
-blocks' bodies; this file checks the prose around them."""
+"""paper.md reads in one pass: its title and a short summary give the verdict before the headline table, the
+body is short, its sentences too, and every term of it is defined before it is used; every committed figure is
+shown; neither paper.md nor the README carries tracker numbers or working notes; and the prose quotes no
+measured number of its own. tests/test_paper.py checks the generated blocks' bodies; this file checks the prose
+around them."""
 
 from __future__ import annotations
 
@@ -22,6 +23,10 @@ SUMMARY_FIELDS = ("**Scope.**", "**What was done.**", "**Results.**", "**What wa
 """The fields a replication report's summary gives, in this order."""
 BODY_START, BODY_END = "## The paper in brief", "## Appendix A"
 """The main body runs from its first section to the first appendix."""
+BODY_MAX_LINES = 420
+"""About 400 lines: long tables, the literal reading's detail and provenance belong in the appendices."""
+SENTENCE_MAX_WORDS = 40
+"""A sentence a reader takes in at once; longer ones are split, in the body and the appendices alike."""
 
 GLOSSARY: tuple[tuple[str, str, str], ...] = (
     # (name, a regex for any use of the term, a regex for the prose that defines it)
@@ -57,6 +62,18 @@ WORKING_NOTES = ("this session", "the session's", "the other engineers", "other 
                  "for now", "at the moment", "yesterday", "last week", "work in progress", "the brief")
 """Phrases of a working log, not of a report."""
 TRACKER = re.compile(r"(?<![\w&/])#\d+\b|\b(?:issue|issues|PR|pull request|ticket|bug)\s*#?\d+\b", re.IGNORECASE)
+SETUP_NUMBERS = frozenset({
+    "0.1", "0.7",  # the student's epsilon, alpha and lambda
+    "1.0", "0.02", "0.05",  # the DQN's exploration schedule: from 1.0 to 0.02 over a fraction 0.05
+    "0.50", "0.55", "0.60",  # the thresholds the marks set, before the runs they judge
+    "0%", "100%",  # the share of attainable saving's anchors, in its definition
+    "2.5%", "97.5%", "95%",  # the bootstrap's quantiles and its coverage
+    "5%", "2%",  # the exploration fraction as a share, and the trace-horizon test's bound
+})
+"""The decimals and percentages prose may write: values that define the setup or a measure, never a result.
+A measured ratio, share or interval lives in a generated block, so that it cannot drift from results/."""
+NUMBER = re.compile(r"(?<![\w.`/=-])\d+(?:\.\d+)?%|(?<![\w.`/=-])\d+\.\d+(?!\.?\d)")
+"""A decimal or a percentage; not a version (2.13.0), a path or an assignment in code."""
 TIMING = re.compile(r"\b\d+(?:\.\d+)?\s*(?:ms|min|minutes?|seconds?|hours?|h)\b(?! ?[-=]\s*\w)")
 """A hand-written duration; durations live in the runs block and results/manifest.json."""
 
@@ -70,11 +87,41 @@ def prose(text: str) -> str:
     return BLOCK.sub("", text)
 
 
+def body_lines() -> list[str]:
+    """The main body as it stands in paper.md, generated blocks included: what a reader scrolls through."""
+    text = paper()
+    return text[text.index(BODY_START):text.index(BODY_END)].splitlines()
+
+
 def body() -> str:
-    """The main body's prose, headings blanked: a heading may name a term its section goes on to define."""
+    """The main body's prose, headings blanked (a heading may name a term its section goes on to define), and
+    its line breaks read as spaces, so that a definition wrapped across lines still matches."""
     text = prose(paper())
     start, end = text.index(BODY_START), text.index(BODY_END)
-    return re.sub(r"(?m)^#+ .*$", "", text[start:end])
+    return re.sub(r"\s+", " ", re.sub(r"(?m)^#+ .*$", "", text[start:end]))
+
+
+SENTENCE_END = re.compile(r"(?<!\bal\.)(?<!\bEq\.)(?<!\be\.g\.)(?<!\bi\.e\.)"
+                          r"(?:(?<=[.!?])|(?<=[.!?]\*\*)|(?<=[.!?]\")|(?<=[.!?]\)))\s+(?=[^\s\d])")
+"""A full stop, question or exclamation mark, perhaps closing bold, a quote or a bracket, before a word; not
+the stop of an abbreviation the report uses ("et al.", "Eq.")."""
+
+
+def sentences(text: str) -> list[str]:
+    """The sentences of ``text``'s paragraphs and list items; tables, figures, headings and indented code are
+    not prose."""
+    paragraphs, current = [], []
+    for line in text.splitlines() + [""]:
+        stripped = line.strip()
+        if not stripped or stripped.startswith(("|", "![", "<sub>", "#")) or line.startswith("    "):
+            paragraphs.append(" ".join(current))
+            current = []
+            continue
+        if stripped.startswith("- "):
+            paragraphs.append(" ".join(current))
+            current, stripped = [], stripped[2:]
+        current.append(stripped)
+    return [s for paragraph in paragraphs if paragraph for s in SENTENCE_END.split(paragraph)]
 
 
 def test_title_carries_the_verdict():
@@ -100,6 +147,24 @@ def test_headline_figure_follows_the_headline_block():
     after = text[text.index("<!-- report:headline -->"):]
     after = after[after.index("<!-- /report -->") + len("<!-- /report -->"):]
     assert after.lstrip().startswith("![") and after.lstrip().split("\n")[0].endswith("](figures/headline.png)")
+
+
+def test_body_is_about_400_lines():
+    lines = body_lines()
+    assert len(lines) <= BODY_MAX_LINES, f"the body is {len(lines)} lines, at most {BODY_MAX_LINES}"
+
+
+def test_sentences_are_short():
+    text = prose(paper())
+    long = [s for s in sentences(text[text.index("## Summary"):]) if len(s.split()) > SENTENCE_MAX_WORDS]
+    assert not long, f"{len(long)} sentences over {SENTENCE_MAX_WORDS} words, the first: {long[0]!r}"
+
+
+def test_sentences_split_where_a_reader_stops():
+    text = ('- **Bold.** Then a "quote." (A bracket.) Et al. 2017 and Eq. 2 do not end one.\n'
+            "  Wrapped on.\n\n| a table. | row. |\n\n    indented code. here\n")
+    assert sentences(text) == ["**Bold.**", 'Then a "quote."', "(A bracket.)",
+                               "Et al. 2017 and Eq. 2 do not end one.", "Wrapped on."]
 
 
 def test_body_comes_before_the_appendices():
@@ -142,6 +207,17 @@ def test_no_tracker_numbers_or_working_notes(document):
     notes = [phrase for phrase in WORKING_NOTES
              if re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", text, 0 if phrase.isupper() else re.IGNORECASE)]
     assert not notes, f"{document} reads as a working log: {notes}"
+
+
+def test_prose_quotes_no_measured_number():
+    found = sorted({m.group(0) for m in NUMBER.finditer(prose(paper()))} - SETUP_NUMBERS)
+    assert not found, f"numbers in paper.md's prose that no generated block gives: {found}"
+
+
+def test_a_hand_written_ratio_is_caught():
+    assert {m.group(0) for m in NUMBER.finditer("it costs 0.556 of target-only, 89% of the saving")} == {
+        "0.556", "89%"}
+    assert not list(NUMBER.finditer("in `v1.2`, seeds 0..9, torch 2.13.0, x=0.5"))
 
 
 def test_prose_writes_no_timings():
