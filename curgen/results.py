@@ -13,7 +13,8 @@ test episodes as sums per teacher, train phase length and seed; every other row 
 curriculum.
 
 A read checks the columns, their types and that the file is not empty, and raises `ResultsError` with one line
-naming the file and the problem: a damaged CSV is reported, never read as data.
+naming the file and the problem: a damaged CSV is reported, never read as data. `load` keeps the last few files
+it read, keyed by their path and their stat, so that the report's many tables over one CSV parse it once.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import gzip
 import os
 import tempfile
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -202,13 +204,43 @@ def write_csv(df: pd.DataFrame, path: Path, schema: dict[str, str]) -> None:
     write_atomic(path, gzip_bytes(data) if Path(path).suffix == ".gz" else data)
 
 
+_LOADED: OrderedDict[tuple, pd.DataFrame] = OrderedDict()
+"""(path, its stat, kind) -> the frame `load` read from it, most recently used last."""
+_LOADED_FILES = 6
+"""How many files `load` keeps: the report's largest tables read at most this many CSVs in turn (teachers.csv
+alone is about 450 MB in memory)."""
+
+
+def _file_key(path: Path) -> tuple | None:
+    """What identifies one version of the file at ``path``: its resolved path, inode, size and modification time
+    in nanoseconds (an atomic rewrite changes the inode; any rewrite the time); None if there is no file."""
+    try:
+        status = path.stat()
+    except OSError:
+        return None
+    return str(path.resolve()), status.st_ino, status.st_size, status.st_mtime_ns
+
+
 def load(results_dir: Path, experiment: str, kind: str | None = None) -> pd.DataFrame:
     """The results of ``experiment`` in ``results_dir``, whole (every column of its schema), validated. ``kind``:
-    the schema (a key of SCHEMAS), by default the experiment's own (`schema_name`)."""
+    the schema (a key of SCHEMAS), by default the experiment's own (`schema_name`).
+
+    A file read before and unchanged since is not parsed again: the caller gets a shallow copy of the frame
+    read then, which pandas' copy-on-write keeps apart, so that what one caller changes no other sees."""
     kind = schema_name(experiment) if kind is None else kind
     if kind not in SCHEMAS:
         raise ValueError(f"kind {kind!r} is unknown: choose from {list(SCHEMAS)}")
-    return read_csv(csv_path(results_dir, experiment), SCHEMAS[kind])
+    path = csv_path(results_dir, experiment)
+    key = _file_key(path)
+    if key is None:
+        return read_csv(path, SCHEMAS[kind])  # raises MissingResults, naming the file
+    key = (*key, kind)
+    if key not in _LOADED:
+        _LOADED[key] = read_csv(path, SCHEMAS[kind])
+        while len(_LOADED) > _LOADED_FILES:
+            _LOADED.popitem(last=False)
+    _LOADED.move_to_end(key)
+    return _LOADED[key].copy(deep=False)
 
 
 def read_csv(path: Path, schema: dict[str, str], rows: int | None = None) -> pd.DataFrame:

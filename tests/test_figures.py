@@ -259,17 +259,22 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
     if not csv_path(results, "generalization").exists():
         write_csv(EXPERIMENTS["generalization"].run(replace(TINY, generalization_lengths=(1,)), "goal-reward", SEED),
                   csv_path(results, "generalization"), SCHEMAS["generalization"])
-    real = curgen.results.read_csv
+    real_key, real_read = curgen.results._file_key, style.read_csv
     seen: list[str] = []
+
+    def recording_key(path):
+        """Every `load` asks for its file's key, whether it parses the file or remembers it."""
+        seen.append(Path(path).name.removesuffix(".csv.gz"))
+        return real_key(path)
 
     def recording(path, *args, **kwargs):
         seen.append(Path(path).name.removesuffix(".csv.gz"))
-        return real(path, *args, **kwargs)
+        return real_read(path, *args, **kwargs)
 
     # Import every module before patching figures.style: a module first imported under the patch would bind the
     # patched save for good, and monkeypatch would restore it to that.
     modules = {name: importlib.import_module(f"figures.{name}") for name in DRAWN_BY}
-    monkeypatch.setattr(curgen.results, "read_csv", recording)
+    monkeypatch.setattr(curgen.results, "_file_key", recording_key)
     monkeypatch.setattr(style, "read_csv", recording)
     monkeypatch.setattr(style, "save", lambda fig, path: [Path(path)])
     order = list(EXPERIMENTS)

@@ -15,19 +15,20 @@ from tests.helpers import rows
 def test_every_block_matches_the_committed_results(repo, monkeypatch):
     """Each block equals its render; rendering it reads the CSVs of the experiments it declares."""
     results = repo / "results"
-    real_read, real_search = curgen.results.read_csv, tables._search_rows
+    real_key, real_search = curgen.results._file_key, tables._search_rows
     read: set[str] = set()
 
-    def recording_read(path, *args, **kwargs):
+    def recording_read(path):
+        """Every `load` asks for its file's key, whether it parses the file or remembers it (`_LOADED`)."""
         if Path(path).parent == results:  # the cross-CPU block also reads the earlier run's copies, in a subfolder
             read.add(Path(path).name.removesuffix(".csv.gz"))
-        return real_read(path, *args, **kwargs)
+        return real_key(path)
 
     def recording_search(folder):
         read.add("search")  # cached after the first table asks: the search CSV is read once per process
         return real_search(folder)
 
-    monkeypatch.setattr(curgen.results, "read_csv", recording_read)
+    monkeypatch.setattr(curgen.results, "_file_key", recording_read)
     monkeypatch.setattr(tables, "_search_rows", recording_search)
     text = (repo / "paper.md").read_text()
     found = report.blocks(text)

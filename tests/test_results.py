@@ -1,5 +1,5 @@
 """Results I/O: the stored format (derived columns left out and restored, deterministic gzip), atomic writes,
-and damaged CSVs reported in one line instead of read as data."""
+damaged CSVs reported in one line instead of read as data, and `load`'s memory of the files it read."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import gzip
 import pandas as pd
 import pytest
 
+from curgen import results
 from curgen.results import SCHEMAS, ResultsError, csv_path, load, read_csv, stored, write_csv
 from curgen.studies.experiments import EXPERIMENTS
 from curgen.world import gridworld as gw
@@ -135,3 +136,41 @@ def test_load_knows_each_experiments_schema(repo):
         pd.testing.assert_frame_equal(df, load(repo / "results", name, EXPERIMENTS[name].schema))
     with pytest.raises(ValueError, match="kind 'nope' is unknown"):
         load(repo / "results", "baseline", "nope")
+
+
+def test_load_reads_a_file_once_and_every_rewrite_again(tmp_path, monkeypatch):
+    reads = []
+    monkeypatch.setattr(results, "read_csv", lambda path, schema: reads.append(path) or read_csv(path, schema))
+    path = csv_path(tmp_path, "baseline")
+    write_csv(pd.DataFrame([ROW]), path, SCHEMA)
+    first = load(tmp_path, "baseline")
+    again = load(tmp_path, "baseline")
+    assert len(reads) == 1 and again is not first
+    pd.testing.assert_frame_equal(again, first)
+    write_csv(pd.DataFrame([ROW, {**ROW, "task": 2}]), path, SCHEMA)
+    assert len(load(tmp_path, "baseline")) == 2 and len(reads) == 2
+
+
+def test_what_one_caller_changes_no_other_load_sees(tmp_path):
+    write_csv(pd.DataFrame([ROW]), csv_path(tmp_path, "baseline"), SCHEMA)
+    changed = load(tmp_path, "baseline")
+    changed["steps"] = 0
+    changed.loc[0, "relation"] = "diagonal"
+    del changed["capped"]
+    fresh = load(tmp_path, "baseline")
+    assert fresh.loc[0, "steps"] == 40 and fresh.loc[0, "relation"] == "same" and "capped" in fresh
+
+
+def test_load_keeps_only_its_last_files(tmp_path):
+    for i in range(results._LOADED_FILES + 2):
+        write_csv(pd.DataFrame([{**ROW, "task": i + 1}]), csv_path(tmp_path / str(i), "baseline"), SCHEMA)
+        load(tmp_path / str(i), "baseline")
+    assert len(results._LOADED) == results._LOADED_FILES
+    assert not any(str(tmp_path / "0") in key[0] for key in results._LOADED)
+
+
+def test_a_missing_file_is_named_and_not_remembered(tmp_path):
+    with pytest.raises(results.MissingResults):
+        load(tmp_path, "baseline")
+    write_csv(pd.DataFrame([ROW]), csv_path(tmp_path, "baseline"), SCHEMA)
+    assert len(load(tmp_path, "baseline")) == 1

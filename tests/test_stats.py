@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.analysis import selection
+from curgen.analysis import selection, stats
 from curgen.analysis.stats import (
     Interval,
     bootstrap_ci,
@@ -249,3 +249,17 @@ def test_sweep_ratio_by_hand():
     assert selection.summed_means(sums).values.tolist() == [[3.0, 2.0], [4.0, 1.0]]
     assert selection.summed_ratio(sums) == ratio_interval([[3.0, 2.0], [4.0, 1.0]])
     assert selection.summed_ratio(sums).estimate == pytest.approx(3.5 / 1.5)
+
+
+def test_a_crossing_asked_again_is_the_one_computed_for_equal_inputs_only():
+    rng = np.random.default_rng(3)
+    cost = 100.0 - np.arange(60) + rng.normal(0, 5, size=(4, 60))
+    baseline, episodes = np.full_like(cost, 70.0), np.arange(60)
+    first = crossing(cost, baseline, episodes, window=5, n_resamples=200)
+    assert crossing(cost.copy(), baseline, episodes, window=5, n_resamples=200) is first
+    assert first == stats._crossing(cost, baseline, episodes, 5, 200, stats.LEVEL)
+    nudged = cost.copy()
+    nudged[0, -1] += 1e-9
+    assert stats._digest(nudged) != stats._digest(cost)
+    assert crossing(cost, baseline, episodes, window=5, n_resamples=201) is not first
+    assert stats._digest(cost.astype(np.float32)) != stats._digest(cost)

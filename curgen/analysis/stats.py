@@ -9,6 +9,8 @@ for a given number of seeds and resamples, so every interval of a report is repr
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from typing import NamedTuple
 
 import numpy as np
@@ -157,17 +159,49 @@ class Crossing(NamedTuple):
     """Share of resamples in which it never stays below."""
 
 
+_CROSSINGS: OrderedDict[bytes, Crossing] = OrderedDict()
+"""Digest of a crossing's inputs -> the crossing, most recently used last: the report asks for one run's crossing
+from several tables, and each costs a 2,000-resample bootstrap of whole curves."""
+_CROSSINGS_KEPT = 512
+
+
+def _digest(*parts) -> bytes:
+    """A digest of arrays (their dtype, shape and bytes) and scalars, equal exactly when the inputs are."""
+    h = hashlib.blake2b(digest_size=20)
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            h.update(f"{part.dtype.str}{part.shape}".encode())
+            h.update(np.ascontiguousarray(part).tobytes())
+        else:
+            h.update(repr(part).encode())
+        h.update(b"|")
+    return h.digest()
+
+
 def crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, window: int = SMOOTHING,
              n_resamples: int = CURVE_RESAMPLES, level: float = LEVEL) -> Crossing:
     """The episode from which the seed-mean trailing moving average (``window``) of ``cost`` stays below that of
     ``baseline`` to the end, with its bootstrap over seeds. cost, baseline: float (n_seeds, n_episodes), one row
-    per seed; episodes: (n_episodes,), the episode numbers the columns stand for."""
+    per seed; episodes: (n_episodes,), the episode numbers the columns stand for. A pure function of its inputs,
+    so one computed before for equal inputs is returned again (`_CROSSINGS`)."""
+    cost, baseline, episodes = np.asarray(cost), np.asarray(baseline), np.asarray(episodes)
+    key = _digest(cost, baseline, episodes, window, n_resamples, level)
+    if key not in _CROSSINGS:
+        _CROSSINGS[key] = _crossing(cost, baseline, episodes, window, n_resamples, level)
+        while len(_CROSSINGS) > _CROSSINGS_KEPT:
+            _CROSSINGS.popitem(last=False)
+    _CROSSINGS.move_to_end(key)
+    return _CROSSINGS[key]
+
+
+def _crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, window: int, n_resamples: int,
+              level: float) -> Crossing:
+    """`crossing`, computed."""
     def at(c: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Crossing episode of every row of seed-mean curves c, b (m, n_episodes); -1 where none."""
         i = stays_below_from(moving_average(c, window), moving_average(b, window))
         return np.where(i < 0, -1, episodes[np.maximum(i, 0)])
 
-    episodes = np.asarray(episodes)
     point = int(at(cost.mean(0)[None], baseline.mean(0)[None])[0])
     found = np.concatenate([at(cost[p].mean(1), baseline[p].mean(1))  # (chunk, n_seeds, n) -> seed means
                             for p in np.array_split(resample_seeds(len(cost), n_resamples),
