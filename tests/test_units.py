@@ -99,8 +99,9 @@ def test_expected_cost_ranks_units_as_their_sizes():
     config = RunConfig()
     cost = {name: expected_cost(Unit(name, "literal", 0), config)
             for name in ("baseline", "natural", "interpolation", "teachers", "search")}
-    assert cost["natural"] < cost["interpolation"] < cost["teachers"]
-    assert cost["interpolation"] < cost["search"]
+    assert cost["natural"] < cost["interpolation"] < cost["teachers"] < cost["search"]
+    # The canonical run's times: a search unit took about 2.8 times a teachers-study unit's.
+    assert 2 < cost["search"] / cost["teachers"] < 4
     assert cost["baseline"] < cost["interpolation"]
     assert expected_cost(Unit("interpolation", "literal", 0), QUICK) < cost["interpolation"]
 

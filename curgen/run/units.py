@@ -201,14 +201,20 @@ TRAININGS_PER_EPISODE = 5
 """Student trainings of a CMDP episode, roughly: a few sources, the target and the paired target-only run."""
 TEACHER_STEP_COST = 20
 """What a torch teacher's steps and gradient steps add to an episode, in student trainings (about 7.5 ms against
-about 0.4 ms per training on one core of this project's machines)."""
+about 0.4 ms per training on one core of the machines the canonical run used)."""
+SEARCH_TRAINING_COST = 3
+"""A search training, in the trainings of a CMDP episode: the search trains sources and targets from a fresh or
+a one-source Q-table, which take longer to converge than a curriculum's later tasks. Measured on the canonical
+run's AMD EPYC with 2 workers: 1255 s per search unit against 444 s per teachers-study unit, whose expected costs
+without this factor were about equal."""
 
 
 def expected_cost(unit: Unit, config: RunConfig) -> float:
     """A unit's expected computing time in student trainings, for the time left that a run's progress shows: a
     baseline row is one training, a curriculum row one episode (TRAININGS_PER_EPISODE, plus TEACHER_STEP_COST
-    where the experiment's teachers are torch networks), and the search's its trainings: every curriculum prefix
-    and target of stage 1 on every stage-1 seed, and its candidates on every stage-2 seed. Only ratios matter."""
+    where the experiment's teachers are torch networks), and the search's its trainings (SEARCH_TRAINING_COST
+    each): every curriculum prefix and target of stage 1 on every stage-1 seed, and its candidates on every
+    stage-2 seed. Only ratios matter."""
     experiment = EXPERIMENTS[unit.experiment]
     rows = expected_rows(unit, config)
     if experiment.schema == "baseline":
@@ -217,7 +223,8 @@ def expected_cost(unit: Unit, config: RunConfig) -> float:
         s = config.search
         tasks = 3 * s.tasks_per_relation + s.test_tasks
         stage1 = tasks * len(s.stage1_seeds) * 2 * n_curricula(s.max_sources)
-        return float(stage1 + len(s.stage2_seeds) * tasks * (3 + s.top) * TRAININGS_PER_EPISODE)
+        stage2 = len(s.stage2_seeds) * tasks * (3 + s.top) * TRAININGS_PER_EPISODE
+        return float(SEARCH_TRAINING_COST * (stage1 + stage2))
     if experiment.episodes is not None:
         rows = experiment.episodes(config, unit.reading)
     return rows * (TRAININGS_PER_EPISODE + (TEACHER_STEP_COST if experiment.torch else 0))
