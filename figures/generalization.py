@@ -17,7 +17,7 @@ import pandas as pd
 from curgen.analysis import limits
 from curgen.analysis.selection import summed_ratio
 from curgen.results import load
-from figures.style import READING_TITLES, color, line_style, plt, save_per_reading, target_only_line
+from figures.style import READING_TITLES, color, line_style, plt, save_per_reading, search_limits, target_only_line
 
 READS: tuple[str, ...] = ("search", "generalization")
 """Experiments whose CSVs `main` reads."""
@@ -77,17 +77,12 @@ def plot(df: pd.DataFrame, search: dict | None = None, ax=None):
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/generalization_<reading>.png from results_dir/generalization.csv and search.csv."""
     df = load(results_dir, "generalization")
-    search = load(results_dir, "search")
+    found = {name: search_limits(results_dir, name, ("test",)) for name in LIMITS}
     seeds = sorted(set(df["seed"]))
     seeds_text = f"{seeds[0]}..{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
 
     def draw(part: pd.DataFrame, reading: str):
-        # Each limit from its own rows (`limits.limit_rows`), as `figures.style.search_limits` takes the yardstick:
-        # `limits.limit_intervals` would bootstrap every kind of the search first.
-        measured = reading in set(search["reading"])
-        found = {name: limits.paired_ratio(limits.limit_rows(search, reading, "test", name))
-                 for name in LIMITS if measured}
-        ax = plot(part, found)
+        ax = plot(part, {name: by[(reading, "test")] for name, by in found.items() if (reading, "test") in by})
         ax.set_title(f"Generalization to the unseen test pair \u2014 {READING_TITLES.get(reading, reading)}; seeds "
                      f"{seeds_text}; 95% percentile bootstrap over seeds", fontsize=10)
         return ax.figure

@@ -157,17 +157,18 @@ def target_only_line(ax, label: str = "target-only baseline (ratio 1)"):
 LIMIT_LABEL = "search's rooms-level limit at the cap: best curriculum per room pair, \u2264 5 sources"
 
 
-def search_limits(results_dir: Path) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the rooms-level limit at the cap (`limits.YARDSTICK`) with its 95% interval, for
-    every task ('all', beside interpolation) and the test pair ('test', beside extrapolation's test phase and
-    zero-shot), from results_dir/search.csv; empty where that file is absent. The values of
-    `limits.limit_intervals`, from the limit's own rows: that function measures every kind of the search first,
-    seconds a figure need not spend."""
+def search_limits(results_dir: Path, limit: str = limits.YARDSTICK,
+                  scopes: tuple[str, ...] = ("all", "test")) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> the search's ``limit`` (a key of `limits.LIMITS`; by default the rooms-level limit at
+    the cap, `limits.YARDSTICK`) with its 95% interval, for every task ('all', beside interpolation) and the test
+    pair ('test', beside extrapolation's test phase and zero-shot), from results_dir/search.csv; empty where that
+    file is absent. The values of `limits.limit_intervals`, from the limit's own rows: that function measures
+    every kind of the search first, seconds a figure need not spend."""
     if not csv_path(results_dir, "search").exists():
         return {}
     search = limits.load(Path(results_dir))
-    return {(reading, scope): limits.paired_ratio(limits.limit_rows(search, reading, scope, limits.YARDSTICK))
-            for reading in dict.fromkeys(search["reading"]) for scope in ("all", "test")}
+    return {(reading, scope): limits.paired_ratio(limits.limit_rows(search, reading, scope, limit))
+            for reading in dict.fromkeys(search["reading"]) for scope in scopes}
 
 
 def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None):
