@@ -211,7 +211,7 @@ _LOADED_FILES = 6
 alone is about 450 MB in memory)."""
 
 
-def _file_key(path: Path) -> tuple | None:
+def file_key(path: Path) -> tuple | None:
     """What identifies one version of the file at ``path``: its resolved path, inode, size and modification time
     in nanoseconds (an atomic rewrite changes the inode; any rewrite the time); None if there is no file."""
     try:
@@ -231,7 +231,7 @@ def load(results_dir: Path, experiment: str, kind: str | None = None) -> pd.Data
     if kind not in SCHEMAS:
         raise ValueError(f"kind {kind!r} is unknown: choose from {list(SCHEMAS)}")
     path = csv_path(results_dir, experiment)
-    key = _file_key(path)
+    key = file_key(path)
     if key is None:
         return read_csv(path, SCHEMAS[kind])  # raises MissingResults, naming the file
     key = (*key, kind)

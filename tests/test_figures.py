@@ -259,7 +259,7 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
     if not csv_path(results, "generalization").exists():
         write_csv(EXPERIMENTS["generalization"].run(replace(TINY, generalization_lengths=(1,)), "goal-reward", SEED),
                   csv_path(results, "generalization"), SCHEMAS["generalization"])
-    real_key, real_read = curgen.results._file_key, style.read_csv
+    real_key, real_read = curgen.results.file_key, style.read_csv
     seen: list[str] = []
 
     def recording_key(path):
@@ -274,7 +274,7 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
     # Import every module before patching figures.style: a module first imported under the patch would bind the
     # patched save for good, and monkeypatch would restore it to that.
     modules = {name: importlib.import_module(f"figures.{name}") for name in DRAWN_BY}
-    monkeypatch.setattr(curgen.results, "_file_key", recording_key)
+    monkeypatch.setattr(curgen.results, "file_key", recording_key)
     monkeypatch.setattr(style, "read_csv", recording)
     monkeypatch.setattr(style, "save", lambda fig, path: [Path(path)])
     order = list(EXPERIMENTS)

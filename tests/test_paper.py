@@ -15,7 +15,7 @@ from tests.helpers import rows
 def test_every_block_matches_the_committed_results(repo, monkeypatch):
     """Each block equals its render; rendering it reads the CSVs of the experiments it declares."""
     results = repo / "results"
-    real_key, real_search = curgen.results._file_key, tables._search_rows
+    real_key = curgen.results.file_key
     read: set[str] = set()
 
     def recording_read(path):
@@ -24,12 +24,7 @@ def test_every_block_matches_the_committed_results(repo, monkeypatch):
             read.add(Path(path).name.removesuffix(".csv.gz"))
         return real_key(path)
 
-    def recording_search(folder):
-        read.add("search")  # cached after the first table asks: the search CSV is read once per process
-        return real_search(folder)
-
-    monkeypatch.setattr(curgen.results, "_file_key", recording_read)
-    monkeypatch.setattr(tables, "_search_rows", recording_search)
+    monkeypatch.setattr(curgen.results, "file_key", recording_read)
     text = (repo / "paper.md").read_text()
     found = report.blocks(text)
     assert found, "paper.md has no generated blocks"

@@ -37,7 +37,7 @@ from curgen.report.format import (
     estimate_ci,
     share_text,
 )
-from curgen.results import csv_path, load
+from curgen.results import csv_path, file_key, load
 from curgen.teachers import FIXED, HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
 
@@ -119,32 +119,23 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
-_SEARCH: dict[tuple[str, float], pd.DataFrame | None] = {}
-_LIMITS: dict[tuple[tuple[str, float], str], dict[tuple[str, str], Interval]] = {}
-
-
-def _search_key(results: Path) -> tuple[str, float]:
-    """What identifies one version of results' search.csv: its folder and modification time."""
-    path = csv_path(results, "search")
-    return str(Path(results).resolve()), path.stat().st_mtime if path.exists() else 0.0
+_LIMITS: dict[tuple[tuple, str], dict[tuple[str, str], Interval]] = {}
 
 
 def _search_rows(results: Path) -> pd.DataFrame | None:
-    """results' search.csv (`limits.load`), None when results holds none; read once per version of the file."""
-    key = _search_key(results)
-    if key not in _SEARCH:
-        _SEARCH[key] = limits.load(results) if csv_path(results, "search").exists() else None
-    return _SEARCH[key]
+    """results' search.csv (`limits.load`; `curgen.results.load` parses one version of a file once), None when
+    results holds none."""
+    return limits.load(results) if csv_path(results, "search").exists() else None
 
 
 def _limit(results: Path, name: str = limits.YARDSTICK) -> dict[tuple[str, str], Interval]:
     """(reading, scope) -> the search's limit ``name`` (a key of `limits.LIMITS`; by default the learned teachers'
     yardstick) with its interval (`limits.limit_intervals`); empty without a search study. Computed once per
-    limit and version of the search CSV: it bootstraps every ratio of the search."""
+    limit and version of the search CSV (`curgen.results.file_key`): it bootstraps every ratio of the search."""
     search = _search_rows(results)
     if search is None:
         return {}
-    key = (_search_key(results), name)
+    key = (file_key(csv_path(results, "search")), name)
     if key not in _LIMITS:
         _LIMITS[key] = limits.limit_intervals(search, name)
     return _LIMITS[key]
