@@ -34,7 +34,7 @@ def test_every_teacher_after_every_train_length_and_the_natural_curriculum_once(
     conform(rows, SCHEMAS["generalization"])  # every column of its schema
 
 
-@pytest.mark.parametrize("teacher", ["paper", "curriculum-bandit", "factored"])
+@pytest.mark.parametrize("teacher", ["paper", "curriculum-bandit", "factored+symmetry+map"])
 def test_the_shortest_train_phase_is_the_zero_shot_test_itself(rows, teacher):
     """At N = extrapolation_train_episodes a teacher plans and trains as `run_frozen` does: the same curricula,
     steps and paired costs on every test task, so its row sums `run_frozen`'s zero-shot episodes."""

@@ -1,137 +1,181 @@
-"""The information protocol of the teachers from the literature (`curgen.teachers.HANDED`, `curgen.teachers.FORMS`).
+"""The information protocol (`curgen.teachers`' docstring, `HANDED`, `FORMS`): a teacher is labelled by what its
+inputs encode, not by what it imports.
 
-Every teacher may use the CMDP's observation, info and reward and the layout's static facts; a form states what
-else it is handed. Here each blind form runs through the experiments' harness with the square's symmetries and the
-world's transition model replaced by objects that fail when used, and completes; each form handed a prior fails
-under the patch of that prior alone, so the patches are seen to reach what they replace and a pass is not
-vacuous. The patches replace the names where the teachers' modules look them up (module attributes), and a last
-test checks that no teacher's module holds a prior under a name of its own, which a patch would not reach."""
+Two tests that a label cannot escape. First, each blind form runs through the experiments' harness in a fresh
+process whose symmetry, map and model facts fail when a teacher reads them, guarded before curgen is imported
+(tests/protocol_guard.py), and completes; each form handed a prior through the world's modules fails under the
+guard of that prior alone, so the guards are seen to reach what they replace. Second, what each learned teacher
+reads of a target (its features) is computed on targets and on their 8 images under the square's symmetries, the
+curriculum mapped along: a form whose features are invariant, and not constant, is labelled ``symmetry``, since
+the unseen room pair is then in its training distribution by construction, whatever it imports."""
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 import types
+from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from curgen import cmdp, teachers
 from curgen.config import RunConfig
-from curgen.studies import experiments as ex
 from curgen.teachers import bandit, dqn_mc, factored, frame, retrieval, tscl
 from curgen.world import fourrooms, reference, student, symmetry
 from curgen.world import gridworld as gw
 
+GUARD = Path(__file__).with_name("protocol_guard.py")
 TINY = RunConfig(seeds=1, interpolation_episodes=6, extrapolation_train_episodes=6, extrapolation_test_episodes=3,
                  zero_shot_tasks=2)
 SEED = 100
 """A tuning seed (the reported runs' seeds are never run here)."""
-MODULES = (tscl, bandit, retrieval, dqn_mc, factored)
-"""The modules of the teachers from the literature."""
-BLIND = tuple(labels[0] for labels in teachers.FORMS.values())
-WITH_PRIORS = tuple((label, prior) for labels in teachers.FORMS.values() for label in labels[1:]
-                    for prior in teachers.HANDED[label])
-"""(form, one prior it is handed) for every form handed any."""
-MODEL_CARRIERS = ("SUCCESSORS", "_successors", "target_task", "static_source", "dynamic_source")
-"""What in `curgen.world.gridworld` carries the transition model: its array, and the functions that build a task's
-dynamics from it."""
+LEARNED = tuple(name for name in teachers.HANDED if name not in teachers.FIXED)
+"""Every built-in teacher that learns."""
+BLIND = tuple(name for name in LEARNED if teachers.HANDED[name] == ())
+ROWS = TINY.extrapolation_train_episodes * 2 + TINY.extrapolation_test_episodes + TINY.zero_shot_tasks
+"""Rows of one teacher's tiny extrapolation and frozen zero-shot test."""
 
 
-class PriorUsed(AssertionError):
-    """A teacher read a prior that was patched out."""
+def guarded(priors: tuple[str, ...], names) -> dict[str, dict]:
+    """Each teacher of ``names`` run in one fresh process with ``priors`` guarded: teacher -> its JSON line."""
+    done = subprocess.run([sys.executable, str(GUARD), ",".join(priors), *names], capture_output=True, text=True,
+                          timeout=600, cwd=Path(__file__).parents[1])
+    assert done.returncode == 0, done.stderr[-2000:]
+    found = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
+    return {line["teacher"]: line for line in found}
 
 
-class Poisoned:
-    """Stands in for an array of a prior: indexing, converting, iterating, measuring or reading an attribute of
-    it raises PriorUsed."""
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-    def _fail(self, *args, **kwargs):
-        raise PriorUsed(self.name)
-
-    __getitem__ = __array__ = __iter__ = __len__ = __index__ = __int__ = __float__ = _fail
-
-    def __getattr__(self, attribute: str):
-        if attribute.startswith("__"):
-            raise AttributeError(attribute)
-        raise PriorUsed(f"{self.name}.{attribute}")
+def test_every_blind_form_runs_with_every_prior_guarded(one_thread):
+    got = guarded(("map", "model", "symmetry"), BLIND)
+    assert set(got) == set(BLIND)
+    for name, line in got.items():
+        assert line.get("ok"), f"{name} is labelled blind but read {line.get('prior_used')}"
+        assert line["rows"] == ROWS and line["teachers"] == [name]
+        assert line["sources"]  # it chose sources, so its choosing ran, not only the target
 
 
-def poisoned_function(name: str):
-    def fail(*args, **kwargs):
-        raise PriorUsed(name)
-
-    return fail
-
-
-def symmetry_carriers() -> list[tuple[types.ModuleType, str]]:
-    """(module, name) of every array and function of `curgen.world.symmetry` and `curgen.teachers.frame`: the maps
-    of the symmetries, the frames built from them, and what applies them."""
-    carriers = []
-    for module in (symmetry, frame):
-        for name, value in vars(module).items():
-            own_function = isinstance(value, types.FunctionType) and value.__module__ == module.__name__
-            if not name.startswith("_") and (isinstance(value, np.ndarray) or own_function):
-                carriers.append((module, name))
-    return carriers
+def reads_through_modules(name: str, prior: str) -> bool:
+    """Whether form ``name`` is built to read ``prior`` from the world's modules (and so must fail under its
+    guard): every prior but a symmetry built into a teacher's features, which the invariance test sees."""
+    if prior != "symmetry":
+        return True
+    return bool(getattr(teachers.make(name, TINY, 10, SEED), "symmetry", False))
 
 
-def patch_symmetry(monkeypatch) -> None:
-    for module, name in symmetry_carriers():
-        label = f"{module.__name__}.{name}"
-        array = isinstance(getattr(module, name), np.ndarray)
-        monkeypatch.setattr(module, name, Poisoned(label) if array else poisoned_function(label))
+@pytest.mark.parametrize("prior", ["map", "model", "symmetry"])
+def test_the_guard_of_a_prior_stops_every_form_that_reads_it(prior, one_thread):
+    names = [name for name in LEARNED if prior in teachers.HANDED[name] and reads_through_modules(name, prior)]
+    assert names  # the guard is seen to reach at least one form
+    got = guarded((prior,), names)
+    for name in names:
+        assert got[name]["prior_used"].startswith(f"{prior}:"), got[name]
 
 
-def patch_model(monkeypatch) -> None:
-    """Each teacher module's `gw` becomes gridworld without the transition model (the CMDP's own stays whole), and
-    TSCL's evaluations of the student fail."""
-    view = types.SimpleNamespace(**vars(gw))
-    for name in MODEL_CARRIERS:
-        setattr(view, name, Poisoned(f"gridworld.{name}") if name == "SUCCESSORS" else poisoned_function(name))
-    for module in MODULES:
-        monkeypatch.setattr(module, "gw", view)
-    for name in ("expected_steps", "_expected_steps", "proxy"):
-        monkeypatch.setattr(tscl, name, poisoned_function(f"tscl.{name}"))
+USER_TEACHERS = {
+    "at_run_time": "def choose(task):\n    s, g = (int(c) for c in gw.TASKS[task])\n"
+                   "    return gw.room_distance(int(gw.ROOM_OF[s]), int(gw.ROOM_OF[g]))\n",
+    "bound_at_import": "from curgen.world.gridworld import door_cell\n\n\ndef choose(task):\n    return 0\n",
+    "array_at_import": "DISTANCE = [[gw.room_distance(a, b) for b in range(4)] for a in range(4)]\n\n\n"
+                       "def choose(task):\n    return 0\n",
+    "cached": "from functools import cache\n\n\n@cache\ndef door(room):\n    return gw.door_cell(room, room ^ 1)\n\n\n"
+              "def choose(task):\n    return door(0)\n",
+}
+"""Ways a teacher in a file of its own could hold a map fact, each the body of its ``choose``."""
+USER_FRAME = '''
+import numpy as np
+from curgen.cmdp import DYNAMIC, TARGET
+from curgen.world import gridworld as gw
+
+{body}
+
+class Teacher:
+    def __init__(self):
+        self.label, self.learning, self.epsilon = "user", False, 0.0
+
+    def act(self, obs, info, explore=True):
+        choose(info["target"])
+        return DYNAMIC if info["n_sources"] == 0 else TARGET
+
+    def observe(self, obs, info, action, reward, next_obs, next_info, done):
+        pass
 
 
-PATCHES = {"symmetry": patch_symmetry, "model": patch_model}
+def {name}(config, planned_episodes, seed):
+    return Teacher()
+'''
 
 
-def run(name: str) -> pd.DataFrame:
-    """Extrapolation, then a fresh teacher trained and frozen for zero-shot, through the experiments' harness."""
-    return pd.concat([ex.run_extrapolation(TINY, "goal-reward", SEED, name),
-                      ex.run_frozen(TINY, "goal-reward", SEED, name)], ignore_index=True)
+def test_the_guard_reaches_a_fact_however_a_teacher_holds_it(tmp_path, one_thread):
+    specs = []
+    for name, body in USER_TEACHERS.items():
+        path = tmp_path / f"{name}.py"
+        path.write_text(USER_FRAME.format(body=body, name=name))
+        specs.append(f"{path}:{name}")
+    got = guarded(("map",), specs)
+    assert all(got[spec]["prior_used"].startswith("map:") for spec in specs), got
+    assert all(line.get("ok") for line in guarded((), specs[:1]).values())  # unguarded, the same teacher runs
 
 
-def test_the_patches_cover_the_symmetries():
-    names = {name for _, name in symmetry_carriers()}
-    assert {"CELL_MAP", "ROOM_MAP", "ACTION_MAP", "INVERSE_ACTION_MAP", "Q_PERMUTATION", "TASK_MAP", "map_action",
-            "between", "TASK_FRAME", "frame_of", "relation_of", "to_world", "to_canonical", "canonical_cells",
-            "canonical_q"} <= names
-    with pytest.raises(PriorUsed):
-        np.asarray(Poisoned("x"))
-    with pytest.raises(PriorUsed):
-        Poisoned("x")[0, 1]
+# --- what each learned teacher reads of a target, against its images under the square's symmetries ---
 
 
-@pytest.mark.parametrize("name", BLIND)
-def test_a_blind_form_runs_without_the_symmetries_or_the_model(name, monkeypatch, one_thread):
-    patch_symmetry(monkeypatch)
-    patch_model(monkeypatch)
-    df = run(name)
-    assert len(df) == TINY.extrapolation_train_episodes * 2 + TINY.extrapolation_test_episodes + TINY.zero_shot_tasks
-    assert set(df["teacher"]) == {name}
-    assert (df["n_sources"] > 0).any()  # it chose sources, so its choosing ran, not only the target
+def _own(teacher, task: int, sources: tuple[int, ...]) -> list[int]:
+    """The curriculum as the teacher's model codes it: in the target's canonical frame where it works there."""
+    if getattr(teacher, "symmetry", False):
+        return [int(symmetry.ACTION_MAP[frame.frame_of(task), a]) for a in sources]
+    return list(sources)
 
 
-@pytest.mark.parametrize(("name", "prior"), WITH_PRIORS)
-def test_a_form_handed_a_prior_uses_it(name, prior, monkeypatch, one_thread):
-    PATCHES[prior](monkeypatch)
-    with pytest.raises(PriorUsed):
-        run(name)
+def features(name: str, teacher, task: int, sources: tuple[int, ...]) -> np.ndarray:
+    """What form ``name`` (built as ``teacher``) reads of target ``task`` after the curriculum ``sources``, from its
+    module's own feature functions; the curriculum's own code (which sources, in its frame) is left out, since
+    that is what a symmetry maps. The paper's DQN and its variants read the CMDP's observation of the target."""
+    start, goal = (int(c) for c in gw.TASKS[task])
+    if isinstance(teacher, factored.FactoredTeacher):
+        target = factored.target_features(task, list(sources))[:-gw.N_SOURCES]  # without each source's presence
+        return np.concatenate([target, factored.dynamic_features(list(sources), task)])
+    if isinstance(teacher, dqn_mc.DQNMCTeacher):
+        return dqn_mc.task_features(task, len(sources), teacher.symmetry)
+    if isinstance(teacher, bandit.CurriculumBandit):
+        return np.concatenate([[teacher.context(task)], teacher.covariates(task)])
+    if isinstance(teacher, retrieval.RetrievalTeacher):
+        key, group = teacher.key(task)
+        return np.concatenate([key, [group]])
+    if isinstance(teacher, tscl.TSCLTeacher):
+        return np.array([teacher.context(np.zeros(gw.N_CELLS * gw.N_MOVES), task)[0]], dtype=np.float64)
+    observation = np.array([*gw.coords(start), *gw.coords(goal)], dtype=np.float64)
+    return np.zeros(0) if getattr(teacher.config, "goal_blind", False) else observation
+
+
+def invariance(name: str, samples: int = 60, seed: int = 0) -> tuple[bool, bool]:
+    """(invariant, varying) of form ``name``'s `features`: equal on every sampled target and curriculum and on
+    their 7 other images; not the same for every target."""
+    teacher = teachers.make(name, TINY, 10, SEED)
+    rng = np.random.default_rng(seed)
+    tasks = rng.choice(len(gw.TASKS), size=samples, replace=False)
+    invariant, seen = True, set()
+    for task in (int(t) for t in tasks):
+        sources = tuple(int(a) for a in rng.integers(0, gw.N_SOURCES, size=rng.integers(0, 6)))
+        here = features(name, teacher, task, sources)
+        seen.add(here.tobytes())
+        for g in range(1, symmetry.N_SYMMETRIES):
+            image = features(name, teacher, symmetry.map_task(g, task), symmetry.map_curriculum(g, sources))
+            invariant &= here.shape == image.shape and np.array_equal(here, image)
+    return invariant, len(seen) > 1
+
+
+@pytest.mark.parametrize("name", LEARNED)
+def test_a_form_whose_features_are_invariant_under_the_symmetries_is_labelled_symmetry(name):
+    invariant, varying = invariance(name)
+    assert (invariant and varying) == ("symmetry" in teachers.HANDED[name])
+
+
+def test_factored_reads_no_curriculum_code_but_its_presence_block():
+    # The invariance test leaves out only the block of each world source's presence, which the teacher holds near
+    # 0 because it cannot carry to a new room pair; every other target-stage and dynamic-stage feature is in it.
+    assert factored.TARGET_DIM - gw.N_SOURCES == factored.GEOMETRY + factored.RELATIONAL + 2
 
 
 def test_handed_and_forms_cover_the_registry():
@@ -141,31 +185,27 @@ def test_handed_and_forms_cover_the_registry():
     labels = [label for forms in teachers.FORMS.values() for label in forms]
     assert len(set(labels)) == len(labels) and set(labels) <= set(teachers.REGISTRY)
     for plain, forms in teachers.FORMS.items():
-        assert forms[0] == plain and teachers.HANDED[plain] == ()  # the plain name is the blind form
-        for label in forms:
+        for label in forms:  # a label names what it is handed, in PRIORS' order
             assert label == plain + "".join(f"+{prior}" for prior in teachers.HANDED[label])
         assert len({teachers.HANDED[label] for label in forms}) == len(forms)
-        assert {teachers.SETTINGS[label] for label in forms} == {teachers.SETTINGS[plain]}
+        assert {teachers.SETTINGS[label] for label in forms} == {teachers.SETTINGS[forms[0]]}
+        assert teachers.HANDED[forms[0]] == () or len(forms) == 1  # a blind form, if any, comes first
     assert set(teachers.SETTINGS) == set(labels)
-    # Only the literature's forms are handed the symmetries or the model.
-    assert {name for name, handed in teachers.HANDED.items() if {"symmetry", "model"} & set(handed)} <= set(labels)
+    assert all(list(handed) == [p for p in teachers.PRIORS if p in handed] for handed in teachers.HANDED.values())
 
 
 @pytest.mark.parametrize("name", [label for forms in teachers.FORMS.values() for label in forms])
-def test_a_form_is_built_with_exactly_the_priors_its_label_names(name):
+def test_a_form_is_built_with_the_frame_exactly_when_its_label_names_the_symmetries(name):
     teacher = teachers.make(name, TINY, 10, SEED)
-    assert teacher.symmetry == ("symmetry" in teachers.HANDED[name])
+    if not isinstance(teacher, factored.FactoredTeacher):  # no frame: its features are invariant by construction
+        assert teacher.symmetry == ("symmetry" in teachers.HANDED[name])
     assert getattr(teacher, "model", False) == ("model" in teachers.HANDED[name])
 
 
-def test_no_teacher_module_holds_a_prior_under_a_name_of_its_own():
-    """A name bound at import (``from curgen.world.symmetry import ACTION_MAP``) would escape the patches; and
-    no teacher may hold the student or the CMDP, with which it could evaluate the student at no step's cost."""
-    priors = {id(getattr(module, name)) for module, name in symmetry_carriers()}
-    priors |= {id(getattr(gw, name)) for name in MODEL_CARRIERS}
+def test_no_teacher_module_holds_the_student_or_the_cmdp():
+    """With the student or the CMDP a teacher could evaluate the student at no step's cost."""
     forbidden = {m.__name__ for m in (student, reference, fourrooms, cmdp)}
-    for module in MODULES:
+    for module in (tscl, bandit, retrieval, dqn_mc, factored):
         for name, value in vars(module).items():
-            assert id(value) not in priors, f"{module.__name__}.{name}"
             held = value.__name__ if isinstance(value, types.ModuleType) else getattr(value, "__module__", None)
             assert held not in forbidden, f"{module.__name__}.{name}"

@@ -283,11 +283,12 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
 NEW_TEACHERS: tuple[str, ...] = ("tscl", "curriculum-bandit", "retrieval", "dqn-mc")
 """The teachers from the literature beyond the paper's (plain names in `curgen.teachers.FORMS`)."""
 STUDY_TEACHERS: tuple[str, ...] = ("paper", "paper-tuned", *(form for name in NEW_TEACHERS
-                                                            for form in teachers.FORMS[name]), "factored")
+                                                            for form in teachers.FORMS[name]),
+                                   *teachers.FORMS["factored"])
 """The learned teachers of `run_teachers`: the paper's DQN, its variant tuned like the others, every form of each
-teacher from the literature, blind first (labels in `curgen.teachers.HANDED`), and the blind teacher built to
-generalize (`curgen.teachers.factored`). The two DQNs come first: side by side (`curgen.teachers.lockstep`) the
-seeds then reach their gradient steps together."""
+teacher from the literature, blind first (labels in `curgen.teachers.HANDED`), and the teacher built to
+generalize (`curgen.teachers.factored`), whose features encode the symmetries and the map. The two DQNs come
+first: side by side (`curgen.teachers.lockstep`) the seeds then reach their gradient steps together."""
 TEACHERS_FIRST_SEED = 10
 """The teachers study's first seed. Seeds 0..9 are the paper's runs', on which the literature teachers were
 once compared while their settings were still open; no run any tuning decision saw used a seed from 10 on

@@ -12,13 +12,22 @@ your own teacher").
 The DQN variants are factories over `TeacherConfig` overrides, so one class serves the paper's teacher and every
 ablation variant; torch is imported only when a DQN is built, so the fixed curricula never load it.
 
-What a teacher may know (the information protocol). Every teacher may use the CMDP's observation (the student's
-Q-table, the target's coordinates), its info and reward, and the layout's static facts (which room a cell lies
-in, the room pairs, what each source task is, Manhattan distances between cells). What it is handed beyond
-that is ``HANDED[name]``. A teacher from the literature comes in forms (``FORMS``): its plain name is its blind
-form, handed nothing more; a form handed a prior carries it in its label ("tscl+symmetry+model"), its module's
-``make`` called with that prior's keyword set (``symmetry=True``, ``model=True``). tests/test_protocol.py runs
-every blind form with the priors replaced by objects that fail when used.
+What a teacher may know (the information protocol). A teacher is labelled by what its inputs encode, not by
+what it imports. Every teacher may use, and a *blind* teacher uses only: the CMDP's observation (the student's
+Q-table, the target's coordinates), its info and reward; which of the 4 rooms each cell lies in; each source
+task's start and goal cells (for a static source, the room it starts in and the room it ends in). Distances
+between cells computed from their coordinates alone (Manhattan, no walls) are of the observation. What a teacher
+encodes beyond that is ``HANDED[name]``, in the words of ``PRIORS``, and its label carries each of them
+("tscl+symmetry+model"): "symmetry" the square's 8 symmetries, through the canonical frame or through features
+built to be invariant under them; "map" how the rooms connect (door cells, which rooms adjoin, room paths, room
+distances, distances to doors), what the natural curriculum is designed from; "model" the world's transition
+model or any evaluation of the student that costs no student step; "design" a curriculum designed by hand. A
+teacher from the literature comes in forms (``FORMS``): its plain name is its blind form; a form handed priors
+has its module's ``make`` called with their keyword set (``symmetry=True``, ``model=True``). A teacher whose
+features encode a prior by construction has no blind form: `factored` reads door cells and room paths, and its
+features are invariant under the square's symmetries, so its one form is ``factored+symmetry+map``.
+tests/test_protocol.py runs every blind form in a fresh process whose symmetry, map and model facts fail when
+used, and checks every feature-building teacher's features for invariance under the 8 symmetries.
 """
 
 from __future__ import annotations
@@ -105,19 +114,19 @@ REGISTRY: dict[str, Factory] = {
     "retrieval+symmetry": lazy("curgen.teachers.retrieval", symmetry=True),
     "dqn-mc": lazy("curgen.teachers.dqn_mc"),
     "dqn-mc+symmetry": lazy("curgen.teachers.dqn_mc", symmetry=True),
-    "factored": lazy("curgen.teachers.factored"),
+    "factored+symmetry+map": lazy("curgen.teachers.factored"),
     "natural": natural,
     "random": uniform,
 }
 """Teacher name -> factory. The DQN variants after "paper" are the ablation's (paper.md, "Teacher ablation");
 "goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises;
 "paper-tuned" is the paper's DQN as tuned like the other teachers (``PAPER_TUNED``). Then the teachers from the
-literature (paper.md, "Can any teacher do what the paper claims?"), each blind form followed by its form with
-priors (``FORMS``); "factored", a teacher built to generalize (`curgen.teachers.factored`); and the curricula
-that are not learned."""
+literature (paper.md, "Can other teachers do what the paper claims?"), each blind form followed by its form with
+priors (``FORMS``); "factored+symmetry+map", a teacher built to generalize (`curgen.teachers.factored`); and the
+curricula that are not learned."""
 
 
-PRIORS: tuple[str, ...] = ("symmetry", "model", "design")
+PRIORS: tuple[str, ...] = ("symmetry", "map", "model", "design")
 """The words of ``HANDED``: what a teacher can be handed beyond what the protocol gives every teacher."""
 
 
@@ -138,17 +147,19 @@ HANDED: dict[str, tuple[str, ...]] = {
     "retrieval+symmetry": ("symmetry",),
     "dqn-mc": (),
     "dqn-mc+symmetry": ("symmetry",),
-    "factored": (),
+    "factored+symmetry+map": ("symmetry", "map"),
     "natural": ("design",),
     "random": (),
 }
-"""Built-in teacher name -> what it is handed beyond what the protocol gives every teacher (the module
-docstring), in the words of ``PRIORS``: () nothing more; "symmetry" the square's 8 symmetries
-(`curgen.world.symmetry`, through the target's canonical frame `curgen.teachers.frame`), so what is learned on
-one target holds for its images; "model" the world's transition model (`gridworld.SUCCESSORS`) or any
-evaluation of the student that costs no student step (TSCL's `expected_steps`); "design" a curriculum designed
-by hand from the layout (the natural curriculum's room path, `fixed.natural_actions`). A teacher `load`ed from a
-file is not in it: what it uses is its author's to say."""
+"""Built-in teacher name -> what its inputs encode beyond what the protocol gives every teacher (the module
+docstring), in the words of ``PRIORS``: () nothing more (blind); "symmetry" the square's 8 symmetries
+(`curgen.world.symmetry`, through the target's canonical frame `curgen.teachers.frame`, or features invariant
+under them by construction), so what is learned on one target holds for its images; "map" how the rooms
+connect (`gridworld.DOORS`, `door_cell`, `ADJACENT`, `room_distance`, `room_path`, `relation`); "model" the
+world's transition model (`gridworld.SUCCESSORS`) or any evaluation of the student that costs no student step
+(TSCL's `expected_steps`); "design" a curriculum designed by hand from the layout (the natural curriculum's
+room path, `fixed.natural_actions`). A teacher `load`ed from a file is not in it: what it uses is its author's
+to say."""
 
 
 FIXED: tuple[str, ...] = ("natural", "random")
@@ -160,10 +171,11 @@ FORMS: dict[str, tuple[str, ...]] = {
     "curriculum-bandit": ("curriculum-bandit", "curriculum-bandit+symmetry"),
     "retrieval": ("retrieval", "retrieval+symmetry"),
     "dqn-mc": ("dqn-mc", "dqn-mc+symmetry"),
-    "factored": ("factored",),
+    "factored": ("factored+symmetry+map",),
 }
-"""A teacher from the literature's plain name -> the registry names of its forms, the blind one (its plain name)
-first; each other is the plain name followed by "+" and each of its ``HANDED`` priors."""
+"""A learned teacher's plain name -> the registry names of its forms. For a teacher from the literature the blind
+one (its plain name) comes first; each other is the plain name followed by "+" and each of its ``HANDED``
+priors. `factored`'s features encode the symmetries and the map by construction, so its one form carries both."""
 
 
 SETTINGS: dict[str, str] = {
@@ -171,7 +183,7 @@ SETTINGS: dict[str, str] = {
     "curriculum-bandit": "bandit", "curriculum-bandit+symmetry": "bandit",
     "retrieval": "retrieval", "retrieval+symmetry": "retrieval",
     "dqn-mc": "dqn_mc", "dqn-mc+symmetry": "dqn_mc",
-    "factored": "factored",
+    "factored+symmetry+map": "factored",
 }
 """Teacher name -> the RunConfig field holding its settings, for the teachers whose settings are not the DQN's
 (`RunConfig.teacher`): a run of one of them is keyed by that field too (`curgen.run.units.unit_settings`).

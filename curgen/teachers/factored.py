@@ -36,10 +36,12 @@ scale, falling linearly from ``exploration_scale`` to 0 over ``exploration_fract
 at 0, and whenever it acts without exploration (the frozen zero-shot test), the posterior means, with the
 target stage's log cost raised by ``pessimism`` posterior sd of its mean among the cheapest candidates.
 
-What it reads (`curgen.teachers.FORMS`: one form, blind): the target's cells, and of the layout the protocol's
-static facts: which room each cell lies in, the rooms each static source joins (and so the room graph and its
-shortest paths), the door cells, Manhattan distances; and the student steps of every stage that the CMDP
-reports. It is handed neither the square's symmetries nor the transition model, and never reads the Q-table.
+What it reads (`curgen.teachers.FORMS`: one form, ``factored+symmetry+map``): the target's cells, which room each
+cell lies in, the rooms each static source joins, and of the map the door cells and the room graph's shortest
+paths; Manhattan distances; and the student steps of every stage that the CMDP reports. It never reads the
+Q-table, the symmetry maps or the transition model. Its target- and dynamic-stage features are invariant under
+the square's 8 symmetries by construction (tests/test_protocol.py computes them on a target and its images), so
+an unseen room pair lies in its training distribution: by the protocol it is handed the symmetries and the map.
 """
 
 from __future__ import annotations
