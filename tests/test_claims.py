@@ -31,7 +31,7 @@ def test_selection_sets_learning_on_the_test_tasks_beside_frozen(tmp_path):
     assert paper[2:] == ["the paper's", "2", "1.200 [1.200, 1.200]", "does not hold", "2", "1.300 [1.300, 1.300]",
                          "does not hold"]
     assert "among 3 ablation variants" in masked[2] and "rank 2 of 3" in masked[2]
-    assert masked[3:] == ["2", "0.900 [0.900, 0.900]", "holds", "2", "1.000 [0.800, 1.200]", "partly"]
+    assert masked[3:] == ["2", "0.900 [0.900, 0.900]", "holds", "2", "1.000 [0.800, 1.200]", "inconclusive"]
 
 
 def test_repeats_counts_one_source_repeated_in_the_late_window_only(tmp_path):
@@ -92,7 +92,8 @@ def test_natural_crossing_applies_the_crossing_limit(tmp_path):
     n = 1300
     # literal: cheaper throughout, so it crosses at 0. goal-reward: twice the baseline until episode 700, half
     # after; a 50-episode average of 2s and 0.5s is below 1 with at most 16 of the 2s, so from episode 733 on,
-    # past CROSSING_LIMIT: half the baseline over the last 500 episodes, yet only "partly".
+    # past CROSSING_LIMIT: half the baseline over the last 500 episodes, yet the crossing's interval (every
+    # resample at 733) lies after the limit, so the claim does not hold.
     late = np.where(np.arange(n) < 700, 200, 50)
     write(tmp_path, "natural",
           *(run("interpolation", "natural", "literal", s, [90] * n) for s in (0, 1)),
@@ -104,7 +105,7 @@ def test_natural_crossing_applies_the_crossing_limit(tmp_path):
     # The natural curriculum does not learn: no crossing cell, but its verdict still applies the limit.
     assert got[0] == ["interpolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", "holds"]
     assert got[1] == ["interpolation", "goal-reward", "2", "-", f"{(n - 733) / n:.1%}",
-                      "0.500 [0.500, 0.500]", "partly"]
+                      "0.500 [0.500, 0.500]", "does not hold"]
     # Extrapolation: the test phase alone, so the costly train phase does not count.
     assert got[2] == ["extrapolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", "holds"]
 
@@ -160,7 +161,7 @@ def test_per_task_shares_tasks_cheaper_on_their_mean_over_seeds(tmp_path):
           extrapolation_run("extrapolation", "natural", "literal", 0, 1))  # not interpolation: ignored
     got = {r[1]: r for r in rows(claims.per_task_table(tmp_path))}
     # Ratio: per-seed means 17/3 and 6 over 6 and 6: 35/36; per seed 17/18 and 1, so the interval reaches 1.
-    assert got["adjacent"] == ["literal", "adjacent", "4", "1.25", "50%", "0.972 [0.944, 1.000]", "partly"]
+    assert got["adjacent"] == ["literal", "adjacent", "4", "1.25", "50%", "0.972 [0.944, 1.000]", "inconclusive"]
     assert got["same"][2:] == ["1", "2.00", "100%", "0.500 [0.500, 0.500]", "holds"]
     assert got["diagonal"][4:] == ["0%", "1.500 [1.500, 1.500]", "does not hold"]
     assert got["all"][2:5] == ["6", "1.50", "50%"]
@@ -175,16 +176,16 @@ def test_zero_shot_table_gives_each_curriculum_the_verdict(tmp_path):
           *(run("zero-shot", "random", "literal", s, [110] * 3, phase="zero-shot") for s in (0, 1)))
     got = {r[1]: r[-2:] for r in rows(tables.zero_shot_table(tmp_path))}
     # The verdict, then the share of the attainable saving: '-' without a search study in the folder.
-    assert got == {"paper": ["partly", "-"], "natural": ["holds", "-"], "random": ["does not hold", "-"]}
+    assert got == {"paper": ["inconclusive", "-"], "natural": ["holds", "-"], "random": ["does not hold", "-"]}
 
 
 def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
     # The longer run: cheaper from its first episode (holds); its 2000-episode run in the ablation: cheaper, but
-    # it crosses only after CROSSING_LIMIT (partly).
+    # every resample crosses only after CROSSING_LIMIT (does not hold).
     late = np.where(np.arange(1300) < 700, 200, 50)  # crosses at episode 733, as in the natural-crossing test
     write(tmp_path, "ablation", *(run("interpolation", "m", "literal", s, late) for s in (0, 1)),
           *(extrapolation_run("extrapolation", "m", "literal", s, 90) for s in (0, 1)))
     write(tmp_path, "long-run", *(run("interpolation", "m", "literal", s, [80] * 600) for s in (0, 1)))
     got = rows(tables.long_run_table(tmp_path))
-    assert [(r[2], r[4], r[-2], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "partly", "-"),
+    assert [(r[2], r[4], r[-2], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "does not hold", "-"),
                                                              ("600", "0 [0, 0]", "holds", "-")]

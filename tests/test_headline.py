@@ -1,6 +1,7 @@
 """paper.md's headline table on a small results folder whose answers are known by hand: which curricula it lists,
-each one's three ratios and verdicts, the best teachers of the study picked by their zero-shot ratio, the
-factored teacher where the study ran it, and the search's limits on each run's targets."""
+each one's three ratios and verdicts and its ratio to the natural curriculum on the same seeds, the best teachers
+of the study picked by their zero-shot ratio (blind, with priors, and from the literature with priors), and the
+search's limits on each run's targets."""
 
 from __future__ import annotations
 
@@ -53,13 +54,14 @@ def search_rows(kind: str, test_ratio: float, other_ratio: float) -> list[dict]:
 def make_results(folder, factored: int | None) -> None:
     """Baselines cost 100. The main runs, seeds 0 and 1: the paper's DQN 130 on interpolation, 110 on
     extrapolation's test phase, 90 zero-shot (goal-reward), and 120, 105, 100 (literal); the natural curriculum
-    LATE on interpolation (half the baseline over the last 500 episodes, crossing too late: "partly"), 80 on
+    LATE on interpolation (half the baseline over the last 500 episodes, crossing too late), 80 on
     extrapolation, 85 zero-shot, and 110 on literal interpolation alone. The teachers study, seeds 10 and 11,
     goal-reward: blind tscl 95 and dqn-mc 85 and 87 by seed (0.860 [0.850, 0.870]); with priors
     tscl+symmetry+model 60 and curriculum-bandit+symmetry 70; its own runs of the paper's DQN (50) and natural
-    curriculum (40), which the headline must not pick; and ``factored`` where given. The search: the rooms-level
-    limit at the cap 0.5 on the test pair and 0.7 on the other (0.6 over both), the per-task limit at the cap
-    0.4 and 0.55 (0.475), cross-fitted between a stage-1 winner and a 4-source curriculum."""
+    curriculum (40), which the headline must not pick and each study teacher is set against; and
+    ``factored+symmetry+map`` where given. The search: the rooms-level limit at the cap 0.5 on the test pair and 0.7
+    on the other (0.6 over both), the per-task limit at the cap 0.4 and 0.55 (0.475), cross-fitted between a
+    stage-1 winner and a 4-source curriculum, and the natural curriculum 0.8 and 0.9."""
     write(folder, "interpolation", *(run("interpolation", "paper", r, s, [c] * 600)
                                      for r, c in (("goal-reward", 130), ("literal", 120)) for s in (0, 1)))
     write(folder, "extrapolation", *(extrapolation_run("extrapolation", "paper", r, s, c)
@@ -73,36 +75,44 @@ def make_results(folder, factored: int | None) -> None:
     costs = {"paper": (50, 50), "natural": (40, 40), "tscl": (95, 95), "dqn-mc": (85, 87),
              "tscl+symmetry+model": (60, 60), "curriculum-bandit+symmetry": (70, 70)}
     if factored is not None:
-        costs["factored"] = (factored, factored)
+        costs["factored+symmetry+map"] = (factored, factored)
     write(folder, "teachers", *(frame for teacher, by_seed in costs.items()
                                 for seed, cost in zip((10, 11), by_seed, strict=True)
                                 for frame in study_rows(teacher, seed, cost)))
     search = [*search_rows("rooms-cap", 0.5, 0.7), *search_rows("top-1", 0.45, 0.65),
-              *search_rows("long-4", 0.4, 0.55)]
+              *search_rows("long-4", 0.4, 0.55), *search_rows("natural", 0.8, 0.9)]
     write_csv(pd.DataFrame(search), csv_path(folder, "search"), SCHEMAS["search"])
 
 
 PAPER = ["the paper's DQN, `paper` (handed nothing)", "0, 1 (main runs)", "1.300 [1.300, 1.300]: does not hold",
          "1.100 [1.100, 1.100]: does not hold", "0.900 [0.900, 0.900]: holds",
+         "1.059 [1.059, 1.059], 0 of 2 seeds: costlier",  # 90 against the main runs' natural 85, zero-shot
          "does not hold / does not hold / does not hold"]
 DQN_MC = ["best blind teacher: `dqn-mc` (handed nothing)", "10, 11 (teachers study)",
-          "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds", "- / - / -"]
-PRIORS = ["best teacher with priors: `tscl+symmetry+model` (handed symmetry + model)", "10, 11 (teachers study)",
-          *["0.600 [0.600, 0.600]: holds"] * 3, "- / - / -"]
-NATURAL = ["natural curriculum (handed design; not learned)", "0, 1 (main runs)", "0.500 [0.500, 0.500]: partly",
-           "0.800 [0.800, 0.800]: holds", "0.850 [0.850, 0.850]: holds", "does not hold / - / -"]
+          "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds",
+          "2.150 [2.125, 2.175], 0 of 2 seeds: costlier", "- / - / -"]  # against the study's natural 40
+TSCL = ["tscl+symmetry+model` (handed symmetry + model)", "10, 11 (teachers study)",
+        *["0.600 [0.600, 0.600]: holds"] * 3, "1.500 [1.500, 1.500], 0 of 2 seeds: costlier", "- / - / -"]
+NATURAL = ["natural curriculum (handed design; not learned)", "0, 1 (main runs)",
+           "0.500 [0.500, 0.500]: does not hold",  # cheaper, but every resample crosses after the limit
+           "0.800 [0.800, 0.800]: holds", "0.850 [0.850, 0.850]: holds", "-", "does not hold / - / -"]
 LIMITS = [["limit: one curriculum per room pair, at most 5 sources", "1000, 1001 (search, stage 2)",
-           "0.600 [0.600, 0.600]: holds", *["0.500 [0.500, 0.500]: holds"] * 2, "- / - / -"],
+           "0.600 [0.600, 0.600]: holds", *["0.500 [0.500, 0.500]: holds"] * 2,
+           "0.625 [0.625, 0.625], 2 of 2 seeds: cheaper", "- / - / -"],  # 0.5 against the search's natural 0.8
           ["limit: one curriculum per task, at most 5 sources (the beam's tasks)", "1000, 1001 (search, stage 2)",
-           "0.475 [0.475, 0.475]: holds", *["0.400 [0.400, 0.400]: holds"] * 2, "- / - / -"]]
+           "0.475 [0.475, 0.475]: holds", *["0.400 [0.400, 0.400]: holds"] * 2,
+           "0.500 [0.500, 0.500], 2 of 2 seeds: cheaper", "- / - / -"]]
+FACTORED = ["best teacher with priors: `factored+symmetry+map` (handed symmetry + map)", "10, 11 (teachers study)",
+            *["0.500 [0.500, 0.500]: holds"] * 3, "1.250 [1.250, 1.250], 0 of 2 seeds: costlier", "- / - / -"]
 
 
 @pytest.mark.parametrize(("factored", "expected"), [
-    (None, [PAPER, DQN_MC, PRIORS, NATURAL, *LIMITS]),  # the study has not run it: no row
-    (90, [PAPER, DQN_MC, ["`factored` (handed nothing)", "10, 11 (teachers study)",
-                          *["0.900 [0.900, 0.900]: holds"] * 3, "- / - / -"], PRIORS, NATURAL, *LIMITS]),
-    (80, [PAPER, ["best blind teacher: `factored` (handed nothing)", *DQN_MC[1:2],
-                  *["0.800 [0.800, 0.800]: holds"] * 3, "- / - / -"], PRIORS, NATURAL, *LIMITS]),  # the best blind
+    (None, [PAPER, DQN_MC, ["best teacher with priors: `" + TSCL[0], *TSCL[1:]], NATURAL, *LIMITS]),
+    # the best with priors is not from the literature: the literature's best follows it
+    (50, [PAPER, DQN_MC, FACTORED, ["best from the literature with priors: `" + TSCL[0], *TSCL[1:]], NATURAL,
+          *LIMITS]),
+    # not the best with priors: no row of its own
+    (65, [PAPER, DQN_MC, ["best teacher with priors: `" + TSCL[0], *TSCL[1:]], NATURAL, *LIMITS]),
 ])
 def test_the_headline_lists_each_curriculum_once_with_its_three_ratios(tmp_path, factored, expected):
     make_results(tmp_path, factored)
@@ -110,6 +120,15 @@ def test_the_headline_lists_each_curriculum_once_with_its_three_ratios(tmp_path,
     assert rows(table) == expected
     assert len(rows(table)) <= 8
     assert table.splitlines()[0].startswith("| goal-reward reading: curriculum | seeds | interpolation")
+
+
+def test_every_headline_row_is_set_against_the_natural_curriculum_on_its_own_seeds(tmp_path):
+    make_results(tmp_path, 50)
+    got = {(r[0], r[1]): r[2:] for r in rows(report.versus_natural_table(tmp_path))}
+    paper = got[("the paper's DQN, `paper` (handed nothing)", "goal-reward")]
+    # interpolation: 130 against the natural curriculum's LATE (50 over the last 500 episodes), same seeds
+    assert paper[0] == "2.600 [2.600, 2.600], 0 of 2 seeds: costlier"
+    assert ("natural curriculum (handed design; not learned)", "goal-reward") not in got
 
 
 def test_the_headline_is_a_block_read_in_run_order():

@@ -18,6 +18,8 @@ TEST_TASKS = gw.split()[1][:4].tolist()
 """Four test tasks (top-left to bottom-right): the limit is measured on the first two."""
 LIMIT_SEEDS = tuple(range(1000, 1030))
 RUN_SEEDS = tuple(range(10))
+ROOMS = limits.ROOMS_REFERENCE
+"""The limit the synthetic searches below hold (their kind 'rooms-cap')."""
 
 
 def base(task: int, seed: int) -> int:
@@ -44,7 +46,7 @@ def search_of(tasks, ratio, kind="rooms-cap", reading="goal-reward") -> pd.DataF
 
 def test_a_share_known_by_hand():
     search = search_of(TEST_TASKS[:2], 0.6)
-    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.8), search, "goal-reward", "test")
+    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.8), search, "goal-reward", "test", ROOMS)
     assert j.status == "share" and j.population == "tasks" and j.tasks == 2
     assert j.ratio.estimate == pytest.approx(0.8) and j.limit.estimate == pytest.approx(0.6)
     # every resample keeps the ratios (cost is ratio * baseline on every seed): the interval is the point
@@ -52,16 +54,30 @@ def test_a_share_known_by_hand():
     assert share_text(j) == "50% [50%, 50%]"
 
 
+def test_a_learned_teacher_is_held_to_the_per_task_limit_by_default():
+    # the per-task limit at the cap: per task, the cross-fitted best of its stage-1 top k and the beam's longer ones
+    search = pd.concat([search_of(TEST_TASKS[:2], 0.6, kind="top-1"), search_of(TEST_TASKS[:2], 0.4, kind="long-4")])
+    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.7), search, "goal-reward", "test")
+    assert limits.YARDSTICK == "per-task-cap" and j.limit.estimate == pytest.approx(0.4)
+    assert j.share.estimate == pytest.approx(0.5)
+
+
+def test_no_share_where_the_limit_saves_under_five_percent():
+    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 1.1), search_of(TEST_TASKS[:2], 0.97), "goal-reward", "test", ROOMS)
+    assert limits.MIN_SAVING == 0.05 and j.status == "little"
+    assert share_text(j) == "under 5% to save: limit 0.970"
+
+
 def test_a_curriculum_cheaper_than_the_limit_is_beyond_it():
     search = search_of(TEST_TASKS[:2], 0.6)
-    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.5), search, "goal-reward", "test")
+    j = judge(frame(TEST_TASKS[:2], RUN_SEEDS, 0.5), search, "goal-reward", "test", ROOMS)
     assert j.status == "beyond" and j.share.estimate == pytest.approx(1.25)
     assert share_text(j) == "beyond: 0.500 vs limit 0.600"
 
 
 def test_a_limit_whose_interval_reaches_1_leaves_no_saving():
     run = frame(TEST_TASKS[:2], RUN_SEEDS, 1.1)
-    exact = judge(run, search_of(TEST_TASKS[:2], 1.0), "goal-reward", "test")
+    exact = judge(run, search_of(TEST_TASKS[:2], 1.0), "goal-reward", "test", ROOMS)
     assert exact.status == "no saving" and np.isnan(exact.share.estimate)
     assert share_text(exact) == "no saving"
     # a limit just below 1 whose seeds straddle it: its point saves, its interval does not exclude no saving
@@ -69,7 +85,7 @@ def test_a_limit_whose_interval_reaches_1_leaves_no_saving():
     noise = dict(zip(LIMIT_SEEDS, rng.normal(0.0, 0.02, len(LIMIT_SEEDS)), strict=True))
     noisy = search_of(TEST_TASKS[:2], 1.0)
     noisy["cost"] = [c * (0.997 + noise[s]) for c, s in zip(noisy["cost"], noisy["seed"], strict=True)]
-    j = judge(run, noisy, "goal-reward", "test")
+    j = judge(run, noisy, "goal-reward", "test", ROOMS)
     assert j.limit.estimate < 1 <= j.limit.high
     assert j.status == "no saving"
 
@@ -78,10 +94,10 @@ def test_on_the_test_pair_only_the_limits_tasks_count():
     search = search_of(TEST_TASKS[:2], 0.6)
     # the run's other two test tasks cost twice target-only: they must not enter
     run = frame(TEST_TASKS, RUN_SEEDS, lambda t: 0.8 if t in TEST_TASKS[:2] else 2.0)
-    j = judge(run, search, "goal-reward", "test")
+    j = judge(run, search, "goal-reward", "test", ROOMS)
     assert j.tasks == 2 and j.share.estimate == pytest.approx(0.5)
     # taken on every test task instead, the pooled ratio is 1.4 and the share (1 - 1.4) / 0.4
-    pooled = judge(run, search, "goal-reward", "test", population="pairs")
+    pooled = judge(run, search, "goal-reward", "test", ROOMS, population="pairs")
     assert pooled.tasks == 4 and pooled.ratio.estimate == pytest.approx(1.4, rel=1e-2)
     assert pooled.share.estimate == pytest.approx((1 - pooled.ratio.estimate) / 0.4)
 
@@ -101,7 +117,7 @@ def test_over_every_task_each_pair_weighs_its_population():
     search = pd.concat([search_of(same[:2], 0.5), search_of(adjacent[:1], 0.5)], ignore_index=True)
     # the run meets three same-room targets and one adjacent one per seed; the pairs weigh 600 and 625
     run = pd.concat([frame(same[1:], RUN_SEEDS, 0.5), frame(adjacent[1:], RUN_SEEDS, 1.0)], ignore_index=True)
-    j = judge(run, search, "goal-reward", "all")
+    j = judge(run, search, "goal-reward", "all", ROOMS)
     assert j.population == "pairs" and j.tasks == 4
     rows = run.assign(pair=pair_of(run["task"]))
     means = rows.groupby(["seed", "pair"])[["cost", "baseline_cost"]].mean().reset_index()
@@ -151,18 +167,18 @@ def test_judge_names_what_it_cannot_take():
     with pytest.raises(ValueError, match="reading 'literal' is not in search.csv"):
         judge(run, search, "literal", "test")
     with pytest.raises(ValueError, match="population 'rooms' is unknown"):
-        judge(run, search, "goal-reward", "test", population="rooms")
+        judge(run, search, "goal-reward", "test", ROOMS, population="rooms")
     with pytest.raises(ValueError, match="limit 'rooms-only' has no rows"):
         judge(run, search, "goal-reward", "test", "rooms-only")
     with pytest.raises(ValueError, match="no row of the curriculum lies on the limit's tasks"):
-        judge(frame(TEST_TASKS[2:], RUN_SEEDS, 0.8), search, "goal-reward", "test")
+        judge(frame(TEST_TASKS[2:], RUN_SEEDS, 0.8), search, "goal-reward", "test", ROOMS)
 
 
 def test_cost_may_come_as_its_two_parts():
     search = search_of(TEST_TASKS[:2], 0.6)
     run = frame(TEST_TASKS[:2], RUN_SEEDS, 0.8)
     parts = run.drop(columns="cost").assign(source_steps=run["cost"] * 0.25, target_steps=run["cost"] * 0.75)
-    assert judge(parts, search, "goal-reward", "test") == judge(run, search, "goal-reward", "test")
+    assert judge(parts, search, "goal-reward", "test", ROOMS) == judge(run, search, "goal-reward", "test", ROOMS)
 
 
 def test_share_text_without_an_interval():

@@ -70,7 +70,7 @@ def test_claims_count_extrapolation_from_its_test_phase_and_never_has_no_interva
     assert "(extrapolation: episode of the test phase, 0 its first)" in table.splitlines()[0]
     got = {(r[0], r[1]): (r[4], r[6]) for r in rows(table)}
     assert got == {("interpolation", "literal"): ("never (in 100% of resamples)", "does not hold"),
-                   ("interpolation", "goal-reward"): ("733 [733, 733]", "partly"),  # of the run; after 600
+                   ("interpolation", "goal-reward"): ("733 [733, 733]", "does not hold"),  # after 600
                    ("extrapolation", "literal"): ("0 [0, 0]", "holds"),  # episode 2 of the run
                    ("extrapolation", "goal-reward"): ("0 [0, 0]", "holds")}
 
@@ -87,15 +87,15 @@ def test_curricula_that_do_not_learn_have_no_crossing(main_runs):
                                                       ("extrapolation", "-", "holds")]
 
 
-def test_a_fixed_curriculums_verdict_is_computed_as_before(tmp_path):
+def test_a_fixed_curriculums_verdict_applies_the_crossing_limit(tmp_path):
     """The natural curriculum at LATE in the teachers study: half the baseline over the last 500 episodes, but its
     moving average stays below only from episode 733, after the crossing limit of 600. Its verdict still applies
-    that limit ("partly", as before), though its crossing cell is blank; a learned teacher's at LATE reads the
-    same verdict beside its crossing."""
+    that limit (every resample crosses at 733: "does not hold"), though its crossing cell is blank; a learned
+    teacher's at LATE reads the same verdict beside its crossing."""
     write(tmp_path, "teachers", *(run("interpolation", t, "goal-reward", s, LATE) for t in ("natural", "tscl")
                                   for s in (10, 11)))
     got = {r[2]: (r[5], r[7]) for r in rows(tables.teachers_table(tmp_path))}
-    assert got == {"tscl": ("733 [733, 733]", "partly"), "natural": ("-", "partly")}
+    assert got == {"tscl": ("733 [733, 733]", "does not hold"), "natural": ("-", "does not hold")}
 
 
 def test_compare_names_extrapolations_crossing_as_of_the_test_phase(main_runs):

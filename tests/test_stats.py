@@ -9,11 +9,17 @@ import pytest
 
 from curgen.analysis import selection, stats
 from curgen.analysis.stats import (
+    Crossing,
     Interval,
+    as_mark,
     bootstrap_ci,
     bootstrap_means,
+    both,
+    cheaper,
+    comparison,
     crossing,
     first_stays_below,
+    mark,
     moving_average,
     percentile_interval,
     ratio_interval,
@@ -94,17 +100,57 @@ def test_crossing_that_never_happens_and_one_seed_that_differs():
     assert mixed.episode == 10 and 0.1 < mixed.never < 0.4  # both picks are seed 1 in a quarter of resamples
 
 
+BY_TIME = Crossing(250, 200.0, 300.0, 0.0)
+"""A crossing whose interval lies wholly by episode 600."""
+LATE = Crossing(800, 700.0, 900.0, 0.0)
+"""A crossing whose interval lies wholly after episode 600."""
+NEVER = Crossing(None, float("nan"), float("nan"), 1.0)
+"""No resample crosses."""
+WIDE = Crossing(250, 200.0, 1400.0, 0.0)
+"""A crossing whose interval reaches past episode 600."""
+SOMETIMES = Crossing(250, 200.0, 300.0, 0.3)
+"""A crossing that 30% of the resamples never make."""
+
+
 @pytest.mark.parametrize(("ratio", "cross", "limit", "expected"), [
     (Interval(0.8, 0.7, 0.9), None, None, "holds"),  # wholly below 1, no crossing asked
-    (Interval(0.8, 0.7, 0.9), 250, 600, "holds"),  # below 1 and crossing in time
-    (Interval(0.8, 0.7, 0.9), 800, 600, "partly"),  # below 1 but crossing too late
-    (Interval(0.8, 0.7, 0.9), None, 600, "partly"),  # below 1 but never crossing
-    (Interval(0.99, 0.9, 1.1), None, None, "partly"),  # straddles 1
+    (Interval(0.8, 0.7, 0.9), BY_TIME, 600, "holds"),  # below 1 and the crossing's interval in time
+    (Interval(0.8, 0.7, 0.9), LATE, 600, "does not hold"),  # below 1 but the crossing's interval too late
+    (Interval(0.8, 0.7, 0.9), NEVER, 600, "does not hold"),  # below 1 but never crossing
+    (Interval(0.8, 0.7, 0.9), WIDE, 600, "inconclusive"),  # the crossing's interval straddles the limit
+    (Interval(0.8, 0.7, 0.9), SOMETIMES, 600, "inconclusive"),  # too many resamples never cross
+    (Interval(0.8, 0.7, 0.9), None, 600, "inconclusive"),  # a limit asked, no crossing known
+    (Interval(0.99, 0.9, 1.1), None, None, "inconclusive"),  # straddles 1
+    (Interval(0.99, 0.9, 1.1), BY_TIME, 600, "inconclusive"),
     (Interval(1.2, 1.0, 1.3), None, None, "does not hold"),  # at or above 1: low == 1 counts
-    (Interval(1.2, 1.1, 1.3), 10, 600, "does not hold"),
+    (Interval(1.2, 1.1, 1.3), BY_TIME, 600, "does not hold"),
 ])
 def test_every_branch_of_the_verdict_rule(ratio, cross, limit, expected):
     assert verdict(ratio, cross, limit) == expected
+
+
+@pytest.mark.parametrize(("interval", "cross", "latest", "expected"), [
+    (Interval(0.5, 0.45, 0.55), None, None, "met"),  # the upper end at the mark counts as met
+    (Interval(0.56, 0.54, 0.57), None, None, "inconclusive"),
+    (Interval(0.6, 0.56, 0.65), None, None, "missed"),
+    (Interval(0.5, 0.45, 0.52), BY_TIME, 300, "met"),
+    (Interval(0.5, 0.45, 0.52), Crossing(350, 310.0, 400.0, 0.0), 300, "missed"),
+    (Interval(0.5, 0.45, 0.52), WIDE, 300, "inconclusive"),
+    (Interval(0.5, 0.45, 0.52), NEVER, 300, "missed"),
+])
+def test_a_mark_follows_the_interval_rule(interval, cross, latest, expected):
+    assert mark(interval, 0.55, cross, latest) == expected
+
+
+def test_a_comparison_counts_the_seeds_on_which_the_first_is_cheaper():
+    quads = np.array([[50, 100, 60, 100], [70, 100, 60, 100], [40, 100, 60, 100]], dtype=float)
+    found = comparison(quads)
+    assert found.cheaper == 2 and found.seeds == 3
+    assert found.ratio.estimate == pytest.approx((160 / 300) / (180 / 300))
+    assert cheaper(Interval(0.9, 0.8, 0.95)) == "cheaper" and cheaper(Interval(1.1, 1.05, 1.2)) == "costlier"
+    assert cheaper(Interval(1.0, 0.9, 1.1)) == "inconclusive"
+    assert both("met", "inconclusive") == "inconclusive" and both("met", "missed") == "missed"
+    assert both("met", as_mark("cheaper")) == "met"
 
 
 def test_last_episodes_of_a_run_and_of_a_test_phase():

@@ -8,21 +8,28 @@ import pandas as pd
 import pytest
 
 from curgen.analysis import composition
-from curgen.analysis.stats import Interval
+from curgen.analysis.stats import Crossing, Interval
 from curgen.report import tables as report
 from figures import teachers
 from tests.helpers import extrapolation_run, rows, run, write
 
+BY_300 = Crossing(250, 200.0, 290.0, 0.0)
+LATE = Crossing(450, 400.0, 500.0, 0.0)
+WIDE = Crossing(250, 200.0, 900.0, 0.0)
+
 
 @pytest.mark.parametrize(("reading", "test", "ratio", "cross", "expected"), [
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), 250, "met"),
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), 450, "not met"),  # crosses too late
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), None, "not met"),
-    ("goal-reward", "interpolation", Interval(0.65, 0.6, 0.7), 10, "not met"),  # above 0.60
-    ("goal-reward", "zero-shot", Interval(0.60, 0.5, 0.7), None, "met"),  # at most 0.60; no crossing asked
-    ("goal-reward", "extrapolation", Interval(0.5, 0.4, 0.6), 10, "-"),  # no mark
+    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), BY_300, "met"),  # the interval's top at the mark
+    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), LATE, "missed"),  # crosses too late
+    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), WIDE, "inconclusive"),  # the crossing may be late
+    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), None, "missed"),  # never crosses
+    ("goal-reward", "interpolation", Interval(0.65, 0.61, 0.7), BY_300, "missed"),  # above 0.60
+    ("goal-reward", "interpolation", Interval(0.6, 0.55, 0.65), BY_300, "inconclusive"),  # straddles 0.60
+    ("goal-reward", "zero-shot", Interval(0.55, 0.5, 0.6), None, "met"),  # at most 0.60; no crossing asked
+    ("goal-reward", "extrapolation", Interval(0.5, 0.4, 0.6), BY_300, "-"),  # no mark
     ("literal", "extrapolation", Interval(0.95, 0.9, 0.99), None, "met"),
-    ("literal", "interpolation", Interval(0.95, 0.9, 1.0), 5, "not met"),  # the interval reaches 1
+    ("literal", "interpolation", Interval(0.95, 0.9, 1.0), BY_300, "inconclusive"),  # the interval reaches 1
+    ("literal", "interpolation", Interval(1.05, 1.0, 1.1), BY_300, "missed"),
 ])
 def test_the_marks_set_for_the_teachers(reading, test, ratio, cross, expected):
     assert report.goal_met(reading, test, ratio, cross) == expected
@@ -58,18 +65,21 @@ def results(tmp_path):
 
 
 def test_teachers_table_reads_the_study_alone_with_what_each_form_is_handed(results):
-    got = {(r[1], r[2]): (r[3], r[4], r[5], r[6], r[7], r[8], r[9]) for r in rows(report.teachers_table(results))}
+    got = {(r[1], r[2]): tuple(r[3:11]) for r in rows(report.teachers_table(results))}
     assert [key[1] for key in got if key[0] == "interpolation"] == ["paper", "tscl", "tscl+symmetry+model",
                                                                    "natural"]  # registry order
-    # tscl: 80 and 70 over baselines of 100, cheaper from episode 0: ratio 0.75, its interval [0.7, 0.8].
-    assert got[("interpolation", "tscl")] == ("nothing", "2", "0 [0, 0]", "0.750 [0.700, 0.800]", "holds", "-", "met")
+    # tscl: 80 and 70 over baselines of 100, cheaper from episode 0: ratio 0.75, its interval [0.7, 0.8]; against
+    # the study's natural curriculum (90) on the same seeds, 0.8/0.9 and 0.7/0.9.
+    assert got[("interpolation", "tscl")] == ("nothing", "2", "0 [0, 0]", "0.750 [0.700, 0.800]", "holds",
+                                              "0.833 [0.778, 0.889], 2 of 2 seeds: cheaper", "-", "met")
     assert got[("interpolation", "tscl+symmetry+model")][:1] + got[("interpolation", "tscl+symmetry+model")][3:5] \
         == ("symmetry + model", "0.600 [0.600, 0.600]", "holds")
     # The study's own runs of the paper's teacher and the natural curriculum (120, 90), not the main runs' (130, 95).
     assert got[("interpolation", "paper")][3:5] == ("1.200 [1.200, 1.200]", "does not hold")
     assert got[("extrapolation", "natural")][0] == "design"
-    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", "holds", "-", "met")
-    assert got[("zero-shot", "tscl")][2:] == ("-", "0.750 [0.700, 0.800]", "holds", "-", "met")
+    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", "holds", "-", "-", "met")
+    assert got[("zero-shot", "tscl")][2:] == ("-", "0.750 [0.700, 0.800]", "holds",
+                                             "0.833 [0.778, 0.889], 2 of 2 seeds: cheaper", "-", "met")
     assert got[("zero-shot", "paper")][3:5] == ("1.200 [1.200, 1.200]", "does not hold")
     assert got[("zero-shot", "natural")][3] == "0.900 [0.900, 0.900]"
 

@@ -60,6 +60,13 @@ def on_path_moves(start_room: int, goal_room: int) -> frozenset[tuple[int, int]]
                      if gw.room_distance(start_room, a) + 1 + gw.room_distance(b, goal_room) == total)
 
 
+def static_on_path(on_path: float, off_path: float) -> float:
+    """The share of a group's static sources that are on path, from its shares of all source actions on and off
+    path: what `on_path_chance` is the chance level of (NaN where it played no static source)."""
+    static = on_path + off_path
+    return on_path / static if static > 0 else float("nan")
+
+
 def on_path_chance(rel: str) -> float:
     """Share of the static sources that are on path for a target of room relation ``rel`` ('same',
     'adjacent', 'diagonal'): what a teacher blind to the target would score, picking sources uniformly."""

@@ -12,10 +12,10 @@ bottom-right) weighs 625 of the diagonal 2500. The markdown of these numbers is 
 (`curgen.report.tables.search_table`, `long_table`; a judgement's cell `curgen.report.format.share_text`).
 
 The limits (`LIMITS`): per room pair, the one curriculum cheapest over the pair's sampled tasks on the stage-1
-seeds among those of at most 3 sources (rooms-only) or of at most 5, the CMDP's cap (rooms-cap: the yardstick of
-every learned teacher, `YARDSTICK`); per task, the cross-fitted best of its stage-1 top 3 (per-task) or of those
-and the beam's 4- and 5-source curricula, on the beam's tasks only (per-task-cap); and the natural and the
-transferred curricula.
+seeds among those of at most 3 sources (rooms-only) or of at most 5, the CMDP's cap (rooms-cap: the rooms-level
+reference, `ROOMS_REFERENCE`); per task, the cross-fitted best of its stage-1 top 3 (per-task) or of those and the
+beam's 4- and 5-source curricula, on the beam's tasks only (per-task-cap: the limit of every learned teacher,
+`YARDSTICK`, since each sees the target's cells); and the natural and the transferred curricula.
 """
 
 from __future__ import annotations
@@ -31,8 +31,10 @@ from curgen.analysis.stats import (
     CI_SEED,
     LEVEL,
     N_RESAMPLES,
+    Comparison,
     Interval,
     bootstrap_means,
+    comparison,
     percentile_interval,
     ratio_of_means,
     resample_seeds,
@@ -151,6 +153,15 @@ def relative_ratio(rows: pd.DataFrame, reference: pd.DataFrame) -> Interval:
     return bootstrap_means(np.column_stack([per_seed(rows)[:, 0], per_seed(reference)[:, 0]]))
 
 
+def relative_comparison(rows: pd.DataFrame, reference: pd.DataFrame) -> Comparison:
+    """Two kinds' stage-2 rows on the same tasks and seeds (`stats.comparison` of their weighted per-seed means):
+    the ratio of their ratios to target-only, its interval, and the seeds on which ``rows`` is the cheaper."""
+    mine, theirs = per_seed(rows), per_seed(reference)
+    if len(mine) != len(theirs) or set(rows["task"]) != set(reference["task"]):
+        raise ValueError("a relative comparison needs the same tasks and seeds in both kinds")
+    return comparison(np.column_stack([mine, theirs]))
+
+
 def stage1_ratio(rows: pd.DataFrame) -> float:
     """Weighted stage-1 ratio of one kind's stage-1 rows (sums over the stage-1 seeds): no interval, the point
     is how far it sits below the same curricula's stage-2 ratio (the winner's curse)."""
@@ -190,9 +201,17 @@ LIMITS = {"natural": "natural", "rooms-only": "rooms-only", "rooms-cap": "rooms-
 """Names of `attainable`'s limits -> the kinds they are measured by. rooms-only and per-task pick among curricula
 of at most 3 sources; rooms-cap and per-task-cap among those of at most 5, the CMDP's cap (per-task-cap on the
 beam's tasks alone, 16 per stratum)."""
-YARDSTICK = "rooms-cap"
-"""The limit a learned teacher's share of the attainable saving is taken against: what a teacher that knows only
-the target's rooms could reach with the curricula the CMDP lets it build."""
+YARDSTICK = "per-task-cap"
+"""The limit a learned teacher's share of the attainable saving is taken against: what a teacher that knows the
+target exactly could reach with the curricula the CMDP lets it build (up to 5 sources). Every learned teacher here
+sees the target's cells and may choose a curriculum per task, so it is held to the per-task limit."""
+ROOMS_REFERENCE = "rooms-cap"
+"""The rooms-level reference: one curriculum per room pair, up to 5 sources. It is the yardstick of a curriculum
+that chooses by the rooms alone (the natural curriculum) and a reference for the others, not a limit of theirs:
+a teacher that chooses per task can pass it."""
+MIN_SAVING = 0.05
+"""No share is given where the limit saves less than this fraction of target-only's cost: a share then divides by
+a saving within the noise of either ratio (shares of -800% and more under the literal reading)."""
 
 
 def attainable(results: Path, reading: str, scope: str) -> dict[str, float]:
@@ -268,7 +287,8 @@ class Judgement(NamedTuple):
     status: str
     """'share': ``share`` says it; 'beyond': the curriculum's ratio is below the limit's (a share above 100%
     only says the limit is not one); 'no saving': the limit's interval reaches 1, so no saving is shown to be
-    attainable and a share would divide by noise."""
+    attainable and a share would divide by noise; 'little': the limit saves less than `MIN_SAVING` of
+    target-only's cost, too little for a share to mean anything."""
     share: Interval
     """(1 - ratio) / (1 - limit) and its 95% interval, resampling the curriculum's and the limit's seeds apart."""
     ratio: Interval
@@ -297,6 +317,14 @@ def limit_rows(search: pd.DataFrame, reading: str, scope: str, limit: str = YARD
     if rows.empty:
         raise ValueError(f"limit {limit!r} has no rows for scope {scope!r} in search.csv")
     return rows
+
+
+def against_natural(search: pd.DataFrame, reading: str, scope: str, limit: str) -> Comparison:
+    """``limit`` (a key of LIMITS) against the natural curriculum on the limit's own tasks and stage-2 seeds, for
+    ``reading`` on ``scope``: `relative_comparison` of the two kinds' rows."""
+    rows = limit_rows(search, reading, scope, limit)
+    natural = limit_rows(search, reading, scope, "natural")
+    return relative_comparison(rows, natural[natural["task"].isin(set(rows["task"]))])
 
 
 def matched_per_seed(rows: pd.DataFrame, reference: pd.DataFrame, population: str) -> tuple[np.ndarray, int]:
@@ -378,8 +406,9 @@ def judge(rows: pd.DataFrame, search: pd.DataFrame, reading: str, scope: str, li
 
     The share's interval resamples the curriculum's seeds and the limit's stage-2 seeds apart (`share_interval`);
     the task samples themselves are held fixed, as in every interval of the study. The status is 'no saving'
-    where the limit's ratio interval reaches 1 (the attainable saving's interval does not exclude 0), 'beyond'
-    where the curriculum's ratio is below the limit's, 'share' otherwise."""
+    where the limit's ratio interval reaches 1 (the attainable saving's interval does not exclude 0), 'little' where
+    the limit saves less than `MIN_SAVING`, 'beyond' where the curriculum's ratio is below the limit's, 'share'
+    otherwise."""
     if population is None:
         population = "tasks" if scope == "test" else "pairs"
     reference = limit_rows(search, reading, scope, limit)
@@ -389,6 +418,8 @@ def judge(rows: pd.DataFrame, search: pd.DataFrame, reading: str, scope: str, li
     share = share_interval(mine, theirs)
     if not bound.high < 1:
         status = "no saving"
+    elif 1 - bound.estimate < MIN_SAVING:
+        status = "little"
     elif ratio.estimate < bound.estimate and not np.isclose(ratio.estimate, bound.estimate, rtol=1e-9, atol=0.0):
         status = "beyond"  # below the limit by more than float rounding (the limit's own rows are at it)
     else:

@@ -28,11 +28,11 @@ import pandas as pd
 
 from curgen.analysis.stats import (
     LAST,
+    Comparison,
     Crossing,
     Interval,
-    bootstrap_ci,
+    comparison,
     ratio_interval,
-    ratio_of_ratios,
 )
 from curgen.analysis.stats import crossing as crossing_of
 from curgen.world.gridworld import RELATIONS
@@ -106,10 +106,17 @@ def paired_ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> Interval:
     """``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% percentile bootstrap interval resampling seeds
     with a seed's four means (cost and paired target-only cost of each frame) kept together. Both frames need the
     same seeds: the comparison is within seeds."""
+    return paired_comparison(num, den).ratio
+
+
+def paired_comparison(num: pd.DataFrame, den: pd.DataFrame) -> Comparison:
+    """Two curricula's rows on the same seeds (and so the same targets and student seeds): `stats.comparison` of
+    their per-seed means, the ratio of their ratios to target-only with its interval and the seeds on which
+    ``num`` is the cheaper. Raises ValueError where their seeds differ."""
     a, b = per_seed_means(num), per_seed_means(den)
     if not a.index.equals(b.index):
         raise ValueError(f"a ratio of ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
-    return bootstrap_ci(np.column_stack([a.to_numpy(), b.to_numpy()]), statistic=ratio_of_ratios)
+    return comparison(np.column_stack([a.to_numpy(), b.to_numpy()]))
 
 
 def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
@@ -166,6 +173,15 @@ def summed_ratio(sums: pd.DataFrame) -> Interval:
     """`paired_ratio` of the episodes that the rows ``sums`` sum (`summed_means`): mean cost over mean paired
     target-only cost, and its percentile bootstrap interval resampling seeds."""
     return ratio_interval(summed_means(sums).to_numpy())
+
+
+def summed_comparison(num: pd.DataFrame, den: pd.DataFrame) -> Comparison:
+    """`paired_comparison` of the episodes that two curricula's summed rows (`summed_means`) sum, on the same
+    seeds: the ratio of their ratios to target-only, its interval, and the seeds on which ``num`` is the cheaper."""
+    a, b = summed_means(num), summed_means(den)
+    if not a.index.equals(b.index):
+        raise ValueError(f"a ratio of ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
+    return comparison(np.column_stack([a.to_numpy(), b.to_numpy()]))
 
 
 def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:

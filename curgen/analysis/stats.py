@@ -10,7 +10,9 @@ for a given number of seeds and resamples, so every interval of a report is repr
 from __future__ import annotations
 
 import hashlib
+import math
 from collections import OrderedDict
+from statistics import NormalDist
 from typing import NamedTuple
 
 import numpy as np
@@ -106,6 +108,26 @@ def ratio_of_ratios(quads: np.ndarray) -> float:
     """(mean column 0 / mean column 1) / (mean column 2 / mean column 3) of an (n_seeds, 4) array: one ratio of
     means over another, measured on the same seeds."""
     return float((quads[:, 0].mean() / quads[:, 1].mean()) / (quads[:, 2].mean() / quads[:, 3].mean()))
+
+
+class Comparison(NamedTuple):
+    """Two curricula on the same seeds and tasks (`comparison`)."""
+
+    ratio: Interval
+    """The first's ratio to target-only over the second's, and its interval resampling seeds."""
+    cheaper: int
+    """Seeds on which the first's ratio is the lower."""
+    seeds: int
+    """Seeds compared."""
+
+
+def comparison(quads) -> Comparison:
+    """Two curricula compared on the same seeds, from per-seed means (n_seeds, 4): the first's cost and paired
+    target-only cost, then the second's. `ratio_of_ratios` with its bootstrap over seeds (a seed's four means
+    kept together), and on how many seeds the first is the cheaper relative to its target-only cost."""
+    quads = np.asarray(quads, dtype=np.float64)
+    cheaper = int((quads[:, 0] / quads[:, 1] < quads[:, 2] / quads[:, 3]).sum())
+    return Comparison(bootstrap_ci(quads, statistic=ratio_of_ratios), cheaper, len(quads))
 
 
 _OF_COLUMN_MEANS = {
@@ -215,13 +237,332 @@ _CHUNK = 100
 """Resamples of a crossing's bootstrap resampled at once (100 x 10 seeds x 1000 episodes: 8 MB)."""
 
 
-def verdict(ratio: Interval, cross: int | None = None, limit: int | None = None) -> str:
-    """The one verdict rule of paper.md, for a curriculum's cost against target-only. 'holds': the ratio's
-    interval lies wholly below 1 (and, where the claim has a crossing limit, the curve crosses by it); 'does
-    not hold': the interval lies at or above 1; 'partly': anything between (an interval that straddles 1, or a
-    cheaper curriculum that crosses too late)."""
-    if ratio.high < 1 and (limit is None or (cross is not None and cross <= limit)):
-        return "holds"
-    if ratio.low >= 1:
+TAIL = (1 - LEVEL) / 2
+"""Share of resamples beyond each end of a 95% interval: a crossing is judged by the same level as a ratio."""
+
+
+def crossed_by(cross: Crossing, limit: int) -> bool:
+    """Whether the crossing's interval says the curve stays below by episode ``limit``: it crosses, its upper end
+    is at most ``limit``, and fewer than `TAIL` of the resamples never cross."""
+    return cross.episode is not None and cross.high <= limit and cross.never < TAIL
+
+
+def crossed_late(cross: Crossing, limit: int) -> bool:
+    """Whether the crossing's interval says the curve does not stay below by episode ``limit``: at least
+    1 - `TAIL` of the resamples never cross, or the lower end of those that do lies after ``limit``."""
+    return cross.never >= 1 - TAIL or cross.low > limit
+
+
+def verdict(ratio: Interval, cross: Crossing | None = None, limit: int | None = None) -> str:
+    """The one verdict rule of paper.md, for a curriculum's cost against target-only (or one curriculum's ratio
+    to another's on the same seeds): judged by the intervals, never by the point estimates. 'holds': the ratio's
+    interval lies wholly below 1 and, where the claim has a crossing limit, the crossing's interval lies by it
+    (`crossed_by`); 'does not hold': the ratio's interval lies at or above 1, or the crossing's lies after the
+    limit (`crossed_late`); 'inconclusive': anything else (an interval that straddles a threshold)."""
+    timed = limit is not None
+    if ratio.low >= 1 or (timed and cross is not None and crossed_late(cross, limit)):
         return "does not hold"
-    return "partly"
+    if ratio.high < 1 and (not timed or (cross is not None and crossed_by(cross, limit))):
+        return "holds"
+    return "inconclusive"
+
+
+def as_mark(word: str) -> str:
+    """`cheaper`'s word as a mark's: 'cheaper' met, 'costlier' missed, 'inconclusive' as it is."""
+    return {"cheaper": "met", "costlier": "missed"}.get(word, "inconclusive")
+
+
+def cheaper(ratio: Interval) -> str:
+    """One curriculum's ratio to another's on the same seeds, judged by the interval rule: 'cheaper' where the
+    interval lies wholly below 1, 'costlier' where it lies wholly above, 'inconclusive' where it reaches 1."""
+    if ratio.high < 1:
+        return "cheaper"
+    if ratio.low > 1:
+        return "costlier"
+    return "inconclusive"
+
+
+def both(*marks: str) -> str:
+    """Marks of one claim's parts combined: 'missed' where any part is missed, 'met' where every part is met,
+    'inconclusive' otherwise."""
+    if "missed" in marks:
+        return "missed"
+    return "met" if all(m == "met" for m in marks) else "inconclusive"
+
+
+def mark(interval: Interval, highest: float, cross: Crossing | None = None, latest: int | None = None) -> str:
+    """A mark "a ratio of at most ``highest``" (and, with ``latest``, "below target-only for good by episode
+    ``latest``") judged by the interval rule: 'met' where the interval lies wholly at or below ``highest`` (and the
+    crossing's interval by ``latest``, `crossed_by`), 'missed' where it lies wholly above (or the crossing's after
+    ``latest``, `crossed_late`), 'inconclusive' otherwise."""
+    timed = latest is not None
+    if interval.low > highest or (timed and (cross is None or crossed_late(cross, latest))):
+        return "missed"
+    if interval.high <= highest and (not timed or crossed_by(cross, latest)):
+        return "met"
+    return "inconclusive"
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Intervals beside the percentile bootstrap, and how often each covers. With 3, 5 or 10 seeds a percentile
+# interval runs narrow; scripts/interval_coverage.py measures by how much on the committed per-seed values.
+
+INTERVAL_METHODS = ("percentile", "bca", "expanded")
+"""The intervals of a ratio of means that `ratio_intervals` computes, all from the same resamples: the percentile
+bootstrap (`ratio_interval`'s), the bias-corrected and accelerated one (`bca_interval`, Efron & Tibshirani 1993,
+14.3) and Hesterberg's expanded percentile (`expanded_levels`)."""
+
+_NORMAL = NormalDist()
+_FLAT = 1e-12
+"""A bootstrap distribution whose spread is at most this share of its estimate is flat (every resample the same
+up to rounding): it has no bias or skew to correct, and BCa takes z0 = a = 0 there, the percentile interval."""
+_SAMPLES_AT_ONCE = 100
+"""Samples whose resamples `ratio_intervals` holds at once (100 x 2 means x 10,000 resamples: 16 MB)."""
+
+
+def normal_cdf(x) -> np.ndarray:
+    """The standard normal distribution function, float64 of x's shape (through erfc, exact in both tails)."""
+    return np.vectorize(lambda v: 0.5 * math.erfc(-v / math.sqrt(2.0)), otypes=[np.float64])(x)
+
+
+def _normal_quantile(p: float) -> float:
+    if not 0.0 <= p <= 1.0:  # NaN too
+        return math.nan
+    if p in (0.0, 1.0):
+        return math.copysign(math.inf, p - 0.5)
+    return _NORMAL.inv_cdf(p)
+
+
+def normal_quantile(p) -> np.ndarray:
+    """The inverse of `normal_cdf`, float64 of p's shape: -inf at 0, inf at 1, NaN outside [0, 1]."""
+    return np.vectorize(_normal_quantile, otypes=[np.float64])(p)
+
+
+def student_t_cdf(t: float, df: int) -> float:
+    """P(T <= t) for Student's t with ``df`` >= 1 degrees of freedom, an integer: the closed forms of Abramowitz &
+    Stegun 26.7.3 (df odd) and 26.7.4 (df even) of A = P(|T| <= |t|)."""
+    if df < 1 or df != int(df):
+        raise ValueError(f"degrees of freedom {df} must be a whole number at least 1")
+    theta = math.atan(abs(t) / math.sqrt(df))
+    c2 = math.cos(theta) ** 2
+    if df % 2:
+        term = total = math.cos(theta) if df > 1 else 0.0
+        for k in range(1, (df - 1) // 2):
+            term *= c2 * (2 * k) / (2 * k + 1)
+            total += term
+        mass = 2.0 / math.pi * (theta + math.sin(theta) * total)
+    else:
+        term = total = 1.0
+        for k in range(1, df // 2):
+            term *= c2 * (2 * k - 1) / (2 * k)
+            total += term
+        mass = math.sin(theta) * total
+    return 0.5 + math.copysign(0.5 * mass, t)
+
+
+def student_t_quantile(p: float, df: int) -> float:
+    """The p-quantile of Student's t with integer ``df`` >= 1 degrees of freedom (`student_t_cdf` inverted by
+    bisection on atan(t / sqrt(df)), to the last bit)."""
+    if not 0.0 < p < 1.0:
+        raise ValueError(f"a quantile's level {p} must lie strictly between 0 and 1")
+    if p < 0.5:
+        return -student_t_quantile(1.0 - p, df)
+    low, high = 0.0, math.pi / 2
+    while True:
+        mid = 0.5 * (low + high)
+        if mid in (low, high):
+            return math.sqrt(df) * math.tan(mid)
+        low, high = (mid, high) if student_t_cdf(math.sqrt(df) * math.tan(mid), df) < p else (low, mid)
+
+
+def expanded_levels(n_seeds: int, level: float = LEVEL) -> tuple[float, float]:
+    """The quantile levels (low, high) of Hesterberg's expanded percentile interval (The American Statistician 69,
+    2015, section 4.4) for ``n_seeds`` >= 2: the percentile interval taken at Phi(-+ sqrt(n/(n-1)) t) instead of
+    (1 -+ level)/2, t the (1 + level)/2 quantile of Student's t with n - 1 degrees of freedom. It widens the
+    percentile interval by the factors by which the bootstrap's plug-in spread runs narrow with few seeds."""
+    if n_seeds < 2:
+        raise ValueError("an expanded percentile interval needs at least two seeds")
+    z = math.sqrt(n_seeds / (n_seeds - 1)) * student_t_quantile((1.0 + level) / 2.0, n_seeds - 1)
+    return float(normal_cdf(-z)), float(normal_cdf(z))
+
+
+def share_below(resampled: np.ndarray, estimate, times: np.ndarray | None = None) -> np.ndarray:
+    """The share of resampled statistics below the estimate, ties counted half (scipy's percentile of score,
+    kind 'mean'): float64 (...,) of resampled (..., n_resamples) and estimate (...,); ``times`` (n_resamples,),
+    if given, how many resamples each entry stands for. A tie is a resample within `_FLAT` of the estimate:
+    with few seeds many resamples hold each seed once (2 in 9 with three seeds, 1 in 26 with five), and the
+    order of a sum must not decide on which side of the estimate they fall."""
+    estimate = np.asarray(estimate, dtype=np.float64)[..., None]
+    slack = _FLAT * np.abs(estimate)
+    below, up_to = resampled < estimate - slack, resampled <= estimate + slack
+    if times is None:
+        return (below.sum(-1) + up_to.sum(-1)) / (2.0 * resampled.shape[-1])
+    return (below @ times + up_to @ times) / (2.0 * times.sum())
+
+
+def acceleration(jackknifed: np.ndarray) -> np.ndarray:
+    """BCa's acceleration a from leave-one-seed-out statistics (..., n_seeds): sum(U^3) / (6 sum(U^2)^1.5), U the
+    mean of the leave-one-out statistics less each; float64 (...,), NaN where they are all equal."""
+    u = jackknifed.mean(axis=-1, keepdims=True) - jackknifed
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (u**3).sum(-1) / (6.0 * ((u**2).sum(-1)) ** 1.5)
+
+
+def bca_levels(below, accel, level: float = LEVEL) -> tuple[np.ndarray, np.ndarray]:
+    """BCa's quantile levels (low, high) of the bootstrap distribution, float64 of the inputs' shape: with
+    z0 = Phi^-1(``below``, the `share_below`) and a = ``accel`` (`acceleration`), Phi(z0 + (z0 + z)/(1 - a(z0 + z)))
+    for z = Phi^-1((1 -+ level)/2) (Efron & Tibshirani 1993, eq. 14.10)."""
+    z0, accel = normal_quantile(below), np.asarray(accel, dtype=np.float64)
+    z = float(normal_quantile((1.0 - level) / 2.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return tuple(normal_cdf(z0 + (z0 + zz) / (1.0 - accel * (z0 + zz))) for zz in (z, -z))
+
+
+def _flat(ordered: np.ndarray, estimate) -> np.ndarray:
+    """Whether each sorted bootstrap distribution (..., n_resamples) is flat (`_FLAT`) about its estimate (...,)."""
+    return ordered[..., -1] - ordered[..., 0] <= _FLAT * np.abs(estimate)
+
+
+def bca_interval(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
+                 statistic=None) -> Interval:
+    """``statistic`` of per-seed ``values`` and its bias-corrected and accelerated bootstrap interval over seeds:
+    the quantiles of the resampled statistics at `bca_levels`, the acceleration from leaving out one seed at a
+    time. By default the statistic is `bootstrap_means`'s: the mean of (n_seeds,) values, `ratio_of_means` of
+    (n_seeds, 2). The resamples are `bootstrap_ci`'s (`resample_seeds`), so this and the percentile interval of the
+    same values differ only in which quantiles they take. A flat bootstrap distribution gives the percentile
+    interval; an interval BCa cannot place (z0 infinite: the estimate beyond every resample) is NaN."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape[0] < 1:
+        raise ValueError("bca_interval needs at least one seed")
+    if statistic is None:
+        statistic = ratio_of_means if values.ndim == 2 else np.mean
+    estimate = float(statistic(values))
+    if values.shape[0] == 1:
+        return Interval(estimate, float("nan"), float("nan"))
+    picks = resample_seeds(values.shape[0], n_resamples, seed)
+    of_means = _OF_COLUMN_MEANS.get(statistic)
+    if of_means is not None and (values.ndim == 2) == (statistic is not np.mean):
+        resampled = of_means(resampled_column_means(values, picks))
+    else:
+        resampled = np.array([statistic(values[p]) for p in picks])
+    if _flat(np.sort(resampled), estimate):
+        levels = ((1.0 - level) / 2.0, (1.0 + level) / 2.0)
+    else:
+        jackknifed = np.array([statistic(np.delete(values, i, axis=0)) for i in range(values.shape[0])])
+        levels = tuple(float(q) for q in bca_levels(share_below(resampled, estimate), acceleration(jackknifed), level))
+    if not all(0.0 <= q <= 1.0 for q in levels):
+        return Interval(estimate, float("nan"), float("nan"))
+    low, high = np.quantile(resampled, levels)
+    return Interval(estimate, float(low), float(high))
+
+
+def sorted_quantile(ordered: np.ndarray, q, cumulative: np.ndarray | None = None) -> np.ndarray:
+    """The q-quantiles of sorted rows (m, k), float64 (m,), q a level or one per row (m,): numpy's 'linear'
+    quantile (position q (n - 1) of n values), NaN where q is NaN or outside [0, 1]. ``cumulative`` (m, k), if
+    given, counts the values up to and including each entry, each entry standing for several equal values: the
+    quantiles are then those of the n = cumulative[:, -1] values they stand for (the same n in every row)."""
+    m, k = ordered.shape
+    n = k if cumulative is None else int(cumulative[0, -1])
+    q = np.broadcast_to(np.asarray(q, dtype=np.float64), (m,))
+    ok = np.isfinite(q) & (q >= 0) & (q <= 1)
+    position = np.where(ok, q, 0.0) * (n - 1)
+    below = np.minimum(np.floor(position).astype(np.int64), n - 1)
+    above = np.minimum(below + 1, n - 1)
+    if cumulative is not None:  # value i of the n is entry j, the first whose cumulative count exceeds i
+        below, above = ((cumulative <= i[:, None]).sum(axis=1) for i in (below, above))
+    rows = np.arange(m)
+    a, b = ordered[rows, below], ordered[rows, above]
+    return np.where(ok, a + (position - np.floor(position)) * (b - a), np.nan)
+
+
+def ratio_intervals(samples, level: float = LEVEL, n_resamples: int = N_RESAMPLES,
+                    seed: int = CI_SEED) -> dict[str, np.ndarray]:
+    """Every interval of INTERVAL_METHODS of `ratio_of_means`, for each of many samples at once. samples: float
+    (n_samples, n_seeds, 2), each sample's per-seed (cost, baseline) means, n_seeds >= 2. Returns method ->
+    float64 (n_samples, 2), each sample's (low, high), NaN where the method has none.
+
+    Every sample is resampled with the picks `ratio_interval` draws for n_seeds seeds (`resample_seeds`), so a
+    sample's percentile interval is `ratio_interval`'s and its BCa interval `bca_interval`'s, to rounding (a
+    resample's sums are taken here as its seed counts times the values)."""
+    samples = np.asarray(samples, dtype=np.float64)
+    if samples.ndim != 3 or samples.shape[2] != 2 or samples.shape[1] < 2:
+        raise ValueError(f"samples must be (n_samples, n_seeds >= 2, 2) per-seed pairs, got shape {samples.shape}")
+    n = samples.shape[1]
+    picks = resample_seeds(n, n_resamples, seed)
+    counts = (picks[:, :, None] == np.arange(n)).sum(axis=1).astype(np.float64)  # (n_resamples, n_seeds)
+    # With few seeds the resamples are few distinct multisets (10 with three seeds, 126 with five): each once.
+    distinct, times = np.unique(counts, axis=0, return_counts=True)
+    resamples, times = (distinct, times.astype(np.float64)) if 2 * len(distinct) <= n_resamples else (counts, None)
+    tail = (1.0 - level) / 2.0
+    expanded = expanded_levels(n, level)
+    out = {m: np.empty((len(samples), 2)) for m in INTERVAL_METHODS}
+    for start in range(0, len(samples), _SAMPLES_AT_ONCE):
+        part = slice(start, start + _SAMPLES_AT_ONCE)
+        for method, interval in _ratio_intervals(samples[part], resamples, times, tail, expanded).items():
+            out[method][part] = interval
+    return out
+
+
+def _ratio_intervals(samples: np.ndarray, resamples: np.ndarray, times: np.ndarray | None, tail: float,
+                     expanded: tuple[float, float]) -> dict[str, np.ndarray]:
+    """`ratio_intervals` of samples (m, n, 2) with the resamples' seed counts (k, n), each standing for ``times``
+    (k,) of the resamples (None: once each), (1 - level) / 2 ``tail`` and `expanded_levels`."""
+    m, n, _ = samples.shape
+    sums = (samples.transpose(0, 2, 1).reshape(2 * m, n) @ resamples.T).reshape(m, 2, -1)  # (m, 2, k)
+    x, y = samples[..., 0], samples[..., 1]
+    estimate = x.mean(axis=1) / y.mean(axis=1)
+    resampled = sums[:, 0] / sums[:, 1]
+    if times is None:
+        ordered, cumulative = np.sort(resampled, axis=1), None
+    else:
+        order = np.argsort(resampled, axis=1)
+        ordered, cumulative = np.take_along_axis(resampled, order, axis=1), np.cumsum(times[order], axis=1)
+    flat = _flat(ordered, estimate)
+
+    def between(low, high) -> np.ndarray:
+        """(m, 2): the quantiles of the resampled ratios at levels low and high (scalars or (m,))."""
+        return np.column_stack([sorted_quantile(ordered, q, cumulative) for q in (low, high)])
+
+    loo = (x.sum(1, keepdims=True) - x) / (y.sum(1, keepdims=True) - y)  # (m, n): each seed left out
+    low, high = bca_levels(share_below(resampled, estimate, times), acceleration(loo), 1.0 - 2.0 * tail)
+    low, high = np.where(flat, tail, low), np.where(flat, 1.0 - tail, high)
+    return {"percentile": between(tail, 1.0 - tail), "bca": between(low, high), "expanded": between(*expanded)}
+
+
+class Coverage(NamedTuple):
+    """How one interval method fares on samples drawn from a population (`interval_coverage`)."""
+
+    covered: float
+    """Share of draws whose interval holds the population's ratio."""
+    truth_below: float
+    """Share whose interval lies wholly above it."""
+    truth_above: float
+    """Share whose interval lies wholly below it."""
+    undefined: float
+    """Share with no interval (NaN): not covered, nor above or below."""
+    mean_width: float
+    median_width: float
+    """Of the intervals there are, high - low."""
+
+
+def interval_coverage(pairs, n_seeds: int, n_draws: int, rng: np.random.Generator, level: float = LEVEL,
+                      n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> dict[str, Coverage]:
+    """How often each method of INTERVAL_METHODS covers a population's ratio of means. pairs: float (m, 2), the
+    population's per-seed (cost, baseline) means, its ratio `ratio_of_means(pairs)`; ``n_draws`` samples of
+    ``n_seeds`` of its rows, drawn with replacement by ``rng``, get their intervals from `ratio_intervals` (the
+    same draws for every method). Returns method -> `Coverage`."""
+    pairs = np.asarray(pairs, dtype=np.float64)
+    if pairs.ndim != 2 or pairs.shape[1] != 2 or len(pairs) < 2:
+        raise ValueError(f"a population must be (n_seeds >= 2, 2) per-seed pairs, got shape {pairs.shape}")
+    truth = ratio_of_means(pairs)
+    samples = pairs[rng.integers(0, len(pairs), size=(n_draws, n_seeds))]
+    found = {}
+    for method, interval in ratio_intervals(samples, level, n_resamples, seed).items():
+        low, high = interval[:, 0], interval[:, 1]
+        defined = ~(np.isnan(low) | np.isnan(high))
+        width = (high - low)[defined]
+        found[method] = Coverage(float(np.mean((low <= truth) & (truth <= high))), float(np.mean(low > truth)),
+                                 float(np.mean(high < truth)), float(1.0 - defined.mean()),
+                                 float(width.mean()) if len(width) else math.nan,
+                                 float(np.median(width)) if len(width) else math.nan)
+    return found

@@ -3,8 +3,9 @@ verdict a sentence of the report rests on, so that the sentence stays checked wh
 
 Every block is ``name_table(results) -> str`` (markdown); `curgen.report.blocks` registers them beside the tables
 of `curgen.report.tables`. Verdicts are `curgen.analysis.stats.verdict`'s one rule throughout: "holds" when a
-ratio's 95% CI lies wholly below 1 (and, where the claim has one, the crossing comes by
-`curgen.analysis.selection.crossing_limit`), "does not hold" when it lies at or above 1, "partly" between. A
+ratio's 95% CI lies wholly below 1 (and, where the claim has one, the crossing's CI lies by
+`curgen.analysis.selection.crossing_limit`), "does not hold" when it lies at or above 1 (or the crossing's CI
+after the limit), "inconclusive" otherwise. A
 comparison of two curricula or of two spans of a run is judged on the ratio of their two cost ratios
 (`curgen.analysis.selection.paired_ratio_of_ratios`), by the same rule.
 """
@@ -163,7 +164,7 @@ def natural_crossing_table(results: Path) -> str:
                      < moving_average(mean["baseline_cost"].to_numpy(), SMOOTHING)).mean()
             r = paired_ratio(last_episodes(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {crossing_cell(c, part)} | "
-                         f"{below:.1%} | {_ratio(r)} | {verdict(r, c.episode, crossing_limit(experiment))} |")
+                         f"{below:.1%} | {_ratio(r)} | {verdict(r, c, crossing_limit(experiment))} |")
     return "\n".join(lines)
 
 

@@ -6,14 +6,22 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.limits import Judgement
-from curgen.analysis.stats import Crossing, Interval
+from curgen.analysis.limits import MIN_SAVING, Judgement
+from curgen.analysis.stats import Comparison, Crossing, Interval, cheaper
 from curgen.teachers import FIXED
 
 
 def ci(interval: Interval, digits: int = 0) -> str:
     """'estimate [low, high]' with thousands separators and ``digits`` decimals; 'nan' bounds with one seed."""
     return f"{interval.estimate:,.{digits}f} [{interval.low:,.{digits}f}, {interval.high:,.{digits}f}]"
+
+
+def comparison_text(found: Comparison | None) -> str:
+    """Two curricula on the same seeds (`curgen.analysis.stats.comparison`) as a cell: 'ratio [low, high], k of n
+    seeds: word', the word by the interval rule (`stats.cheaper`); '-' where there is no comparison."""
+    if found is None:
+        return "-"
+    return f"{ci(found.ratio, digits=3)}, {found.cheaper} of {found.seeds} seeds: {cheaper(found.ratio)}"
 
 
 def estimate_ci(interval: Interval, digits: int = 3) -> str:
@@ -75,9 +83,12 @@ def share_text(judgement: Judgement) -> str:
     """A curriculum's share of the attainable saving (`curgen.analysis.limits.judge`) as a cell: '62% [55%, 70%]'
     (the estimate alone with one seed); where the curriculum is cheaper than the limit, 'beyond' and the two
     ratios, 'beyond: 0.601 vs limit 0.614' (a share above 100% would only say the limit is not one); where the
-    limit's interval reaches 1, 'no saving' (there is nothing to share)."""
+    limit's interval reaches 1, 'no saving' (there is nothing to share); where the limit saves less than
+    `limits.MIN_SAVING` of target-only's cost, 'under 5% to save' and the limit's ratio."""
     if judgement.status == "no saving":
         return "no saving"
+    if judgement.status == "little":
+        return f"under {MIN_SAVING:.0%} to save: limit {judgement.limit.estimate:.3f}"
     if judgement.status == "beyond":
         return f"beyond: {judgement.ratio.estimate:.3f} vs limit {judgement.limit.estimate:.3f}"
     estimate, low, high = judgement.share

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 from datetime import datetime
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -20,17 +21,30 @@ from curgen.analysis.selection import (
     last_episodes,
     measured,
     natural_by_relation,
+    paired_comparison,
     paired_ratio,
     per_seed_means,
     shorter_run,
     study_only,
+    summed_comparison,
     summed_ratio,
     sweep_parts,
 )
-from curgen.analysis.stats import Crossing, Interval, bootstrap_ci, verdict
+from curgen.analysis.stats import (
+    Comparison,
+    Crossing,
+    Interval,
+    as_mark,
+    bootstrap_ci,
+    both,
+    cheaper,
+    mark,
+    verdict,
+)
 from curgen.report.format import (
     CROSSING_HEADER,
     ci,
+    comparison_text,
     crossing_cell,
     crossing_text,
     curricula_text,
@@ -38,7 +52,8 @@ from curgen.report.format import (
     share_text,
 )
 from curgen.results import csv_path, file_key, load
-from curgen.teachers import FIXED, HANDED, REGISTRY
+from curgen.studies.experiments import NEW_TEACHERS
+from curgen.teachers import FIXED, FORMS, HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
 
 
@@ -79,7 +94,8 @@ def baseline_table(results: Path) -> str:
 def claims_table(results: Path) -> str:
     """The paper's two claims, per reading: crossing episode, ratio to target-only, verdict."""
     lines = [f"| claim | reading | seeds | episodes | {CROSSING_HEADER} | teacher / target-only, "
-             "last 500 episodes [95% CI] | verdict | share of attainable saving |", "|---|---|---|---|---|---|---|---|"]
+             "last 500 episodes [95% CI] | verdict | share of the limit's saving |",
+             "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         df = load(results, experiment)
         for reading in df["reading"].unique():
@@ -87,7 +103,7 @@ def claims_table(results: Path) -> str:
             on = measured(part, experiment)
             c = crossing(on)
             r = paired_ratio(last_episodes(part, experiment))
-            held = verdict(r, c.episode, crossing_limit(experiment))
+            held = verdict(r, c, crossing_limit(experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
                          f"{crossing_cell(c, on)} | {ci(r, digits=3)} | {held} | "
                          f"{_share(results, reading, experiment, last_episodes(part, experiment))} |")
@@ -141,20 +157,21 @@ def _limit(results: Path, name: str = limits.YARDSTICK) -> dict[tuple[str, str],
     return _LIMITS[key]
 
 
-def _yardstick(results: Path) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the learned teachers' yardstick (`limits.YARDSTICK`) with its interval (`_limit`)."""
-    return _limit(results)
+def _yardstick(teacher: str | None = None) -> str:
+    """The limit (a key of `limits.LIMITS`) a curriculum's share is taken against: the rooms-level reference for a
+    fixed curriculum, which chooses by the rooms alone; the per-task limit for every learned teacher, which sees
+    the target's cells (`limits.YARDSTICK`)."""
+    return limits.ROOMS_REFERENCE if teacher in FIXED else limits.YARDSTICK
 
 
-def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame) -> str:
-    """The share of the attainable saving of a curriculum measured by ``rows`` (its last 500 episodes, or its
-    frozen episodes) on ``experiment``'s targets, against the yardstick of `limits.scope_of` the run, on the
-    limit's own population of targets (`limits.judge`, `format.share_text`); '-' without a search study of the
-    reading."""
+def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame, limit: str = limits.YARDSTICK) -> str:
+    """The share of the attainable saving under ``limit`` of a curriculum measured by ``rows`` (its last 500
+    episodes, or its frozen episodes) on ``experiment``'s targets (`limits.scope_of` the run), on the limit's own
+    population of targets (`limits.judge`, `format.share_text`); '-' without a search study of the reading."""
     search = _search_rows(results)
     if search is None or not (search["reading"] == reading).any():
         return "-"
-    return share_text(limits.judge(rows, search, reading, limits.scope_of(experiment)))
+    return share_text(limits.judge(rows, search, reading, limits.scope_of(experiment), limit))
 
 
 def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, part: pd.DataFrame) -> str:
@@ -165,7 +182,8 @@ def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, 
     last = last_episodes(part, experiment)
     r = paired_ratio(last)
     return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {crossing_cell(c, on)} | "
-            f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | {_share(results, reading, experiment, last)} |")
+            f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | "
+            f"{_share(results, reading, experiment, last, _yardstick(teacher))} |")
 
 
 def ablation_table(results: Path) -> str:
@@ -173,7 +191,7 @@ def ablation_table(results: Path) -> str:
     runs restricted to the same seeds."""
     ablation = load(results, "ablation")
     lines = [f"| experiment | reading | teacher | seeds | {CROSSING_HEADER} | teacher / target-only, "
-             "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
+             "last 500 episodes [95% CI] | mean sources | share of the limit's saving |",
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         both = ablation_runs(load(results, experiment), ablation, experiment)
@@ -192,7 +210,7 @@ def baselines_table(results: Path) -> str:
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
     df = pd.concat(frames, ignore_index=True)
     lines = [f"| experiment | reading | curriculum | seeds | {CROSSING_HEADER} | curriculum / target-only, "
-             "last 500 episodes [95% CI] | mean sources | share of attainable saving |",
+             "last 500 episodes [95% CI] | mean sources | share of the limit's saving |",
              "|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         for reading in df["reading"].unique():
@@ -211,7 +229,7 @@ def long_run_table(results: Path) -> str:
     ablation = load(results, "ablation")
     short = shorter_run(long, ablation)
     lines = ["| reading | teacher | episodes | seeds | crossing episode [95% CI] | teacher / target-only, last 500 "
-             "episodes [95% CI] | mean sources | verdict | share of attainable saving |",
+             "episodes [95% CI] | mean sources | verdict | share of the limit's saving |",
              "|---|---|---|---|---|---|---|---|---|"]
 
     def cell(rows: pd.DataFrame, experiment: str, reading: str) -> float:
@@ -231,7 +249,7 @@ def long_run_table(results: Path) -> str:
             c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
                          f"{part['seed'].nunique()} | {crossing_cell(c, part)} | {ci(r, digits=3)} | "
-                         f"{last['n_sources'].mean():.2f} | {verdict(r, c.episode, crossing_limit('interpolation'))} | "
+                         f"{last['n_sources'].mean():.2f} | {verdict(r, c, crossing_limit('interpolation'))} | "
                          f"{_share(results, reading, 'long-run', last)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
@@ -260,14 +278,16 @@ def composition_table(results: Path) -> str:
     target-first share early and late in training, and the late sources by kind (curgen.analysis.composition)."""
     table = composition.summary(composition.load(results)).set_index(["reading", "teacher", "relation", "span"])
     lines = [f"| reading | curriculum | relation | mean sources, first {composition.EARLY} \u2192 last "
-             f"{composition.LATE} episodes | target first | late sources: on path (chance) | off path | dynamic |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"{composition.LATE} episodes | target first | late sources: on path | off path | dynamic | "
+             "late static sources on path (chance) |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for reading, teacher, relation in dict.fromkeys(key[:3] for key in table.index):
         early, late = (table.loc[(reading, teacher, relation, w)] for w in composition.SPANS)
         lines.append(f"| {reading} | {teacher} | {relation} | {early['mean_sources']:.2f} \u2192 "
                      f"{late['mean_sources']:.2f} | {early['target_first']:.0%} \u2192 {late['target_first']:.0%} | "
-                     f"{late['on_path']:.0%} ({composition.on_path_chance(relation):.0%}) | {late['off_path']:.0%} | "
-                     f"{late['dynamic']:.0%} |")
+                     f"{late['on_path']:.0%} | {late['off_path']:.0%} | {late['dynamic']:.0%} | "
+                     f"{composition.static_on_path(late['on_path'], late['off_path']):.0%} "
+                     f"({composition.on_path_chance(relation):.0%}) |")
     return "\n".join(lines)
 
 
@@ -277,7 +297,7 @@ def zero_shot_table(results: Path) -> str:
     is cheaper than target-only" (`verdict`). The teachers study's frozen teachers are in `teachers_table`."""
     df = measured(load(results, "zero-shot"), "zero-shot")
     lines = ["| reading | curriculum | tasks | seeds | steps [95% CI] | target-only steps [95% CI] | "
-             "curriculum / target-only [95% CI] | mean sources | verdict | share of attainable saving |",
+             "curriculum / target-only [95% CI] | mean sources | verdict | share of the limit's saving |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for reading in df["reading"].unique():
         for teacher in in_registry_order(df["teacher"]):
@@ -286,28 +306,33 @@ def zero_shot_table(results: Path) -> str:
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
                          f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} | "
                          f"{verdict(paired_ratio(part), None, None)} | "
-                         f"{_share(results, reading, 'zero-shot', part)} |")
+                         f"{_share(results, reading, 'zero-shot', part, _yardstick(teacher))} |")
     return "\n".join(lines)
 
 
 def shares_table(results: Path) -> str:
     """The summary of the search study's limits: per reading, what the paper's teacher and the natural
-    curriculum cost against target-only on the paper's two runs, the yardstick at the CMDP's cap for their
-    targets, and the share of its saving they attain, on its population of targets (`_share`)."""
+    curriculum cost against target-only on the paper's two runs, the per-task limit and the rooms-level reference
+    at the CMDP's cap for their targets, and the share of each one's saving they attain, on its population of
+    targets (`_share`)."""
     frames = [load(results, e) for e in ("interpolation", "extrapolation")]
     natural = load(results, "natural")
     lines = ["| reading | curriculum | run | curriculum / target-only, last 500 episodes [95% CI] | "
-             "rooms-level limit at the cap [95% CI] | share of attainable saving [95% CI] |",
-             "|---|---|---|---|---|---|"]
+             "per-task limit at the cap [95% CI] | share of its saving [95% CI] | "
+             "rooms-level reference at the cap [95% CI] | share of its saving [95% CI] |",
+             "|---|---|---|---|---|---|---|---|"]
     for reading in frames[0]["reading"].unique():
         for name, rows in (("paper", pd.concat(frames)), ("natural", natural)):
             for experiment in ("interpolation", "extrapolation"):
                 part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
                 last = last_episodes(part, experiment)
-                limit = _yardstick(results).get((reading, limits.scope_of(experiment)))
-                shown = "-" if limit is None else ci(limit, digits=3)
-                lines.append(f"| {reading} | {name} | {experiment} | {ci(paired_ratio(last), digits=3)} | {shown} | "
-                             f"{_share(results, reading, experiment, last)} |")
+                cells = []
+                for limit in (limits.YARDSTICK, limits.ROOMS_REFERENCE):
+                    found = _limit(results, limit).get((reading, limits.scope_of(experiment)))
+                    cells += ["-" if found is None else ci(found, digits=3),
+                              _share(results, reading, experiment, last, limit)]
+                lines.append(f"| {reading} | {name} | {experiment} | {ci(paired_ratio(last), digits=3)} | "
+                             f"{' | '.join(cells)} |")
     return "\n".join(lines)
 
 
@@ -317,16 +342,15 @@ ratio to target-only, latest crossing episode or None); under the literal readin
 interval wholly below 1."""
 
 
-def goal_met(reading: str, run: str, ratio: Interval, cross: int | None) -> str:
-    """'met' or 'not met' for the mark of (reading, run) (`GOALS`), '-' where there is none (extrapolation under
-    the goal-reward reading)."""
+def goal_met(reading: str, run: str, ratio: Interval, cross: Crossing | None) -> str:
+    """'met', 'missed' or 'inconclusive' for the mark of (reading, run) (`GOALS`), judged by the interval rule
+    (`stats.mark`); '-' where there is none (extrapolation under the goal-reward reading)."""
     if reading == "literal":
-        return "met" if ratio.high < 1 else "not met"
+        return {"holds": "met", "does not hold": "missed"}.get(verdict(ratio), "inconclusive")
     if (reading, run) not in GOALS:
         return "-"
     highest, latest = GOALS[(reading, run)]
-    crossed = latest is None or (cross is not None and cross <= latest)
-    return "met" if ratio.estimate <= highest and crossed else "not met"
+    return mark(ratio, highest, cross, latest)
 
 
 def handed_text(teacher: str) -> str:
@@ -356,20 +380,52 @@ def teachers_table(results: Path) -> str:
     (`_share`), and whether its mark (`GOALS`) is met."""
     df = load(results, "teachers")
     lines = [f"| reading | test | curriculum | handed | seeds | {CROSSING_HEADER} | "
-             "curriculum / target-only [95% CI] | verdict | share of attainable saving [95% CI] | mark |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "curriculum / target-only [95% CI] | verdict | against natural, same seeds [95% CI] | "
+             "share of the limit's saving [95% CI] | mark |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for reading in df["reading"].unique():
         for run in ("interpolation", "extrapolation", "zero-shot"):
             at = df[(df["reading"] == reading) & (df["experiment"] == run)]
             for teacher in in_registry_order(at["teacher"]):
                 part = at[at["teacher"] == teacher]
                 c, rows, r = study_run(part, run)
-                cross = None if c is None else c.episode
+                versus = None if teacher == "natural" else _versus(part, at[at["teacher"] == "natural"], run)
                 lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
                              f"{crossing_cell(c, measured(part, run))} | {ci(r, digits=3)} | "
-                             f"{verdict(r, cross, crossing_limit(run))} | {_share(results, reading, run, rows)} | "
-                             f"{goal_met(reading, run, r, cross)} |")
+                             f"{verdict(r, c, crossing_limit(run))} | {comparison_text(versus)} | "
+                             f"{_share(results, reading, run, rows, _yardstick(teacher))} | "
+                             f"{goal_met(reading, run, r, c)} |")
     return "\n".join(lines)
+
+
+def yardsticks_table(results: Path) -> str:
+    """The teachers study against both yardsticks of the search, each on its own population of targets
+    (`limits.judge`): per reading, run and curriculum, its ratio to target-only on the limit's targets, the
+    limit's ratio and the share of its saving, for the per-task limit at the cap (every learned teacher's) and
+    for the rooms-level reference (a fixed curriculum's). '-' without a search study of the reading."""
+    search = _search_rows(results)
+    df = load(results, "teachers")
+    lines = ["| reading | test | curriculum | on the per-task limit's targets: curriculum / target-only [95% CI] | "
+             "per-task limit [95% CI] | share of its saving [95% CI] | on the rooms-level reference's targets | "
+             "rooms-level reference [95% CI] | share of its saving [95% CI] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for reading in df["reading"].unique():
+        if search is None or not (search["reading"] == reading).any():
+            continue
+        for run in ("interpolation", "extrapolation", "zero-shot"):
+            at = df[(df["reading"] == reading) & (df["experiment"] == run)]
+            for teacher in in_registry_order(at["teacher"]):
+                rows = _ratio_rows(at[at["teacher"] == teacher], run)
+                cells = []
+                for limit in (limits.YARDSTICK, limits.ROOMS_REFERENCE):
+                    judged = limits.judge(rows, search, reading, limits.scope_of(run), limit)
+                    cells += [ci(judged.ratio, digits=3), ci(judged.limit, digits=3), share_text(judged)]
+                lines.append(f"| {reading} | {run} | {teacher} | {' | '.join(cells)} |")
+    return "\n".join(lines) + ("\n\nThe per-task limit is measured on the beam's tasks, the rooms-level reference on "
+                               "every sampled task; a run on the test pair is restricted to the limit's tasks, a "
+                               "run over every task reweighted to its room pairs' shares (`curgen.analysis.limits."
+                               "judge`). No share is given where the limit saves under "
+                               f"{limits.MIN_SAVING:.0%} of target-only's cost.")
 
 
 def _generalization_limits(results: Path, reading: str) -> str:
@@ -408,17 +464,46 @@ def generalization_table(results: Path) -> str:
     return "\n\n".join(out)
 
 
+def generalization_natural_table(results: Path) -> str:
+    """The generalization curve against the natural curriculum (generalization.csv): per reading, each learned
+    teacher after each train phase length over the natural curriculum on the same tasks and seeds, the ratio of
+    their ratios to target-only [95% CI], the seeds on which the teacher is the cheaper, and the interval's word."""
+    df = load(results, "generalization")
+    out = []
+    for reading in df["reading"].unique():
+        at = df[df["reading"] == reading]
+        lengths = sorted(int(n) for n in at["train_episodes"].unique() if n > 0)
+        natural = at[(at["train_episodes"] == 0) & (at["teacher"] == "natural")]
+        if natural.empty:
+            continue
+        learned = at[at["train_episodes"] > 0]
+        lines = [f"| reading | teacher | handed | {' | '.join(f'after {n} train episodes' for n in lengths)} |",
+                 "|---|---|---|" + "---|" * len(lengths)]
+        for teacher in in_registry_order(learned["teacher"]):
+            part = learned[learned["teacher"] == teacher]
+            cells = [comparison_text(summed_comparison(part[part["train_episodes"] == n], natural)) for n in lengths]
+            lines.append(f"| {reading} | {teacher} | {handed_text(teacher)} | {' | '.join(cells)} |")
+        out.append("\n".join(lines))
+    return "\n\n".join(out)
+
+
 MARKS = {"zero-shot-200": 0.55, "zero-shot-longest": 0.50, "interpolation": (0.55, 300)}
-"""The marks set for a teacher built to generalize, blind, under the goal-reward reading, before it was run:
-the highest zero-shot ratio to target-only after the paper's 200 train episodes (and an interval wholly below the
-natural curriculum's) and after the longest train phase of the generalization curve, and the highest
-interpolation ratio over the last 500 episodes with the latest crossing episode. Under the literal reading the
-mark is that some learned teacher's interpolation interval lies wholly below 1."""
+"""The marks set for a teacher built to generalize under the goal-reward reading, before it was run: the highest
+zero-shot ratio to target-only after the paper's 200 train episodes (and cheaper than the natural curriculum on
+the same seeds), after the longest train phase of the generalization curve, and the highest interpolation ratio
+over the last 500 episodes with the latest crossing episode. Under the literal reading the mark is that some
+learned teacher's interpolation interval lies wholly below 1. Each is judged by the interval rule (`stats.mark`)."""
 
 
 def _blind(names) -> list[str]:
-    """The learned teachers among ``names`` handed nothing beyond the CMDP's observation and the layout."""
+    """The learned teachers among ``names`` handed nothing beyond the CMDP's observation, the rooms and the source
+    tasks (`curgen.teachers.HANDED`): a teacher loaded from a file, which states nothing, is not among them."""
     return [t for t in in_registry_order(names) if HANDED.get(t, ("unknown",)) == () and t not in FIXED]
+
+
+def _with_priors(names) -> list[str]:
+    """The learned teachers among ``names`` handed a prior (`curgen.teachers.HANDED`)."""
+    return [t for t in in_registry_order(names) if HANDED.get(t) and t not in FIXED]
 
 
 def _closest(rows: pd.DataFrame, run: str, names: list[str]) -> tuple[str, Crossing | None, Interval]:
@@ -429,58 +514,71 @@ def _closest(rows: pd.DataFrame, run: str, names: list[str]) -> tuple[str, Cross
     return teacher, c, r
 
 
+MARK_GROUPS = {"a blind learned teacher": _blind, "a learned teacher with priors": _with_priors}
+"""Who a goal-reward mark is judged for -> how they are picked from a run's teachers. The marks were set for a
+blind teacher; the closest teacher with priors is judged by the same rule beside it, its priors named."""
+
+
 def marks_table(results: Path) -> str:
-    """Each mark of MARKS: what it asks, of which teachers, the one closest to it (the lowest ratio) with its
-    measurement, whether it is met, and by how much the ratio misses it where it does. Zero-shot after 200 train
-    episodes and interpolation come from the teachers study (teachers.csv, its seeds); zero-shot after the longest
-    train phase from the generalization curve (generalization.csv, its seeds)."""
+    """Each mark of MARKS, for the closest teacher (the lowest ratio) of each group of `MARK_GROUPS`: what it asks,
+    the teacher, what it is handed, its measurement, and whether the mark is met, missed or inconclusive by the
+    interval rule. Zero-shot after 200 train episodes and interpolation come from the teachers study
+    (teachers.csv, its seeds; the natural curriculum on the same seeds); zero-shot after the longest train phase
+    from the generalization curve (generalization.csv, its seeds)."""
     study = load(results, "teachers")
     goal = study[study["reading"] == "goal-reward"]
-    lines = ["| reading | mark | asked of | closest teacher | seeds | measured [95% CI] | met | missed by |",
+    lines = ["| reading | mark | judged for | closest teacher | handed | seeds | measured [95% CI] | judged |",
              "|---|---|---|---|---|---|---|---|"]
 
-    def line(reading: str, mark: str, asked: str, teacher: str, rows: pd.DataFrame, measured_text: str, met: bool,
-             over: float):
-        """``over``: how far the measure lies beyond its mark's threshold (the estimate above the highest ratio, or
-        the interval's upper end above 1), shown where the mark is missed and the measure is why."""
-        missed = "-" if met or over <= 0 else f"{over:.3f}" if over >= 0.0005 else "<0.001"
-        lines.append(f"| {reading} | {mark} | {asked} | {teacher} | {rows['seed'].nunique()} | {measured_text} | "
-                     f"{'met' if met else 'not met'} | {missed} |")
+    def line(reading: str, text: str, group: str, teacher: str, rows: pd.DataFrame, measured_text: str,
+             judged: str) -> None:
+        lines.append(f"| {reading} | {text} | {group} | {teacher} | {handed_text(teacher)} | "
+                     f"{rows.loc[rows['teacher'] == teacher, 'seed'].nunique()} | {measured_text} | {judged} |")
 
     zero_shot = goal[goal["experiment"] == "zero-shot"]
-    teacher, _, r = _closest(zero_shot, "zero-shot", _blind(zero_shot["teacher"]))
-    natural = study_run(zero_shot[zero_shot["teacher"] == "natural"], "zero-shot")[2]
+    natural = zero_shot[zero_shot["teacher"] == "natural"]
     highest = MARKS["zero-shot-200"]
-    line("goal-reward", f"zero-shot after 200 train episodes: at most {highest:.2f}, the interval wholly below the "
-         "natural curriculum's", "a blind learned teacher", teacher, zero_shot,
-         f"{ci(r, digits=3)}; natural {ci(natural, digits=3)}", r.estimate <= highest and r.high < natural.low,
-         r.estimate - highest)
+    for group, pick in MARK_GROUPS.items():
+        if not pick(zero_shot["teacher"]):
+            continue
+        teacher, _, r = _closest(zero_shot, "zero-shot", pick(zero_shot["teacher"]))
+        versus = paired_comparison(measured(zero_shot[zero_shot["teacher"] == teacher], "zero-shot"),
+                                   measured(natural, "zero-shot"))
+        line("goal-reward", f"zero-shot after 200 train episodes: at most {highest:.2f}, and cheaper than the "
+             "natural curriculum on the same seeds", group, teacher, zero_shot,
+             f"{ci(r, digits=3)}; against natural {comparison_text(versus)}",
+             both(mark(r, highest), as_mark(cheaper(versus.ratio))))
 
     curve = load(results, "generalization")
     at = curve[curve["reading"] == "goal-reward"]
     longest = int(at["train_episodes"].max())
     last = at[at["train_episodes"] == longest]
-    ratios = {t: summed_ratio(last[last["teacher"] == t]) for t in _blind(last["teacher"])}
-    teacher = min(ratios, key=lambda t: ratios[t].estimate)
     highest = MARKS["zero-shot-longest"]
-    line("goal-reward", f"zero-shot after {longest} train episodes: at most {highest:.2f}", "a blind learned teacher",
-         teacher, last, ci(ratios[teacher], digits=3), ratios[teacher].estimate <= highest,
-         ratios[teacher].estimate - highest)
+    for group, pick in MARK_GROUPS.items():
+        ratios = {t: summed_ratio(last[last["teacher"] == t]) for t in pick(last["teacher"])}
+        if ratios:
+            teacher = min(ratios, key=lambda t: ratios[t].estimate)
+            line("goal-reward", f"zero-shot after {longest} train episodes: at most {highest:.2f}", group, teacher,
+                 last, ci(ratios[teacher], digits=3), mark(ratios[teacher], highest))
 
     interpolation = goal[goal["experiment"] == "interpolation"]
-    teacher, c, r = _closest(interpolation, "interpolation", _blind(interpolation["teacher"]))
     highest, latest = MARKS["interpolation"]
-    line("goal-reward", f"interpolation: at most {highest:.2f} over the last 500 episodes, below target-only for good "
-         f"by episode {latest}", "a blind learned teacher", teacher, interpolation,
-         f"{ci(r, digits=3)}, crossing {crossing_text(c)}",
-         r.estimate <= highest and c.episode is not None and c.episode <= latest, r.estimate - highest)
+    for group, pick in MARK_GROUPS.items():
+        if not pick(interpolation["teacher"]):
+            continue
+        teacher, c, r = _closest(interpolation, "interpolation", pick(interpolation["teacher"]))
+        line("goal-reward", f"interpolation: at most {highest:.2f} over the last 500 episodes, below target-only "
+             f"for good by episode {latest}", group, teacher, interpolation,
+             f"{ci(r, digits=3)}, crossing {crossing_text(c)}", mark(r, highest, c, latest))
 
     literal = study[(study["reading"] == "literal") & (study["experiment"] == "interpolation")]
     learned = [t for t in in_registry_order(literal["teacher"]) if t not in FIXED]
     teacher, _, r = _closest(literal, "interpolation", learned)
     line("literal", "interpolation: an interval wholly below 1", "any learned teacher", teacher, literal,
-         ci(r, digits=3), r.high < 1, r.high - 1)
-    return "\n".join(lines)
+         ci(r, digits=3), goal_met("literal", "interpolation", r, None))
+    return "\n".join(lines) + ("\n\nJudged: 'met' where the interval lies wholly at or below the mark (and the "
+                               "crossing's interval by its episode), 'missed' where it lies wholly above, "
+                               "'inconclusive' where it straddles.")
 
 
 HEADLINE_RUNS = ("interpolation", "extrapolation", "zero-shot")
@@ -491,6 +589,16 @@ HEADLINE_LIMITS = {"rooms-cap": "limit: one curriculum per room pair, at most 5 
 
 Held = tuple[Interval, str] | None
 """A headline cell: a ratio to target-only and its verdict; None where there is no such run."""
+
+
+class _Row(NamedTuple):
+    """A headline row: its label, its seeds cell, reading -> run -> `Held`, and reading -> run -> its comparison
+    with the natural curriculum on the same seeds and tasks (None where there is none)."""
+
+    label: str
+    seeds: str
+    cells: dict
+    natural: dict
 
 
 def _seeds_text(seeds) -> str:
@@ -507,90 +615,144 @@ def _held(part: pd.DataFrame, run: str) -> Held:
     if part.empty:
         return None
     c, _, r = study_run(part, run)
-    return r, verdict(r, None if c is None else c.episode, crossing_limit(run))
+    return r, verdict(r, c, crossing_limit(run))
 
 
-def _held_cells(frames: dict[str, pd.DataFrame], teacher: str, readings: list[str]) -> tuple[set, dict]:
-    """The seeds and the cells, reading -> run -> `Held`, of ``teacher`` in the rows ``frames`` (run -> rows
-    holding that run's)."""
+def _ratio_rows(part: pd.DataFrame, run: str) -> pd.DataFrame:
+    """The rows a run's ratio is taken over (`study_run`'s): every frozen episode, else the last 500."""
+    return measured(part, run) if run == "zero-shot" else last_episodes(part, run)
+
+
+def _versus(part: pd.DataFrame, natural: pd.DataFrame, run: str) -> Comparison | None:
+    """A curriculum's rows ``part`` of ``run`` (one reading) against the natural curriculum's on the same seeds:
+    `paired_comparison` of the rows each ratio is taken over; None where either is missing or the seeds differ."""
+    if part.empty or natural.empty or set(part["seed"]) != set(natural["seed"]):
+        return None
+    return paired_comparison(_ratio_rows(part, run), _ratio_rows(natural, run))
+
+
+def _row(label: str, where: str, frames: dict[str, pd.DataFrame], naturals: dict[str, pd.DataFrame] | None,
+         teacher: str, readings: list[str]) -> _Row:
+    """The headline row of ``teacher`` in the rows ``frames`` (run -> rows holding that run's), set against the
+    natural curriculum's rows ``naturals`` (run -> rows on the same seeds; None for the natural curriculum)."""
     parts = {run: rows[(rows["experiment"] == run) & (rows["teacher"] == teacher)] for run, rows in frames.items()}
     seeds = set().union(*(set(part["seed"]) for part in parts.values()))
-    return seeds, {reading: {run: _held(part[part["reading"] == reading], run) for run, part in parts.items()}
-                   for reading in readings}
+    cells, versus = {}, {}
+    for reading in readings:
+        mine = {run: part[part["reading"] == reading] for run, part in parts.items()}
+        cells[reading] = {run: _held(rows, run) for run, rows in mine.items()}
+        versus[reading] = {run: None if naturals is None else _versus(
+            rows, naturals[run][(naturals[run]["experiment"] == run) & (naturals[run]["teacher"] == "natural")
+                                & (naturals[run]["reading"] == reading)], run) for run, rows in mine.items()}
+    return _Row(label, f"{_seeds_text(seeds)} ({where})", cells, versus)
 
 
-def _limit_cells(found: dict[tuple[str, str], Interval], readings: list[str]) -> dict:
-    """A limit's cells, reading -> run -> `Held`, from its intervals ``found`` ((reading, scope) -> ratio): each
-    run's on the scope of its targets (`limits.scope_of`), its verdict asking no crossing."""
-    cells = {}
+def _limit_row(results: Path, name: str, label: str, seeds: str, readings: list[str]) -> _Row:
+    """A limit's row from its intervals (each run's on the scope of its targets, `limits.scope_of`; its verdict
+    asking no crossing) and its comparison with the natural curriculum on its own tasks and stage-2 seeds."""
+    found, search = _limit(results, name), _search_rows(results)
+    cells, versus = {}, {}
     for reading in readings:
         ratios = {run: found.get((reading, limits.scope_of(run))) for run in HEADLINE_RUNS}
         cells[reading] = {run: None if r is None else (r, verdict(r)) for run, r in ratios.items()}
-    return cells
+        has_natural = (search[(search["reading"] == reading)]["kind"] == "natural").any()
+        versus[reading] = {run: limits.against_natural(search, reading, limits.scope_of(run), name)
+                           if r is not None and has_natural else None for run, r in ratios.items()}
+    return _Row(label, seeds, cells, versus)
 
 
-def headline_table(results: Path) -> str:
-    """The first screen of paper.md: per curriculum, its ratio to target-only [95% CI] and verdict on
-    interpolation (last 500 episodes), extrapolation (last 500 test episodes) and zero-shot (every unseen test
-    task, frozen) under the goal-reward reading, and its three verdicts under the literal reading. Rows: the
-    paper's DQN and the natural curriculum (the main runs); the teachers study's best blind teacher and best
-    teacher with priors, best being the lowest zero-shot ratio under the goal-reward reading (`_closest`; the
-    study's own runs of the main runs' curricula aside, `study_only`), and the factored teacher where the study
-    ran it and it is not the best blind one; the search's limits `HEADLINE_LIMITS` (on every task for
-    interpolation, on the test pair for extrapolation and zero-shot)."""
+def headline_rows(results: Path) -> list[_Row]:
+    """The headline's curricula: the paper's DQN and the natural curriculum (the main runs); of the teachers
+    study's learned teachers (its own runs of the main runs' curricula aside, `study_only`), the best handed
+    nothing (blind), the best with priors, and the best from the literature with priors where that is another,
+    best being the lowest zero-shot ratio under the goal-reward reading (`_closest`); the search's limits
+    `HEADLINE_LIMITS` (on every task for interpolation, on the test pair for extrapolation and zero-shot). Each
+    learned row is set against the natural curriculum on its own seeds: the main runs' natural curriculum for
+    the paper's DQN, the teachers study's for the study's teachers, the search's for a limit."""
     main = {run: load(results, run) for run in HEADLINE_RUNS}
     natural = load(results, "natural")
-    study = study_only(load(results, "teachers"))
+    everything = load(results, "teachers")
+    study = study_only(everything)
     readings = list(dict.fromkeys(main["interpolation"]["reading"]))
-    found: list[tuple[str, str, dict]] = []  # (label, seeds cell, reading -> run -> Held)
-
-    def curriculum(label: str, where: str, frames: dict[str, pd.DataFrame], teacher: str) -> None:
-        seeds, cells = _held_cells(frames, teacher, readings)
-        found.append((label, f"{_seeds_text(seeds)} ({where})", cells))
-
-    curriculum(f"the paper's DQN, `paper` (handed {handed_text('paper')})", "main runs", main, "paper")
+    main_natural = {"interpolation": natural, "extrapolation": natural, "zero-shot": main["zero-shot"]}
+    study_natural = dict.fromkeys(HEADLINE_RUNS, everything)
+    in_study = dict.fromkeys(HEADLINE_RUNS, study)
+    rows = [_row(f"the paper's DQN, `paper` (handed {handed_text('paper')})", "main runs", main, main_natural,
+                 "paper", readings)]
     frozen = study[(study["experiment"] == "zero-shot") & (study["reading"] == "goal-reward")]
     learned = [t for t in in_registry_order(frozen["teacher"]) if t not in FIXED]
-    blind, priors = _blind(learned), [t for t in learned if HANDED.get(t)]
-    in_study = dict.fromkeys(HEADLINE_RUNS, study)
-    best_blind = _closest(frozen, "zero-shot", blind)[0] if blind else None
-    if best_blind is not None:
-        curriculum(f"best blind teacher: `{best_blind}` (handed {handed_text(best_blind)})", "teachers study",
-                   in_study, best_blind)
-    if "factored" in set(study["teacher"]) and best_blind != "factored":
-        curriculum(f"`factored` (handed {handed_text('factored')})", "teachers study", in_study, "factored")
+    priors = [t for t in learned if HANDED.get(t)]
+    literature = [t for t in priors if any(t in FORMS[name] for name in NEW_TEACHERS)]
+    picks = []
+    if _blind(learned):
+        picks.append(("best blind teacher", _closest(frozen, "zero-shot", _blind(learned))[0]))
     if priors:
-        best = _closest(frozen, "zero-shot", priors)[0]
-        curriculum(f"best teacher with priors: `{best}` (handed {handed_text(best)})", "teachers study", in_study,
-                   best)
-    curriculum(f"natural curriculum (handed {handed_text('natural')}; not learned)", "main runs",
-               {"interpolation": natural, "extrapolation": natural, "zero-shot": main["zero-shot"]}, "natural")
+        picks.append(("best teacher with priors", _closest(frozen, "zero-shot", priors)[0]))
+    if literature and _closest(frozen, "zero-shot", literature)[0] not in dict(picks).values():
+        picks.append(("best from the literature with priors", _closest(frozen, "zero-shot", literature)[0]))
+    for title, teacher in picks:
+        rows.append(_row(f"{title}: `{teacher}` (handed {handed_text(teacher)})", "teachers study", in_study,
+                         study_natural, teacher, readings))
+    rows.append(_row(f"natural curriculum (handed {handed_text('natural')}; not learned)", "main runs",
+                     main_natural, None, "natural", readings))
     search = _search_rows(results)
     if search is not None:
         seeds = f"{_seeds_text(search.loc[search['stage'] == 'stage2', 'seed'])} (search, stage 2)"
-        for name, label in HEADLINE_LIMITS.items():
-            found.append((label, seeds, _limit_cells(_limit(results, name), readings)))
+        rows += [_limit_row(results, name, label, seeds, readings) for name, label in HEADLINE_LIMITS.items()]
+    return rows
+
+
+def headline_table(results: Path) -> str:
+    """The first screen of paper.md: per curriculum of `headline_rows`, its ratio to target-only [95% CI] and
+    verdict on interpolation (last 500 episodes), extrapolation (last 500 test episodes) and zero-shot (every
+    unseen test task, frozen) under the goal-reward reading, its zero-shot ratio to the natural curriculum on the
+    same seeds and tasks, and its three verdicts under the literal reading (every run's comparison with the
+    natural curriculum: `versus_natural_table`)."""
+    rows = headline_rows(results)
 
     def cell(held: Held) -> str:
         return "-" if held is None else f"{ci(held[0], digits=3)}: {held[1]}"
 
     lines = ["| goal-reward reading: curriculum | seeds | interpolation, last 500 episodes: curriculum / "
              "target-only [95% CI]: verdict | extrapolation, last 500 test episodes | zero-shot, every unseen test "
-             "task | literal reading, same curricula: verdicts (interpolation / extrapolation / zero-shot) |",
-             "|---|---|---|---|---|---|"]
-    for label, seeds, cells in found:
-        goal = cells.get("goal-reward", dict.fromkeys(HEADLINE_RUNS))
-        literal = cells.get("literal")
+             "task | zero-shot against natural, same seeds and tasks: ratio [95% CI], seeds on which it is cheaper "
+             "| literal reading, same curricula: verdicts (interpolation / extrapolation / zero-shot) |",
+             "|---|---|---|---|---|---|---|"]
+    for row in rows:
+        goal = row.cells.get("goal-reward", dict.fromkeys(HEADLINE_RUNS))
+        literal = row.cells.get("literal")
         verdicts = "-" if literal is None else " / ".join("-" if literal[run] is None else literal[run][1]
                                                          for run in HEADLINE_RUNS)
-        lines.append(f"| {label} | {seeds} | {' | '.join(cell(goal[run]) for run in HEADLINE_RUNS)} | {verdicts} |")
+        versus = row.natural.get("goal-reward", {}).get("zero-shot")
+        lines.append(f"| {row.label} | {row.seeds} | {' | '.join(cell(goal[run]) for run in HEADLINE_RUNS)} | "
+                     f"{comparison_text(versus)} | {verdicts} |")
     return "\n".join(lines) + (
-        "\n\nVerdict: of \"cheaper than target-only\", holding when the interval lies wholly below 1; interpolation "
-        "also asks for a crossing by episode 600, except of a limit, which has no learning curve. Best: the lowest "
-        "zero-shot ratio under the goal-reward reading among the teachers study's learned teachers other than its "
-        f"own runs of `paper`. A limit's interpolation is on all {sum(limits.POPULATION.values())} tasks, its "
-        f"extrapolation and zero-shot on the test pair {limits.TEST_PAIR} ({limits.POPULATION[limits.TEST_PAIR]} "
-        "tasks).")
+        "\n\nVerdict: of \"cheaper than target-only\", holding when the interval lies wholly below 1 and "
+        "inconclusive where it reaches 1; interpolation also asks for a crossing whose interval lies by episode 600, "
+        "except of a limit, which has no learning curve. Handed: what the teacher's inputs encode beyond the CMDP's "
+        "observation, the room of each cell and the source tasks (the protocol: \"What each teacher is handed\"). "
+        "Best: the lowest zero-shot ratio under the goal-reward reading among the teachers study's learned "
+        "teachers other than its own runs of `paper`. A limit's interpolation is on all "
+        f"{sum(limits.POPULATION.values())} tasks (the per-task limit on the beam's), its extrapolation and "
+        f"zero-shot on the test pair {limits.TEST_PAIR} "
+        f"({limits.POPULATION[limits.TEST_PAIR]} tasks; the limits on the search's sample of them), each against "
+        "the natural curriculum on its own tasks and seeds.")
+
+
+def versus_natural_table(results: Path) -> str:
+    """Every curriculum of `headline_rows` but the natural one against the natural curriculum on the same seeds
+    and tasks, per reading and run: the ratio of their ratios to target-only [95% CI], the seeds on which it is
+    the cheaper, and the interval's word (`stats.cheaper`)."""
+    lines = ["| curriculum | reading | interpolation, last 500 episodes | extrapolation, last 500 test episodes | "
+             "zero-shot, every unseen test task |", "|---|---|---|---|---|"]
+    for row in headline_rows(results):
+        for reading, versus in row.natural.items():
+            if any(found is not None for found in versus.values()):
+                lines.append(f"| {row.label} | {reading} | "
+                             f"{' | '.join(comparison_text(versus[run]) for run in HEADLINE_RUNS)} |")
+    return "\n".join(lines) + ("\n\nEach cell: the curriculum's ratio to target-only over the natural curriculum's, "
+                               "on the same seeds and tasks [95% CI], the seeds on which it is the cheaper, and the "
+                               "interval's word: cheaper, costlier or inconclusive.")
 
 
 def runs_table(results: Path) -> str:
