@@ -76,6 +76,16 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "source_steps": "i", "target_steps": "i", "cost": "i", "baseline_cost": "i", "capped": "i",
         "baseline_capped": "i", "epsilon": "f",
     },
+    # How often each bootstrap interval of a ratio covers (scripts/interval_coverage.py, no experiment of the
+    # registry): per cell of the committed results (source CSV, run, curriculum, reading), its seeds' per-seed
+    # means taken as a population, and per interval method and number of seeds drawn from it, the shares of
+    # draws whose interval covers the population's ratio, lies wholly above it (truth_below), wholly below it
+    # (truth_above) or is undefined, and the intervals' widths (`curgen.analysis.stats.Coverage`).
+    "coverage": {
+        "source": "s", "experiment": "s", "teacher": "s", "reading": "s", "population_seeds": "i",
+        "population_ratio": "f", "method": "s", "n_seeds": "i", "draws": "i", "covered": "f", "truth_below": "f",
+        "truth_above": "f", "undefined": "f", "mean_width": "f", "median_width": "f",
+    },
 }
 """Schema of each kind of CSV."""
 SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search", "sensitivity": "sensitivity",

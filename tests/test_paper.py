@@ -32,7 +32,7 @@ def test_every_block_matches_the_committed_results(repo, monkeypatch):
         read.clear()
         assert body == report.render(name, results), (
             f"paper.md block {name!r} is stale: run `python -m curgen.report --write paper.md`")
-        assert read == set(report.BLOCKS[name].reads), name
+        assert read == set(report.BLOCKS[name].reads) | set(report.BLOCKS[name].derived), name
 
 
 def test_every_block_is_in_paper(repo):
@@ -41,13 +41,14 @@ def test_every_block_is_in_paper(repo):
 
 def test_every_block_reads_experiments_in_run_order():
     """A block's reads are experiments, each once, in the order they run; only the runs table, which reads the
-    manifest, reads none."""
+    manifest, and a block of a script's CSV computed from committed results, read none."""
     order = list(EXPERIMENTS)
     for name, block in report.BLOCKS.items():
         assert report.BLOCK.fullmatch(f"<!-- report:{name} -->\nx<!-- /report -->"), name
         assert set(block.reads) <= set(order), (name, block.reads)
         assert list(block.reads) == sorted(set(block.reads), key=order.index), (name, block.reads)
-        assert bool(block.reads) == (name != "runs"), name
+        assert bool(block.reads or block.derived) == (name != "runs"), name
+        assert not set(block.derived) & set(order), (name, block.derived)
 
 
 def test_each_block_ends_with_its_command_and_the_runs_block_names_what_it_reads(repo):

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from curgen.report import REPO, claims, compare, tables
+from curgen.report import REPO, claims, compare, coverage, tables
 
 BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
@@ -30,11 +30,16 @@ class Block:
     reads: tuple[str, ...]
     """The experiments whose CSVs it reads, in run order (that of `curgen.studies.experiments.EXPERIMENTS`;
     tests/test_paper.py checks both)."""
+    derived: tuple[str, ...] = ()
+    """The CSVs it reads that a script computes from committed results rather than an experiment runs
+    (``results/<name>.csv.gz``; the script's command stands beside the block in paper.md)."""
 
 
 BLOCKS: dict[str, Block] = {
     "headline": Block(tables.headline_table, ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
                                               "search")),
+    "versus-natural": Block(tables.versus_natural_table, ("natural", "interpolation", "extrapolation", "zero-shot",
+                                                          "teachers", "search")),
     "runs": Block(tables.runs_table, ()),
     "baseline": Block(tables.baseline_table, ("baseline",)),
     "natural": Block(tables.natural_table, ("natural",)),
@@ -57,10 +62,13 @@ BLOCKS: dict[str, Block] = {
     "search": Block(tables.search_table, ("search",)),
     "shares": Block(tables.shares_table, ("natural", "interpolation", "extrapolation", "search")),
     "teachers": Block(tables.teachers_table, ("teachers", "search")),
+    "yardsticks": Block(tables.yardsticks_table, ("teachers", "search")),
     "generalization": Block(tables.generalization_table, ("search", "generalization")),
+    "generalization-natural": Block(tables.generalization_natural_table, ("generalization",)),
     "marks": Block(tables.marks_table, ("teachers", "generalization")),
     "search-long": Block(tables.long_table, ("search",)),
     "cross-cpu": Block(compare.cross_cpu_table, ("interpolation", "extrapolation")),
+    "coverage": Block(coverage.coverage_table, (), ("interval-coverage",)),
 }
 """Block name -> its table and the experiments it reads, in the order `python -m curgen.report` prints them."""
 
