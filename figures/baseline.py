@@ -15,9 +15,15 @@ from figures.style import COLORS, READING_TITLES, TARGET_ONLY, plt, save
 READS: tuple[str, ...] = ("baseline",)
 """Experiments whose CSVs `main` reads, in run order."""
 
+BOX_HALF = 0.25
+"""Half a box's width, in x units (matplotlib's default box width is 0.5)."""
+MEAN_OFFSET = 0.38
+"""How far right of its box's centre a relation's mean is drawn, in x units: clear of the box and its whiskers."""
+
 
 def plot(df: pd.DataFrame, ax=None):
-    """Box plot of student steps to convergence by relation, one panel per reading; returns the Axes."""
+    """Box plot of student steps to convergence by relation, one panel per reading, each relation's mean a diamond
+    right of its box; returns the Axes."""
     readings = list(dict.fromkeys(df["reading"]))
     if ax is None:
         _, axes = plt.subplots(1, len(readings), figsize=(5 * len(readings), 4), sharey=True, squeeze=False)
@@ -28,12 +34,19 @@ def plot(df: pd.DataFrame, ax=None):
         part = df[df["reading"] == reading]
         data = [part.loc[part["relation"] == r, "steps"].to_numpy() for r in RELATIONS]
         labels = [f"{r}\nmean {v.mean():.0f}" for r, v in zip(RELATIONS, data, strict=True)]
-        boxes = axis.boxplot(data, tick_labels=labels, patch_artist=True, showfliers=False, showmeans=True,
-                             meanprops={"marker": "D", "markerfacecolor": "white", "markeredgecolor": "black"},
+        boxes = axis.boxplot(data, tick_labels=labels, patch_artist=True, showfliers=False,
                              medianprops={"color": "white", "linewidth": 1.5})
         for patch in boxes["boxes"]:
             patch.set_facecolor(COLORS[TARGET_ONLY])
             patch.set_alpha(0.75)
+        # The mean beside its box, not on it: a skewed relation's mean can sit on a whisker's cap (goal-reward,
+        # same room), where a marker on the box's axis is lost.
+        for x, values in enumerate(data, start=1):
+            mean = values.mean()
+            axis.plot([x + BOX_HALF, x + MEAN_OFFSET], [mean, mean], color="black", linewidth=0.8, zorder=3)
+            axis.plot([x + MEAN_OFFSET], [mean], marker="D", markersize=7, markerfacecolor="white",
+                      markeredgecolor="black", markeredgewidth=1.3, linestyle="none", zorder=4)
+        axis.set_xlim(0.5, len(data) + 0.6)
         n_seeds, n_tasks = part["seed"].nunique(), part["task"].nunique()
         axis.set_title(f"{READING_TITLES.get(reading, reading)}\n{n_tasks} tasks x {n_seeds} seeds", fontsize=10)
         axis.set_xlabel("room relation of start and goal")
@@ -48,8 +61,8 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     ax = plot(df)
     ax.figure.suptitle("Target-only baseline: a fresh Sarsa(lambda) student on each target alone", fontsize=11,
                        y=1.04)
-    ax.figure.text(0.5, -0.1, "box: quartiles; whiskers: 1.5 IQR; diamond: mean; log scale", ha="center",
-                   fontsize=9)
+    ax.figure.text(0.5, -0.1, "box: quartiles; white line: median; whiskers: 1.5 IQR; diamond, right of its box: "
+                   "mean; log scale", ha="center", fontsize=9)
     return save(ax.figure, Path(figures_dir) / "baseline.png")
 
 

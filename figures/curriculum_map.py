@@ -1,7 +1,12 @@
-"""What the teacher teaches: for each curriculum (the paper's teacher, each ablation variant, the natural
-curriculum) the share of episodes with each kind of task (curgen.analysis.composition.KINDS) at each position of the
-curriculum, by the target's room relation, early and late in training; one PNG per reading, from the
-interpolation rows of interpolation.csv, ablation.csv and natural.csv."""
+"""What the teacher teaches: for each curriculum (the paper's teacher, each ablation variant, the teachers study's
+teachers, the natural curriculum) the share of episodes with each kind of task (curgen.analysis.composition.KINDS) at
+each position of the curriculum, by the target's room relation, early and late in training, from the interpolation
+rows of interpolation.csv, ablation.csv, teachers.csv and natural.csv.
+
+Two PNGs per reading, so that a cell's number reads at a page's width (about 880 px): curriculum_map_<reading>.png,
+the paper's teacher and its ablation variants (`GROUPS`), and curriculum_map_teachers_<reading>.png, the teachers
+study's teachers (where teachers.csv exists); the natural curriculum, the aimed curriculum by design, is the last
+row of each."""
 
 from __future__ import annotations
 
@@ -14,12 +19,25 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import PercentFormatter
 
+from curgen import results
 from curgen.analysis import composition
 from curgen.world.gridworld import RELATIONS
 from figures.style import READING_TITLES, plt, save_per_reading
 
 READS: tuple[str, ...] = ("natural", "interpolation", "ablation", "teachers")
 """Experiments whose CSVs `main` reads, in run order (natural and teachers where present: `composition.load`)."""
+
+GROUPS = {"": "the paper's DQN teacher and its ablation variants", "teachers": "the teachers study's teachers"}
+"""Each PNG's file-name infix (curriculum_map_<infix>_<reading>.png; none for the first) -> what its rows are."""
+NATURAL = "natural"
+"""The curriculum drawn last in every PNG: on-path sources, then the dynamic source, then the target, by design."""
+WIDTH = 11.0
+"""The figure's width in inches, the same for every number of rows: shown at a page's width (about 880 px), a
+cell's number is then about 9 px high."""
+ROW_HEIGHT = 0.95
+"""Inches per row of panels (one curriculum)."""
+NUMBER_SIZE = 8.5
+"""The font size of a cell's number; the other text is a point or two larger."""
 
 CMAP = "YlGnBu"
 """One sequential colormap for every panel, on the fixed range [0, 1] of a share."""
@@ -29,8 +47,8 @@ DARK = 0.55
 """Shares above this are drawn dark by CMAP, so their numbers are printed in white."""
 RELATION_TITLES = {"same": "targets within one room", "adjacent": "targets in adjacent rooms",
                    "diagonal": "targets in diagonal rooms"}
-SPAN_TITLES = {"early": f"early: first {composition.EARLY} episodes",
-                 "late": f"late: last {composition.LATE} episodes"}
+SPAN_TITLES = {"early": f"early (first {composition.EARLY})", "late": f"late (last {composition.LATE})"}
+"""A column's title: the span's episodes of each run."""
 
 
 def _seed_text(seeds) -> str:
@@ -60,10 +78,12 @@ def _heatmap(ax, shares: np.ndarray):
     """Draw one (len(KINDS), N_POSITIONS) share array with its percentages; returns the image."""
     image = ax.imshow(np.ma.masked_invalid(shares), cmap=CMAP, vmin=0.0, vmax=1.0, aspect="auto")
     if np.isnan(shares).all():
-        ax.text(0.5, 0.5, "no episodes", transform=ax.transAxes, ha="center", va="center", fontsize=7)
+        ax.text(0.5, 0.5, "no episodes", transform=ax.transAxes, ha="center", va="center", fontsize=NUMBER_SIZE)
     for (k, p), share in np.ndenumerate(shares):
         if share >= HIDDEN:
-            ax.text(p, k, f"{100 * share:.0f}", ha="center", va="center", fontsize=6.5,
+            text = f"{100 * share:.0f}"
+            # Three digits fill a cell at the others' size, and would touch a neighbouring 100.
+            ax.text(p, k, text, ha="center", va="center", fontsize=NUMBER_SIZE - (1.5 if len(text) > 2 else 0),
                     color="white" if share > DARK else "black")
     # No ticks on inner panels: the outer panels label them all, and tick objects are most of the drawing time.
     ax.set_xticks([])
@@ -86,11 +106,12 @@ def plot(df: pd.DataFrame):
     ratios = []
     for i in range(len(RELATIONS)):
         ratios += [1.0] * n_windows + ([0.12] if i < len(RELATIONS) - 1 else [0.1, 0.07])
-    height = 1.45 * len(teachers) + 1.2
-    fig = plt.figure(figsize=(2.0 * len(ratios), height))
-    # Fixed margins in inches: room above the panels for the window titles and relation headers only.
-    grid = fig.add_gridspec(len(teachers), len(ratios), width_ratios=ratios, wspace=0.08, hspace=0.12,
-                            top=1 - 0.8 / height, bottom=0.4 / height)
+    height = ROW_HEIGHT * len(teachers) + 1.3
+    fig = plt.figure(figsize=(WIDTH, height))
+    # Fixed margins in inches: room above the panels for the window titles and relation headers, left of them for
+    # the row labels and the kinds, so that the figure keeps its width and its text its size.
+    grid = fig.add_gridspec(len(teachers), len(ratios), width_ratios=ratios, wspace=0.06, hspace=0.14,
+                            top=1 - 0.85 / height, bottom=0.45 / height, left=1.75 / WIDTH, right=1 - 0.35 / WIDTH)
     columns = [(rel, window, i * (n_windows + 1) + j)
                for i, rel in enumerate(RELATIONS) for j, window in enumerate(composition.SPANS)]
     axes = np.empty((len(teachers), len(columns)), dtype=object)
@@ -101,44 +122,62 @@ def plot(df: pd.DataFrame):
             mask = is_teacher & windows[window] & relations[rel]
             image = _heatmap(ax, composition.position_shares(df[mask]))
             if r == 0:
-                ax.set_title(SPAN_TITLES[window], fontsize=8)
+                ax.set_title(SPAN_TITLES[window], fontsize=NUMBER_SIZE + 0.5)
             if r == len(teachers) - 1:
-                ax.set_xticks(range(composition.N_POSITIONS), range(1, composition.N_POSITIONS + 1), fontsize=7)
+                ax.set_xticks(range(composition.N_POSITIONS), range(1, composition.N_POSITIONS + 1),
+                              fontsize=NUMBER_SIZE)
                 ax.tick_params(axis="x", length=0)
                 if c == 0:
-                    ax.set_xlabel("position in curriculum", fontsize=8)
-        axes[r, 0].set_yticks(range(len(composition.KINDS)), composition.KINDS, fontsize=7)
+                    ax.set_xlabel("position in curriculum", fontsize=NUMBER_SIZE + 0.5)
+        axes[r, 0].set_yticks(range(len(composition.KINDS)), composition.KINDS, fontsize=NUMBER_SIZE)
         axes[r, 0].tick_params(axis="y", length=0)
-        axes[r, 0].set_ylabel(_wrap(teacher), fontsize=8.5, fontweight="bold")
+        axes[r, 0].set_ylabel(_wrap(teacher), fontsize=NUMBER_SIZE + 1, fontweight="bold", rotation=0, ha="right",
+                              va="center", labelpad=4)
     for i, rel in enumerate(RELATIONS):
         left, right = axes[0, i * n_windows].get_position(), axes[0, (i + 1) * n_windows - 1].get_position()
         chance = Fraction(composition.on_path_chance(rel)).limit_denominator(8)
-        fig.text((left.x0 + right.x1) / 2, left.y1 + 0.25 / fig.get_figheight(),
-                 f"{RELATION_TITLES[rel]}\n(a random static source is on path with chance {chance})",
-                 ha="center", va="bottom", fontsize=9)
+        fig.text((left.x0 + right.x1) / 2, left.y1 + 0.27 / fig.get_figheight(),
+                 f"{RELATION_TITLES[rel]}\n(chance on path: {chance})", ha="center", va="bottom",
+                 fontsize=NUMBER_SIZE + 1.5)
     span = slice(1, -1) if len(teachers) > 2 else slice(None)  # the middle rows, when there are any
     bar = fig.colorbar(image, cax=fig.add_subplot(grid[span, -1]), format=PercentFormatter(xmax=1))
-    bar.set_label("share of episodes", fontsize=8)
-    bar.ax.tick_params(labelsize=7)
+    bar.set_label("share of episodes", fontsize=NUMBER_SIZE + 0.5)
+    bar.ax.tick_params(labelsize=NUMBER_SIZE)
     return axes
 
 
+def groups(df: pd.DataFrame, variants) -> dict[str, list[str]]:
+    """The rows of each PNG (`GROUPS`' infix -> teachers in `composition.teacher_order`): the paper's teacher and
+    the ablation's ``variants``, then the teachers study's others, the natural curriculum last in each; a group
+    with no teacher but the natural curriculum is left out."""
+    order = composition.teacher_order(df)
+    first = [t for t in order if t == "paper" or t in set(variants)]
+    rest = [t for t in order if t not in first and t != NATURAL]
+    natural = [NATURAL] if NATURAL in order else []
+    return {infix: rows + natural for infix, rows in zip(GROUPS, (first, rest), strict=True) if rows}
+
+
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
-    """Draw figures_dir/curriculum_map_<reading>.png from results_dir's ablation.csv, interpolation.csv and
-    natural.csv (see `composition.load`)."""
+    """Draw figures_dir/curriculum_map_<reading>.png (the paper's teacher and its ablation variants) and, with
+    teachers.csv, curriculum_map_teachers_<reading>.png (the teachers study's), from results_dir's
+    interpolation.csv, ablation.csv, teachers.csv and natural.csv (see `composition.load`)."""
     df = composition.load(Path(results_dir))
+    variants = results.load(Path(results_dir), "ablation")["teacher"].unique()  # read already: `results.load` keeps it
+    paths = []
+    for infix, teachers in groups(df, variants).items():
 
-    def draw(part: pd.DataFrame, reading: str):
-        fig = plot(part)[0, 0].figure
-        fig.suptitle(f"What each curriculum teaches \u2014 interpolation, {READING_TITLES.get(reading, reading)}\n"
-                     "number: % of episodes whose curriculum has that kind of task at that position (blank: "
-                     f"under {HIDDEN:.1%}); a column sums to the share of curricula that long\n"
-                     "on / off path: a static source whose door is / is not on a shortest room path of the "
-                     f"episode's target; windows are per run\n{seeds_caption(part)}",
-                     fontsize=10, y=1.0, va="bottom")
-        return fig
+        def draw(part: pd.DataFrame, reading: str, infix: str = infix):
+            fig = plot(part)[0, 0].figure
+            lines = [f"What each curriculum teaches \u2014 {GROUPS[infix]}; interpolation, "
+                     f"{READING_TITLES.get(reading, reading)}",
+                     f"number: % of episodes with that kind of task at that position (blank: under {HIDDEN:.1%})",
+                     *textwrap.wrap(seeds_caption(part), 150)]
+            fig.suptitle("\n".join(lines), fontsize=NUMBER_SIZE + 2.5, y=1.0, va="bottom")
+            return fig
 
-    return save_per_reading(df, figures_dir, "curriculum_map", draw)
+        paths += save_per_reading(df[df["teacher"].isin(teachers)], figures_dir,
+                                  "_".join(("curriculum_map", infix)) if infix else "curriculum_map", draw)
+    return paths
 
 
 if __name__ == "__main__":

@@ -17,7 +17,16 @@ from pathlib import Path
 import pandas as pd
 
 from curgen.analysis.stats import Interval
-from figures.style import READING_TITLES, SMOOTHING, draw_per_reading, only_reading, plot_learning_curves, plt
+from figures.style import (
+    FIG1_SIZE,
+    HALF_PAGE_FONT,
+    READING_TITLES,
+    SMOOTHING,
+    draw_per_reading,
+    only_reading,
+    plot_learning_curves,
+    plt,
+)
 
 READS: tuple[str, ...] = ("natural", "extrapolation", "random", "search")
 """Experiments whose CSVs `main` reads, in run order (natural, random and search where present)."""
@@ -38,9 +47,9 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, others: dict[str,
     test phase where given; returns the two axes."""
     reading = only_reading(df)
     if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(14, 4.6))
+        _, axes = plt.subplots(2, 1, figsize=FIG1_SIZE, gridspec_kw={"hspace": 0.5})
     plot_learning_curves(axes, df, window, phase_boundary(df), others=others, limit=limit)
-    axes[0].figure.suptitle(f"{TITLE} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=11, y=1.03)
+    axes[0].figure.suptitle(f"{TITLE}\n{READING_TITLES.get(reading, reading)}", fontsize=HALF_PAGE_FONT + 1.5, y=1.03)
     return axes
 
 

@@ -7,7 +7,9 @@ with the line at 1 (target-only), the search's rooms-level limit at the cap over
 exists) and the paper's claim, that its teacher passes the baseline after about 300 tasks. Right, beside each: the
 zero-shot ratio on the unseen test tasks, with its 95% interval over seeds, of the same two curricula
 (zero-shot.csv) and of the teachers study's best frozen teacher (teachers.csv, where it exists; on its own seeds),
-with the search's limit on the test pair.
+with the search's limit on the test pair. That best teacher, the study's frozen teacher of lowest zero-shot ratio
+(`best_teacher`), is drawn in the interpolation panel too: its own interpolation run from teachers.csv, on the
+study's seeds.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.analysis import limits
 from curgen.analysis.selection import measured, on_seeds, paired_ratio, study_only
 from curgen.analysis.stats import CURVE_RESAMPLES, LEVEL, SMOOTHING, Interval
 from curgen.results import csv_path
@@ -33,6 +36,7 @@ from figures.style import (
     full_windows,
     legend_below,
     limit_values,
+    line_style,
     mark_clipped,
     plot_ratio_dots,
     plt,
@@ -52,8 +56,12 @@ PAPER_CROSSING = 300
 having seen 300 tasks"."""
 PAPER_CROSSING_LABEL = f"paper: passes the baseline after {PAPER_CROSSING} tasks"
 NATURAL = "natural"
+MARGIN_CHARS = 12
+"""The longest name written on one line in the margin right of the curves (`margin_name`)."""
 SHORT_NAMES = {"paper": "paper's DQN"}
 """A curve's or a dot's name on the panel, where it is not the curriculum's."""
+BEST_LABEL = "teachers study's best (zero-shot): {name}"
+"""The legend's name of the study's best teacher's curve (`best_curve`), before its seeds."""
 
 
 def figsize(n_readings: int) -> tuple[float, float]:
@@ -70,6 +78,17 @@ def curves(interpolation: pd.DataFrame, natural: pd.DataFrame) -> list[tuple[str
     teacher = str(interpolation["teacher"].iloc[0])
     natural = on_seeds(measured(natural[natural["experiment"] == "interpolation"], "interpolation"), interpolation)
     return [(teacher, measured(interpolation, "interpolation")), *([(NATURAL, natural)] if len(natural) else [])]
+
+
+def best_curve(study: pd.DataFrame, best: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """(curriculum, rows) of the interpolation run of the study's best teacher: the interpolation rows of
+    teachers.csv's rows ``study`` (one reading) whose teacher is that of ``best`` (`best_teacher`'s zero-shot rows),
+    on the study's own seeds; [] when there is no best teacher or it has no interpolation run."""
+    if best.empty:
+        return []
+    name = str(best["teacher"].iloc[0])
+    rows = measured(study[(study["experiment"] == "interpolation") & (study["teacher"] == name)], "interpolation")
+    return [(name, rows)] if len(rows) else []
 
 
 def frozen_study(study: pd.DataFrame) -> pd.DataFrame:
@@ -114,41 +133,57 @@ def zero_shot_table(main_runs: pd.DataFrame, best: pd.DataFrame, teacher: str) -
     return pd.DataFrame(rows, columns=["group", "teacher", "ratio", "low", "high"])
 
 
-def name_curves(ax, drawn, gap: float = 0.08):
-    """Name each curve in a margin right of its end, at its last value, the names pushed at least ``gap`` of the
-    y-range apart: the panel then reads without the legend, and no name sits on a curve."""
+def name_curves(ax, drawn, limit: Interval | None = None, gap: float = 0.065):
+    """Name each curve in a margin right of its end, at its last value, and the search's ``limit`` beside its line,
+    the names pushed at least ``gap`` of the y-range apart per line of text: the panel then reads without the
+    legend, and no name sits on a curve or on another."""
     low, high = ax.get_ylim()
     margin = 0.04 * (high - low)
     # A short run's last value may be one the y-axis leaves out: its name stays in the panel.
-    ends = sorted((min(max(float(ratio[-1]), low + margin), high - margin), name) for name, _, ratio, *_ in drawn)
+    names = [(float(ratio[-1]), margin_name(name), color(name), "bold") for name, _, ratio, *_ in drawn]
+    if limit is not None:
+        names.append((limit.estimate, f"limit {limit.estimate:.2f}", COLORS[limits.ROOMS_REFERENCE], "normal"))
+    ends = sorted((min(max(value, low + margin), high - margin), *rest) for value, *rest in names)
     placed: list[float] = []
-    for value, _ in ends:
-        placed.append(max(value, placed[-1] + gap * (high - low)) if placed else value)
+    for i, (value, text, *_) in enumerate(ends):
+        lines = (ends[i - 1][1].count("\n") + text.count("\n")) / 2 + 1 if i else 1
+        placed.append(max(value, placed[-1] + lines * gap * (high - low)) if placed else value)
     shift = max(0.0, placed[-1] - (high - margin)) if placed else 0.0
     first = min(float(episodes[0]) for _, episodes, *_ in drawn)
     last = max(float(episodes[-1]) for _, episodes, *_ in drawn)
-    ax.set_xlim(right=last + 0.15 * max(last - first, 1.0))
-    for (_, name), y in zip(ends, placed, strict=True):
-        ax.annotate(SHORT_NAMES.get(name, name), xy=(last, y - shift), xytext=(6, 0), textcoords="offset points",
-                    ha="left", va="center", fontsize=9, fontweight="bold", color=color(name))
+    ax.set_xlim(right=last + 0.19 * max(last - first, 1.0))
+    for (_, text, shade, weight), y in zip(ends, placed, strict=True):
+        ax.annotate(text, xy=(last, y - shift), xytext=(6, 0), textcoords="offset points", ha="left",
+                    va="center", fontsize=9, fontweight=weight, color=shade)
+
+
+def margin_name(name: str) -> str:
+    """A curve's name in the margin right of it: `SHORT_NAMES`, and a long name broken after its first '+'
+    ('factored+symmetry+map' -> 'factored+' over 'symmetry+map'), so that it stays in the margin."""
+    name = SHORT_NAMES.get(name, name)
+    return name.replace("+", "+\n", 1) if len(name) > MARGIN_CHARS else name
 
 
 def plot_curves(ax, runs: list[tuple[str, pd.DataFrame]], limit: Interval | None = None, window: int = SMOOTHING):
-    """The ratio panel of one reading: each run's (`curves`) smoothed ratio to target-only with its band over
-    seeds, the line at 1, the search's ``limit`` and the paper's crossing; the y-axis clipped to the averages
-    over full windows. Returns (window used, what the clipping leaves out)."""
+    """The ratio panel of one reading: each run's (`curves`, then `best_curve`) smoothed ratio to target-only with
+    its band over seeds, the line at 1, the search's ``limit`` and the paper's crossing; the y-axis clipped to the
+    averages over full windows. A curriculum CURVE_LABELS does not name is the study's best (`BEST_LABEL`), dashed
+    where it is handed a prior. Returns (window used, what the clipping leaves out)."""
     drawn, used = [], window
+    styles = line_style(name for name, _ in runs)
     for name, rows in runs:
         used = effective_window(rows["episode"].nunique(), window)
         episodes, ratio, low, high = smoothed_ratio_band(rows, used)
-        label = f"{CURVE_LABELS.get(name, name)}, seeds {seeds_text(rows['seed'])}"
+        label = f"{CURVE_LABELS.get(name) or BEST_LABEL.format(name=name)}, seeds {seeds_text(rows['seed'])}"
         ax.fill_between(episodes, low, high, color=color(name), alpha=0.2, linewidth=0)
-        ax.plot(episodes, ratio, color=color(name), linewidth=1.6, label=label)
+        ax.plot(episodes, ratio, linewidth=1.6, label=label, **styles[name])
         drawn.append((name, episodes, ratio, low, high, full_windows(len(episodes), used)))
     target_only_line(ax)
-    if limit is not None:
-        draw_limit(ax, limit)
+    first = min(int(episodes[0]) for _, episodes, *_ in drawn)
     last = max(int(episodes[-1]) for _, episodes, *_ in drawn)
+    if limit is not None:
+        # Over the episodes only, and named in the margin beyond with the curves (`name_curves`).
+        draw_limit(ax, limit, (first, last), value_label=False)
     if PAPER_CROSSING <= last:  # a short (quick) run does not reach it: the mark would only stretch the x-axis
         ax.axvline(PAPER_CROSSING, color=COLORS["paper"], linestyle=":", linewidth=1.5, zorder=1.7)
         # Above the panel, as Figure 1(c)'s boundary is labelled: inside, it would sit on the curves or the limit.
@@ -156,19 +191,18 @@ def plot_curves(ax, runs: list[tuple[str, pd.DataFrame]], limit: Interval | None
                     xytext=(-4, 2), textcoords="offset points", ha="left", va="bottom", fontsize=8.5,
                     color=COLORS["paper"])
     clipped = clip_early(ax, drawn, keep=(1.0, *limit_values(limit)))
-    name_curves(ax, drawn)
+    name_curves(ax, drawn, limit)
     mark_clipped(ax, clipped, used, "{:.2f}")
     ax.set_ylabel("cost / paired target-only cost")
     ax.grid(alpha=0.3)
     return used, clipped
 
 
-def plot_zero_shot(ax, reading: str, main_runs: pd.DataFrame, teacher: str, study: pd.DataFrame | None,
-                   limit: Interval | None = None):
+def plot_zero_shot(ax, reading: str, main_runs: pd.DataFrame, teacher: str, best: pd.DataFrame,
+                   tied: list[str], limit: Interval | None = None):
     """The zero-shot panel of one reading: ``teacher`` and the natural curriculum (zero-shot.csv's rows
-    ``main_runs``) and the best of the teachers study (teachers.csv's rows ``study``; None: not drawn) as dots with
-    their intervals on an axis centred on 1, with the search's ``limit`` on the test pair."""
-    best, tied = (main_runs.iloc[:0], []) if study is None else best_teacher(study)
+    ``main_runs``) and the best of the teachers study (`best_teacher`'s ``best`` and ``tied``; empty: not drawn)
+    as dots with their intervals on an axis centred on 1, with the search's ``limit`` on the test pair."""
     table = zero_shot_table(main_runs, best, teacher)
     if len(table):
         plot_ratio_dots(ax, table, limit)
@@ -198,31 +232,37 @@ def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_
     for (curve_ax, dot_ax), reading in zip(axes, readings, strict=True):
         part = df[df["reading"] == reading]
         teacher = str(part["teacher"].iloc[0])
-        window, clipped = plot_curves(curve_ax, curves(part, natural[natural["reading"] == reading]),
-                                      found.get((reading, "all")))
+        # The study's best is picked once, on its frozen episodes, and drawn in both panels.
+        in_study = None if study is None else study[study["reading"] == reading]
+        best, tied = (empty, []) if in_study is None else best_teacher(in_study)
+        runs = curves(part, natural[natural["reading"] == reading])
+        if in_study is not None:
+            runs += best_curve(in_study, best)
+        window, clipped = plot_curves(curve_ax, runs, found.get((reading, "all")))
         title = READING_TITLES.get(reading, reading)
         curve_ax.set_title(f"{title}: interpolation, a new target task every CMDP episode", fontsize=10, pad=16)
-        plot_zero_shot(dot_ax, reading, zero_shot[zero_shot["reading"] == reading], teacher,
-                       None if study is None else study[study["reading"] == reading], found.get((reading, "test")))
+        plot_zero_shot(dot_ax, reading, zero_shot[zero_shot["reading"] == reading], teacher, best, tied,
+                       found.get((reading, "test")))
         text = clip_text(clipped, window, "{:.2f}")
         if text:
             notes.append(f"{reading}: {text}")
     axes[-1][0].set_xlabel("CMDP episode (target tasks seen)")
     fig = axes[0][0].figure
-    fig.suptitle("The paper's DQN teacher and the natural curriculum against target-only (1): on every task "
-                 "(left) and zero-shot on the unseen test tasks (right)", fontsize=11.5, y=0.995)
+    fig.suptitle("The paper's DQN teacher, the natural curriculum and the teachers study's best against target-only "
+                 "(1)\non every task (left), and zero-shot on the unseen test tasks (right)", fontsize=11.5, y=1.02)
     lines = [f"left: mean over seeds of each seed's trailing {window}-episode moving average of cost, over that of "
              f"the paired target-only cost; band: {LEVEL:.0%} percentile bootstrap over seeds ({CURVE_RESAMPLES} "
              "resamples)",
              "right: mean cost over mean paired target-only cost of the frozen episodes, bar: 95% bootstrap "
              "interval over seeds; y-axis centred on 1; groups ran on different seeds",
-             "the study's best: its frozen teacher of lowest ratio (open dot, dashed bar: a form handed a prior)",
+             "the study's best: its frozen teacher of lowest zero-shot ratio (right), and its own interpolation run "
+             "(left, on the study's seeds); open dot, dashed bar or line: a form handed a prior",
              *(["dash-dot: the search's limit (every task, left; the test pair, right), on its own seeds and "
                 "sampled tasks, with its 95% interval"] if found else []), *notes]
     if df["episode"].max() < PAPER_CROSSING:
         lines.append(f"the paper's crossing at {PAPER_CROSSING} tasks lies beyond this run's "
                      f"{df['episode'].nunique()} episodes")
-    legend_below(fig, list(np.ravel(axes)), "\n".join(lines), ncol=3)
+    legend_below(fig, list(np.ravel(axes)), "\n".join(lines), ncol=2)
     return axes
 
 

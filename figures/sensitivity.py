@@ -1,6 +1,7 @@
 """Reward sensitivity: the natural and random curricula's cost over the paired target-only cost as the goal
 reward R varies, overall and by room relation, with 95% bootstrap intervals over seeds, and the best teacher
-variant on interpolation at the R it was run at; one PNG from sensitivity.csv."""
+variant on interpolation at the R it was run at; below, the natural curriculum again, alone on a y-axis of its own
+(`ZOOMED`); one PNG from sensitivity.csv."""
 
 from __future__ import annotations
 
@@ -22,6 +23,9 @@ RELATIONS = ("all", "same", "adjacent", "diagonal")
 FIXED = ("natural", "random")
 """The curricula that are not learned, drawn as lines over every R of the sweep; a learning teacher is drawn as
 points at the R it was run at."""
+ZOOMED = "natural"
+"""The curriculum drawn again alone, in a row of its own, on a y-axis of its own range: beside the random
+curriculum's, which reaches 4 at some R, its rise and fall about 1 would be flattened."""
 READING_MARKS = {0.0: "literal", 10.0: "goal-reward"}
 """The goal rewards of the two readings the main runs use, marked on the x-axis."""
 
@@ -40,36 +44,58 @@ def ratios(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values(["teacher", "relation", "goal_reward"], kind="stable")
 
 
+def _fixed_line(ax, line: pd.DataFrame, teacher: str):
+    """A fixed curriculum's ratios against R, with their 95% band."""
+    x = line["goal_reward"].to_numpy()
+    ax.plot(x, line["ratio"], color=color(teacher), marker="o", markersize=3.5, label=teacher)
+    ax.fill_between(x, line["low"], line["high"], color=color(teacher), alpha=0.2, linewidth=0)
+
+
+def _mark_readings(ax):
+    """The R of the two readings, a dashed line each, named at the panel's foot."""
+    for reward, name in READING_MARKS.items():
+        ax.axvline(reward, color="0.6", linewidth=0.8, linestyle="--")
+        ax.text(reward, 0.02, f" {name}", transform=ax.get_xaxis_transform(), fontsize=8, color="0.4",
+                va="bottom", rotation=90)
+
+
 def plot(df: pd.DataFrame, axes=None):
-    """Four panels (all tasks, then each room relation) of the sweep's ratios against R; returns the axes."""
+    """Two rows of four panels (all tasks, then each room relation) of the sweep's ratios against R: above, every
+    curriculum; below, the natural curriculum alone (`ZOOMED`) on its own y-axis. Returns the (2, 4) axes."""
     if axes is None:
-        _, axes = plt.subplots(1, len(RELATIONS), figsize=(15, 4), sharey=True)
+        _, axes = plt.subplots(2, len(RELATIONS), figsize=(15, 7.2), sharex=True, sharey="row",
+                               gridspec_kw={"hspace": 0.32})
     table = ratios(df)
-    for ax, relation in zip(axes, RELATIONS, strict=True):
+    for column, relation in enumerate(RELATIONS):
+        ax, zoom = axes[0][column], axes[1][column]
         rows = table[table["relation"] == relation]
         for teacher in dict.fromkeys(df["teacher"]):
             line = rows[rows["teacher"] == teacher]
-            x = line["goal_reward"].to_numpy()
             if teacher in FIXED:
-                ax.plot(x, line["ratio"], color=color(teacher), marker="o", markersize=3.5, label=teacher)
-                ax.fill_between(x, line["low"], line["high"], color=color(teacher), alpha=0.2, linewidth=0)
+                _fixed_line(ax, line, teacher)
             else:
+                x = line["goal_reward"].to_numpy()
                 err = np.vstack([line["ratio"] - line["low"], line["high"] - line["ratio"]])
                 ax.errorbar(x, line["ratio"], yerr=None if np.isnan(err).any() else err, color=color(teacher),
                             marker="s", markersize=5, linestyle="none", capsize=3,
                             label=f"{teacher} (interpolation, last {LAST})")
-        for reward, name in READING_MARKS.items():
-            ax.axvline(reward, color="0.6", linewidth=0.8, linestyle="--")
-            ax.text(reward, 0.02, f" {name}", transform=ax.get_xaxis_transform(), fontsize=7, color="0.4",
-                    va="bottom", rotation=90)
-        target_only_line(ax)
-        ax.set_title("all tasks" if relation == "all" else f"{relation} rooms", fontsize=10)
-        ax.set_xlabel("goal reward R")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("curriculum cost / target-only cost")
-    handles, labels = axes[0].get_legend_handles_labels()
-    axes[0].figure.legend(handles, labels, fontsize=9, loc="upper center", ncol=len(labels),
-                          bbox_to_anchor=(0.5, 0.0), frameon=False)
+        natural = rows[rows["teacher"] == ZOOMED]
+        if len(natural):
+            _fixed_line(zoom, natural, ZOOMED)
+        title = "all tasks" if relation == "all" else f"{relation} rooms"
+        ax.set_title(title, fontsize=11)
+        zoom.set_title(f"{title}: {ZOOMED} curriculum alone", fontsize=10)
+        for panel in (ax, zoom):
+            _mark_readings(panel)
+            target_only_line(panel)
+            panel.grid(alpha=0.3)
+            panel.tick_params(labelbottom=True)
+        zoom.set_xlabel("goal reward R")
+    axes[0][0].set_ylabel("curriculum cost / target-only cost")
+    axes[1][0].set_ylabel(f"{ZOOMED} curriculum's cost /\ntarget-only cost (own y-axis)")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    axes[0][0].figure.legend(handles, labels, fontsize=10, loc="upper center", ncol=len(labels),
+                             bbox_to_anchor=(0.5, 0.02), frameon=False)
     return axes
 
 
@@ -81,11 +107,11 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     # A fixed curriculum runs every task of the sweep once per seed and R: the episodes its rows sum.
     sweep = df[df["phase"] == "sweep"]
     tasks = int(sweep.groupby(["teacher", "reading", "seed"])["episodes"].sum().max()) if len(sweep) else 0
-    axes[0].figure.suptitle(
-        f"Reward sensitivity \u2014 natural and random curricula on {tasks:,} tasks, seeds "
-        f"{', '.join(map(str, seeds))}; 95% percentile bootstrap over seeds (below 1: cheaper than target-only)",
-        fontsize=11, y=1.03)
-    return save(axes[0].figure, Path(figures_dir) / "sensitivity.png")
+    fig = axes[0][0].figure
+    fig.suptitle(f"Reward sensitivity \u2014 natural and random curricula on {tasks:,} tasks, seeds "
+                 f"{', '.join(map(str, seeds))}; 95% percentile bootstrap over seeds (below 1: cheaper than "
+                 "target-only)\nbelow: the natural curriculum alone, on its own y-axis", fontsize=12, y=0.99)
+    return save(fig, Path(figures_dir) / "sensitivity.png")
 
 
 if __name__ == "__main__":

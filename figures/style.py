@@ -119,7 +119,7 @@ that no figure draws together."""
 SPARE_COLORS = ("#800000", "#911eb4", "#42d4f4", "#3cb44b", "#f58231", "#4363d8")
 """Colours of a curriculum COLORS does not name (a teacher given as FILE.py:FACTORY), picked by its name's
 checksum, so that it too keeps one colour from figure to figure."""
-PRIORS = ("symmetry", "model", "design")
+PRIORS = ("symmetry", "map", "model", "design")
 """The words a teacher's label carries for what it is handed beyond the protocol (curgen.teachers.PRIORS, which
 a figure module may not import)."""
 
@@ -132,7 +132,7 @@ def base_name(teacher: str) -> str:
 
 
 def has_prior(teacher: str) -> bool:
-    """Whether the label says the teacher is handed a prior ('+symmetry', '+model', '+design')."""
+    """Whether the label says the teacher is handed a prior ('+symmetry', '+map', '+model', '+design')."""
     return any(part in PRIORS for part in teacher.split("+")[1:])
 
 
@@ -157,10 +157,10 @@ def target_only_line(ax, label: str = "target-only baseline (ratio 1)"):
 LIMIT_LABEL = "search's rooms-level limit at the cap: best curriculum per room pair, \u2264 5 sources"
 
 
-def search_limits(results_dir: Path, limit: str = limits.YARDSTICK,
+def search_limits(results_dir: Path, limit: str = limits.ROOMS_REFERENCE,
                   scopes: tuple[str, ...] = ("all", "test")) -> dict[tuple[str, str], Interval]:
     """(reading, scope) -> the search's ``limit`` (a key of `limits.LIMITS`; by default the rooms-level limit at
-    the cap, `limits.YARDSTICK`) with its 95% interval, for every task ('all', beside interpolation) and the test
+    the cap, `limits.ROOMS_REFERENCE`) with its 95% interval, for every task ('all', beside interpolation) and the test
     pair ('test', beside extrapolation's test phase and zero-shot), from results_dir/search.csv; empty where that
     file is absent. The values of `limits.limit_intervals`, from the limit's own rows: that function measures
     every kind of the search first, seconds a figure need not spend."""
@@ -171,19 +171,29 @@ def search_limits(results_dir: Path, limit: str = limits.YARDSTICK,
             for reading in dict.fromkeys(search["reading"]) for scope in scopes}
 
 
-def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None):
+def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None, value_label: bool = True,
+               label: str = LIMIT_LABEL, on_top: bool = False):
     """The search's limit on ``ax``: a dash-dot line at its estimate over its interval's band, across the panel
-    or over the x range ``span``, its value written at its right end (it can sit on the line at 1)."""
-    c = COLORS[limits.YARDSTICK]
+    or over the x range ``span``, its value written at its right end (it can sit on the line at 1) unless
+    ``value_label`` is False (a panel that names its lines in a margin of its own); ``label``: its legend entry.
+    ``on_top``: for a panel shown small, the line drawn thicker and above the curves and the line at 1 (which it
+    can sit on), its value larger and right of the panel."""
+    c = COLORS[limits.ROOMS_REFERENCE]
+    width, z = (2.2, 2.6) if on_top else (1.3, 1.6)
     if span is None:
         ax.axhspan(interval.low, interval.high, color=c, alpha=0.18, linewidth=0, zorder=1)
-        ax.axhline(interval.estimate, color=c, linestyle="-.", linewidth=1.3, zorder=1.6, label=LIMIT_LABEL)
+        ax.axhline(interval.estimate, color=c, linestyle="-.", linewidth=width, zorder=z, label=label)
     else:
         ax.fill_between(span, interval.low, interval.high, color=c, alpha=0.18, linewidth=0, zorder=1)
-        ax.plot(span, [interval.estimate] * 2, color=c, linestyle="-.", linewidth=1.3, zorder=1.6, label=LIMIT_LABEL)
-    ax.annotate(f"limit {interval.estimate:.2f}", xy=(1, interval.estimate), xycoords=("axes fraction", "data"),
-                xytext=(-3, -3), textcoords="offset points", ha="right", va="top", fontsize=7.5, color=c,
-                zorder=5)
+        ax.plot(span, [interval.estimate] * 2, color=c, linestyle="-.", linewidth=width, zorder=z, label=label)
+    if value_label and on_top:  # right of the panel, where no curve, line or tick can sit on it
+        ax.annotate(f"limit\n{interval.estimate:.2f}", xy=(1, interval.estimate), xycoords=("axes fraction", "data"),
+                    xytext=(4, 0), textcoords="offset points", ha="left", va="center", fontsize=HALF_PAGE_FONT - 1,
+                    color=c, fontweight="bold", linespacing=0.95, annotation_clip=False)
+    elif value_label:
+        ax.annotate(f"limit {interval.estimate:.2f}", xy=(1, interval.estimate), xycoords=("axes fraction", "data"),
+                    xytext=(-3, -3), textcoords="offset points", ha="right", va="top", fontsize=7.5, color=c,
+                    zorder=5)
 
 
 def limit_values(interval: Interval | None) -> tuple[float, ...]:
@@ -333,22 +343,27 @@ def clip_text(clipped, window: int, fmt: str = "{:,.0f}", most: int = 2) -> str 
             f"first {window - 1} episodes) it leaves out {shown}{more}")
 
 
-def mark_clipped(ax, clipped, window: int, fmt: str = "{:,.0f}"):
-    """Say on the panel itself, at its top, that its y-axis leaves out early values (`clip_early`'s)."""
+def mark_clipped(ax, clipped, window: int, fmt: str = "{:,.0f}", compact: bool = False):
+    """Say on the panel itself, at its top, that its y-axis leaves out early values (`clip_early`'s); ``compact``:
+    in one short line, in a larger font, for a panel shown small (its caption then says the rule)."""
     if not clipped:
         return
     label, episode, value = clipped[0]
-    ax.text(0.01, 0.985, f"\u2191 y-axis clipped: averages over fewer than {window} episodes\n   reach "
-            f"{fmt.format(value)} ({label}, episode {episode})", transform=ax.transAxes, ha="left", va="top",
-            fontsize=7.5, color="0.2", zorder=5,
+    text = (f"\u2191 off the axis: {fmt.format(value)} ({CURVE_NAMES.get(label, label)}, episode {episode})"
+            if compact else f"\u2191 y-axis clipped: averages over fewer than {window} episodes\n   reach "
+            f"{fmt.format(value)} ({label}, episode {episode})")
+    ax.text(0.01, 0.985, text, transform=ax.transAxes, ha="left", va="top",
+            fontsize=HALF_PAGE_FONT - 1 if compact else 7.5, color="0.2", zorder=5,
             bbox={"facecolor": "white", "edgecolor": "0.7", "alpha": 0.85, "boxstyle": "round,pad=0.2"})
 
 
-def legend_below(fig, axes, caption: str | None = None, ncol: int = 3, fontsize: float = 8.5):
+def legend_below(fig, axes, caption: str | None = None, ncol: int = 3, fontsize: float = 8.5,
+                 caption_fontsize: float = 8, entries: dict[str, object] | None = None):
     """One legend for ``axes`` (each label once, in order of drawing) under the lowest of them, and ``caption``
-    under it: the panels keep their area for the curves."""
-    handles: dict[str, object] = {}
-    for ax in axes:
+    under it: the panels keep their area for the curves. ``entries``: label -> handle, the legend's entries
+    instead of the axes' labels (where a line's style, not each curve, is what the legend says)."""
+    handles: dict[str, object] = {} if entries is None else dict(entries)
+    for ax in axes if entries is None else ():
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             if not label.startswith("_"):
                 handles.setdefault(label, handle)
@@ -359,16 +374,29 @@ def legend_below(fig, axes, caption: str | None = None, ncol: int = 3, fontsize:
                         ncol=ncol, fontsize=fontsize, frameon=False)
     if caption:
         y = to_figure.transform((0, legend.get_window_extent(renderer).y0))[1]
-        fig.text(0.5, y - 0.01, caption, ha="center", va="top", fontsize=8, color="0.25", multialignment="left")
+        fig.text(0.5, y - 0.01, caption, ha="center", va="top", fontsize=caption_fontsize, color="0.25",
+                 multialignment="left")
     return legend
 
 
 # --- Figure 1(b) and 1(c): cost and ratio against the paired target-only baseline ---
 
-CURVE_LABELS = {"paper": "paper's teacher (DQN)", "natural": "natural curriculum (same tasks, same student seeds)",
-                "random": "random curriculum (same tasks, same student seeds)",
-                TARGET_ONLY: "target-only baseline (same task, same student seed)"}
-"""Legend text of the curves of Figure 1(b) and 1(c)."""
+CURVE_LABELS = {"paper": "paper's DQN teacher", "natural": "natural curriculum", "random": "random curriculum",
+                TARGET_ONLY: "target-only"}
+"""Legend text of the curves of Figure 1(b) and 1(c) (and the headline's): short, since those figures are shown at
+half a page's width; the captions say that every curve runs on the teacher's targets and student seeds."""
+CURVE_NAMES = {"paper": "paper's DQN", TARGET_ONLY: "target-only"}
+"""A curve's name in a note on a panel of Figure 1(b) or 1(c) (`mark_clipped`), where it is not the curriculum's."""
+FIG1_SIZE = (5.8, 7.2)
+"""Figure 1(b) and 1(c): the cost panel above the ratio panel, narrow enough that their text reads at half a
+page's width (paper.md sets them two to a row, about 430 px each)."""
+HALF_PAGE_FONT = 9.5
+"""The font size of the titles, axis labels and legends of a figure about 6 inches wide that paper.md shows at half
+a page's width (about 430 px: Figure 1(b) and 1(c), the teachers study), there about 9 px high; ticks and notes a
+point or two smaller."""
+LIMIT_SHORT = "search's limit"
+"""The legend's name of the search's limit where the panel is shown small (Figure 1(b), 1(c)); the caption says
+which limit: `LIMIT_LABEL`."""
 COMPANIONS = ("natural", "random")
 """The curricula that are not learned, drawn beside the teacher on the same targets where their CSVs exist."""
 
@@ -401,10 +429,11 @@ def _mark_boundary(ax, phase_boundary: int | None):
     # the random curriculum's grey.
     ax.axvspan(ax.get_xlim()[0], phase_boundary, color="0.93", zorder=0, linewidth=0)
     ax.axvline(phase_boundary, color="black", linestyle="--", linewidth=1)
-    ax.annotate("test tasks begin \u2192", xy=(phase_boundary, 1), xycoords=("data", "axes fraction"),
-                xytext=(3, 3), textcoords="offset points", ha="left", va="bottom", fontsize=9)
+    ax.annotate("test tasks \u2192", xy=(phase_boundary, 1), xycoords=("data", "axes fraction"),
+                xytext=(3, 3), textcoords="offset points", ha="left", va="bottom", fontsize=HALF_PAGE_FONT)
     ax.annotate("\u2190 train tasks", xy=(phase_boundary, 1), xycoords=("data", "axes fraction"),
-                xytext=(-3, 3), textcoords="offset points", ha="right", va="bottom", fontsize=9, color="0.4")
+                xytext=(-3, 3), textcoords="offset points", ha="right", va="bottom", fontsize=HALF_PAGE_FONT,
+                color="0.4")
 
 
 def _curricula(df: pd.DataFrame, others: dict[str, pd.DataFrame] | None) -> list[tuple[str, pd.DataFrame]]:
@@ -415,16 +444,18 @@ def _curricula(df: pd.DataFrame, others: dict[str, pd.DataFrame] | None) -> list
 
 def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_boundary: int | None = None,
                          others: dict[str, pd.DataFrame] | None = None, limit: Interval | None = None):
-    """Two panels of the rows of one reading on ``axes`` (cost, ratio): left, the paper's view, the teacher's
-    curriculum cost (column ``cost``) and the paired target-only baseline's (``baseline_cost``); right, each
+    """Two panels of the rows of one reading on ``axes`` (cost, ratio): the paper's view, the teacher's
+    curriculum cost (column ``cost``) and the paired target-only baseline's (``baseline_cost``); then each
     curriculum's smoothed cost over its paired target-only cost (`smoothed_ratio_band`; 1 is target-only), with
-    the search's ``limit`` where given (over the test phase where there is one: the limit is the test pair's).
-    Lines are per-seed trailing moving averages over ``window`` episodes (shrunk by `effective_window` for
-    short runs) averaged over seeds, bands 95% bootstrap over seeds. With a ``phase_boundary`` (first test
-    episode) the averages restart there, the train part is drawn lighter and a dashed line marks the boundary.
-    ``others``: rows of curricula that are not learned (COMPANIONS) on the same episodes (same targets and
-    student seeds). Each y-axis is clipped to the averages over full windows (`clip_early`), and the panel and
-    the caption say so where that leaves values out. Returns the axes."""
+    the search's ``limit`` where given (over the test phase where there is one: the limit is the test pair's),
+    drawn above the line at 1, which it can sit on. Lines are per-seed trailing moving averages over ``window``
+    episodes (shrunk by `effective_window` for short runs) averaged over seeds, bands 95% bootstrap over seeds.
+    With a ``phase_boundary`` (first test episode) the averages restart there, the train part is drawn lighter
+    and a dashed line marks the boundary. ``others``: rows of curricula that are not learned (COMPANIONS) on the
+    same episodes (same targets and student seeds). Each y-axis is clipped to the averages over full windows
+    (`clip_early`), and the panel says so where that leaves values out. The text is sized (`HALF_PAGE_FONT`) for a
+    figure of `FIG1_SIZE` shown at half a page's width; what it leaves to the caption is the smoothing, the
+    bands and the clipping rule. Returns the axes."""
     cost_ax, ratio_ax = axes
     n_seeds, n_episodes = df["seed"].nunique(), df["episode"].nunique()
     used = effective_window(n_episodes, window)
@@ -445,38 +476,29 @@ def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_
                 ax.fill_between(episodes[part], low[part], high[part], color=color(name), alpha=0.2, linewidth=0)
                 ax.plot(episodes[part], mean[part], color=color(name), linewidth=width, label=label)
         _mark_boundary(ax, phase_boundary)
-        ax.set_xlabel("CMDP episode")
+        ax.set_xlabel("CMDP episode", fontsize=HALF_PAGE_FONT)
+        ax.tick_params(labelsize=HALF_PAGE_FONT - 1)
         ax.grid(alpha=0.3)
     target_only_line(ratio_ax, CURVE_LABELS[TARGET_ONLY])  # one legend entry with the cost panel's curve
     if limit is not None:
         last = int(ratio_curves[0][1][-1])
-        draw_limit(ratio_ax, limit, None if phase_boundary is None else (phase_boundary, last))
-    cost_ax.set_ylabel("curriculum cost (student steps)")
-    ratio_ax.set_ylabel("curriculum cost / paired target-only cost")
-    pad = 6 if phase_boundary is None else 16  # clear of the boundary's labels above the panel
-    cost_ax.set_title("cost, as the paper draws it", fontsize=10, pad=pad)
-    ratio_ax.set_title("ratio to target-only (1 = target-only; below 1: cheaper)", fontsize=10, pad=pad)
-    clipped_cost = clip_early(cost_ax, cost_curves, bottom=0.0)
-    clipped_ratio = clip_early(ratio_ax, ratio_curves, keep=(1.0, *limit_values(limit)))
-    mark_clipped(cost_ax, clipped_cost, used)
-    mark_clipped(ratio_ax, clipped_ratio, used, "{:.2f}")
-    restart = "; averages restart at the boundary" if phase_boundary is not None else ""
-    counts = f"{n_episodes} CMDP episodes"
+        draw_limit(ratio_ax, limit, None if phase_boundary is None else (phase_boundary, last), label=LIMIT_SHORT,
+                   on_top=True)
+    cost_ax.set_ylabel("cost (student steps)", fontsize=HALF_PAGE_FONT)
+    ratio_ax.set_ylabel("cost / paired target-only cost", fontsize=HALF_PAGE_FONT)
+    pad = 6 if phase_boundary is None else 17  # clear of the boundary's labels above the panel
+    cost_ax.set_title("cost, as the paper draws it", fontsize=HALF_PAGE_FONT + 0.5, pad=pad)
+    ratio_ax.set_title("ratio to target-only (below 1: cheaper)", fontsize=HALF_PAGE_FONT + 0.5, pad=pad)
+    mark_clipped(cost_ax, clip_early(cost_ax, cost_curves, bottom=0.0), used, compact=True)
+    mark_clipped(ratio_ax, clip_early(ratio_ax, ratio_curves, keep=(1.0, *limit_values(limit))), used, "{:.2f}",
+                 compact=True)
+    counts = f"{n_seeds} seed{'s' if n_seeds != 1 else ''}, {n_episodes} CMDP episodes"
     if phase_boundary is not None:
         n_train = df.loc[df["episode"] < phase_boundary, "episode"].nunique()
         counts += f" ({n_train} train, {n_episodes - n_train} test)"
-    lines = [f"{n_seeds} seed{'s' if n_seeds != 1 else ''}, {counts}",
-             f"lines: mean over seeds of each seed's trailing {used}-episode moving average{restart}; right: "
-             "the mean smoothed cost over the mean smoothed paired target-only cost",
-             f"bands: {LEVEL:.0%} percentile bootstrap over seeds ({CURVE_RESAMPLES} resamples)"]
-    if limit is not None:
-        lines.append("dash-dot: the search's limit, on its own seeds and sampled tasks "
-                     f"({'the test pair' if phase_boundary is not None else 'every task'}), 95% interval")
-    for side, clipped, fmt in (("left", clipped_cost, "{:,.0f}"), ("right", clipped_ratio, "{:.2f}")):
-        text = clip_text(clipped, used, fmt)
-        if text:
-            lines.append(f"{side}: {text}")
-    legend_below(cost_ax.figure, axes, "\n".join(lines), ncol=3)
+    caption = f"{counts}\ntrailing {used}-episode averages; bands: {LEVEL:.0%} bootstrap over seeds"
+    legend_below(cost_ax.figure, axes, caption, ncol=3, fontsize=HALF_PAGE_FONT - 0.5,
+                 caption_fontsize=HALF_PAGE_FONT - 1)
     return axes
 
 

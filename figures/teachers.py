@@ -1,37 +1,68 @@
 """The teachers study: each learned teacher's smoothed cost over the paired target-only cost on interpolation and on
-extrapolation's test phase, beside the natural curriculum, and its frozen zero-shot ratio on the unseen test
+extrapolation's test phase, with its 95% bootstrap band over seeds, and its frozen zero-shot ratio on the unseen test
 tasks, one PNG per reading, from teachers.csv (the study runs the paper's teacher and the natural curriculum on its
 own seeds), with the search's rooms-level limit at the cap from search.csv, where it exists, in every panel: over
-every task beside interpolation, on the test pair beside the test phase and zero-shot. A teacher's forms share
-its colour (`figures.style.COLORS`): the blind form solid, a form handed a prior (``+symmetry``, ``+model``)
-dashed, its zero-shot dot open."""
+every task beside interpolation, on the test pair beside the test phase and zero-shot.
+
+Twelve curves in one panel cannot be told apart, so the curves are small multiples: one row of panels per teacher
+(`families`: its blind form solid, its forms handed a prior, ``+symmetry``, ``+model``, ``+map``, dashed, in its
+colour, `figures.style.COLORS`), each beside the natural curriculum, on a y-axis shared down each column; the
+zero-shot dots of every teacher sit below, a form with a prior an open dot."""
 
 from __future__ import annotations
 
 import sys
+import textwrap
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+from matplotlib.lines import Line2D
 
-from curgen.analysis.limits import scope_of
+from curgen.analysis.limits import ROOMS_REFERENCE, scope_of
 from curgen.analysis.selection import measured, paired_ratio
-from curgen.analysis.stats import Interval
+from curgen.analysis.stats import LEVEL, Interval
 from figures.style import (
+    COLORS,
+    HALF_PAGE_FONT,
+    LIMIT_SHORT,
     READING_TITLES,
     SMOOTHING,
+    TARGET_ONLY,
+    base_name,
+    clip_early,
+    color,
+    draw_limit,
     effective_window,
+    full_windows,
+    has_prior,
     legend_below,
-    plot_ratio_curves,
+    limit_values,
+    line_style,
     plot_ratio_dots,
     plt,
     read_curricula,
     save_per_reading,
     search_limits,
     seeds_text,
+    smoothed_ratio_band,
+    target_only_line,
 )
 
 READS: tuple[str, ...] = ("teachers", "search")
 """Experiments whose CSVs `main` reads, in run order (search where present)."""
+
+NATURAL = "natural"
+"""The curriculum drawn in every row, beside each teacher: what a designed curriculum reaches on the same seeds."""
+RUNS = {"interpolation": "interpolation", "extrapolation": "extrapolation: test phase"}
+"""The learning runs, one column each, and their column titles."""
+WIDTH = 6.0
+"""The figure's width in inches: its text reads at half a page's width (paper.md sets the two readings side by
+side, about 430 px each)."""
+ROW_HEIGHT = 1.35
+"""Inches per row of curve panels."""
+FONT = HALF_PAGE_FONT
+"""Titles, axis labels and legend; ticks, tick labels and the caption a point or two smaller."""
 
 
 def zero_shot_ratios(df: pd.DataFrame) -> pd.DataFrame:
@@ -43,19 +74,122 @@ def zero_shot_ratios(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows).rename(columns={"estimate": "ratio"})
 
 
+def families(teachers) -> dict[str, list[str]]:
+    """The teachers of one row each: base name (`base_name`) -> its forms, both in order of first appearance, the
+    natural curriculum left out (it is drawn in every row)."""
+    found: dict[str, list[str]] = {}
+    for teacher in dict.fromkeys(teachers):
+        if teacher != NATURAL:
+            found.setdefault(base_name(teacher), []).append(teacher)
+    return found
+
+
+def family_title(forms: list[str]) -> str:
+    """A row's title: each form with how it is drawn where the row has both kinds, 'tscl (solid), tscl+symmetry+
+    model (dashed)'; a lone form with a prior says it is dashed."""
+    if len(forms) == 1 and not has_prior(forms[0]):
+        return forms[0]
+    return ", ".join(f"{form} ({'dashed' if has_prior(form) else 'solid'})" for form in forms)
+
+
+DOTS_HEIGHT = 2.0
+"""Inches of the zero-shot panel."""
+
+
+def layout(n_rows: int):
+    """A figure of ``n_rows`` rows of two curve panels (`RUNS`), a y-axis shared down each column, over one panel
+    of zero-shot dots; returns (curve axes, an (n_rows, 2) array, dots axis)."""
+    fig = plt.figure(figsize=(WIDTH, ROW_HEIGHT * n_rows + DOTS_HEIGHT + 1.2))
+    # About an inch between the curves and the dots, for the x-axis label and the dots' title: hspace is a
+    # fraction of the mean height of the two parts.
+    outer = fig.add_gridspec(2, 1, height_ratios=(ROW_HEIGHT * n_rows, DOTS_HEIGHT),
+                             hspace=2.0 / (ROW_HEIGHT * n_rows + DOTS_HEIGHT))
+    grid = outer[0].subgridspec(n_rows, 2, hspace=0.5, wspace=0.2)
+    curves = np.empty((n_rows, 2), dtype=object)
+    for column in range(2):
+        for row in range(n_rows):
+            curves[row, column] = fig.add_subplot(grid[row, column], sharex=curves[0, column] if row else None,
+                                                  sharey=curves[0, column] if row else None)
+    return curves, fig.add_subplot(outer[1])
+
+
+def plot_run(axes, df: pd.DataFrame, experiment: str, groups: dict[str, list[str]], window: int,
+             limit: Interval | None) -> int:
+    """One column of curve panels (``axes``, one per family of ``groups``) for one learning run: each form's
+    smoothed ratio to target-only with its band over seeds (`smoothed_ratio_band`), the natural curriculum's
+    beside it, the line at 1 and the search's ``limit`` (its value in the column's title); the shared y-axis
+    clipped to the averages over full windows (`clip_early`), the caption saying so: a note in panels this small
+    would hide the curves. Returns the window used."""
+    rows = measured(df[df["experiment"] == experiment], experiment)
+    styles = line_style(dict.fromkeys(rows["teacher"]))
+    curves, used = {}, window
+    for teacher in dict.fromkeys(rows["teacher"]):
+        part = rows[rows["teacher"] == teacher]
+        used = effective_window(part["episode"].nunique(), window)
+        episodes, ratio, low, high = smoothed_ratio_band(part, used)
+        curves[teacher] = (teacher, episodes, ratio, low, high, full_windows(len(episodes), used))
+    for ax, forms in zip(axes, groups.values(), strict=True):
+        shown = [form for form in forms if form in curves] + ([NATURAL] if NATURAL in curves else [])
+        for name in shown:
+            _, episodes, ratio, low, high, _ = curves[name]
+            reference = name == NATURAL
+            ax.fill_between(episodes, low, high, color=color(name), alpha=0.12 if reference else 0.22, linewidth=0)
+            ax.plot(episodes, ratio, linewidth=1.0 if reference else 1.4, **styles[name])
+        target_only_line(ax, "_target-only")
+        if limit is not None:
+            draw_limit(ax, limit, value_label=False, label=f"_{LIMIT_SHORT}", on_top=True)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=FONT - 1.5)
+    clip_early(axes[0], list(curves.values()), keep=(1.0, *limit_values(limit)))
+    axes[-1].set_xlabel("CMDP episode", fontsize=FONT)
+    for ax in axes[:-1]:
+        ax.tick_params(labelbottom=False)
+    return used
+
+
+def legend_entries() -> dict[str, Line2D]:
+    """The legend's entries, label -> handle: what a line's style says, the same in every row."""
+    grey = "0.35"
+    return {"blind form": Line2D([], [], color=grey, linewidth=1.4),
+            "form handed a prior": Line2D([], [], color=grey, linewidth=1.4, linestyle="--"),
+            "natural curriculum": Line2D([], [], color=color(NATURAL), linewidth=1.0),
+            "target-only": Line2D([], [], color=COLORS[TARGET_ONLY], linewidth=1.0),
+            LIMIT_SHORT: Line2D([], [], color=COLORS[ROOMS_REFERENCE], linewidth=2.2, linestyle="-.")}
+
+
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str, Interval] | None = None):
-    """Three panels of one reading's rows: the ratio curves of interpolation and of extrapolation's test phase
-    (`plot_ratio_curves`), and each curriculum's zero-shot ratio with its 95% interval (`plot_ratio_dots`);
-    ``limits``: experiment -> the search's limit for its targets, drawn in its panel. Returns the axes."""
-    if axes is None:
-        _, axes = plt.subplots(1, 3, figsize=(17, 4.4), gridspec_kw={"width_ratios": [1, 1, 0.8]})
+    """The panels of one reading's rows: a row per teacher (`families`), its ratio curves on interpolation and on
+    extrapolation's test phase (`plot_run`), and below, each curriculum's zero-shot ratio with its 95% interval
+    (`plot_ratio_dots`), with one legend of the line styles (`legend_entries`) and a caption under them;
+    ``limits``: experiment -> the search's limit for its targets, drawn in its panels. ``axes``: (curve axes
+    (n_families, 2), dots axis), as `layout` makes them. Returns (curve axes, dots axis)."""
+    groups = families(df.loc[df["experiment"] != "zero-shot", "teacher"])
+    curve_axes, dot_ax = layout(len(groups)) if axes is None else axes
     limits = limits or {}
-    plot_ratio_curves(df[df["experiment"] != "zero-shot"], axes[:2], window, limits_by_experiment=limits,
-                      legend=False)
-    plot_ratio_dots(axes[2], zero_shot_ratios(df), limits.get("zero-shot"))
-    axes[2].set_title("zero-shot: frozen, every unseen test task", fontsize=10)
-    legend_below(axes[0].figure, axes, ncol=5)
-    return axes
+    for column, (experiment, title) in enumerate(RUNS.items()):
+        limit = limits.get(experiment)
+        plot_run(curve_axes[:, column], df, experiment, groups, window, limit)
+        if limit is not None:
+            title += f"\n{LIMIT_SHORT} {limit.estimate:.2f}"
+        curve_axes[0, column].annotate(title, xy=(0.5, 1), xycoords="axes fraction", xytext=(0, 17),
+                                       textcoords="offset points", ha="center", va="bottom", fontsize=FONT + 0.5,
+                                       fontweight="bold")
+    for ax, forms in zip(curve_axes[:, 0], groups.values(), strict=True):
+        ax.set_title(family_title(forms), loc="left", fontsize=FONT, color=color(forms[0]), pad=3)
+    curve_axes[len(groups) // 2, 0].set_ylabel("cost / paired target-only cost", fontsize=FONT)
+    plot_ratio_dots(dot_ax, zero_shot_ratios(df), limits.get("zero-shot"))
+    dot_ax.set_xticks(dot_ax.get_xticks(), dot_ax.get_xticklabels(), rotation=35, ha="right", fontsize=FONT - 1)
+    dot_ax.tick_params(axis="y", labelsize=FONT - 1.5)
+    dot_ax.set_ylabel("zero-shot cost /\ntarget-only cost", fontsize=FONT)
+    dot_ax.set_title("zero-shot: frozen, on every unseen test task (open dot: a form handed a prior)",
+                     fontsize=FONT, pad=4)
+    used = effective_window(df.loc[df["experiment"] == "interpolation", "episode"].nunique(), window)
+    caption = (f"seeds {seeds_text(df['seed'])}; curves: trailing {used}-episode averages, each column's y-axis "
+               f"set by those over full windows; bands: {LEVEL:.0%} bootstrap over seeds; dots: mean cost over "
+               "mean target-only cost, bars: 95% bootstrap interval")
+    legend_below(dot_ax.figure, [*curve_axes.ravel(), dot_ax], "\n".join(textwrap.wrap(caption, 75)), ncol=3,
+                 fontsize=FONT - 0.5, caption_fontsize=FONT - 1.5, entries=legend_entries())
+    return curve_axes, dot_ax
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
@@ -63,16 +197,12 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     search.csv where it exists."""
     df = read_curricula(results_dir, "teachers")
     found = search_limits(results_dir)
-    used = effective_window(df.loc[df["experiment"] == "interpolation", "episode"].nunique())
 
     def draw(part: pd.DataFrame, reading: str):
-        limits = {e: found[(reading, scope_of(e))] for e in ("interpolation", "extrapolation", "zero-shot")
-                  if (reading, scope_of(e)) in found}
-        fig = plot(part, limits=limits)[0].figure
-        fig.suptitle(f"Teachers study \u2014 {READING_TITLES.get(reading, reading)}; seeds "
-                     f"{seeds_text(df['seed'])}; below 1: cheaper than target-only\ncurves: mean over seeds of "
-                     f"trailing {used}-episode averages, each y-axis clipped to full {used}-episode windows; dots: 95% "
-                     "percentile bootstrap over seeds", fontsize=10.5, y=1.04)
+        limits = {e: found[(reading, scope_of(e))] for e in (*RUNS, "zero-shot") if (reading, scope_of(e)) in found}
+        fig = plot(part, limits=limits)[1].figure
+        fig.suptitle(f"Teachers study \u2014 {READING_TITLES.get(reading, reading)}\nbelow 1: cheaper than "
+                     "target-only", fontsize=FONT + 1.5, y=1.0)
         return fig
 
     return save_per_reading(df, figures_dir, "teachers", draw)

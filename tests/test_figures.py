@@ -422,8 +422,8 @@ def test_one_colour_per_curriculum_in_every_figure(repo):
 def test_search_limits_are_the_limit_intervals(repo, tmp_path):
     from curgen.analysis import limits
 
-    found = style.search_limits(repo / "results")
-    expected = limits.limit_intervals(limits.load(repo / "results"))
+    found = style.search_limits(repo / "results")  # the rooms-level limit at the cap, `style.LIMIT_LABEL`
+    expected = limits.limit_intervals(limits.load(repo / "results"), limits.ROOMS_REFERENCE)
     assert found.keys() == expected.keys()
     for key, interval in expected.items():
         np.testing.assert_allclose(found[key], interval, rtol=1e-12)
@@ -478,9 +478,14 @@ def test_fig1b_draws_the_search_limit_on_its_ratio_panel(interpolation_csv):
 
     literal = curriculum_frame("interpolation").query("reading == 'literal'")
     cost_ax, ratio_ax = fig1b.plot(literal, limit=Interval(0.6, 0.55, 0.65))
-    assert style.LIMIT_LABEL in [line.get_label() for line in ratio_ax.get_lines()]
-    assert style.LIMIT_LABEL not in [line.get_label() for line in cost_ax.get_lines()]
+    assert style.LIMIT_SHORT in [line.get_label() for line in ratio_ax.get_lines()]
+    assert style.LIMIT_SHORT not in [line.get_label() for line in cost_ax.get_lines()]
     assert ratio_ax.get_ylim()[0] < 0.55  # the limit's band is in view
+    # Drawn above the line at 1, which it can sit on (the literal reading's), and named right of the panel.
+    limit = next(line for line in ratio_ax.get_lines() if line.get_label() == style.LIMIT_SHORT)
+    at_one = next(line for line in ratio_ax.get_lines() if line.get_label() == style.CURVE_LABELS["target-only"])
+    assert limit.get_zorder() > max(at_one.get_zorder(), *(line.get_zorder() for line in cost_ax.get_lines()))
+    assert any(t.get_text() == "limit\n0.60" for t in ratio_ax.texts)
     style.plt.close("all")
 
 
@@ -501,3 +506,102 @@ def test_zero_shot_draws_every_teacher_grouped_by_its_seeds(tmp_path):
         ("the paper's experiments, seeds 0..1", "paper"), ("the paper's experiments, seeds 0..1", "natural"),
         ("the teachers study, seeds 10..11", "tscl"), ("the teachers study, seeds 10..11", "tscl+symmetry+model")]
     _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])
+
+
+def test_baseline_draws_each_mean_beside_its_box():
+    """A skewed relation's mean can sit on its box's whisker cap: it is drawn right of the box, at the mean."""
+    from figures import baseline
+
+    rows = [{"reading": "literal", "relation": relation, "steps": steps, "seed": 0, "task": i}
+            for relation, values in (("same", [5, 6, 7, 8, 2000]), ("adjacent", [50, 60, 70]),
+                                     ("diagonal", [90, 100, 110]))
+            for i, steps in enumerate(values)]
+    ax = baseline.plot(pd.DataFrame(rows))
+    means = [line for line in ax.get_lines() if line.get_marker() == "D"]
+    assert [float(line.get_xdata()[0]) for line in means] == pytest.approx(
+        [x + baseline.MEAN_OFFSET for x in (1, 2, 3)])
+    assert [float(line.get_ydata()[0]) for line in means] == pytest.approx([2026 / 5, 60, 100])
+    assert baseline.MEAN_OFFSET > baseline.BOX_HALF  # clear of the box and its caps
+    style.plt.close("all")
+
+
+def test_sensitivity_draws_the_natural_curriculum_again_on_its_own_axis(tmp_path):
+    sums = []
+    for reward in (0.0, 10.0):
+        base = curriculum_frame("sensitivity").query("reading == 'literal'").assign(reading=f"R={reward:g}",
+                                                                                   goal_reward=reward)
+        for name in ("natural", "random"):
+            sums += [sensitivity_rows([part.reset_index(drop=True)], None, ("diagonal",), 200_000)
+                     for _, part in _relabel(base, "sensitivity", name, "sweep").groupby("seed")]
+    write_csv(pd.concat(sums, ignore_index=True), csv_path(tmp_path, "sensitivity"), SCHEMAS["sensitivity"])
+    axes = sensitivity.plot(curgen.results.load(tmp_path, "sensitivity"))
+    assert np.shape(axes) == (2, len(sensitivity.RELATIONS))
+    drawn = [[line.get_label() for line in ax.get_lines() if not line.get_label().startswith("_")] for ax in axes[1]]
+    assert all(labels[0] == sensitivity.ZOOMED and "random" not in labels for labels in drawn)
+    assert axes[1][0].get_shared_y_axes().joined(axes[1][0], axes[1][1])  # one axis along the row
+    assert not axes[1][0].get_shared_y_axes().joined(axes[0][0], axes[1][0])  # not the random curriculum's
+    style.plt.close("all")
+
+
+def _study_frame(teachers) -> pd.DataFrame:
+    """The teachers study's three tests for each of ``teachers``, on synthetic episodes."""
+    frames = []
+    for teacher in teachers:
+        frames += [_relabel(curriculum_frame("interpolation", n_seeds=2), "interpolation", teacher),
+                   _relabel(curriculum_frame("extrapolation", n_seeds=2, n_train=12), "extrapolation", teacher),
+                   _relabel(curriculum_frame("zero-shot", n_seeds=2), "zero-shot", teacher, "zero-shot")]
+    return pd.concat(frames, ignore_index=True)
+
+
+def test_teachers_figure_is_one_row_of_banded_curves_per_teacher():
+    from figures import teachers
+
+    names = ["paper", "tscl", "tscl+symmetry+model", "factored+symmetry+map", "natural"]
+    assert teachers.families(names) == {"paper": ["paper"], "tscl": ["tscl", "tscl+symmetry+model"],
+                                        "factored": ["factored+symmetry+map"]}
+    assert teachers.family_title(["tscl", "tscl+symmetry+model"]) == "tscl (solid), tscl+symmetry+model (dashed)"
+    assert teachers.family_title(["factored+symmetry+map"]) == "factored+symmetry+map (dashed)"
+    df = _study_frame(names)
+    curve_axes, dot_ax = teachers.plot(df[df["reading"] == "literal"])
+    assert curve_axes.shape == (3, 2)
+    for ax, forms in zip(curve_axes[:, 0], (["paper"], ["tscl", "tscl+symmetry+model"], ["factored+symmetry+map"]),
+                         strict=True):
+        curves = [line for line in ax.get_lines() if len(line.get_xdata()) > 2]
+        # Each form and the natural curriculum beside it, each with its band over seeds.
+        assert len(curves) == len(forms) + 1 == len(ax.collections)
+        assert [line.get_linestyle() for line in curves[:len(forms)]] == [
+            "--" if style.has_prior(form) else "-" for form in forms]
+    assert curve_axes[0, 0].get_shared_y_axes().joined(curve_axes[0, 0], curve_axes[2, 0])
+    assert [t.get_text() for t in dot_ax.get_xticklabels()] == names
+    style.plt.close("all")
+
+
+def test_curriculum_maps_split_the_ablation_from_the_teachers_study(tmp_path):
+    from figures import curriculum_map
+    from tests.helpers import run, write
+
+    def runs(teacher, seeds):
+        return [run("interpolation", teacher, "literal", seed, [100] * 8, curricula="S(TL>TR) D T")
+                for seed in seeds]
+
+    write(tmp_path, "interpolation", *runs("paper", (0, 1)))
+    write(tmp_path, "ablation", *runs("goal-blind", (0, 1)))
+    write(tmp_path, "natural", *runs("natural", (0, 1)))
+    write(tmp_path, "teachers", *runs("tscl", (10, 11)), *runs("paper", (10, 11)))
+    from curgen.analysis import composition
+
+    df = composition.load(tmp_path)
+    assert curriculum_map.groups(df, ["goal-blind"]) == {"": ["paper", "goal-blind", "natural"],
+                                                         "teachers": ["tscl", "natural"]}
+    assert curriculum_map.groups(df[df["teacher"] != "tscl"], ["goal-blind"]) == {
+        "": ["paper", "goal-blind", "natural"]}
+    paths = curriculum_map.main(tmp_path, tmp_path / "figures")
+    _assert_pngs(paths, ["curriculum_map_literal.png", "curriculum_map_teachers_literal.png"])
+    # About the same width whatever the rows (the tight bounding box trims a little), so that a cell's number is
+    # the same size in every map shown at a page's width.
+    inches = [curriculum_map.plot(df[df["teacher"].isin(rows)])[0, 0].figure.get_size_inches()[0]
+              for rows in curriculum_map.groups(df, ["goal-blind"]).values()]
+    assert inches == [curriculum_map.WIDTH] * 2
+    widths = [int.from_bytes(path.read_bytes()[16:20], "big") for path in paths]
+    assert max(widths) < 1.1 * min(widths)
+    style.plt.close("all")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import struct
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from curgen.results import csv_path, load
@@ -94,3 +95,25 @@ def test_it_draws_without_the_optional_csvs(tiny, tmp_path):
     without = headline.main(tiny, tmp_path / "without")
     assert [p.name for p in without] == ["headline.png"] and without[0].stat().st_size > 50_000
     assert without[0].read_bytes() != with_study[0].read_bytes()
+
+
+def test_the_interpolation_panel_draws_the_best_teachers_own_run(tiny):
+    """The study's best (picked on its frozen episodes, as the zero-shot panel picks it) is drawn in the
+    interpolation panel too, from its own interpolation run on the study's seeds; a teacher with no such run
+    (the tiny study's best, 'b', learns nowhere) adds no curve, and no other teacher of the study is drawn."""
+    study = load(tiny, "teachers")
+    learning = [run("interpolation", "b", reading, seed, [90] * 20) for reading in READINGS for seed in (10, 11)]
+    with_run = pd.concat([study, *learning], ignore_index=True)
+    interpolation, natural, zero_shot = (load(tiny, name) for name in ("interpolation", "natural", "zero-shot"))
+
+    def curve_labels(rows):
+        axes = headline.plot(interpolation, natural=natural, zero_shot=zero_shot, study=rows)
+        labels = [[line.get_label() for line in ax.get_lines() if not line.get_label().startswith("_")]
+                  for ax in axes[:, 0]]
+        headline.plt.close(axes[0][0].figure)
+        return labels
+
+    best = headline.BEST_LABEL.format(name="b") + ", seeds 10..11"
+    assert all(best in labels for labels in curve_labels(with_run))
+    assert all(not any("teachers study" in label for label in labels) for labels in curve_labels(study))
+    assert all(not any(" e," in label or ": e" in label for label in labels) for labels in curve_labels(with_run))
