@@ -237,13 +237,15 @@ QUICK_SEARCH = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0,
 
 
 # The teachers from the literature (curgen/teachers/{bandit,tscl,retrieval,dqn_mc}.py). Their defaults were
-# tuned on seeds 100..109 (100..104 for dqn-mc), never the reported 0..9 (scripts/teachers-tuning.md).
+# tuned on seeds 100..104, the bandit's, TSCL's and the retrieval teacher's last rounds on 100..109 (dqn-mc's on
+# 100..104 only), never the reported 0..19 (scripts/teachers-tuning.md).
 
 
 @dataclass(frozen=True)
 class BanditConfig:
-    """Hyperparameters of `curgen.teachers.bandit.CurriculumBandit`, chosen on tuning seeds 100..109
-    (scripts/teachers-tuning.md) with the form handed the symmetries; the blind form reads them too."""
+    """Hyperparameters of `curgen.teachers.bandit.CurriculumBandit`, chosen on tuning seeds 100..104 (three early
+    settings on 2 of them), the last round on 100..109 (scripts/teachers-tuning.md), with the form handed the
+    symmetries; the blind form reads them too."""
 
     max_length: int = 3
     """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that
@@ -281,8 +283,9 @@ class BanditConfig:
 
 @dataclass(frozen=True)
 class FactoredConfig:
-    """Hyperparameters of `curgen.teachers.factored.FactoredTeacher`, chosen on tuning seeds 100..104
-    (scripts/teachers-tuning.md); the priors are the bandit's where the two models share a part."""
+    """Hyperparameters of `curgen.teachers.factored.FactoredTeacher`, chosen on tuning seeds 100..104, zero-shot
+    on the test pair included (scripts/teachers-tuning.md); the priors are the bandit's where the two models share
+    a part."""
 
     max_length: int = 5
     """Longest curriculum searched, in sources (5, the CMDP's cap: 66,430 curricula)."""
@@ -321,9 +324,9 @@ TSCL_VARIANTS = ("sampling", "window")
 
 @dataclass(frozen=True)
 class TSCLConfig:
-    """Hyperparameters of `curgen.teachers.tscl.TSCLTeacher`, chosen on tuning seeds 100..109
-    (scripts/teachers-tuning.md) with the form handed the symmetries and the model; the blind form reads them
-    too."""
+    """Hyperparameters of `curgen.teachers.tscl.TSCLTeacher`, chosen on tuning seeds 100..109 (the first three
+    settings on 100..104; scripts/teachers-tuning.md) with the form handed the symmetries and the model; the blind
+    form reads them too."""
 
     variant: str = "sampling"
     """'sampling' (Matiisen's Sampling: one of each arm's last ``window`` rewards drawn, the largest played) or
@@ -355,8 +358,9 @@ class TSCLConfig:
 
 @dataclass(frozen=True)
 class RetrievalConfig:
-    """Hyperparameters of `curgen.teachers.retrieval.RetrievalTeacher`, chosen on tuning seeds 100..109
-    (scripts/teachers-tuning.md) with the form handed the symmetries; the blind form reads them too."""
+    """Hyperparameters of `curgen.teachers.retrieval.RetrievalTeacher`, chosen on tuning seeds 100..109 (the
+    first six settings on 100..104 or seed 100 alone; scripts/teachers-tuning.md) with the form handed the
+    symmetries; the blind form reads them too."""
 
     k: int = 20
     """Nearest remembered targets a curriculum is retrieved from (AGAIN's k experts; tuned: 20 against 10
@@ -390,8 +394,8 @@ class RetrievalConfig:
 
 @dataclass(frozen=True)
 class DQNMCConfig:
-    """Hyperparameters of `curgen.teachers.dqn_mc.DQNMCTeacher` (chosen on tuning seeds 100..104, with the form
-    handed the symmetries: scripts/teachers-tuning.md; the blind form reads them too); the paper's values where
+    """Hyperparameters of `curgen.teachers.dqn_mc.DQNMCTeacher` (chosen on tuning seeds 100..104 only, with the
+    form handed the symmetries: scripts/teachers-tuning.md; the blind form reads them too); the paper's values where
     the paper's teacher has them. The deviations named are those of curgen/teachers/dqn_mc.py's docstring."""
 
     hidden: int = 128

@@ -1,9 +1,12 @@
-"""Tuning runs of the teachers from the literature on seeds 100..104 (never 0..19, the seeds reported runs use): one
-form of one teacher (any name of `curgen.teachers.FORMS`, blind or with its priors), one set of hyperparameters, the
-three runs, both readings, one process. Prints one line per (reading, run) with the numbers the teachers'
-docstrings record, and the teacher's wall time per CMDP episode.
+"""Tuning runs of the teachers on tuning seeds, 100 and above (never 0..19, the seeds reported runs use): one form
+of one teacher (any name of `curgen.teachers.FORMS`, blind or with its priors), one set of hyperparameters, the
+chosen runs and readings, one process. Prints one line per (reading, run) with the numbers scripts/teachers-tuning.md
+records, and the teacher's wall time per CMDP episode.
 
     nice -n 10 python scripts/teachers_tuning.py curriculum-bandit+symmetry --set max_length=2 --seeds 100 101
+
+``--write`` (only with no ``--set`` and the full run lengths: the kept setting, the frozen defaults) stores the
+per-seed means in results/tuning.csv.gz (scripts/tuning_record.py), replacing that teacher's rows.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import time
 import numpy as np
 import pandas as pd
 import torch
+from tuning_record import check_seeds, per_seed, write
 
 from curgen import teachers
 from curgen.analysis.selection import crossing, paired_ratio
@@ -63,9 +67,12 @@ def main() -> None:
     parser.add_argument("--runs", nargs="*", default=list(RUNS))
     parser.add_argument("--episodes", type=int, default=2000, help="interpolation episodes")
     parser.add_argument("--csv", default=None, help="write the rows here")
+    parser.add_argument("--write", action="store_true",
+                        help="store the kept setting's per-seed means in results/tuning.csv.gz")
     args = parser.parse_args()
-    if min(args.seeds) < 20:
-        raise SystemExit("tuning runs on seeds 0..19 are not allowed: those are the reported runs' seeds")
+    check_seeds(args.seeds)
+    if args.write and (args.set or args.episodes != RunConfig().interpolation_episodes):
+        raise SystemExit("--write records the kept setting only: no --set, the default --episodes")
     torch.set_num_threads(1)
     overrides = {k: ast.literal_eval(v) for k, v in (s.split("=", 1) for s in args.set)}
     config = RunConfig(interpolation_episodes=args.episodes)
@@ -74,21 +81,25 @@ def main() -> None:
     config = dataclasses.replace(config, **{field: hyper})
     make = teachers.REGISTRY[args.teacher]  # reads its hyperparameters from config.<field>
     frames, seconds, episodes = [], 0.0, 0
+    cpu = time.process_time()
     for reading in args.readings:
         for seed in args.seeds:
             t0 = time.perf_counter()
             frames.append(run_teacher(args.teacher, config, reading, seed, tuple(args.runs), make=make))
             seconds += time.perf_counter() - t0
             episodes += len(frames[-1])
+    cpu = time.process_time() - cpu
     df = pd.concat(frames, ignore_index=True)
     if args.csv:
         df.to_csv(args.csv, index=False)
+    if args.write:
+        write(per_seed(df, args.teacher))
     print(f"{args.teacher} {hyper}")
     for (reading, run), (r, cross, sources) in summary(df).items():
         print(f"  {reading:11s} {run:13s} ratio {r[0]:.3f} [{r[1]:.3f}, {r[2]:.3f}]  crossing {cross}  "
               f"sources {sources:.2f}")
-    print(f"  wall {seconds:.0f} s, {1000 * seconds / episodes:.2f} ms per CMDP episode (student and paired "
-          f"baseline included)")
+    print(f"  wall {seconds:.0f} s, CPU {cpu:.0f} s, {1000 * seconds / episodes:.2f} ms per CMDP episode (student "
+          f"and paired baseline included)")
 
 
 if __name__ == "__main__":
