@@ -49,12 +49,14 @@ GLOSSARY: tuple[tuple[str, str, str], ...] = (
     ("target-only", r"\btarget-only\b", r"\*Target-only\* is the paper's baseline"),
     ("ratio", r"\bratios?\b", r"The \*ratio\* of a curriculum is"),
     ("crossing", r"\bcrossings?\b", r"The \*crossing episode\* is"),
-    ("verdict", r"\bverdicts?\b", r"The \*verdict\* is \"holds\""),
+    ("verdict", r"\bverdicts?\b", r"The \*verdict\* follows the intervals"),
     ("goal-blind", r"\bgoal-blind\b", r"The \*goal-blind\* teacher is"),
     ("rooms-level limit", r"\brooms-level limit\b", r"The \*rooms-level limit at the cap\*"),
     ("share of attainable saving", r"\bshare of attainable saving\b", r"The \*share of attainable saving\*"),
     ("blind", r"(?<![\w-])blind\b", r"its \*blind\* form"),
     ("+symmetry", r"\+symmetry\b", r"A \*\+symmetry\* form is also handed"),
+    ("per-task limit", r"\bper-task limit\b", r"\*per-task limit at the cap\*"),
+    ("+map", r"(?<!symmetry)\+map\b", r"`\+map` adds how the rooms connect"),
 )
 
 WORKING_NOTES = ("this session", "the session's", "the other engineers", "other engineers'", "we then",

@@ -14,6 +14,7 @@ import pytest
 
 from curgen.analysis.limits import (
     LIMITS,
+    ROOMS_REFERENCE,
     attainable,
     cross_fitted_best,
     in_scope,
@@ -420,7 +421,7 @@ def test_report_tables_and_limits(results_dir):
 def test_the_limits_at_the_cap(results_dir):
     df = read_csv(csv_path(results_dir, "search"), SCHEMAS["search"])
     table = ratios(df)
-    cap = limit_intervals(df)  # the yardstick: rooms-cap
+    cap = limit_intervals(df, ROOMS_REFERENCE)  # the rooms-level reference: rooms-cap
     assert set(cap) == {(r, s) for r in ("goal-reward", "literal") for s in ("all", "test")}
     for (reading, scope), interval in cap.items():
         row = table[(table["reading"] == reading) & (table["scope"] == scope) & (table["kind"] == "rooms-cap")]
@@ -452,7 +453,7 @@ def test_a_curriculum_judged_against_itself_takes_all_of_its_saving(results_dir,
 
 
 def test_share_of_attainable_saving_in_the_teacher_tables(results_dir, tmp_path):
-    """A teacher table's share cell is the curriculum judged against the yardstick at the cap on the limit's own
+    """A teacher table's share cell is the curriculum judged against the per-task limit at the cap on the limit's own
     targets (`limits.judge`, `format.share_text`): the limit's own rows are at 100%, rows that cost what
     target-only costs at 0%; '-' where there is no search study."""
     from curgen.analysis import limits
