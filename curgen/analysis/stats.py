@@ -62,19 +62,27 @@ def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, s
     statistics of column means (`np.mean`, `ratio_of_means`, `ratio_of_ratios`) are computed for all resamples at
     once (`resampled_column_means`), bit for bit what the loop over resamples gives; any other runs that loop."""
     values = np.asarray(values, dtype=np.float64)
+    estimate, resampled = _resampled(values, statistic, n_resamples, seed, "bootstrap_ci")
+    if resampled is None:
+        return Interval(estimate, float("nan"), float("nan"))
+    return Interval(estimate, *percentile_interval(resampled, level))
+
+
+def _resampled(values: np.ndarray, statistic, n_resamples: int, seed: int, caller: str
+               ) -> tuple[float, np.ndarray | None]:
+    """``statistic`` of ``values`` and of each of its `resample_seeds` resamples (None with a single seed), the
+    statistics of column means computed for all resamples at once."""
     if values.shape[0] < 1:
-        raise ValueError("bootstrap_ci needs at least one seed")
+        raise ValueError(f"{caller} needs at least one seed")
     estimate = float(statistic(values))
     if values.shape[0] == 1:
-        return Interval(estimate, float("nan"), float("nan"))
+        return estimate, None
     picks = resample_seeds(values.shape[0], n_resamples, seed)
     of_means = _OF_COLUMN_MEANS.get(statistic)
     # np.mean of a 2-D resample is the mean of all its entries, not of its columns: that case takes the loop.
     if of_means is not None and (values.ndim == 2) == (statistic is not np.mean):
-        resampled = of_means(resampled_column_means(values, picks))
-    else:
-        resampled = np.array([statistic(values[p]) for p in picks])
-    return Interval(estimate, *percentile_interval(resampled, level))
+        return estimate, of_means(resampled_column_means(values, picks))
+    return estimate, np.array([statistic(values[p]) for p in picks])
 
 
 def resampled_column_means(values: np.ndarray, picks: np.ndarray) -> np.ndarray:
@@ -432,19 +440,11 @@ def bca_interval(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, s
     same values differ only in which quantiles they take. A flat bootstrap distribution gives the percentile
     interval; an interval BCa cannot place (z0 infinite: the estimate beyond every resample) is NaN."""
     values = np.asarray(values, dtype=np.float64)
-    if values.shape[0] < 1:
-        raise ValueError("bca_interval needs at least one seed")
     if statistic is None:
         statistic = ratio_of_means if values.ndim == 2 else np.mean
-    estimate = float(statistic(values))
-    if values.shape[0] == 1:
+    estimate, resampled = _resampled(values, statistic, n_resamples, seed, "bca_interval")
+    if resampled is None:
         return Interval(estimate, float("nan"), float("nan"))
-    picks = resample_seeds(values.shape[0], n_resamples, seed)
-    of_means = _OF_COLUMN_MEANS.get(statistic)
-    if of_means is not None and (values.ndim == 2) == (statistic is not np.mean):
-        resampled = of_means(resampled_column_means(values, picks))
-    else:
-        resampled = np.array([statistic(values[p]) for p in picks])
     if _flat(np.sort(resampled), estimate):
         levels = ((1.0 - level) / 2.0, (1.0 + level) / 2.0)
     else:
