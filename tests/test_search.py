@@ -401,7 +401,10 @@ def test_weighting_and_cross_fitting_by_hand():
 
 def test_report_tables_and_limits(results_dir):
     table = search_table(results_dir)
-    assert table.count("| goal-reward |") == 5 + 3 + 3 and table.count("| literal |") == 5 + 3 + 3
+    # per reading: 5 scopes of ratios, 6 paired comparisons (the transfer on the test pair, the cap on 5 scopes),
+    # 3 relations of best curricula, 3 of the rooms-level curricula at the cap
+    assert table.count("| goal-reward |") == 5 + 6 + 3 + 3 and table.count("| literal |") == 5 + 6 + 3 + 3
+    assert "| goal-reward | test, TL>BR (625) | transfer | rooms-only |" in table
     assert "`" in table and "nan" not in table
     long = long_table(results_dir)
     assert "3 sources / at most 2" in long and "per-task best, at most 3 / at most 2" in long

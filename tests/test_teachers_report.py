@@ -92,6 +92,11 @@ def test_the_study_stays_out_of_the_main_runs_tables_but_joins_the_composition(r
     write(results, "random", *(run("interpolation", "random", "literal", s, [150] * 600) for s in (0, 1)),
           *(extrapolation_run("extrapolation", "random", "literal", s, 150) for s in (0, 1)))
     assert "tscl" not in report.baselines_table(results)
+    # each curriculum against the paper's teacher (130) on its own seeds: natural 95, random 150
+    against = {(r[0], r[2]): r[-1] for r in rows(report.baselines_table(results))}
+    assert against[("interpolation", "natural")] == "0.731 [0.731, 0.731], 2 of 2 seeds: cheaper"
+    assert against[("extrapolation", "random")] == "1.154 [1.154, 1.154], 0 of 2 seeds: costlier"
+    assert against[("interpolation", "paper")] == "-"
     assert "tscl" not in report.zero_shot_table(results)
     assert "| literal | paper | 3 | 2 |" in report.zero_shot_table(results)
     joined = composition.load(results)

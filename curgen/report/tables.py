@@ -21,6 +21,7 @@ from curgen.analysis.selection import (
     last_episodes,
     measured,
     natural_by_relation,
+    on_seeds,
     paired_comparison,
     paired_ratio,
     per_seed_means,
@@ -204,21 +205,26 @@ def ablation_table(results: Path) -> str:
 
 def baselines_table(results: Path) -> str:
     """The paper's teacher beside the natural, random and goal-blind curricula on the same targets and paired
-    student seeds (goal-blind from the ablation's seeds)."""
+    student seeds (goal-blind from the ablation's seeds), each set against the paper's teacher on its seeds
+    (`paired_comparison`)."""
     frames = [load(results, e) for e in ("interpolation", "extrapolation", "natural", "random")]
     ablation = load(results, "ablation")
     frames.append(ablation[ablation["teacher"] == "goal-blind"])
     df = pd.concat(frames, ignore_index=True)
     lines = [f"| experiment | reading | curriculum | seeds | {CROSSING_HEADER} | curriculum / target-only, "
-             "last 500 episodes [95% CI] | mean sources | share of the limit's saving |",
-             "|---|---|---|---|---|---|---|---|"]
+             "last 500 episodes [95% CI] | mean sources | share of the limit's saving | against the paper's DQN, "
+             "same seeds [95% CI] |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for experiment in ("interpolation", "extrapolation"):
         for reading in df["reading"].unique():
-            for teacher in in_registry_order(df["teacher"]):
-                part = df[(df["experiment"] == experiment) & (df["reading"] == reading) & (df["teacher"] == teacher)]
-                if part.empty:
-                    continue
-                lines.append(_comparison_row(results, experiment, reading, teacher, part))
+            at = df[(df["experiment"] == experiment) & (df["reading"] == reading)]
+            paper = at[at["teacher"] == "paper"]
+            for teacher in in_registry_order(at["teacher"]):
+                part = at[at["teacher"] == teacher]
+                versus = None if teacher == "paper" or paper.empty else paired_comparison(
+                    last_episodes(part, experiment), last_episodes(on_seeds(paper, part), experiment))
+                lines.append(f"{_comparison_row(results, experiment, reading, teacher, part)} "
+                             f"{comparison_text(versus)} |")
     return "\n".join(lines)
 
 
@@ -802,7 +808,34 @@ def search_table(results: Path) -> str:
                          f"{cell('target-only', 0)} | {cell('natural')} | {cell('rooms-only')} | "
                          f"{cell('rooms-cap')} | {cell('top-1')} | {cell('best')} | {winner:.3f} | "
                          f"{cell('transfer')} |")
-    return "\n".join(lines) + "\n\n" + search_curricula_table(df) + "\n\n" + search_cap_table(df)
+    return ("\n".join(lines) + "\n\n" + search_pairs_table(df) + "\n\n" + search_curricula_table(df) + "\n\n"
+            + search_cap_table(df))
+
+
+SEARCH_PAIRS = (("transfer", "rooms-only", ("test",)), ("rooms-cap", "rooms-only", tuple(limits.SCOPES)))
+"""The search's curricula the report compares, (kind, reference kind, scopes): the curriculum transferred by
+symmetry against the test pair's own rooms-only best, and up to 5 sources against at most 3."""
+
+
+def search_pairs_table(df: pd.DataFrame) -> str:
+    """The comparisons of `SEARCH_PAIRS` on the search's own tasks and stage-2 seeds (`limits.relative_comparison`):
+    the ratio of the two kinds' ratios to target-only [95% CI], the seeds on which the first is the cheaper, and the
+    interval's word."""
+    lines = ["| reading | targets | curriculum | against | ratio of ratios [95% CI], seeds cheaper |",
+             "|---|---|---|---|---|"]
+    for reading in df["reading"].unique():
+        stage2 = df[(df["reading"] == reading) & (df["stage"] == "stage2")]
+        for kind, reference, scopes in SEARCH_PAIRS:
+            for scope in scopes:
+                mine = limits.in_scope(stage2[stage2["kind"] == kind], scope)
+                theirs = limits.in_scope(stage2[stage2["kind"] == reference], scope)
+                if mine.empty or theirs.empty:
+                    continue
+                theirs = theirs[theirs["task"].isin(set(mine["task"]))]
+                found = limits.relative_comparison(mine, theirs)
+                lines.append(f"| {reading} | {limits.SCOPES[scope]} | {kind} | {reference} | "
+                             f"{comparison_text(found)} |")
+    return "\n".join(lines)
 
 
 def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
