@@ -110,3 +110,10 @@ def test_teachers_figure_draws_one_png_per_reading(results, tmp_path):
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and paths[0].stat().st_size > 10_000
     again = teachers.main(results, tmp_path / "again")
     assert again[0].read_bytes() == paths[0].read_bytes()
+
+
+def test_a_teacher_of_a_file_of_its_own_is_not_stated_and_never_blind():
+    assert report.handed_text("dynamic_or_not") == "not stated"
+    assert report.handed_text("curriculum-bandit") == "nothing"
+    assert report.handed_text("factored+symmetry+map") == "symmetry + map"
+    assert report._blind(["dynamic_or_not", "tscl", "natural"]) == ["tscl"]

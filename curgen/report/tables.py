@@ -360,10 +360,11 @@ def goal_met(reading: str, run: str, ratio: Interval, cross: Crossing | None) ->
 
 
 def handed_text(teacher: str) -> str:
-    """What a teacher is handed beyond the CMDP's observation and the layout (`curgen.teachers.HANDED`), as a
-    cell: 'nothing', or its priors joined by ' + '; '?' for a teacher loaded from a file of its own."""
+    """What a teacher's inputs encode beyond the CMDP's observation, the rooms and the source tasks
+    (`curgen.teachers.HANDED`), as a cell: 'nothing', or its priors joined by ' + '; 'not stated' for a teacher
+    loaded from a file of its own, which is never taken for blind."""
     if teacher not in HANDED:
-        return "?"
+        return "not stated"
     return " + ".join(HANDED[teacher]) or "nothing"
 
 
