@@ -45,6 +45,7 @@ from torch import nn
 from curgen.checks import check_int
 from curgen.cmdp import N_ACTIONS, OBS_DIM, Q_DIM, TASK_DIM
 from curgen.config import TeacherConfig
+from curgen.teachers import torch_private
 
 # --------------------------------------------------------------------------------------------------------
 # Network and its inputs
@@ -194,13 +195,13 @@ def huber_loss(q_taken: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 def clip_grad_per_tensor(parameters: Iterable[torch.Tensor], max_norm: float) -> None:
     """Clip each parameter's gradient to L2 norm max_norm on its own, in place, as Baselines'
     `minimize_and_clip` does with `tf.clip_by_norm` per variable: g <- g * max_norm / max(|g|, max_norm).
-    Parameters without a gradient are skipped. A few fused `_foreach` kernels, no host syncs."""
+    Parameters without a gradient are skipped. A few fused `_foreach` kernels (`torch_private`), no host syncs."""
     grads = [p.grad for p in parameters if p.grad is not None]
     if not grads:
         return
-    norms = torch.stack(torch._foreach_norm(grads))
+    norms = torch.stack(torch_private.foreach_norm(grads))
     scales = max_norm / norms.clamp_min(max_norm)
-    torch._foreach_mul_(grads, scales.unbind(0))
+    torch_private.foreach_mul_(grads, scales.unbind(0))
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -310,7 +311,7 @@ class FusedAdam:
 
     @torch.no_grad()
     def step(self) -> None:
-        torch._foreach_add_(self.steps, 1.0)
+        torch_private.foreach_add_(self.steps, 1.0)
         fused_adam(self.params, [p.grad for p in self.params], self.exp_avg, self.exp_avg_sq, self.steps, self.lr,
                    self.betas, self.eps)
 
@@ -322,8 +323,7 @@ def fused_adam(params: list[torch.Tensor], grads: list[torch.Tensor], exp_avg: l
     """One Adam step in place, torch's fused CPU kernel over the lists; ``steps`` (one float32 scalar tensor per
     parameter) hold the step number, already counting this one. Shared by `FusedAdam` and the stacked
     teachers (`curgen.teachers.stacked.adam_step`), so both run the same arithmetic."""
-    torch._fused_adam_(params, grads, exp_avg, exp_avg_sq, [], steps, lr=lr, beta1=betas[0], beta2=betas[1],
-                       weight_decay=0.0, eps=eps, amsgrad=False, maximize=False, grad_scale=None, found_inf=None)
+    torch_private.fused_adam_(params, grads, exp_avg, exp_avg_sq, steps, lr, betas[0], betas[1], eps)
 
 
 
@@ -439,7 +439,7 @@ class DQNTeacher:
     def sync_target(self) -> None:
         """Copy the online network's parameters into the target network."""
         with torch.no_grad():
-            torch._foreach_copy_(list(self.target.parameters()), list(self.online.parameters()))
+            torch_private.foreach_copy_(list(self.target.parameters()), list(self.online.parameters()))
         self.n_syncs += 1
 
     def learn_step(self, batch: Batch) -> float:
