@@ -27,13 +27,14 @@ times the whole range, so the range can grow by a factor (1 + 2 alpha lam) per s
 steps that bound is not finite even in float64. (Sequences that repeat one loop of the grid contract, and in
 practice the table stays near minus the steps to go, but neither is a proof.)
 
-`run_episode` is the episode loop every curriculum policy (`curgen.teachers.base.CurriculumPolicy`) runs in.
+`run_episode` is the episode loop every curriculum policy (`CurriculumPolicy`, the interface every teacher
+implements) runs in.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol, runtime_checkable
 
 import gymnasium as gym
 import numpy as np
@@ -44,8 +45,54 @@ from curgen.world import gridworld as gw
 from curgen.world.gridworld import resolve_task
 from curgen.world.student import Student
 
-if TYPE_CHECKING:
-    from curgen.teachers.base import CurriculumPolicy
+
+@runtime_checkable
+class CurriculumPolicy(Protocol):
+    """A teacher: chooses the next CMDP action and, if it learns, learns from the transitions it caused. The
+    interface every teacher, learned or fixed, offers the episode loop (`run_episode`); it lives here, with the
+    loop, so that the CMDP depends on no layer above it.
+
+    A curriculum policy maps the CMDP state (the student's Q-table and the target task) to the next task. The
+    loop calls, per CMDP step: ``act(obs, info, explore)``; the environment trains the student on
+    the chosen task; then, only while ``learning`` is true, ``observe(obs, info, action, reward, next_obs,
+    next_info, done)`` with the action the environment *executed* (the target, when the source cap forced it).
+
+    What the policy may read: ``obs`` float32 (404,), the student's Q-table scaled by ``CMDPConfig.q_scale`` then
+    the target's four coordinates scaled by ``coord_scale``; ``info`` holds ``"target"`` (task id),
+    ``"n_sources"`` (sources trained so far this episode, 0..max_sources), ``"action_mask"`` (bool (10,), the
+    actions the environment will execute as asked) and ``"cmdp_episode"`` (episode index); after a step also
+    ``"executed"``, ``"steps"`` (student steps of that task: the cost), ``"task"`` (its name) and ``"forced"``.
+    The reward is minus the step's student steps divided by ``CMDPConfig.reward_scale``.
+
+    Rules a policy keeps: every random draw comes from generators it seeded from the seed its factory was given;
+    nothing it uses may come from outside its own run (another seed's run, the search study's table, the natural
+    curriculum's results).
+    """
+
+    label: str
+    """Its name in the results' ``teacher`` column, e.g. 'paper', 'natural'."""
+
+    learning: bool
+    """Whether the episode loop passes it transitions (`observe`). A learned policy starts True; setting it
+    False freezes it (the zero-shot test does so after the train phase). A fixed curriculum is always False."""
+
+    @property
+    def epsilon(self) -> float:
+        """Exploration rate of its next exploring `act`, recorded per episode in the results (0.0 for a policy
+        that never acts at random, 1.0 for a uniformly random one)."""
+        ...
+
+    def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
+        """The next CMDP action in 0..9 for observation ``obs`` float32 (404,) and its ``info``. ``explore``
+        False asks for its best guess: no exploration draws (greedy, posterior mean, ...)."""
+        ...
+
+    def observe(self, obs: np.ndarray, info: dict, action: int, reward: float, next_obs: np.ndarray,
+                next_info: dict, done: bool) -> object:
+        """Learn from one transition: ``action`` is the executed action, ``done`` the CMDP's ``terminated``.
+        The return value is ignored by the loop (the DQN returns its minibatch loss, for tests)."""
+        ...
+
 
 N_STATIC = len(gw.STATIC_SOURCES)
 DYNAMIC = gw.DYNAMIC

@@ -1,6 +1,6 @@
 """Teachers: every curriculum policy, learned or fixed, by name.
 
-A teacher is a `curgen.teachers.base.CurriculumPolicy`; ``REGISTRY`` maps its name to a factory
+A teacher is a `curgen.cmdp.CurriculumPolicy`; ``REGISTRY`` maps its name to a factory
 ``(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy`` (``seed`` is the run's seed; the
 factory derives the teacher's own seeds from it). `make` builds one by name and labels it with that name, which
 is what the results' ``teacher`` column, the CLI's ``--teacher`` and the report read.

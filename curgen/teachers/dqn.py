@@ -11,7 +11,7 @@ The module has three layers, so each can be tested alone:
 
 - the network `TwoStreamQNetwork` and the input builder `features`;
 - pure functions `epsilon_at`, `double_q_target`, `huber_loss`, `clip_grad_per_tensor`;
-- the stateful `ReplayBuffer`, `FusedAdam` and `DQNTeacher`, a `curgen.teachers.base.CurriculumPolicy` that
+- the stateful `ReplayBuffer`, `FusedAdam` and `DQNTeacher`, a `curgen.cmdp.CurriculumPolicy` that
   `curgen.cmdp.run_episode` drives.
 
 What the teacher reads of the curriculum MDP (`curgen.cmdp`): an observation float32 (404,), the student's

@@ -1,5 +1,5 @@
 """Curricula that are not learned: the natural (hand-designed) one and a uniformly random one. Both are
-`curgen.teachers.base.CurriculumPolicy`s, so they run through the same CMDP episode loop as every learned
+`curgen.cmdp.CurriculumPolicy`s, so they run through the same CMDP episode loop as every learned
 teacher: same tasks, same paired student seeds."""
 
 from __future__ import annotations

@@ -7,15 +7,10 @@ numba's generator reproduces draw for draw. Never used by the experiments.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from curgen.world.gridworld import Task
-from curgen.world.student import TrainResult
-
-if TYPE_CHECKING:  # the configs sit above the world; the reference reads the student settings' fields
-    from curgen.config import StudentConfig
+from curgen.world.student import StudentSettings, TrainResult
 
 
 def epsilon_greedy(q: np.ndarray, s: int, epsilon: float, rng: np.random.RandomState) -> int:
@@ -30,7 +25,7 @@ def epsilon_greedy(q: np.ndarray, s: int, epsilon: float, rng: np.random.RandomS
     return tied[min(int(rng.random_sample() * len(tied)), len(tied) - 1)]
 
 
-def train(q: np.ndarray, task: Task, config: StudentConfig, seed: int, env=None, env_options=None) -> TrainResult:
+def train(q: np.ndarray, task: Task, config: StudentSettings, seed: int, env=None, env_options=None) -> TrainResult:
     """Train q (float64 (100, 4), updated in place) on ``task`` exactly as `Student.train` does.
 
     With ``env`` (a `curgen.world.fourrooms.FourRoomsEnv`) every transition and reward comes from the Gymnasium env,

@@ -7,7 +7,7 @@ The Q-table carries from task to task (value-function transfer): `Student.train`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numba
 import numpy as np
@@ -16,8 +16,27 @@ from curgen.checks import check_int
 from curgen.world.gridworld import N_CELLS, N_MOVES, Task
 from curgen.world.rng import MAX_SEED
 
-if TYPE_CHECKING:  # the student reads its settings' fields; the configs sit above the world
-    from curgen.config import StudentConfig
+
+class StudentSettings(Protocol):
+    """The settings the student reads, by field: what `curgen.config.StudentConfig` holds, documented there with
+    the paper's values. The world names them here so that it imports nothing above itself."""
+
+    alpha: float
+    """Learning rate."""
+    lam: float
+    """Eligibility-trace decay."""
+    epsilon: float
+    """Exploration rate of the epsilon-greedy behaviour policy."""
+    gamma: float
+    """Discount factor."""
+    goal_reward: float
+    """Reward on reaching the goal, on top of -1 a step (the reading)."""
+    trace_horizon: int
+    """Steps after which a trace is dropped."""
+    max_steps: int
+    """Student steps after which a task's training stops, capped."""
+    convergence_episodes: int
+    """Episodes Eq. 2's average is taken over."""
 
 
 @numba.njit(cache=True, inline="always")
@@ -150,7 +169,7 @@ class TrainResult:
 class Student:
     """A Sarsa(lambda) student whose Q-table (float64 (100, 4), cell-major) carries across tasks."""
 
-    def __init__(self, config: StudentConfig):
+    def __init__(self, config: StudentSettings):
         self.config = config
         self.q = np.zeros((N_CELLS, N_MOVES), dtype=np.float64)
 
