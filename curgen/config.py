@@ -173,7 +173,7 @@ STAGE2_SEEDS = tuple(range(1000, 1030))
 class SearchConfig:
     """Sizes of the `search` study. Every size is an assumption of ours (the paper runs no such search); the
     defaults are the minimums the study was specified with (48 tasks per relation and 48 test tasks, every
-    curriculum of at most 3 sources, 30 measuring seeds), which fit its run in `--all`'s hour."""
+    curriculum of at most 3 sources, 30 measuring seeds); README gives the run's time."""
 
     tasks_per_relation: int = 48
     """Train tasks sampled per room relation (same, adjacent, diagonal), split evenly over its room pairs (the

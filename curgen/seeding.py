@@ -1,4 +1,7 @@
-"""Every random draw of a run derives from its seed through these functions.
+"""The seeds of a run's parts, each derived from the run's seed: the student's trainings, the teacher, the order
+of the targets, a random curriculum. A teacher derives its own generators from the seed its factory is given
+(each under a spawn key of its own, named in its module), and the search's task sample has a fixed root of its
+own (`curgen.studies.search.sample`); no random draw of a run comes from anywhere else.
 
 A student's training on one task gets a 32-bit seed derived from (run seed, CMDP episode, CMDP step) with
 `numpy.random.SeedSequence`, so a result never depends on which process ran it or in what order.

@@ -6,6 +6,7 @@ around them."""
 
 from __future__ import annotations
 
+import ast
 import re
 import subprocess
 from pathlib import Path
@@ -201,14 +202,43 @@ def test_every_committed_figure_is_embedded():
     assert not missing, f"committed figures paper.md does not show: {missing}"
 
 
-@pytest.mark.parametrize("document", ["paper.md", "README.md"])
-def test_no_tracker_numbers_or_working_notes(document):
-    text = (REPO / document).read_text()
+def working_notes(text: str) -> list[str]:
+    """The tracker items and working-log phrases (`TRACKER`, `WORKING_NOTES`) that ``text`` holds."""
     found = [m.group(0) for m in TRACKER.finditer(text)]
-    assert not found, f"{document} names tracker items: {found}"
-    notes = [phrase for phrase in WORKING_NOTES
-             if re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", text, 0 if phrase.isupper() else re.IGNORECASE)]
-    assert not notes, f"{document} reads as a working log: {notes}"
+    return found + [phrase for phrase in WORKING_NOTES
+                    if re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", text, 0 if phrase.isupper() else re.IGNORECASE)]
+
+
+DOCUMENTS = ("paper.md", "README.md", *sorted(str(p.relative_to(REPO)) for p in (REPO / "docs").glob("*.md")),
+             "scripts/teachers-tuning.md")
+"""Every document of the repository a reader opens."""
+
+
+@pytest.mark.parametrize("document", DOCUMENTS)
+def test_no_tracker_numbers_or_working_notes(document):
+    notes = working_notes((REPO / document).read_text())
+    assert not notes, f"{document} reads as a working log or names tracker items: {notes}"
+
+
+def docstrings(path: Path) -> list[tuple[int, str]]:
+    """(line, text) of every string statement of a Python file: module, class, function and attribute docstrings."""
+    tree = ast.parse(path.read_text())
+    return [(node.lineno, node.value.value) for node in ast.walk(tree)
+            if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
+            and isinstance(node.value.value, str)]
+
+
+def test_no_docstring_reads_as_a_working_log():
+    """The code speaks of itself: no docstring names a tracker item or reads as a log of its own making."""
+    sources = [p for folder in ("curgen", "figures", "scripts", "tests") for p in sorted((REPO / folder).rglob("*.py"))]
+    found = [f"{path.relative_to(REPO)}:{line}: {notes}" for path in [*sources, REPO / "replicate.py"]
+             for line, text in docstrings(path) if (notes := working_notes(text))]
+    assert not found, found
+
+
+def test_the_working_notes_scan_sees_a_log_and_a_tracker_number():
+    assert working_notes("Fixed in this session, see #12.") == ["#12", "this session"]
+    assert working_notes("The student's Q-table carries from task to task.") == []
 
 
 def test_prose_quotes_no_measured_number():

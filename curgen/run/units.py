@@ -141,7 +141,8 @@ def _target(node: ast.Assign | ast.AnnAssign) -> str | None:
 def code_version(package: Path | None = None) -> str:
     """Hash of the code a unit's rows depend on, 12 hex digits: `computing_modules` (relative path and code without
     docstrings or comments) and `schema_code`. Editing the report, the analysis, the figures, a docstring or the
-    CLI's help recomputes nothing; editing the student, a teacher or an experiment recomputes what it touches.
+    CLI's help recomputes nothing; editing any computing module (the student, any teacher, any experiment)
+    changes this one hash, so every unit is recomputed, not only those of the code edited.
     ``package``: a copy of the package to hash (default: this one, hashed once per process)."""
     return _installed_code_version() if package is None else _hash_code(Path(package))
 

@@ -19,7 +19,7 @@ from curgen.teachers.stacked import Stack
 from tests.benchmarks.conftest import size
 
 MEANS: dict[str, float] = {}
-"""Mean seconds of the benchmarks that ran in this session, by name: the stacked update's ratio reads the
+"""Mean seconds of the benchmarks that ran in this pytest run, by name: the stacked update's ratio reads the
 one-teacher update's."""
 
 
