@@ -23,6 +23,27 @@ def replicate(repo: Path, *args: str, timeout: float = 300) -> subprocess.Comple
                           cwd=repo, timeout=timeout)
 
 
+@pytest.fixture
+def cli_error(repo, capsys):
+    """replicate.py's flags parsed in this process, for the tests of bad input: ``cli_error(*args)`` returns the
+    exit code and what was written to stdout and stderr. A fresh interpreter costs about two seconds a case; the
+    process's own path, one line and exit 2 without a traceback, is kept by tests/test_cli.py's subprocess
+    case."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("replicate_cli", repo / "replicate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+
+    def run(*args: str) -> tuple[int, str, str]:
+        with pytest.raises(SystemExit) as exit:
+            module.parse_args(list(args))
+        out, err = capsys.readouterr()
+        return exit.value.code, out, err
+
+    return run
+
+
 @pytest.fixture(scope="session")
 def quick_run(repo, tmp_path_factory) -> tuple[Path, float]:
     """(--out folder, seconds) of one `python replicate.py --quick --workers 2` run, shared by the tests that read

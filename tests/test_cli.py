@@ -9,21 +9,26 @@ from curgen.results import SCHEMAS, csv_path, read_csv
 from tests.conftest import replicate
 
 
-@pytest.mark.parametrize(("args", "message"), [
-    (["--only", "nope"], "unknown name"),
-    (["--only", "baseline,"], "unknown name"),
-    (["--seeds", "0"], "positive integer"),
-    (["--seeds", "-3"], "positive integer"),
-    (["--seeds", "two"], "not an integer"),
-    (["--workers", "0"], "positive integer"),
-    (["--frobnicate"], "unrecognized arguments"),
-])
-def test_bad_flags_one_line_exit_2(repo, args, message):
-    run = replicate(repo, *args)
+def test_a_bad_flag_gets_one_line_and_exit_2_from_the_process_itself(repo):
+    """The one case run in a fresh interpreter, as a user runs it; every other bad flag is parsed in-process
+    (`cli_error`), here and in tests/test_runner.py."""
+    run = replicate(repo, "--seeds", "two")
     assert run.returncode == 2
     assert run.stdout == ""
-    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr
+    assert run.stderr.strip() == ("replicate.py: error: argument --seeds: 'two' is not an integer; it must be a "
+                                  "positive integer up to 1,000")
     assert "Traceback" not in run.stderr
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--only", "baseline,"], "unknown name"),
+    (["--seeds", "-3"], "positive integer"),
+    (["--frobnicate"], "unrecognized arguments"),
+])
+def test_bad_flags_one_line_exit_2(cli_error, args, message):
+    code, stdout, stderr = cli_error(*args)
+    assert code == 2 and stdout == ""
+    assert len(stderr.strip().splitlines()) == 1 and message in stderr
 
 
 @pytest.mark.parametrize(("setting", "message"), [
@@ -33,12 +38,12 @@ def test_bad_flags_one_line_exit_2(repo, args, message):
     ("bandit.pessimism", "give KEY=VALUE"),
     ("policy=paper", "set the teacher with --teacher"),
 ])  # every other message of a key or a value: tests/test_config.py, without a process each
-def test_bad_set_one_line_exit_2_nothing_written(repo, tmp_path, setting, message):
+def test_bad_set_one_line_exit_2_nothing_written(cli_error, tmp_path, setting, message):
     out = tmp_path / "out"
-    run = replicate(repo, "--set", setting, "--quick", "--out", str(out))
-    assert run.returncode == 2 and run.stdout == "" and not out.exists()
-    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr, run.stderr
-    assert run.stderr.startswith("replicate.py: error: ") and "Traceback" not in run.stderr
+    code, stdout, stderr = cli_error("--set", setting, "--quick", "--out", str(out))
+    assert code == 2 and stdout == "" and not out.exists()
+    assert len(stderr.strip().splitlines()) == 1 and message in stderr, stderr
+    assert stderr.startswith("replicate.py: error: ")
 
 
 def test_set_reaches_the_run_and_its_manifest(repo, tmp_path):

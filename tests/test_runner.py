@@ -256,15 +256,15 @@ def test_manifest(uninterrupted):
     (["--workers", "100000"], "up to 256"),
     (["--teacher", "nobody"], "is unknown"),
 ])
-def test_bad_input_one_line_exit_2_nothing_touched(repo, tmp_path, args, message):
+def test_bad_input_one_line_exit_2_nothing_touched(cli_error, tmp_path, args, message):
     out = tmp_path / "out"
     (out / "results").mkdir(parents=True)
     sentinel = out / "results" / "baseline.csv"
     sentinel.write_text("keep me")
-    run = replicate(repo, *args, "--out", str(out))
-    assert run.returncode == 2, run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1 and message in run.stderr, run.stderr
-    assert "Traceback" not in run.stderr
+    code, stdout, stderr = cli_error(*args, "--out", str(out))
+    assert code == 2 and stdout == "", stderr
+    assert len(stderr.strip().splitlines()) == 1 and message in stderr, stderr
+    assert stderr.startswith("replicate.py: error: ")
     assert sentinel.read_text() == "keep me" and sorted(p.name for p in out.rglob("*")) == ["baseline.csv",
                                                                                             "results"]
 
