@@ -25,7 +25,6 @@ from curgen.analysis.stats import (
     ratio_of_means,
     resample_seeds,
     resampled_column_means,
-    student_t_quantile,
 )
 from curgen.report.coverage import coverage_table
 from curgen.results import SCHEMAS, csv_path, load, write_csv
@@ -47,20 +46,6 @@ def _scipy_bca(data: tuple[np.ndarray, ...], statistic, distribution: np.ndarray
     found = scipy.stats.bootstrap(data, statistic, paired=True, vectorized=True, n_resamples=0, method="BCa",
                                   bootstrap_result=SimpleNamespace(bootstrap_distribution=distribution))
     return float(found.confidence_interval.low), float(found.confidence_interval.high)
-
-
-@pytest.mark.parametrize("df", [1, 2, 3, 4, 5, 9, 10, 29])
-def test_student_t_quantiles_are_scipys(df):
-    for p in (0.025, 0.6, 0.9, 0.975, 0.995):
-        assert student_t_quantile(p, df) == pytest.approx(scipy.stats.t.ppf(p, df), rel=1e-12)
-
-
-def test_normal_functions_are_scipys():
-    x = np.array([-8.0, -3.0, -1.96, 0.0, 0.3, 2.5])
-    assert stats.normal_cdf(x) == pytest.approx(scipy.stats.norm.cdf(x), rel=1e-13)
-    p = np.array([1e-9, 0.025, 0.5, 0.8, 0.999])
-    assert stats.normal_quantile(p) == pytest.approx(scipy.stats.norm.ppf(p), rel=1e-13)
-    assert list(stats.normal_quantile([0.0, 1.0])) == [-math.inf, math.inf] and np.isnan(stats.normal_quantile(2.0))
 
 
 def test_expanded_levels_are_hesterbergs():

@@ -12,10 +12,11 @@ from __future__ import annotations
 import hashlib
 import math
 from collections import OrderedDict
-from statistics import NormalDist
 from typing import NamedTuple
 
 import numpy as np
+import scipy.special
+import scipy.stats
 
 N_RESAMPLES = 10_000
 """Resamples behind a mean's or a ratio's interval."""
@@ -320,67 +321,11 @@ INTERVAL_METHODS = ("percentile", "bca", "expanded")
 bootstrap (`ratio_interval`'s), the bias-corrected and accelerated one (`bca_interval`, Efron & Tibshirani 1993,
 14.3) and Hesterberg's expanded percentile (`expanded_levels`)."""
 
-_NORMAL = NormalDist()
 _FLAT = 1e-12
 """A bootstrap distribution whose spread is at most this share of its estimate is flat (every resample the same
 up to rounding): it has no bias or skew to correct, and BCa takes z0 = a = 0 there, the percentile interval."""
 _SAMPLES_AT_ONCE = 100
 """Samples whose resamples `ratio_intervals` holds at once (100 x 2 means x 10,000 resamples: 16 MB)."""
-
-
-def normal_cdf(x) -> np.ndarray:
-    """The standard normal distribution function, float64 of x's shape (through erfc, exact in both tails)."""
-    return np.vectorize(lambda v: 0.5 * math.erfc(-v / math.sqrt(2.0)), otypes=[np.float64])(x)
-
-
-def _normal_quantile(p: float) -> float:
-    if not 0.0 <= p <= 1.0:  # NaN too
-        return math.nan
-    if p in (0.0, 1.0):
-        return math.copysign(math.inf, p - 0.5)
-    return _NORMAL.inv_cdf(p)
-
-
-def normal_quantile(p) -> np.ndarray:
-    """The inverse of `normal_cdf`, float64 of p's shape: -inf at 0, inf at 1, NaN outside [0, 1]."""
-    return np.vectorize(_normal_quantile, otypes=[np.float64])(p)
-
-
-def student_t_cdf(t: float, df: int) -> float:
-    """P(T <= t) for Student's t with ``df`` >= 1 degrees of freedom, an integer: the closed forms of Abramowitz &
-    Stegun 26.7.3 (df odd) and 26.7.4 (df even) of A = P(|T| <= |t|)."""
-    if df < 1 or df != int(df):
-        raise ValueError(f"degrees of freedom {df} must be a whole number at least 1")
-    theta = math.atan(abs(t) / math.sqrt(df))
-    c2 = math.cos(theta) ** 2
-    if df % 2:
-        term = total = math.cos(theta) if df > 1 else 0.0
-        for k in range(1, (df - 1) // 2):
-            term *= c2 * (2 * k) / (2 * k + 1)
-            total += term
-        mass = 2.0 / math.pi * (theta + math.sin(theta) * total)
-    else:
-        term = total = 1.0
-        for k in range(1, df // 2):
-            term *= c2 * (2 * k - 1) / (2 * k)
-            total += term
-        mass = math.sin(theta) * total
-    return 0.5 + math.copysign(0.5 * mass, t)
-
-
-def student_t_quantile(p: float, df: int) -> float:
-    """The p-quantile of Student's t with integer ``df`` >= 1 degrees of freedom (`student_t_cdf` inverted by
-    bisection on atan(t / sqrt(df)), to the last bit)."""
-    if not 0.0 < p < 1.0:
-        raise ValueError(f"a quantile's level {p} must lie strictly between 0 and 1")
-    if p < 0.5:
-        return -student_t_quantile(1.0 - p, df)
-    low, high = 0.0, math.pi / 2
-    while True:
-        mid = 0.5 * (low + high)
-        if mid in (low, high):
-            return math.sqrt(df) * math.tan(mid)
-        low, high = (mid, high) if student_t_cdf(math.sqrt(df) * math.tan(mid), df) < p else (low, mid)
 
 
 def expanded_levels(n_seeds: int, level: float = LEVEL) -> tuple[float, float]:
@@ -390,8 +335,8 @@ def expanded_levels(n_seeds: int, level: float = LEVEL) -> tuple[float, float]:
     percentile interval by the factors by which the bootstrap's plug-in spread runs narrow with few seeds."""
     if n_seeds < 2:
         raise ValueError("an expanded percentile interval needs at least two seeds")
-    z = math.sqrt(n_seeds / (n_seeds - 1)) * student_t_quantile((1.0 + level) / 2.0, n_seeds - 1)
-    return float(normal_cdf(-z)), float(normal_cdf(z))
+    z = math.sqrt(n_seeds / (n_seeds - 1)) * float(scipy.stats.t.ppf((1.0 + level) / 2.0, n_seeds - 1))
+    return float(scipy.special.ndtr(-z)), float(scipy.special.ndtr(z))
 
 
 def share_below(resampled: np.ndarray, estimate, times: np.ndarray | None = None) -> np.ndarray:
@@ -420,10 +365,10 @@ def bca_levels(below, accel, level: float = LEVEL) -> tuple[np.ndarray, np.ndarr
     """BCa's quantile levels (low, high) of the bootstrap distribution, float64 of the inputs' shape: with
     z0 = Phi^-1(``below``, the `share_below`) and a = ``accel`` (`acceleration`), Phi(z0 + (z0 + z)/(1 - a(z0 + z)))
     for z = Phi^-1((1 -+ level)/2) (Efron & Tibshirani 1993, eq. 14.10)."""
-    z0, accel = normal_quantile(below), np.asarray(accel, dtype=np.float64)
-    z = float(normal_quantile((1.0 - level) / 2.0))
+    z0, accel = scipy.special.ndtri(below), np.asarray(accel, dtype=np.float64)
+    z = float(scipy.special.ndtri((1.0 - level) / 2.0))
     with np.errstate(invalid="ignore", divide="ignore"):
-        return tuple(normal_cdf(z0 + (z0 + zz) / (1.0 - accel * (z0 + zz))) for zz in (z, -z))
+        return tuple(scipy.special.ndtr(z0 + (z0 + zz) / (1.0 - accel * (z0 + zz))) for zz in (z, -z))
 
 
 def _flat(ordered: np.ndarray, estimate) -> np.ndarray:
