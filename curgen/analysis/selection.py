@@ -113,7 +113,12 @@ def paired_comparison(num: pd.DataFrame, den: pd.DataFrame) -> Comparison:
     """Two curricula's rows on the same seeds (and so the same targets and student seeds): `stats.comparison` of
     their per-seed means, the ratio of their ratios to target-only with its interval and the seeds on which
     ``num`` is the cheaper. Raises ValueError where their seeds differ."""
-    a, b = per_seed_means(num), per_seed_means(den)
+    return _compared(per_seed_means(num), per_seed_means(den))
+
+
+def _compared(a: pd.DataFrame, b: pd.DataFrame) -> Comparison:
+    """`stats.comparison` of two curricula's per-seed (cost, baseline_cost) means, indexed by seed; ValueError
+    where their seeds differ."""
     if not a.index.equals(b.index):
         raise ValueError(f"a ratio of ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
     return comparison(np.column_stack([a.to_numpy(), b.to_numpy()]))
@@ -178,10 +183,7 @@ def summed_ratio(sums: pd.DataFrame) -> Interval:
 def summed_comparison(num: pd.DataFrame, den: pd.DataFrame) -> Comparison:
     """`paired_comparison` of the episodes that two curricula's summed rows (`summed_means`) sum, on the same
     seeds: the ratio of their ratios to target-only, its interval, and the seeds on which ``num`` is the cheaper."""
-    a, b = summed_means(num), summed_means(den)
-    if not a.index.equals(b.index):
-        raise ValueError(f"a ratio of ratios needs the same seeds in both frames: {list(a.index)} and {list(b.index)}")
-    return comparison(np.column_stack([a.to_numpy(), b.to_numpy()]))
+    return _compared(summed_means(num), summed_means(den))
 
 
 def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:
