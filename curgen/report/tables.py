@@ -662,9 +662,9 @@ def _limit_row(results: Path, name: str, label: str, seeds: str, readings: list[
     for reading in readings:
         ratios = {run: found.get((reading, limits.scope_of(run))) for run in HEADLINE_RUNS}
         cells[reading] = {run: None if r is None else (r, verdict(r)) for run, r in ratios.items()}
-        has_natural = (search[(search["reading"] == reading)]["kind"] == "natural").any()
-        versus[reading] = {run: limits.against_natural(search, reading, limits.scope_of(run), name)
-                           if r is not None and has_natural else None for run, r in ratios.items()}
+        versus[reading] = {run: None if r is None else limits.against_natural(search, reading, limits.scope_of(run),
+                                                                               name)
+                           for run, r in ratios.items()}
     return _Row(label, seeds, cells, versus)
 
 
