@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.selection import last_episodes, measured, per_seed_means
+from curgen.analysis.selection import per_seed_means, ratio_rows
 from curgen.analysis.stats import CI_SEED, INTERVAL_METHODS, interval_coverage, ratio_of_means
 from curgen.results import SCHEMAS, ResultsError, csv_path, load, write_csv
 
@@ -43,12 +43,6 @@ DRAWS = 2_000
 """Draws per cell and number of seeds: a coverage of 0.9 is then known to about +-0.013 (95%)."""
 OUTPUT = "interval-coverage"
 """results/<OUTPUT>.csv.gz, of schema `curgen.results.SCHEMAS["coverage"]`."""
-
-
-def ratio_rows(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
-    """The rows a cell's ratio is taken on, as the report takes them (`curgen.report.tables.study_run`): every
-    frozen zero-shot episode, the last 500 measured episodes of a learning run."""
-    return measured(part, experiment) if experiment == "zero-shot" else last_episodes(part, experiment)
 
 
 def cells(results: Path, sources: tuple[str, ...]) -> Iterator[tuple[tuple[str, str, str, str], np.ndarray]]:

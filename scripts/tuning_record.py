@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.analysis.selection import last_episodes, measured, paired_ratio
+from curgen.analysis.selection import paired_ratio, ratio_rows
 from curgen.results import gzip_bytes, to_csv_bytes, write_atomic
 
 RECORD = Path(__file__).resolve().parent.parent / "results" / "tuning.csv.gz"
@@ -45,7 +45,7 @@ def per_seed(df: pd.DataFrame, teacher: str, setting: str = "kept") -> pd.DataFr
     run, seed), the mean cost and mean baseline cost over the episodes the run's ratio is taken on."""
     frames = []
     for (reading, run), part in df.groupby(["reading", "experiment"], sort=True):
-        rows = measured(part, run) if run == "zero-shot" else last_episodes(part, run)
+        rows = ratio_rows(part, run)
         means = rows.groupby("seed").agg(mean_cost=("cost", "mean"), mean_baseline_cost=("baseline_cost", "mean"),
                                          episodes=("cost", "size")).reset_index()
         frames.append(means.assign(teacher=teacher, setting=setting, reading=reading, run=run))

@@ -57,6 +57,12 @@ def last_episodes(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
     return measured(part[part["episode"] > part["episode"].max() - LAST], experiment)
 
 
+def ratio_rows(part: pd.DataFrame, experiment: str) -> pd.DataFrame:
+    """The rows a run's ratio to target-only is taken over: every frozen episode of zero-shot, the last LAST
+    measured episodes of a run that learns."""
+    return measured(part, experiment) if experiment == "zero-shot" else last_episodes(part, experiment)
+
+
 def first_episodes(part: pd.DataFrame) -> pd.DataFrame:
     """The first LAST episodes of a run: what its last LAST are set against to see whether it improves."""
     return part[part["episode"] < part["episode"].min() + LAST]

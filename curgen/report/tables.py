@@ -25,6 +25,7 @@ from curgen.analysis.selection import (
     paired_comparison,
     paired_ratio,
     per_seed_means,
+    ratio_rows,
     shorter_run,
     study_only,
     summed_comparison,
@@ -372,10 +373,8 @@ def study_run(part: pd.DataFrame, run: str) -> tuple[Crossing | None, pd.DataFra
     """One curriculum's rows ``part`` of one run of the teachers study: its crossing (None for a frozen run, which
     has no learning curve to cross), the rows its ratio is taken over (the last 500 episodes; every unseen test
     task when frozen) and that ratio to target-only."""
-    if run == "zero-shot":
-        c, rows = None, measured(part, run)
-    else:
-        c, rows = crossing(measured(part, run)), last_episodes(part, run)
+    rows = ratio_rows(part, run)
+    c = None if run == "zero-shot" else crossing(measured(part, run))
     return c, rows, paired_ratio(rows)
 
 
@@ -422,7 +421,7 @@ def yardsticks_table(results: Path) -> str:
         for run in ("interpolation", "extrapolation", "zero-shot"):
             at = df[(df["reading"] == reading) & (df["experiment"] == run)]
             for teacher in in_registry_order(at["teacher"]):
-                rows = _ratio_rows(at[at["teacher"] == teacher], run)
+                rows = ratio_rows(at[at["teacher"] == teacher], run)
                 cells = []
                 for limit in (limits.YARDSTICK, limits.ROOMS_REFERENCE):
                     judged = limits.judge(rows, search, reading, limits.scope_of(run), limit)
@@ -625,17 +624,12 @@ def _held(part: pd.DataFrame, run: str) -> Held:
     return r, verdict(r, c, crossing_limit(run))
 
 
-def _ratio_rows(part: pd.DataFrame, run: str) -> pd.DataFrame:
-    """The rows a run's ratio is taken over (`study_run`'s): every frozen episode, else the last 500."""
-    return measured(part, run) if run == "zero-shot" else last_episodes(part, run)
-
-
 def _versus(part: pd.DataFrame, natural: pd.DataFrame, run: str) -> Comparison | None:
     """A curriculum's rows ``part`` of ``run`` (one reading) against the natural curriculum's on the same seeds:
     `paired_comparison` of the rows each ratio is taken over; None where either is missing or the seeds differ."""
     if part.empty or natural.empty or set(part["seed"]) != set(natural["seed"]):
         return None
-    return paired_comparison(_ratio_rows(part, run), _ratio_rows(natural, run))
+    return paired_comparison(ratio_rows(part, run), ratio_rows(natural, run))
 
 
 def _row(label: str, where: str, frames: dict[str, pd.DataFrame], naturals: dict[str, pd.DataFrame] | None,
