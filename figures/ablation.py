@@ -11,17 +11,16 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.analysis.limits import scope_of
+from curgen.analysis.curves import effective_window
+from curgen.analysis.limits import ROOMS_REFERENCE, scope_of, search_limits
 from curgen.analysis.selection import on_seeds
 from curgen.analysis.stats import Interval
+from curgen.results import load
 from figures.style import (
     READING_TITLES,
     SMOOTHING,
-    effective_window,
     plot_ratio_curves,
-    read_curricula,
     save_per_reading,
-    search_limits,
 )
 
 READS: tuple[str, ...] = ("interpolation", "extrapolation", "ablation", "search")
@@ -36,12 +35,12 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str,
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/ablation_<reading>.png from results_dir/ablation.csv and the main runs beside it."""
-    ablation = read_curricula(results_dir, "ablation")
+    ablation = load(results_dir, "ablation")
     seeds = set(ablation["seed"])
-    main_runs = [read_curricula(results_dir, e) for e in ("interpolation", "extrapolation")]
+    main_runs = [load(results_dir, e) for e in ("interpolation", "extrapolation")]
     df = pd.concat([*(on_seeds(m, ablation) for m in main_runs), ablation], ignore_index=True)
     used = effective_window(df["episode"].nunique())
-    found = search_limits(results_dir)
+    found = search_limits(results_dir, ROOMS_REFERENCE)
 
     def draw(part: pd.DataFrame, reading: str):
         limits = {e: found[(reading, scope_of(e))] for e in ("interpolation", "extrapolation")

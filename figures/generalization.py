@@ -15,9 +15,18 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis import limits
+from curgen.analysis.labels import seeds_text
+from curgen.analysis.limits import search_limits
 from curgen.analysis.selection import summed_ratio
 from curgen.results import load
-from figures.style import READING_TITLES, color, line_style, plt, save_per_reading, search_limits, target_only_line
+from figures.style import (
+    READING_TITLES,
+    color,
+    line_style,
+    plt,
+    save_per_reading,
+    target_only_line,
+)
 
 READS: tuple[str, ...] = ("search", "generalization")
 """Experiments whose CSVs `main` reads."""
@@ -78,13 +87,11 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/generalization_<reading>.png from results_dir/generalization.csv and search.csv."""
     df = load(results_dir, "generalization")
     found = {name: search_limits(results_dir, name, ("test",)) for name in LIMITS}
-    seeds = sorted(set(df["seed"]))
-    seeds_text = f"{seeds[0]}..{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
 
     def draw(part: pd.DataFrame, reading: str):
         ax = plot(part, {name: by[(reading, "test")] for name, by in found.items() if (reading, "test") in by})
         ax.set_title(f"Generalization to the unseen test pair \u2014 {READING_TITLES.get(reading, reading)}; seeds "
-                     f"{seeds_text}; 95% percentile bootstrap over seeds", fontsize=10)
+                     f"{seeds_text(df['seed'])}; 95% percentile bootstrap over seeds", fontsize=10)
         return ax.figure
 
     return save_per_reading(df, figures_dir, "generalization", draw)

@@ -21,9 +21,12 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis import limits
+from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
+from curgen.analysis.labels import seeds_text
+from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, search_limits
 from curgen.analysis.selection import measured, on_seeds, paired_ratio, study_only
 from curgen.analysis.stats import CURVE_RESAMPLES, LEVEL, SMOOTHING, Interval
-from curgen.results import csv_path
+from curgen.results import csv_path, load
 from figures.style import (
     COLORS,
     CURVE_LABELS,
@@ -32,19 +35,12 @@ from figures.style import (
     clip_text,
     color,
     draw_limit,
-    effective_window,
-    full_windows,
     legend_below,
-    limit_values,
     line_style,
     mark_clipped,
     plot_ratio_dots,
     plt,
-    read_curricula,
     save,
-    search_limits,
-    seeds_text,
-    smoothed_ratio_band,
     target_only_line,
 )
 
@@ -270,11 +266,11 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/headline.png from results_dir's natural.csv, interpolation.csv and zero-shot.csv, and
     teachers.csv and search.csv where they exist."""
     results_dir = Path(results_dir)
-    natural = read_curricula(results_dir, "natural")
-    df = read_curricula(results_dir, "interpolation")
-    zero_shot = read_curricula(results_dir, "zero-shot")
-    study = read_curricula(results_dir, "teachers") if csv_path(results_dir, "teachers").exists() else None
-    found = search_limits(results_dir)
+    natural = load(results_dir, "natural")
+    df = load(results_dir, "interpolation")
+    zero_shot = load(results_dir, "zero-shot")
+    study = load(results_dir, "teachers") if csv_path(results_dir, "teachers").exists() else None
+    found = search_limits(results_dir, ROOMS_REFERENCE)
     n_readings = df["reading"].nunique()
     fig, axes = plt.subplots(n_readings, 2, figsize=figsize(n_readings), squeeze=False, gridspec_kw=GRID)
     plot(df, axes, natural, zero_shot, study, found)

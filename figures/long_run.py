@@ -10,23 +10,19 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.analysis.curves import effective_window, full_windows, ratio_curve
+from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, search_limits
 from curgen.analysis.selection import shorter_run
-from curgen.results import csv_path
+from curgen.results import csv_path, load
 from figures.style import (
     READING_TITLES,
     clip_early,
     color,
     draw_limit,
-    effective_window,
-    full_windows,
     legend_below,
-    limit_values,
     mark_clipped,
     plt,
-    ratio_curve,
-    read_curricula,
     save,
-    search_limits,
     target_only_line,
 )
 
@@ -74,11 +70,11 @@ def plot(long: pd.DataFrame, short: pd.DataFrame | None, axes=None, limits: dict
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/long_run.png from results_dir/long-run.csv, with the same teacher's interpolation rows
     of ablation.csv beside it and the search's limit from search.csv, where those files exist."""
-    long = read_curricula(results_dir, "long-run")
+    long = load(results_dir, "long-run")
     short = None
     if csv_path(results_dir, "ablation").exists():
-        short = shorter_run(long, read_curricula(results_dir, "ablation"))
-    limits = {reading: interval for (reading, scope), interval in search_limits(results_dir).items()
+        short = shorter_run(long, load(results_dir, "ablation"))
+    limits = {reading: interval for (reading, scope), interval in search_limits(results_dir, ROOMS_REFERENCE).items()
               if scope == "all"}
     axes = plot(long, short, limits=limits)
     window = effective_window(long["episode"].nunique())

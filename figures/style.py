@@ -1,14 +1,13 @@
-"""What the figures share: their look, how a PNG is saved reproducibly, the one colour of each curriculum
-(`COLORS`), the search's limit drawn beside a teacher's ratio (`search_limits`, `draw_limit`), and the CMDP
-learning curves of Figure 1(b), 1(c) and the studies (smoothing, the per-seed pivot, bootstrap bands, clipping).
+"""What the figures share, the look alone: how a PNG is saved reproducibly, the one colour and line style of each
+curriculum (`COLORS`, `line_style`), the search's limit drawn beside a teacher's ratio (`draw_limit`), and the
+drawing of the CMDP learning curves of Figure 1(b), 1(c) and the studies, their bands, legends and clipping.
 
-A curve is drawn in three steps: pivot a column to one row per seed (`seed_matrix`), smooth each seed's row
-with a trailing moving average (`moving_average`), then take the mean over seeds with a percentile bootstrap
-band that resamples whole seeds (`band`; `smoothed_ratio_band` for a ratio to target-only), as
-`curgen.analysis.stats` does: episodes within a seed share one teacher and are not independent, so the seed is
-the unit of replication. A trailing average over a run's first episodes averages fewer of them, and one seed's
-first task can swing it far; so a panel's y-axis is set by the averages over full windows (`clip_early`), and the
-panel says what that leaves out (`mark_clipped`, `clip_text`).
+What is drawn comes from `curgen.analysis`: the smoothed curves and their bootstrap bands over seeds
+(`curgen.analysis.curves`), the search's limits (`curgen.analysis.limits.search_limits`), the curricula beside a
+teacher (`curgen.analysis.selection.companions`), the priors a label names (`curgen.analysis.labels`). A trailing
+average over a run's first episodes averages fewer of them, and one seed's first task can swing it far; so a
+panel's y-axis is set by the averages over full windows (`clip_early`), and the panel says what that leaves out
+(`mark_clipped`, `clip_text`).
 
 Every figure module has ``plot(df, ax or axes)``, which draws on given or new axes and returns them, and
 ``main(results_dir, figures_dir) -> list[Path]``, which reads the CSVs it needs from results_dir and writes its
@@ -30,17 +29,19 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from curgen.analysis import limits  # noqa: E402
-from curgen.analysis.selection import measured  # noqa: E402
-from curgen.analysis.stats import (  # noqa: E402
-    CI_SEED,
-    CURVE_RESAMPLES,
-    LEVEL,
-    SMOOTHING,
-    Interval,
-    moving_average,
-    resample_seeds,
+from curgen.analysis.curves import (  # noqa: E402
+    effective_window,
+    full_windows,
+    ratio_curve,
+    smoothed_band,
+    smoothed_ratio_band,
+    split_index,
 )
-from curgen.results import SCHEMAS, csv_path, load, read_csv, write_atomic  # noqa: E402
+from curgen.analysis.labels import base_name, has_prior  # noqa: E402
+from curgen.analysis.limits import limit_values, search_limits  # noqa: E402
+from curgen.analysis.selection import companions, measured  # noqa: E402
+from curgen.analysis.stats import LEVEL, SMOOTHING, Interval  # noqa: E402
+from curgen.results import load, write_atomic  # noqa: E402
 
 READING_TITLES = {"literal": "literal reading (goal reward 0)", "goal-reward": "goal-reward reading (+10 at goal)"}
 
@@ -72,13 +73,6 @@ def only_reading(df: pd.DataFrame) -> str:
     if len(readings) != 1:
         raise ValueError(f"expected the rows of one reading, got {readings}: select one with df[df.reading == ...]")
     return readings[0]
-
-
-def read_curricula(results_dir: Path, experiment: str) -> pd.DataFrame:
-    """results_dir/<experiment>.csv, validated against the curriculum schema."""
-    return load(results_dir, experiment)
-
-
 
 
 # --- one colour per curriculum, in every figure ---
@@ -119,23 +113,6 @@ that no figure draws together."""
 SPARE_COLORS = ("#800000", "#911eb4", "#42d4f4", "#3cb44b", "#f58231", "#4363d8")
 """Colours of a curriculum COLORS does not name (a teacher given as FILE.py:FACTORY), picked by its name's
 checksum, so that it too keeps one colour from figure to figure."""
-PRIORS = ("symmetry", "map", "model", "design")
-"""The words a teacher's label carries for what it is handed beyond the protocol (curgen.teachers.PRIORS, which
-a figure module may not import)."""
-
-
-def base_name(teacher: str) -> str:
-    """A teacher's name without the priors its label carries: 'tscl+symmetry+model' -> 'tscl'; a combination of
-    ablation variants keeps its name: 'mask-forced+time-aware'."""
-    first, *rest = teacher.split("+")
-    return "+".join([first, *(part for part in rest if part not in PRIORS)])
-
-
-def has_prior(teacher: str) -> bool:
-    """Whether the label says the teacher is handed a prior ('+symmetry', '+map', '+model', '+design')."""
-    return any(part in PRIORS for part in teacher.split("+")[1:])
-
-
 def color(name: str) -> str:
     """The colour of a curriculum: COLORS of its `base_name`, else one of SPARE_COLORS."""
     base = base_name(name)
@@ -155,20 +132,6 @@ def target_only_line(ax, label: str = "target-only baseline (ratio 1)"):
 # --- the search's limit, drawn wherever a teacher's ratio is ---
 
 LIMIT_LABEL = "search's rooms-level limit at the cap: best curriculum per room pair, \u2264 5 sources"
-
-
-def search_limits(results_dir: Path, limit: str = limits.ROOMS_REFERENCE,
-                  scopes: tuple[str, ...] = ("all", "test")) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the search's ``limit`` (a key of `limits.LIMITS`; by default the rooms-level limit at
-    the cap, `limits.ROOMS_REFERENCE`) with its 95% interval, for every task ('all', beside interpolation) and the test
-    pair ('test', beside extrapolation's test phase and zero-shot), from results_dir/search.csv; empty where that
-    file is absent. The values of `limits.limit_intervals`, from the limit's own rows: that function measures
-    every kind of the search first, seconds a figure need not spend."""
-    if not csv_path(results_dir, "search").exists():
-        return {}
-    search = limits.load(Path(results_dir))
-    return {(reading, scope): limits.paired_ratio(limits.limit_rows(search, reading, scope, limit))
-            for reading in dict.fromkeys(search["reading"]) for scope in scopes}
 
 
 def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None, value_label: bool = True,
@@ -196,112 +159,7 @@ def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None, 
                     zorder=5)
 
 
-def limit_values(interval: Interval | None) -> tuple[float, ...]:
-    """The values a panel's y-range must hold to show ``interval`` (none for None)."""
-    return () if interval is None else tuple(v for v in interval if np.isfinite(v))
-
-
 # --- the smoothed curves ---
-
-def effective_window(n_episodes: int, window: int = SMOOTHING) -> int:
-    """The window actually used for a run of ``n_episodes``: ``window`` itself, or max(1, n_episodes // 5) when
-    the run is shorter than 5 * window (a quick run), so the smoothing never spans more than a fifth of it."""
-    return window if n_episodes >= 5 * window else max(1, n_episodes // 5)
-
-
-def seed_matrix(df: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(seeds int64 (n_seeds,), episodes int64 (n_ep,), matrix float64 (n_seeds, n_ep)): ``column`` of the
-    rows of ``df`` pivoted to one row per seed and one column per CMDP episode, both ascending. Raises
-    ValueError if a (seed, episode) pair appears twice or is missing for some seed."""
-    duplicated = df.duplicated(["seed", "episode"])
-    if duplicated.any():
-        seed, episode = df.loc[duplicated, ["seed", "episode"]].iloc[0]
-        raise ValueError(f"seed {seed}, episode {episode} appears more than once: pass one reading at a time")
-    table = df.pivot(index="seed", columns="episode", values=column).sort_index().sort_index(axis=1)
-    if table.isna().to_numpy().any():
-        seed = table.index[table.isna().any(axis=1)][0]
-        raise ValueError(f"seed {seed} lacks some episodes the other seeds have: seeds must cover the same episodes")
-    return (table.index.to_numpy(dtype=np.int64), table.columns.to_numpy(dtype=np.int64),
-            table.to_numpy(dtype=np.float64))
-
-
-def _resample_weights(n_seeds: int, n_resamples: int, seed: int) -> np.ndarray:
-    """(n_resamples, n_seeds) float64: each resample's weight on each seed (times drawn / n_seeds) for the draws
-    `curgen.analysis.stats.resample_seeds` of ``seed`` makes. A resampled mean is then one matrix product, instead of
-    materialising an (n_resamples, n_seeds, n_ep) array."""
-    picks = resample_seeds(n_seeds, n_resamples, seed)
-    weights = np.zeros((n_resamples, n_seeds))
-    np.add.at(weights, (np.arange(n_resamples)[:, None], picks), 1.0 / n_seeds)
-    return weights
-
-
-def band(matrix, level: float = LEVEL, n_resamples: int = CURVE_RESAMPLES,
-         seed: int = CI_SEED) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(mean, low, high), each float64 (n_ep,), of a (n_seeds, n_ep) matrix: the mean over seeds and its
-    percentile bootstrap interval at ``level``. Each of ``n_resamples`` resamples draws n_seeds rows with
-    replacement (one draw of seeds shared by every episode, so a resampled curve is a mean of whole seed
-    curves); low and high are the (1 - level)/2 and (1 + level)/2 quantiles of the resampled means, episode by
-    episode. The resamples are `curgen.analysis.stats.resample_seeds` of ``seed``, so a band, and the PNG it is drawn
-    in, are reproducible.
-    With one seed there is nothing to resample: low == high == mean."""
-    matrix = np.asarray(matrix, dtype=np.float64)
-    if matrix.ndim != 2 or matrix.shape[0] < 1:
-        raise ValueError(f"band takes a (n_seeds >= 1, n_ep) matrix, got shape {matrix.shape}")
-    mean = matrix.mean(axis=0)
-    if matrix.shape[0] == 1:
-        return mean, mean.copy(), mean.copy()
-    means = _resample_weights(matrix.shape[0], n_resamples, seed) @ matrix
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile(means, [alpha, 1.0 - alpha], axis=0)
-    return mean, low, high
-
-
-def _split(episodes: np.ndarray, boundary: int | None) -> int:
-    """The index of the first episode at or after ``boundary`` (len(episodes) without one)."""
-    return len(episodes) if boundary is None else int(np.searchsorted(episodes, boundary))
-
-
-def _smooth(matrix: np.ndarray, split: int, window: int) -> np.ndarray:
-    """Each row's trailing moving average, restarting at column ``split``."""
-    parts = [part for part in (matrix[:, :split], matrix[:, split:]) if part.shape[1]]
-    return np.concatenate([np.array([moving_average(row, window) for row in part]) for part in parts], axis=1)
-
-
-def smoothed_band(df: pd.DataFrame, column: str, window: int, boundary: int | None = None):
-    """(episodes (n_ep,), mean, low, high) of ``column``: each seed's curve smoothed by `moving_average`, then
-    `band` over seeds. With a ``boundary`` episode the average restarts there, so no point after it mixes in
-    episodes before it (train and test tasks differ in difficulty)."""
-    _, episodes, matrix = seed_matrix(df, column)
-    return (episodes, *band(_smooth(matrix, _split(episodes, boundary), window)))
-
-
-def smoothed_ratio_band(df: pd.DataFrame, window: int, boundary: int | None = None, level: float = LEVEL,
-                        n_resamples: int = CURVE_RESAMPLES, seed: int = CI_SEED):
-    """(episodes, ratio, low, high), each (n_ep,): the seed-mean smoothed ``cost`` over the seed-mean smoothed
-    paired ``baseline_cost`` (each seed's curves smoothed as `smoothed_band` smooths them), and its percentile
-    bootstrap band at ``level``: a resample draws whole seeds, a seed's two curves together, one draw for every
-    episode (`band`'s resamples). 1 is target-only's cost. With one seed, low == high == ratio."""
-    _, episodes, cost = seed_matrix(df, "cost")
-    _, _, base = seed_matrix(df, "baseline_cost")
-    split = _split(episodes, boundary)
-    cost, base = _smooth(cost, split, window), _smooth(base, split, window)
-    ratio = cost.mean(axis=0) / base.mean(axis=0)
-    if cost.shape[0] == 1:
-        return episodes, ratio, ratio.copy(), ratio.copy()
-    weights = _resample_weights(cost.shape[0], n_resamples, seed)
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile((weights @ cost) / (weights @ base), [alpha, 1.0 - alpha], axis=0)
-    return episodes, ratio, low, high
-
-
-def full_windows(n_episodes: int, window: int, split: int | None = None) -> np.ndarray:
-    """bool (n_episodes,): where a trailing average over ``window`` episodes spans a full window, the average
-    restarting at index ``split`` (none without one). The first window - 1 points of each part average fewer
-    episodes, which is why one seed's first tasks can swing them far."""
-    index = np.arange(n_episodes)
-    start = np.where(index >= split, split, 0) if split is not None else 0
-    return index - start >= window - 1
-
 
 def clip_early(ax, curves, bottom: float | None = None, keep=(), pad: float = 0.06) -> list[tuple[str, int, float]]:
     """Set ``ax``'s y-range to what ``curves`` reach where their averages span full windows (and to the values
@@ -397,27 +255,11 @@ point or two smaller."""
 LIMIT_SHORT = "search's limit"
 """The legend's name of the search's limit where the panel is shown small (Figure 1(b), 1(c)); the caption says
 which limit: `LIMIT_LABEL`."""
-COMPANIONS = ("natural", "random")
-"""The curricula that are not learned, drawn beside the teacher on the same targets where their CSVs exist."""
-
-
-def companions(results_dir: Path, experiment: str) -> dict[str, pd.DataFrame]:
-    """The curricula that are not learned (results_dir/natural.csv, random.csv) on ``experiment``'s targets, for
-    the CSVs that exist: name -> rows."""
-    found = {}
-    for name in COMPANIONS:
-        path = csv_path(results_dir, name)
-        if path.exists():
-            df = read_csv(path, SCHEMAS["curriculum"])
-            found[name] = df[df["experiment"] == experiment]
-    return found
-
-
 def _segments(episodes: np.ndarray, phase_boundary: int | None, label: str):
     """(slice, line width, label) of each drawn part of a curve: the train part thinner and unlabelled."""
     if phase_boundary is None:
         return [(slice(None), 1.6, label)]
-    split = _split(episodes, phase_boundary)
+    split = split_index(episodes, phase_boundary)
     return [(slice(0, split), 1.0, None), (slice(split, None), 1.6, label)]
 
 
@@ -451,11 +293,11 @@ def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_
     drawn above the line at 1, which it can sit on. Lines are per-seed trailing moving averages over ``window``
     episodes (shrunk by `effective_window` for short runs) averaged over seeds, bands 95% bootstrap over seeds.
     With a ``phase_boundary`` (first test episode) the averages restart there, the train part is drawn lighter
-    and a dashed line marks the boundary. ``others``: rows of curricula that are not learned (COMPANIONS) on the
-    same episodes (same targets and student seeds). Each y-axis is clipped to the averages over full windows
-    (`clip_early`), and the panel says so where that leaves values out. The text is sized (`HALF_PAGE_FONT`) for a
-    figure of `FIG1_SIZE` shown at half a page's width; what it leaves to the caption is the smoothing, the
-    bands and the clipping rule. Returns the axes."""
+    and a dashed line marks the boundary. ``others``: rows of curricula that are not learned
+    (`curgen.analysis.selection.companions`) on the same episodes (same targets and student seeds). Each y-axis is
+    clipped to the averages over full windows (`clip_early`), and the panel says so where that leaves values out.
+    The text is sized (`HALF_PAGE_FONT`) for a figure of `FIG1_SIZE` shown at half a page's width; what it leaves
+    to the caption is the smoothing, the bands and the clipping rule. Returns the axes."""
     cost_ax, ratio_ax = axes
     n_seeds, n_episodes = df["seed"].nunique(), df["episode"].nunique()
     used = effective_window(n_episodes, window)
@@ -465,11 +307,11 @@ def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_
                                *((name, rows, "cost") for name, rows in curricula[1:])]:
         episodes, mean, low, high = smoothed_band(rows, column, used, phase_boundary)
         cost_curves.append((name, episodes, mean, low, high, full_windows(len(episodes), used,
-                                                                          _split(episodes, phase_boundary))))
+                                                                          split_index(episodes, phase_boundary))))
     for name, rows in curricula:
         episodes, ratio, low, high = smoothed_ratio_band(rows, used, phase_boundary)
         ratio_curves.append((name, episodes, ratio, low, high, full_windows(len(episodes), used,
-                                                                            _split(episodes, phase_boundary))))
+                                                                            split_index(episodes, phase_boundary))))
     for ax, curves in ((cost_ax, cost_curves), (ratio_ax, ratio_curves)):
         for name, episodes, mean, low, high, _ in curves:
             for part, width, label in _segments(episodes, phase_boundary, CURVE_LABELS.get(name, name)):
@@ -508,7 +350,7 @@ def draw_per_reading(results_dir: Path, figures_dir: Path, prefix: str, plot, ex
     the search's limit for the experiment's targets (`search_limits`; None without search.csv); returns the
     paths."""
     extra = companions(results_dir, experiment)
-    found = search_limits(results_dir)
+    found = search_limits(results_dir, limits.ROOMS_REFERENCE)
     scope = limits.scope_of(experiment)
 
     def draw(part: pd.DataFrame, reading: str):
@@ -516,17 +358,10 @@ def draw_per_reading(results_dir: Path, figures_dir: Path, prefix: str, plot, ex
                     limit=found.get((reading, scope)))
         return (axes[0] if isinstance(axes, (list, tuple, np.ndarray)) else axes).figure
 
-    return save_per_reading(read_curricula(results_dir, experiment), figures_dir, prefix, draw)
+    return save_per_reading(load(results_dir, experiment), figures_dir, prefix, draw)
 
 
 # --- the studies: many teachers' ratios ---
-
-def ratio_curve(part: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray]:
-    """(episodes, ratio): the seed-mean trailing moving average of cost over that of baseline_cost."""
-    _, episodes, cost = seed_matrix(part, "cost")
-    _, _, base = seed_matrix(part, "baseline_cost")
-    return episodes, moving_average(cost.mean(0), window) / moving_average(base.mean(0), window)
-
 
 def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING, style=None,
                       limits_by_experiment: dict[str, Interval] | None = None, legend: bool = True):
@@ -561,12 +396,6 @@ def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING, styl
     if legend:
         legend_below(axes[0].figure, axes, ncol=5)
     return axes
-
-
-def seeds_text(seeds) -> str:
-    """'10..19' for several seeds, '3' for one."""
-    seeds = sorted(int(s) for s in seeds)
-    return f"{seeds[0]}..{seeds[-1]}" if len(seeds) > 1 else str(seeds[0])
 
 
 def plot_ratio_dots(ax, table: pd.DataFrame, limit: Interval | None = None):

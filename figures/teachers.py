@@ -19,9 +19,12 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
-from curgen.analysis.limits import ROOMS_REFERENCE, scope_of
+from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
+from curgen.analysis.labels import base_name, has_prior, seeds_text
+from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, scope_of, search_limits
 from curgen.analysis.selection import measured, paired_ratio
 from curgen.analysis.stats import LEVEL, Interval
+from curgen.results import load
 from figures.style import (
     COLORS,
     HALF_PAGE_FONT,
@@ -29,23 +32,14 @@ from figures.style import (
     READING_TITLES,
     SMOOTHING,
     TARGET_ONLY,
-    base_name,
     clip_early,
     color,
     draw_limit,
-    effective_window,
-    full_windows,
-    has_prior,
     legend_below,
-    limit_values,
     line_style,
     plot_ratio_dots,
     plt,
-    read_curricula,
     save_per_reading,
-    search_limits,
-    seeds_text,
-    smoothed_ratio_band,
     target_only_line,
 )
 
@@ -195,8 +189,8 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str,
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/teachers_<reading>.png from results_dir/teachers.csv, with the search's limits from
     search.csv where it exists."""
-    df = read_curricula(results_dir, "teachers")
-    found = search_limits(results_dir)
+    df = load(results_dir, "teachers")
+    found = search_limits(results_dir, ROOMS_REFERENCE)
 
     def draw(part: pd.DataFrame, reading: str):
         limits = {e: found[(reading, scope_of(e))] for e in (*RUNS, "zero-shot") if (reading, scope_of(e)) in found}

@@ -12,17 +12,16 @@ from pathlib import Path
 
 import pandas as pd
 
+from curgen.analysis.labels import seeds_text
+from curgen.analysis.limits import ROOMS_REFERENCE, search_limits
 from curgen.analysis.selection import measured, paired_ratio, study_only
-from curgen.results import csv_path
+from curgen.results import csv_path, load
 from figures.style import (
     READING_TITLES,
     legend_below,
     plot_ratio_dots,
     plt,
-    read_curricula,
     save,
-    search_limits,
-    seeds_text,
 )
 
 READS: tuple[str, ...] = ("zero-shot", "teachers", "search")
@@ -59,9 +58,9 @@ def frozen_rows(results_dir: Path) -> tuple[pd.DataFrame, list[int]]:
     after: zero-shot.csv's, and teachers.csv's teachers that the paper's experiments do not run (`study_only`, so
     no curriculum's rows mix two groups' seeds) where teachers.csv exists; column 'group' names each group and
     its seeds."""
-    runs = [("zero-shot", read_curricula(results_dir, "zero-shot"))]
+    runs = [("zero-shot", load(results_dir, "zero-shot"))]
     if csv_path(results_dir, "teachers").exists():
-        study = read_curricula(results_dir, "teachers")
+        study = load(results_dir, "teachers")
         runs.append(("teachers", study_only(study[study["experiment"] == "zero-shot"])))
     df = pd.concat([measured(rows, "zero-shot").assign(source=source) for source, rows in runs], ignore_index=True)
     trained = pd.concat([rows[rows["phase"] == "train"] for _, rows in runs])
@@ -75,7 +74,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/zero_shot.png from results_dir/zero-shot.csv and, where they exist, teachers.csv and
     search.csv: one panel per reading."""
     df, lengths = frozen_rows(results_dir)
-    found = search_limits(results_dir)
+    found = search_limits(results_dir, ROOMS_REFERENCE)
     readings = list(dict.fromkeys(df["reading"]))
     n_names = df.groupby("group")["teacher"].nunique().sum()
     fig, axes = plt.subplots(len(readings), 1, figsize=(max(7.0, 0.55 * n_names + 2), 3.6 * len(readings)),

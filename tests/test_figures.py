@@ -19,6 +19,7 @@ import pandas as pd
 import pytest
 
 import curgen.results
+from curgen.analysis import labels, selection
 from curgen.analysis.selection import paired_ratio
 from curgen.results import SCHEMAS, ResultsError, csv_path, write_csv
 from curgen.studies.experiments import EXPERIMENTS, sensitivity_rows
@@ -35,7 +36,6 @@ from figures import (
     style,
     zero_shot,
 )
-from figures.style import SMOOTHING, band, effective_window, moving_average, seed_matrix, smoothed_band
 
 MODULES = tuple(sorted(p.stem for p in (Path(__file__).parents[1] / "figures").glob("*.py") if p.stem != "__init__"))
 """Every module of figures/."""
@@ -78,69 +78,6 @@ def extrapolation_csv(tmp_path) -> Path:
     path = csv_path(tmp_path / "results", "extrapolation")
     write_csv(curriculum_frame("extrapolation", n_train=12), path, SCHEMAS["curriculum"])
     return path
-
-
-def test_moving_average_by_hand():
-    np.testing.assert_allclose(moving_average([1, 2, 3, 4], 2), [1, 1.5, 2.5, 3.5])
-    np.testing.assert_allclose(moving_average([3, 6, 9, 0, 6], 3), [3, 4.5, 6, 5, 5])
-    np.testing.assert_allclose(moving_average([5, 7], 1), [5, 7])
-    np.testing.assert_allclose(moving_average([2, 4, 6], 10), [2, 3, 4])  # window longer than the data
-    with pytest.raises(ValueError, match="at least 1"):
-        moving_average([1, 2], 0)
-
-
-def test_effective_window_shrinks_only_for_short_runs():
-    assert effective_window(2000) == SMOOTHING == 50
-    assert effective_window(5 * SMOOTHING) == SMOOTHING
-    assert effective_window(5 * SMOOTHING - 1) == (5 * SMOOTHING - 1) // 5
-    assert effective_window(12) == 2 and effective_window(3) == 1
-
-
-def test_seed_matrix_pivots_and_sorts():
-    df = pd.DataFrame({"seed": [1, 0, 1, 0], "episode": [1, 1, 0, 0], "cost": [4, 2, 3, 1]})
-    seeds, episodes, matrix = seed_matrix(df, "cost")
-    assert seeds.tolist() == [0, 1] and episodes.tolist() == [0, 1]
-    np.testing.assert_array_equal(matrix, [[1, 2], [3, 4]])
-    with pytest.raises(ValueError, match="lacks some episodes"):
-        seed_matrix(df.iloc[:3], "cost")
-    with pytest.raises(ValueError, match="more than once"):
-        seed_matrix(pd.concat([df, df]), "cost")
-
-
-def test_band_mean_bounds_single_seed_and_reproducible():
-    matrix = np.random.default_rng(1).normal(100, 20, size=(5, 40))
-    mean, low, high = band(matrix)
-    np.testing.assert_allclose(mean, matrix.mean(axis=0))
-    assert (low <= mean + 1e-9).all() and (mean <= high + 1e-9).all() and (low < high).all()
-    again = band(matrix)
-    for a, b in zip((mean, low, high), again, strict=True):
-        np.testing.assert_array_equal(a, b)
-    other_seed = band(matrix, seed=7)
-    assert not np.array_equal(low, other_seed[1])
-    narrower = band(matrix, level=0.5)
-    assert (narrower[1] >= low - 1e-9).all() and (narrower[2] <= high + 1e-9).all()
-    one = band(matrix[:1])
-    np.testing.assert_array_equal(one[0], matrix[0])
-    np.testing.assert_array_equal(one[1], matrix[0])
-    np.testing.assert_array_equal(one[2], matrix[0])
-
-
-def test_band_matches_a_loop_over_resamples():
-    matrix = np.arange(12.0).reshape(3, 4) ** 1.5
-    rng = np.random.default_rng(3)
-    picks = rng.integers(0, 3, size=(200, 3))
-    means = np.array([matrix[p].mean(axis=0) for p in picks])
-    _, low, high = band(matrix, n_resamples=200, seed=3)
-    np.testing.assert_allclose(low, np.quantile(means, 0.025, axis=0))
-    np.testing.assert_allclose(high, np.quantile(means, 0.975, axis=0))
-
-
-def test_smoothing_restarts_at_the_boundary():
-    df = pd.DataFrame({"seed": 0, "episode": range(6), "cost": [10, 10, 10, 100, 100, 100]})
-    _, mean, _, _ = smoothed_band(df, "cost", window=3, boundary=3)
-    np.testing.assert_allclose(mean, [10, 10, 10, 100, 100, 100])
-    _, across, _, _ = smoothed_band(df, "cost", window=3)
-    np.testing.assert_allclose(across, [10, 10, 10, 40, 70, 100])
 
 
 def test_fig1c_boundary_is_the_first_test_episode():
@@ -259,7 +196,7 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
     if not csv_path(results, "generalization").exists():
         write_csv(EXPERIMENTS["generalization"].run(replace(TINY, generalization_lengths=(1,)), "goal-reward", SEED),
                   csv_path(results, "generalization"), SCHEMAS["generalization"])
-    real_key, real_read = curgen.results.file_key, style.read_csv
+    real_key, real_read = curgen.results.file_key, selection.read_csv
     seen: list[str] = []
 
     def recording_key(path):
@@ -275,7 +212,7 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
     # patched save for good, and monkeypatch would restore it to that.
     modules = {name: importlib.import_module(f"figures.{name}") for name in DRAWN_BY}
     monkeypatch.setattr(curgen.results, "file_key", recording_key)
-    monkeypatch.setattr(style, "read_csv", recording)
+    monkeypatch.setattr(selection, "read_csv", recording)  # `selection.companions`' reads
     monkeypatch.setattr(style, "save", lambda fig, path: [Path(path)])
     order = list(EXPERIMENTS)
     for name, module in modules.items():
@@ -334,9 +271,9 @@ def test_fig1b_draws_the_natural_curriculum_when_its_csv_is_there(interpolation_
     write_csv(natural, csv_path(interpolation_csv.parent, "natural"), SCHEMAS["curriculum"])
     paths = fig1b.main(interpolation_csv.parent, tmp_path / "figures")
     _assert_pngs(paths, ["fig1b_literal.png", "fig1b_goal-reward.png"])
-    found = style.companions(interpolation_csv.parent, "interpolation")
+    found = selection.companions(interpolation_csv.parent, "interpolation")
     assert set(found) == {"natural"} and len(found["natural"]) == len(natural)
-    assert style.companions(interpolation_csv.parent, "extrapolation")["natural"].empty  # other run's targets only
+    assert selection.companions(interpolation_csv.parent, "extrapolation")["natural"].empty  # other run's targets only
     rows = curriculum_frame("interpolation")
     literal = rows[rows["reading"] == "literal"]
     with_natural = fig1b.plot(literal, others={"natural": natural[natural["reading"] == "literal"]})
@@ -396,8 +333,8 @@ def test_one_colour_per_curriculum_in_every_figure(repo):
     dashed; and no figure module names a colour of its own."""
     from curgen.teachers import PRIORS, REGISTRY
 
-    assert style.PRIORS == PRIORS
-    assert all(style.base_name(name) in style.COLORS for name in REGISTRY)
+    assert labels.PRIORS == PRIORS  # the figures' copy of the registry's prior names
+    assert all(labels.base_name(name) in style.COLORS for name in REGISTRY)
     drawn_together = [
         ("target-only", "paper", "natural", "random", "mask-forced", "paper-tuned", "tscl", "curriculum-bandit",
          "retrieval", "dqn-mc", "factored", "rooms-cap", "long-best"),  # zero-shot, the teachers study
@@ -419,22 +356,6 @@ def test_one_colour_per_curriculum_in_every_figure(repo):
             assert not re.search(r"[\"']#[0-9a-fA-F]{6}[\"']", source), name
 
 
-def test_search_limits_are_the_limit_intervals(repo, tmp_path):
-    from curgen.analysis import limits
-
-    found = style.search_limits(repo / "results")  # the rooms-level limit at the cap, `style.LIMIT_LABEL`
-    expected = limits.limit_intervals(limits.load(repo / "results"), limits.ROOMS_REFERENCE)
-    assert found.keys() == expected.keys()
-    for key, interval in expected.items():
-        np.testing.assert_allclose(found[key], interval, rtol=1e-12)
-    assert style.search_limits(tmp_path) == {}  # no search.csv: no limit to draw
-
-
-def test_full_windows_restart_at_the_split():
-    assert style.full_windows(6, 3).tolist() == [False, False, True, True, True, True]
-    assert style.full_windows(8, 3, split=4).tolist() == [False, False, True, True, False, False, True, True]
-
-
 def test_clip_early_leaves_out_the_first_episodes_and_says_so():
     _, ax = style.plt.subplots()
     episodes = np.arange(100)
@@ -453,24 +374,6 @@ def test_clip_early_leaves_out_the_first_episodes_and_says_so():
     assert ax.get_ylim()[0] == 0.0 and ax.get_ylim()[1] > 50.0
     assert style.clip_text([], 10) is None
     style.plt.close("all")
-
-
-def test_smoothed_ratio_band_by_hand():
-    df = pd.DataFrame({"seed": [0] * 4 + [1] * 4, "episode": list(range(4)) * 2,
-                       "cost": [4.0, 2, 6, 6, 8, 4, 2, 2], "baseline_cost": [2.0, 2, 2, 4, 4, 4, 2, 2]})
-    episodes, ratio, low, high = style.smoothed_ratio_band(df, window=2)
-    cost = np.array([moving_average([4, 2, 6, 6], 2), moving_average([8, 4, 2, 2], 2)])
-    base = np.array([moving_average([2, 2, 2, 4], 2), moving_average([4, 4, 2, 2], 2)])
-    assert episodes.tolist() == [0, 1, 2, 3]
-    np.testing.assert_allclose(ratio, cost.mean(0) / base.mean(0))
-    assert (low <= ratio + 1e-12).all() and (ratio <= high + 1e-12).all()
-    # The curve of the studies' panels (mean cost averaged, over mean baseline averaged) is the same line.
-    np.testing.assert_allclose(style.ratio_curve(df, 2)[1], ratio)
-    one = style.smoothed_ratio_band(df[df["seed"] == 0], window=2)
-    np.testing.assert_array_equal(one[2], one[1])
-    np.testing.assert_array_equal(one[3], one[1])
-    restarted = style.smoothed_ratio_band(df, window=2, boundary=2)[1]
-    assert restarted[2] == pytest.approx((6 + 2) / (2 + 2))  # the average restarts at episode 2
 
 
 def test_fig1b_draws_the_search_limit_on_its_ratio_panel(interpolation_csv):
@@ -503,8 +406,8 @@ def test_zero_shot_draws_every_teacher_grouped_by_its_seeds(tmp_path):
     df, _ = zero_shot.frozen_rows(tmp_path)
     table = zero_shot.ratios(df[df["reading"] == "literal"])
     assert list(zip(table["group"], table["teacher"], strict=True)) == [
-        ("the paper's experiments, seeds 0..1", "paper"), ("the paper's experiments, seeds 0..1", "natural"),
-        ("the teachers study, seeds 10..11", "tscl"), ("the teachers study, seeds 10..11", "tscl+symmetry+model")]
+        ("the paper's experiments, seeds 0, 1", "paper"), ("the paper's experiments, seeds 0, 1", "natural"),
+        ("the teachers study, seeds 10, 11", "tscl"), ("the teachers study, seeds 10, 11", "tscl+symmetry+model")]
     _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])
 
 
@@ -570,7 +473,7 @@ def test_teachers_figure_is_one_row_of_banded_curves_per_teacher():
         # Each form and the natural curriculum beside it, each with its band over seeds.
         assert len(curves) == len(forms) + 1 == len(ax.collections)
         assert [line.get_linestyle() for line in curves[:len(forms)]] == [
-            "--" if style.has_prior(form) else "-" for form in forms]
+            "--" if labels.has_prior(form) else "-" for form in forms]
     assert curve_axes[0, 0].get_shared_y_axes().joined(curve_axes[0, 0], curve_axes[2, 0])
     assert [t.get_text() for t in dot_ax.get_xticklabels()] == names
     style.plt.close("all")

@@ -82,8 +82,8 @@ def test_the_dots_are_the_paired_ratios_of_their_groups(tiny):
     main_runs = load(tiny, "zero-shot")
     table = headline.zero_shot_table(main_runs[main_runs["reading"] == "literal"], best, "paper")
     assert list(table["teacher"]) == ["paper", "natural", "b"]
-    assert list(table["group"]) == ["main runs\nseeds 0..1", "main runs\nseeds 0..1",
-                                    "best of the teachers study\nseeds 10..11"]
+    assert list(table["group"]) == ["main runs\nseeds 0, 1", "main runs\nseeds 0, 1",
+                                    "best of the teachers study\nseeds 10, 11"]
     np.testing.assert_allclose(table["ratio"], [1.05, 0.61, 0.70])
     assert (table["low"] <= table["ratio"]).all() and (table["ratio"] <= table["high"]).all()
 
@@ -113,7 +113,7 @@ def test_the_interpolation_panel_draws_the_best_teachers_own_run(tiny):
         headline.plt.close(axes[0][0].figure)
         return labels
 
-    best = headline.BEST_LABEL.format(name="b") + ", seeds 10..11"
+    best = headline.BEST_LABEL.format(name="b") + ", seeds 10, 11"
     assert all(best in labels for labels in curve_labels(with_run))
     assert all(not any("teachers study" in label for label in labels) for labels in curve_labels(study))
     assert all(not any(" e," in label or ": e" in label for label in labels) for labels in curve_labels(with_run))

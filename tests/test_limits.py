@@ -186,3 +186,23 @@ def test_share_text_without_an_interval():
                     Interval(0.6, 0.5, 0.7), 2, "tasks")
     assert share_text(one) == "62%"
     assert share_text(one._replace(share=Interval(-1.444, -2.0, -1.0))) == "-144% [-200%, -100%]"
+
+
+def test_search_limits_are_the_search_tables_ratios_of_the_limits_kind(repo, tmp_path):
+    """`limits.search_limits`, measured on each limit's own rows, gives the ratio and interval the search's table
+    (`limits.ratios`, every kind at once) gives that limit's kind, for the rooms-level reference and the
+    per-task limit; it hands out a copy of what it keeps, and nothing without a search.csv."""
+    table = limits.ratios(limits.load(repo / "results"))
+    for name in (limits.ROOMS_REFERENCE, limits.YARDSTICK):
+        found = limits.search_limits(repo / "results", name)
+        rows = table[(table["kind"] == limits.LIMITS[name]) & table["scope"].isin(["all", "test"])]
+        assert set(found) == set(zip(rows["reading"], rows["scope"], strict=True)) and found
+        for row in rows.itertuples():
+            np.testing.assert_allclose(found[(row.reading, row.scope)], (row.ratio, row.low, row.high), rtol=1e-12)
+        found.clear()
+        assert limits.search_limits(repo / "results", name)  # the kept answer is not the caller's to change
+    assert limits.search_limits(repo / "results", limits.ROOMS_REFERENCE, ("test",)).keys() == {
+        (reading, "test") for reading in dict.fromkeys(table["reading"])}
+    assert limits.search_limits(tmp_path) == {}  # no search.csv: no limit
+    with pytest.raises(ValueError, match="unknown"):
+        limits.search_limits(repo / "results", "rooms")

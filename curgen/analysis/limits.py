@@ -27,6 +27,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from curgen import results as stored
 from curgen.analysis.stats import (
     CI_SEED,
     LEVEL,
@@ -240,15 +241,49 @@ def share_of_saving(ratio: float, limit: float) -> float:
     return (1.0 - ratio) / (1.0 - limit)
 
 
-def limit_intervals(df: pd.DataFrame, limit: str = YARDSTICK) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> ``limit`` (a key of LIMITS) with its interval, over every task ('all') and on the test
-    pair ('test'), from the rows of search.csv."""
+def limit_intervals(df: pd.DataFrame, limit: str = YARDSTICK,
+                    scopes: tuple[str, ...] = ("all", "test")) -> dict[tuple[str, str], Interval]:
+    """(reading, scope) -> ``limit`` (a key of LIMITS) with its interval, for each of ``scopes`` (keys of SCOPES;
+    by default every task, 'all', and the test pair, 'test') where the limit has rows, from the rows of
+    search.csv: the ratio `ratios` gives the limit's kind, measured on the limit's own rows alone (`limit_rows`'
+    rows), without the search's other kinds."""
     if limit not in LIMITS:
         raise ValueError(f"limit {limit!r} is unknown: choose from {list(LIMITS)}")
-    table = ratios(df)
-    table = table[table["kind"] == LIMITS[limit]]
-    return {(row.reading, row.scope): Interval(row.ratio, row.low, row.high) for row in table.itertuples()
-            if row.scope in ("all", "test")}
+    kind = LIMITS[limit]
+    found = {}
+    for reading in dict.fromkeys(df["reading"]):
+        stage2 = _stage2(df[df["reading"] == reading], (kind,) if kind in ("best", "long-best") else ())
+        for scope in scopes:
+            if kind == "transfer" and scope != "test":
+                continue  # it exists for the test pair alone
+            rows = in_scope(stage2, scope)
+            rows = rows[rows["kind"] == kind]
+            if len(rows):
+                found[(reading, scope)] = paired_ratio(rows)
+    return found
+
+
+_FOUND: dict[tuple, dict[tuple[str, str], Interval]] = {}
+"""`search_limits`' answers by (version of search.csv, limit, scopes): each bootstraps the limit's ratios, and the
+report's tables and the figures ask for the same ones many times."""
+
+
+def search_limits(results: Path, limit: str = YARDSTICK,
+                  scopes: tuple[str, ...] = ("all", "test")) -> dict[tuple[str, str], Interval]:
+    """`limit_intervals` of results/search.csv.gz (a copy; computed once per version of the file,
+    `curgen.results.file_key`); empty where results holds no search.csv."""
+    version = stored.file_key(stored.csv_path(results, "search"))
+    if version is None:
+        return {}
+    key = (version, limit, tuple(scopes))
+    if key not in _FOUND:
+        _FOUND[key] = limit_intervals(load(results), limit, tuple(scopes))
+    return dict(_FOUND[key])
+
+
+def limit_values(interval: Interval | None) -> tuple[float, ...]:
+    """The finite ends and estimate of ``interval``, what a panel's y-range must hold to show it (none for None)."""
+    return () if interval is None else tuple(v for v in interval if np.isfinite(v))
 
 
 def rooms_only_limits(df: pd.DataFrame) -> dict[tuple[str, str], Interval]:

@@ -15,6 +15,7 @@ report, the figures and the scripts call these rather than restate a rule.
     natural_by_relation   the natural curriculum on interpolation's targets, by room relation
     sweep_parts       each curriculum at each goal reward of the sensitivity sweep, as per-seed sums
     sweep_sums        rows of the sensitivity schema summed per seed and room relation
+    companions        the curricula that are not learned, read from their CSVs, on one run's targets
     summed_ratio      the paired ratio with its interval over seeds, from rows that each sum episodes (the sweep's,
                       the generalization curve's)
 """
@@ -22,10 +23,12 @@ report, the figures and the scripts call these rather than restate a rule.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from curgen.analysis.curves import seed_matrix
 from curgen.analysis.stats import (
     LAST,
     Comparison,
@@ -35,6 +38,7 @@ from curgen.analysis.stats import (
     ratio_interval,
 )
 from curgen.analysis.stats import crossing as crossing_of
+from curgen.results import SCHEMAS, csv_path, read_csv
 from curgen.world.gridworld import RELATIONS
 
 MEASURED_PHASE = {"extrapolation": "test", "zero-shot": "zero-shot"}
@@ -130,16 +134,12 @@ def _compared(a: pd.DataFrame, b: pd.DataFrame) -> Comparison:
     return comparison(np.column_stack([a.to_numpy(), b.to_numpy()]))
 
 
-def _matrix(df: pd.DataFrame, column: str) -> np.ndarray:
-    """Per-seed series of a column, float64 (n_seeds, n_episodes)."""
-    return df.pivot(index="seed", columns="episode", values=column).to_numpy(dtype=np.float64)
-
-
 def crossing(df: pd.DataFrame) -> Crossing:
     """`curgen.analysis.stats.crossing` of a run's rows (one reading, one curriculum; `measured` first where the
     run has a test phase): the episode from which its smoothed cost stays below the paired target-only cost.
     Episode numbers are the CSV's."""
-    return crossing_of(_matrix(df, "cost"), _matrix(df, "baseline_cost"), np.sort(df["episode"].unique()))
+    _, episodes, cost = seed_matrix(df, "cost")
+    return crossing_of(cost, seed_matrix(df, "baseline_cost")[2], episodes)
 
 
 def crossing_limit(experiment: str) -> int | None:
@@ -202,3 +202,19 @@ def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:
             part = at[at["teacher"] == teacher]
             learning = (part["phase"] == "online").all()
             yield teacher, reward, sweep_sums(last_episodes(part, "interpolation") if learning else part)
+
+
+COMPANIONS = ("natural", "random")
+"""The curricula that are not learned, set beside a teacher on the same targets where their CSVs exist."""
+
+
+def companions(results_dir: Path, experiment: str) -> dict[str, pd.DataFrame]:
+    """The curricula that are not learned (results_dir/natural.csv, random.csv) on ``experiment``'s targets, for
+    the CSVs that exist: name -> rows."""
+    found = {}
+    for name in COMPANIONS:
+        path = csv_path(results_dir, name)
+        if path.exists():
+            df = read_csv(path, SCHEMAS["curriculum"])
+            found[name] = df[df["experiment"] == experiment]
+    return found
