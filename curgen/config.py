@@ -66,19 +66,34 @@ class StudentConfig:
 
 
 @dataclass(frozen=True)
-class TeacherConfig:
-    """The two-stream DQN teacher (paper, section 4, "Architecture and Learning Parameters"). The paper's
-    parameter names are those of OpenAI Baselines' `deepq.learn`; what the paper does not list follows that
-    function's defaults unless said otherwise."""
+class DQNNetworkConfig:
+    """What the paper's two-stream DQN teacher (`TeacherConfig`) and the DQN with Monte-Carlo returns
+    (`DQNMCConfig`) share: the network's width, its optimiser and its replay, at the paper's values."""
 
     hidden: int = 128
     """Units of every hidden layer (paper)."""
     lr: float = 5e-4
     """Adam learning rate (paper)."""
     buffer_size: int = 5000
-    """Replay buffer capacity in transitions (paper)."""
+    """Replay buffer capacity, in transitions (CMDP steps) (paper)."""
     batch_size: int = 64
     """Minibatch size (paper)."""
+    grad_norm_clipping: float = 10.0
+    """Each parameter tensor's gradient is clipped to this norm (Baselines' deepq default)."""
+
+    def __post_init__(self) -> None:
+        for name in ("hidden", "buffer_size", "batch_size"):
+            check_int(name, getattr(self, name), 1)
+        for name in ("lr", "grad_norm_clipping"):
+            check_number(name, getattr(self, name), 0.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class TeacherConfig(DQNNetworkConfig):
+    """The two-stream DQN teacher (paper, section 4, "Architecture and Learning Parameters"). The paper's
+    parameter names are those of OpenAI Baselines' `deepq.learn`; what the paper does not list follows that
+    function's defaults unless said otherwise. The network, optimiser and replay fields are `DQNNetworkConfig`'s."""
+
     exploration_fraction: float = 0.05
     """Fraction of the planned steps over which epsilon decays linearly (paper)."""
     exploration_initial_eps: float = 1.0
@@ -97,8 +112,6 @@ class TeacherConfig:
     64 is one batch."""
     train_freq: int = 1
     """Environment steps per gradient step (Baselines' deepq default)."""
-    grad_norm_clipping: float = 10.0
-    """Each parameter tensor's gradient is clipped to this norm (Baselines' deepq default)."""
     double_q: bool = True
     """Double Q-learning targets (Baselines' deepq default)."""
     mask_forced: bool = False
@@ -109,7 +122,8 @@ class TeacherConfig:
     """Zero the task stream's input (a baseline: a teacher that cannot see the target)."""
 
     def __post_init__(self) -> None:
-        for name in ("hidden", "buffer_size", "batch_size", "target_network_update_freq", "train_freq"):
+        super().__post_init__()
+        for name in ("target_network_update_freq", "train_freq"):
             check_int(name, getattr(self, name), 1)
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps", "gamma"):
             check_unit_interval(name, getattr(self, name))
@@ -117,8 +131,6 @@ class TeacherConfig:
             check_int("exploration_steps", self.exploration_steps, 1,
                       why=" or None (the decay then lasts exploration_fraction x planned steps)")
         check_int("learning_starts", self.learning_starts, 0)
-        for name in ("lr", "grad_norm_clipping"):
-            check_number(name, getattr(self, name), 0.0, low_open=True)
         for name in ("double_q", "mask_forced", "time_aware", "goal_blind"):
             check_bool(name, getattr(self, name))
 
@@ -239,83 +251,86 @@ QUICK_SEARCH = SearchConfig(tasks_per_relation=8, test_tasks=2, stage1_seeds=(0,
 # The teachers from the literature (curgen/teachers/{bandit,tscl,retrieval,dqn_mc}.py). Their defaults were
 # tuned on seeds 100..104, the bandit's, TSCL's and the retrieval teacher's last rounds on 100..109 (dqn-mc's on
 # 100..104 only), never the reported 0..19 (scripts/teachers-tuning.md).
+# Each lives here rather than beside its teacher's module: RunConfig holds them all, and the configs sit below the
+# teachers in the layers (curgen.catalog names the RunConfig field each teacher reads).
 
 
 @dataclass(frozen=True)
-class BanditConfig:
-    """Hyperparameters of `curgen.teachers.bandit.CurriculumBandit`, chosen on tuning seeds 100..104 (three early
-    settings on 2 of them), the last round on 100..109 (scripts/teachers-tuning.md), with the form handed the
-    symmetries; the blind form reads them too."""
+class ThompsonConfig:
+    """What the contextual bandit (`BanditConfig`) and the factored cost model (`FactoredConfig`) share: a Bayesian
+    linear model of log target cost, its normal-inverse-gamma prior, and Thompson sampling over the curricula it
+    scores. Each of the two sets its own ``max_length`` and ``pessimism``."""
 
-    max_length: int = 3
-    """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that
-    diagonal targets need; 4 would make 7381 arms)."""
+    max_length: int = 5
+    """Longest curriculum scored, in sources (5, the CMDP's cap)."""
     prior_precision: float = 1.0
-    """Prior precision of the arm features' weights, in units of 1 / sigma^2."""
+    """Prior precision of the weights of the arm features (the bandit) or the relational features (the factored
+    model), in units of 1 / sigma^2."""
     intercept_precision: float = 0.01
-    """Prior precision of the intercept and distance weights (nearly flat)."""
-    source_prior_mean: float = 0.3
-    """Prior mean of each source's presence weight on log target steps (tuned: 0.3 beat 0, 0.6 and 1.0)."""
+    """Prior precision of the intercepts and of the target's geometry, its distances included (nearly flat)."""
     exploration_scale: float = 1.0
     """Thompson scale at the first episode (1: exact posterior sampling)."""
     exploration_fraction: float = 0.5
-    """Fraction of the planned episodes over which the Thompson scale falls linearly to 0 (tuned: 1000 of
-    2000 interpolation episodes beat 500, 700, 1500 and no decay)."""
-    pessimism: float = 3.0
-    """Posterior sd of a mean log target cost added in greedy choices (tuned: 3 beat 0, 1 and 2)."""
+    """Fraction of the planned episodes over which the Thompson scale falls linearly to 0 (tuned for the bandit:
+    1000 of 2000 interpolation episodes beat 500, 700, 1500 and no decay)."""
+    pessimism: float = 0.0
+    """Posterior sd of a mean log target cost added in greedy choices."""
     noise_shape: float = 2.0
-    """Shape a0 of the inverse-gamma prior on the noise variance of log target steps."""
+    """Shape a0 of the inverse-gamma prior on the noise variance of log target steps (each stage model's, in the
+    factored model)."""
     noise_scale: float = 1.0
     """Scale b0 of that prior (prior mean of sigma^2: b0 / (a0 - 1) = 1)."""
-    pairs: bool = True
-    """Include the 45 pair features (False: presence only, additive in log target cost)."""
 
     def __post_init__(self) -> None:
         check_int("max_length", self.max_length, 0, 5)
-        check_number("source_prior_mean", self.source_prior_mean)
         check_unit_interval("exploration_fraction", self.exploration_fraction)
         for name in ("pessimism", "exploration_scale"):
             check_number(name, getattr(self, name), 0.0)
         for name in ("prior_precision", "intercept_precision", "noise_shape", "noise_scale"):
             check_number(name, getattr(self, name), 0.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class BanditConfig(ThompsonConfig):
+    """Hyperparameters of `curgen.teachers.bandit.CurriculumBandit`, chosen on tuning seeds 100..104 (three early
+    settings on 2 of them), the last round on 100..109 (scripts/teachers-tuning.md), with the form handed the
+    symmetries; the blind form reads them too. The model's prior and Thompson fields are `ThompsonConfig`'s."""
+
+    max_length: int = 3
+    """Longest curriculum among the arms, in sources (length 2 cannot express the 3-source curricula that
+    diagonal targets need; 4 would make 7381 arms)."""
+    pessimism: float = 3.0
+    """Posterior sd of a mean log target cost added in greedy choices (tuned: 3 beat 0, 1 and 2)."""
+    source_prior_mean: float = 0.3
+    """Prior mean of each source's presence weight on log target steps (tuned: 0.3 beat 0, 0.6 and 1.0)."""
+    pairs: bool = True
+    """Include the 45 pair features (False: presence only, additive in log target cost)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_number("source_prior_mean", self.source_prior_mean)
         check_bool("pairs", self.pairs)
 
 
 @dataclass(frozen=True)
-class FactoredConfig:
+class FactoredConfig(ThompsonConfig):
     """Hyperparameters of `curgen.teachers.factored.FactoredTeacher`, chosen on tuning seeds 100..104, zero-shot
     on the test pair included (scripts/teachers-tuning.md); the priors are the bandit's where the two models share
-    a part."""
+    a part (`ThompsonConfig`)."""
 
     max_length: int = 5
     """Longest curriculum searched, in sources (5, the CMDP's cap: 66,430 curricula)."""
-    prior_precision: float = 1.0
-    """Prior precision of the weights of the relational features, in units of 1 / sigma^2."""
-    intercept_precision: float = 0.01
-    """Prior precision of the intercepts and of the target's geometry (nearly flat)."""
+    pessimism: float = 0.0
+    """Posterior sd of a mean log target cost added in greedy choices, against the winner's curse over 66,430
+    curricula (tuned: 0 beat 0.5, 1 and 3; the curricula share their features, so few are estimated alone)."""
     presence_precision: float = 100.0
     """Prior precision of the weights of each world source's presence in the target stage: they can only say what
     a source did for the room pairs seen, so they are held nearer 0 than the relational ones (tuned: 100 beat 1
     and 10)."""
-    exploration_scale: float = 1.0
-    """Thompson scale at the first episode (1: exact posterior sampling)."""
-    exploration_fraction: float = 0.5
-    """Fraction of the planned episodes over which the Thompson scale falls linearly to 0."""
-    pessimism: float = 0.0
-    """Posterior sd of a mean log target cost added in greedy choices, against the winner's curse over 66,430
-    curricula (tuned: 0 beat 0.5, 1 and 3; the curricula share their features, so few are estimated alone)."""
-    noise_shape: float = 2.0
-    """Shape a0 of the inverse-gamma prior on each stage model's noise variance."""
-    noise_scale: float = 1.0
-    """Scale b0 of that prior (prior mean of sigma^2: b0 / (a0 - 1) = 1)."""
 
     def __post_init__(self) -> None:
-        check_int("max_length", self.max_length, 0, 5)
-        check_unit_interval("exploration_fraction", self.exploration_fraction)
-        for name in ("pessimism", "exploration_scale"):
-            check_number(name, getattr(self, name), 0.0)
-        for name in ("prior_precision", "intercept_precision", "presence_precision", "noise_shape", "noise_scale"):
-            check_number(name, getattr(self, name), 0.0, low_open=True)
+        super().__post_init__()
+        check_number("presence_precision", self.presence_precision, 0.0, low_open=True)
 
 
 TSCL_VARIANTS = ("sampling", "window")
@@ -393,35 +408,24 @@ class RetrievalConfig:
 
 
 @dataclass(frozen=True)
-class DQNMCConfig:
+class DQNMCConfig(DQNNetworkConfig):
     """Hyperparameters of `curgen.teachers.dqn_mc.DQNMCTeacher` (chosen on tuning seeds 100..104 only, with the
     form handed the symmetries: scripts/teachers-tuning.md; the blind form reads them too); the paper's values where
-    the paper's teacher has them. The deviations named are those of curgen/teachers/dqn_mc.py's docstring."""
+    the paper's teacher has them, its network, optimiser and replay fields `DQNNetworkConfig`'s. The deviations
+    named are those of curgen/teachers/dqn_mc.py's docstring."""
 
-    hidden: int = 128
-    """Units of every hidden layer (paper)."""
-    lr: float = 5e-4
-    """Adam learning rate (paper)."""
-    buffer_size: int = 5000
-    """Replay memory, in steps (paper)."""
-    batch_size: int = 64
-    """Minibatch size (paper)."""
     updates_per_episode: int = 4
     """Gradient steps after each episode (deviation 5; the paper's DQN takes one per step, up to 6)."""
     exploration_episodes: int = 100
     """Episodes over which epsilon falls linearly from 1 to final_epsilon (deviation 6)."""
     final_epsilon: float = 0.02
     """Epsilon after the decay (Baselines' default, as the paper's teacher)."""
-    grad_norm_clipping: float = 10.0
-    """Each parameter tensor's gradient is clipped to this norm (as the paper's teacher)."""
 
     def __post_init__(self) -> None:
-        for name in ("hidden", "buffer_size", "batch_size", "exploration_episodes"):
-            check_int(name, getattr(self, name), 1)
+        super().__post_init__()
+        check_int("exploration_episodes", self.exploration_episodes, 1)
         check_int("updates_per_episode", self.updates_per_episode, 0)
         check_unit_interval("final_epsilon", self.final_epsilon)
-        for name in ("lr", "grad_norm_clipping"):
-            check_number(name, getattr(self, name), 0.0, low_open=True)
 
 
 @dataclass(frozen=True)

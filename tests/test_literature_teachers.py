@@ -5,6 +5,7 @@ and that each reads its hyperparameters from the run's config. What each form ma
 
 from __future__ import annotations
 
+import importlib
 import math
 from collections import deque
 from dataclasses import replace
@@ -14,9 +15,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen import teachers
+from curgen import catalog, teachers
 from curgen.config import BanditConfig, DQNMCConfig, FactoredConfig, RetrievalConfig, RunConfig, TSCLConfig, override
-from curgen.teachers import bandit, dqn_mc, factored, frame, retrieval, tscl
+from curgen.teachers import bandit, dqn_mc, frame, retrieval, tscl
 from curgen.teachers.base import CurriculumPolicy
 from curgen.world import gridworld as gw
 
@@ -406,16 +407,12 @@ def test_dqn_mc_task_features_tell_rooms_apart():
 # Every teacher: interface, validation, determinism, learning on the toy CMDP
 
 
-MODULES = {"tscl": tscl, "curriculum-bandit": bandit, "retrieval": retrieval, "dqn-mc": dqn_mc,
-           "factored": factored}
-PRIORS = {"tscl": ({"symmetry": True, "model": True},), "curriculum-bandit": ({"symmetry": True},),
-          "retrieval": ({"symmetry": True},), "dqn-mc": ({"symmetry": True},), "factored": ()}
-"""Each teacher's module, and the keywords of its `make` that each of its forms with priors is built with."""
 FACTORIES = {
-    label: (lambda seed, plain=plain, priors=priors: MODULES[plain].make(TINY, 300, seed, **priors))
-    for plain in MODULES for label, priors in zip(teachers.FORMS[plain], ({}, *PRIORS[plain]), strict=True)
+    entry.name: (lambda seed, entry=entry: importlib.import_module(entry.module).make(TINY, 300, seed, **entry.kwargs))
+    for entry in catalog.TEACHERS if entry.form_of is not None
 }
-"""Every form's label -> a factory of it from its module's `make` (so the registry is not what is tested)."""
+"""Every form's label -> a factory of it from its module's `make`, called with its catalog entry's keywords (so
+the registry is not what is tested)."""
 CONFIGS = {"tscl": (TSCLConfig, {"window": 0}), "curriculum-bandit": (BanditConfig, {"max_length": 6}),
            "retrieval": (RetrievalConfig, {"explore_final": 1.5}), "dqn-mc": (DQNMCConfig, {"exploration_episodes": 0}),
            "factored": (FactoredConfig, {"presence_precision": 0.0})}

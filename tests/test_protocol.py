@@ -11,6 +11,7 @@ the unseen room pair is then in its training distribution by construction, whate
 
 from __future__ import annotations
 
+import importlib
 import json
 import subprocess
 import sys
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curgen import cmdp, teachers
+from curgen import catalog, cmdp, teachers
 from curgen.config import RunConfig
 from curgen.teachers import bandit, dqn_mc, factored, frame, retrieval, tscl
 from curgen.world import fourrooms, reference, student, symmetry
@@ -178,6 +179,22 @@ def test_factored_reads_no_curriculum_code_but_its_presence_block():
     assert factored.TARGET_DIM - gw.N_SOURCES == factored.GEOMETRY + factored.RELATIONAL + 2
 
 
+def test_every_catalog_entry_is_built_by_its_factory_and_has_a_colour():
+    """One entry per built-in teacher (`curgen.catalog.TEACHERS`): its factory is a callable of its module, a form
+    is built with the keywords of the priors it is handed through its module, and every teacher has one colour,
+    its own or that of the teacher it is a form of."""
+    assert len(catalog.BY_NAME) == len(catalog.TEACHERS) and list(teachers.REGISTRY)[:len(catalog.TEACHERS)] \
+        == [entry.name for entry in catalog.TEACHERS]
+    for entry in catalog.TEACHERS:
+        module, _, name = entry.factory.partition(":")
+        assert callable(getattr(importlib.import_module(module), name)), entry.name
+        if entry.form_of is not None:
+            assert set(entry.kwargs) <= {"symmetry", "model"} and set(entry.kwargs) <= set(entry.handed)
+        assert catalog.COLORS.get(entry.plain, "").startswith("#"), entry.name
+    colored = [entry.plain for entry in catalog.TEACHERS if entry.color is not None]
+    assert len(colored) == len(set(colored))  # a teacher's forms share their one colour
+
+
 def test_handed_and_forms_cover_the_registry():
     assert set(teachers.HANDED) == set(teachers._BUILT_IN)  # every built-in teacher says what it is handed
     assert all(set(handed) <= set(teachers.PRIORS) and len(set(handed)) == len(handed)
@@ -205,7 +222,8 @@ def test_a_form_is_built_with_the_frame_exactly_when_its_label_names_the_symmetr
 def test_no_teacher_module_holds_the_student_or_the_cmdp():
     """With the student or the CMDP a teacher could evaluate the student at no step's cost."""
     forbidden = {m.__name__ for m in (student, reference, fourrooms, cmdp)}
-    for module in (tscl, bandit, retrieval, dqn_mc, factored):
+    literature = dict.fromkeys(entry.module for entry in catalog.TEACHERS if entry.form_of is not None)
+    for module in (importlib.import_module(name) for name in literature):
         for name, value in vars(module).items():
             held = value.__name__ if isinstance(value, types.ModuleType) else getattr(value, "__module__", None)
             assert held not in forbidden, f"{module.__name__}.{name}"

@@ -5,12 +5,22 @@ A teacher is a `curgen.cmdp.CurriculumPolicy`; ``REGISTRY`` maps its name to a f
 factory derives the teacher's own seeds from it). `make` builds one by name and labels it with that name, which
 is what the results' ``teacher`` column, the CLI's ``--teacher`` and the report read.
 
-Adding a teacher is one module under ``curgen/teachers/`` with a factory, plus one line in ``REGISTRY``; a
+Every built-in teacher is one entry of `curgen.catalog.TEACHERS`, and ``REGISTRY``, ``HANDED``, ``FORMS``,
+``SETTINGS`` and ``FIXED`` are views of it. Adding one is a module under ``curgen/teachers/`` with a
+``make(config, planned_episodes, seed, **kwargs)`` and one entry there per form, as TSCL's two are::
+
+    Teacher("tscl", "curgen.teachers.tscl:make", "#1f77b4", form_of="tscl", settings="tscl"),
+    Teacher("tscl+symmetry+model", "curgen.teachers.tscl:make", kwargs={"symmetry": True, "model": True},
+            handed=("symmetry", "model"), form_of="tscl", settings="tscl"),
+
+(and, if it has settings of its own, their frozen config class and a `curgen.config.RunConfig` field). A
 teacher in a file of your own is `load`ed by ``python replicate.py --teacher FILE.py:FACTORY`` (README, "Add
 your own teacher").
 
-The DQN variants are factories over `TeacherConfig` overrides, so one class serves the paper's teacher and every
-ablation variant; torch is imported only when a DQN is built, so the fixed curricula never load it.
+A factory is named by a string and imported when a teacher is first built, so this module imports no teacher's
+code: the fixed curricula never load torch, and a unit's key hashes only the modules of the teachers it runs
+(`curgen.run.units`). The DQN variants are one factory (`curgen.teachers.stacked.make`) over `TeacherConfig`
+overrides, so one class serves the paper's teacher and every ablation variant.
 
 What a teacher may know (the information protocol). A teacher is labelled by what its inputs encode, not by
 what it imports. Every teacher may use, and a *blind* teacher uses only: the CMDP's observation (the student's
@@ -33,124 +43,48 @@ used, and checks every feature-building teacher's features for invariance under 
 from __future__ import annotations
 
 import hashlib
+import importlib
 import importlib.util
 import sys
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 
+from curgen.catalog import PAPER_TUNED, PRIORS, TEACHERS
 from curgen.config import RunConfig
-from curgen.seeding import curriculum_seed, teacher_seed
 from curgen.teachers.base import CurriculumPolicy
-from curgen.teachers.fixed import NaturalCurriculum, RandomCurriculum
+
+__all__ = ["FIXED", "FORMS", "HANDED", "PAPER_TUNED", "PRIORS", "REGISTRY", "SETTINGS", "Factory", "dqn", "lazy",
+           "load", "make", "resolve", "source_hash"]
 
 Factory = Callable[[RunConfig, int, int], CurriculumPolicy]
 """(run config, CMDP episodes the run plans, run seed) -> a fresh policy."""
 
 
+def lazy(spec: str, **kwargs) -> Factory:
+    """The factory of ``spec``, "module:callable" (a `curgen.catalog.Teacher`'s ``factory``), imported when a teacher is
+    first built (so the registry loads no teacher's dependencies, torch for one, until they are used), and called
+    as ``callable(config, planned_episodes, seed, **kwargs)``: a form's priors (``symmetry=True``,
+    ``model=True``) or a DQN variant's `TeacherConfig` overrides."""
+    module, _, name = spec.partition(":")
+
+    def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
+        return getattr(importlib.import_module(module), name)(config, planned_episodes, seed, **kwargs)
+
+    return factory
+
+
 def dqn(**overrides) -> Factory:
-    """A factory of the paper's two-stream DQN teacher (`curgen.teachers.dqn.DQNTeacher`) with the run's
-    `TeacherConfig` and these field overrides, planning ``planned_episodes`` CMDP episodes of at most
-    max_sources + 1 steps (the epsilon schedule's length)."""
-
-    def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
-        import torch
-
-        from curgen.teachers.stacked import dqn_teacher
-
-        # One thread: at these sizes a second one only adds overhead, the runner's worker processes are the
-        # parallelism, and a teacher's arithmetic then cannot depend on the machine's core count.
-        torch.set_num_threads(1)
-        max_sources = config.cmdp.max_sources
-        # Inside curgen.teachers.lockstep.run a slot of a stack shared with the other seeds' teachers, else alone: the
-        # same teacher, bit for bit, either way.
-        return dqn_teacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
-                           seed=teacher_seed(seed), max_sources=max_sources)
-
-    return factory
+    """A factory of the paper's two-stream DQN teacher (`curgen.teachers.stacked.make`) with the run's
+    `TeacherConfig` and these field overrides."""
+    return lazy("curgen.teachers.stacked:make", **overrides)
 
 
-def natural(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
-    """The hand-designed curriculum (`fixed.natural_actions`)."""
-    return NaturalCurriculum()
+REGISTRY: dict[str, Factory] = {t.name: lazy(t.factory, **t.kwargs) for t in TEACHERS}
+"""Teacher name -> factory: every entry of `curgen.catalog.TEACHERS`, in its order, and any teacher `load`ed from
+a file."""
 
 
-def uniform(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
-    """Uniformly random actions, seeded from the run seed."""
-    return RandomCurriculum(curriculum_seed(seed))
-
-
-def lazy(module: str, **priors: bool) -> Factory:
-    """The ``make`` factory of a teacher module, imported when a teacher is first built (so the registry loads
-    no teacher's dependencies, torch for one, until they are used), called with the keyword arguments
-    ``priors``: what the form is handed (``symmetry=True``, ``model=True``; none for the blind form)."""
-
-    def factory(config: RunConfig, planned_episodes: int, seed: int) -> CurriculumPolicy:
-        return importlib.import_module(module).make(config, planned_episodes, seed, **priors)
-
-    return factory
-
-
-PAPER_TUNED: dict[str, object] = {"mask_forced": True}
-"""The `TeacherConfig` overrides of ``paper-tuned``: the paper's DQN given the tuning budget of the other teachers
-on tuning seeds (10 settings on seeds 100..104, scripts/teachers-tuning.md, "The paper's DQN"), the setting that
-won there. The paper's teacher itself keeps the paper's values."""
-
-
-REGISTRY: dict[str, Factory] = {
-    "paper": dqn(),
-    "mask-forced": dqn(mask_forced=True),
-    "time-aware": dqn(time_aware=True),
-    "mask-forced+time-aware": dqn(mask_forced=True, time_aware=True),
-    "slow-exploration": dqn(exploration_steps=3000),
-    "learning-starts-1000": dqn(learning_starts=1000),
-    "goal-blind": dqn(goal_blind=True),
-    "paper-tuned": dqn(**PAPER_TUNED),
-    "tscl": lazy("curgen.teachers.tscl"),
-    "tscl+symmetry+model": lazy("curgen.teachers.tscl", symmetry=True, model=True),
-    "curriculum-bandit": lazy("curgen.teachers.bandit"),
-    "curriculum-bandit+symmetry": lazy("curgen.teachers.bandit", symmetry=True),
-    "retrieval": lazy("curgen.teachers.retrieval"),
-    "retrieval+symmetry": lazy("curgen.teachers.retrieval", symmetry=True),
-    "dqn-mc": lazy("curgen.teachers.dqn_mc"),
-    "dqn-mc+symmetry": lazy("curgen.teachers.dqn_mc", symmetry=True),
-    "factored+symmetry+map": lazy("curgen.teachers.factored"),
-    "natural": natural,
-    "random": uniform,
-}
-"""Teacher name -> factory. The DQN variants after "paper" are the ablation's (paper.md, "Teacher ablation");
-"goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises;
-"paper-tuned" is the paper's DQN as tuned like the other teachers (``PAPER_TUNED``). Then the teachers from the
-literature (paper.md, "Can other teachers do what the paper claims?"), each blind form followed by its form with
-priors (``FORMS``); "factored+symmetry+map", a teacher built to generalize (`curgen.teachers.factored`); and the
-curricula that are not learned."""
-
-
-PRIORS: tuple[str, ...] = ("symmetry", "map", "model", "design")
-"""The words of ``HANDED``: what a teacher can be handed beyond what the protocol gives every teacher."""
-
-
-HANDED: dict[str, tuple[str, ...]] = {
-    "paper": (),
-    "mask-forced": (),
-    "time-aware": (),
-    "mask-forced+time-aware": (),
-    "slow-exploration": (),
-    "learning-starts-1000": (),
-    "goal-blind": (),
-    "paper-tuned": (),
-    "tscl": (),
-    "tscl+symmetry+model": ("symmetry", "model"),
-    "curriculum-bandit": (),
-    "curriculum-bandit+symmetry": ("symmetry",),
-    "retrieval": (),
-    "retrieval+symmetry": ("symmetry",),
-    "dqn-mc": (),
-    "dqn-mc+symmetry": ("symmetry",),
-    "factored+symmetry+map": ("symmetry", "map"),
-    "natural": ("design",),
-    "random": (),
-}
+HANDED: dict[str, tuple[str, ...]] = {t.name: t.handed for t in TEACHERS}
 """Built-in teacher name -> what its inputs encode beyond what the protocol gives every teacher (the module
 docstring), in the words of ``PRIORS``: () nothing more (blind); "symmetry" the square's 8 symmetries
 (`curgen.world.symmetry`, through the target's canonical frame `curgen.teachers.frame`, or features invariant
@@ -162,29 +96,20 @@ room path, `fixed.natural_actions`). A teacher `load`ed from a file is not in it
 to say."""
 
 
-FIXED: tuple[str, ...] = ("natural", "random")
+FIXED: tuple[str, ...] = tuple(t.name for t in TEACHERS if not t.learns)
 """The curricula of the registry that do not learn; every other built-in teacher learns from its own runs."""
 
 
 FORMS: dict[str, tuple[str, ...]] = {
-    "tscl": ("tscl", "tscl+symmetry+model"),
-    "curriculum-bandit": ("curriculum-bandit", "curriculum-bandit+symmetry"),
-    "retrieval": ("retrieval", "retrieval+symmetry"),
-    "dqn-mc": ("dqn-mc", "dqn-mc+symmetry"),
-    "factored": ("factored+symmetry+map",),
+    plain: tuple(t.name for t in TEACHERS if t.form_of == plain)
+    for plain in dict.fromkeys(t.form_of for t in TEACHERS if t.form_of is not None)
 }
 """A learned teacher's plain name -> the registry names of its forms. For a teacher from the literature the blind
 one (its plain name) comes first; each other is the plain name followed by "+" and each of its ``HANDED``
 priors. `factored`'s features encode the symmetries and the map by construction, so its one form carries both."""
 
 
-SETTINGS: dict[str, str] = {
-    "tscl": "tscl", "tscl+symmetry+model": "tscl",
-    "curriculum-bandit": "bandit", "curriculum-bandit+symmetry": "bandit",
-    "retrieval": "retrieval", "retrieval+symmetry": "retrieval",
-    "dqn-mc": "dqn_mc", "dqn-mc+symmetry": "dqn_mc",
-    "factored+symmetry+map": "factored",
-}
+SETTINGS: dict[str, str] = {t.name: t.settings for t in TEACHERS if t.settings not in (None, "teacher")}
 """Teacher name -> the RunConfig field holding its settings, for the teachers whose settings are not the DQN's
 (`RunConfig.teacher`): a run of one of them is keyed by that field too (`curgen.run.units.unit_settings`).
 Every form of a teacher reads the same field."""

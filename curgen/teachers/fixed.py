@@ -7,6 +7,8 @@ from __future__ import annotations
 import numpy as np
 
 from curgen.cmdp import DYNAMIC, N_ACTIONS, TARGET
+from curgen.config import RunConfig
+from curgen.seeding import curriculum_seed
 from curgen.world import gridworld as gw
 
 
@@ -51,3 +53,13 @@ class RandomCurriculum:
 
     def observe(self, *transition) -> None:
         raise RuntimeError("the random curriculum does not learn; the episode loop never calls observe")
+
+
+def natural(config: RunConfig, planned_episodes: int, seed: int) -> NaturalCurriculum:
+    """The hand-designed curriculum (`natural_actions`)."""
+    return NaturalCurriculum()
+
+
+def uniform(config: RunConfig, planned_episodes: int, seed: int) -> RandomCurriculum:
+    """Uniformly random actions, seeded from the run seed."""
+    return RandomCurriculum(curriculum_seed(seed))

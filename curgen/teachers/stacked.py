@@ -17,10 +17,14 @@ so, and tests/test_lockstep.py checks it on every run:
 
 Parameters are lists of 12 tensors in the order of ``TwoStreamQNetwork.parameters()``, each (T, *shape):
 task stream (weight, bias), the q stream's three layers, the head's hidden layer, the output layer.
+
+`make` is the factory of the paper's teacher and of every variant of it (`curgen.catalog.TEACHERS`): stacked
+inside `curgen.teachers.lockstep.run`, a plain `curgen.teachers.dqn.DQNTeacher` outside it.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -28,7 +32,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from curgen.config import TeacherConfig
+from curgen.config import RunConfig, TeacherConfig
+from curgen.seeding import teacher_seed
 from curgen.teachers import lockstep
 from curgen.teachers.dqn import Batch, DQNTeacher, double_q_target, features, fused_adam
 from curgen.teachers.lockstep import Hub
@@ -272,3 +277,17 @@ def dqn_teacher(config: TeacherConfig, planned_steps: int, seed: int, max_source
     if here is None:
         return DQNTeacher(config, planned_steps, seed, max_sources)
     return StackedDQN(config, planned_steps, seed, max_sources, *here)
+
+
+def make(config: RunConfig, planned_episodes: int, seed: int, **overrides) -> DQNTeacher:
+    """The paper's two-stream DQN teacher with the run's `TeacherConfig` and these field overrides (a variant's,
+    `curgen.catalog.TEACHERS`), planning ``planned_episodes`` CMDP episodes of at most max_sources + 1 steps (the
+    epsilon schedule's length), its seed derived from the run seed ``seed``."""
+    # One thread: at these sizes a second one only adds overhead, the runner's worker processes are the
+    # parallelism, and a teacher's arithmetic then cannot depend on the machine's core count.
+    torch.set_num_threads(1)
+    max_sources = config.cmdp.max_sources
+    # Inside curgen.teachers.lockstep.run a slot of a stack shared with the other seeds' teachers, else alone: the
+    # same teacher, bit for bit, either way.
+    return dqn_teacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
+                       seed=teacher_seed(seed), max_sources=max_sources)

@@ -1,0 +1,113 @@
+"""The built-in teachers, one `Teacher` entry each in ``TEACHERS``: its name, what builds it, what it is handed
+beyond the information protocol, the teacher it is a form of, the RunConfig field of its settings, and its
+colour in every figure.
+
+Pure data, importing nothing of curgen, so every layer can read it: `curgen.teachers` builds its registry
+(``REGISTRY``, ``HANDED``, ``FORMS``, ``SETTINGS``, ``FIXED``) from it, `curgen.run.units` keys an experiment's
+units by the modules of the teachers it runs, and the figures and the analysis, which may not import the teachers,
+read the names, priors and colours here. A factory is named by a string, imported only when a teacher is built,
+so that reading the catalog loads no teacher's code (torch for one).
+
+Adding a built-in teacher is its module under ``curgen/teachers/`` with a ``make(config, planned_episodes, seed,
+**kwargs)`` and one entry below (docs/engineering.md, "Adding to curgen").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+PRIORS: tuple[str, ...] = ("symmetry", "map", "model", "design")
+"""What a teacher can be handed beyond what the protocol gives every teacher (`curgen.teachers`' docstring), in the
+order a label carries them: "symmetry" the square's 8 symmetries, "map" how the rooms connect, "model" the world's
+transition model or any evaluation of the student that costs no student step, "design" a curriculum designed by
+hand."""
+
+
+@dataclass(frozen=True)
+class Teacher:
+    """One built-in teacher."""
+
+    name: str
+    """Its registry name: the results' ``teacher`` column, ``--teacher``'s word and the report's. A form handed
+    priors is named by the teacher it is a form of followed by "+" and each prior ("tscl+symmetry+model")."""
+    factory: str
+    """"module:callable" of what builds it, called as ``callable(config, planned_episodes, seed, **kwargs)`` and
+    imported when a teacher is first built."""
+    color: str | None = None
+    """Its colour in every figure (hex RGB); None: the colour of the teacher it is a form of (``form_of``)."""
+    kwargs: dict[str, object] = field(default_factory=dict)
+    """Keyword arguments of ``factory``: the priors a form is handed (``symmetry=True``, ``model=True``), or the
+    `curgen.config.TeacherConfig` overrides of a variant of the paper's DQN."""
+    handed: tuple[str, ...] = ()
+    """What its inputs encode beyond what the protocol gives every teacher, in the words and order of PRIORS; ()
+    for a blind teacher."""
+    form_of: str | None = None
+    """The plain name of the teacher it is a form of (`curgen.teachers.FORMS`), its own name for a blind form;
+    None for the paper's DQN and its variants and for the curricula that are not learned."""
+    settings: str | None = None
+    """The RunConfig field holding its settings (every form of a teacher reads the same one); None for a
+    curriculum without settings."""
+    learns: bool = True
+    """Whether it learns from its own runs (False: a curriculum designed or drawn, `curgen.teachers.FIXED`)."""
+
+    @property
+    def module(self) -> str:
+        """The dotted name of the module of its factory."""
+        return self.factory.partition(":")[0]
+
+    @property
+    def plain(self) -> str:
+        """The name its colour is keyed by: ``form_of``, else its own name."""
+        return self.form_of or self.name
+
+
+DQN = "curgen.teachers.stacked:make"
+"""The factory of the paper's two-stream DQN teacher, called with `curgen.config.TeacherConfig` overrides."""
+
+PAPER_TUNED: dict[str, object] = {"mask_forced": True}
+"""The `curgen.config.TeacherConfig` overrides of ``paper-tuned``: the paper's DQN given the tuning budget of the
+other teachers on tuning seeds (10 settings on seeds 100..104, scripts/teachers-tuning.md, "The paper's DQN"), the
+setting that won there. The paper's teacher itself keeps the paper's values."""
+
+TEACHERS: tuple[Teacher, ...] = (
+    Teacher("paper", DQN, "#d62728", settings="teacher"),
+    # The ablation's variants of the paper's DQN (paper.md, "Teacher ablation"); "goal-blind" zeroes the task
+    # stream's input: if it does as well, the goal encoding is not what generalises.
+    Teacher("mask-forced", DQN, "#ff7f0e", {"mask_forced": True}, settings="teacher"),
+    Teacher("time-aware", DQN, "#000075", {"time_aware": True}, settings="teacher"),
+    Teacher("mask-forced+time-aware", DQN, "#469990", {"mask_forced": True, "time_aware": True}, settings="teacher"),
+    Teacher("slow-exploration", DQN, "#f032e6", {"exploration_steps": 3000}, settings="teacher"),
+    Teacher("learning-starts-1000", DQN, "#808000", {"learning_starts": 1000}, settings="teacher"),
+    Teacher("goal-blind", DQN, "#9a6324", {"goal_blind": True}, settings="teacher"),
+    Teacher("paper-tuned", DQN, "#8c564b", PAPER_TUNED, settings="teacher"),
+    # The teachers from the literature (paper.md, "Can other teachers do what the paper claims?"), each blind form
+    # followed by its form with priors.
+    Teacher("tscl", "curgen.teachers.tscl:make", "#1f77b4", form_of="tscl", settings="tscl"),
+    Teacher("tscl+symmetry+model", "curgen.teachers.tscl:make", kwargs={"symmetry": True, "model": True},
+            handed=("symmetry", "model"), form_of="tscl", settings="tscl"),
+    Teacher("curriculum-bandit", "curgen.teachers.bandit:make", "#9467bd", form_of="curriculum-bandit",
+            settings="bandit"),
+    Teacher("curriculum-bandit+symmetry", "curgen.teachers.bandit:make", kwargs={"symmetry": True},
+            handed=("symmetry",), form_of="curriculum-bandit", settings="bandit"),
+    Teacher("retrieval", "curgen.teachers.retrieval:make", "#bcbd22", form_of="retrieval", settings="retrieval"),
+    Teacher("retrieval+symmetry", "curgen.teachers.retrieval:make", kwargs={"symmetry": True},
+            handed=("symmetry",), form_of="retrieval", settings="retrieval"),
+    Teacher("dqn-mc", "curgen.teachers.dqn_mc:make", "#17becf", form_of="dqn-mc", settings="dqn_mc"),
+    Teacher("dqn-mc+symmetry", "curgen.teachers.dqn_mc:make", kwargs={"symmetry": True}, handed=("symmetry",),
+            form_of="dqn-mc", settings="dqn_mc"),
+    # A teacher built to generalize: its features encode the symmetries and the map by construction, so its one
+    # form carries both.
+    Teacher("factored+symmetry+map", "curgen.teachers.factored:make", "#e377c2", handed=("symmetry", "map"),
+            form_of="factored", settings="factored"),
+    # The curricula that are not learned.
+    Teacher("natural", "curgen.teachers.fixed:natural", "#2ca02c", handed=("design",), learns=False),
+    Teacher("random", "curgen.teachers.fixed:uniform", "#7f7f7f", learns=False),
+)
+"""Every built-in teacher, in the order the report lists them: the paper's DQN and its variants, the teachers from
+the literature, the teacher built to generalize, the curricula that are not learned."""
+
+BY_NAME: dict[str, Teacher] = {teacher.name: teacher for teacher in TEACHERS}
+"""Built-in teacher name -> its entry."""
+
+COLORS: dict[str, str] = {teacher.plain: teacher.color for teacher in TEACHERS if teacher.color is not None}
+"""Plain teacher name (a form's ``form_of``, else its name) -> its colour: a teacher's forms share one."""
