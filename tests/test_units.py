@@ -1,6 +1,7 @@
 """A unit's cache key changes with the code that computes its rows and with nothing else: editing the report, the
-analysis, the runner, a docstring or a comment reuses every unit; editing the student, a teacher or the stored
-schema recomputes. And the progress line's cost model ranks units as their sizes do."""
+analysis, the runner, a docstring, a comment or a figure's colour reuses every unit; editing the student, the
+episode loop or the stored schema recomputes every unit, and editing one teacher's module recomputes the units of
+the experiments that build it and no other. And the progress line's cost model ranks units as their sizes do."""
 
 from __future__ import annotations
 
@@ -11,8 +12,20 @@ from pathlib import Path
 
 import pytest
 
+from curgen import catalog, teachers
 from curgen.config import QUICK, RunConfig, override
-from curgen.run.units import PACKAGE, Unit, code_version, computing_modules, expected_cost, unit_key
+from curgen.run.units import (
+    PACKAGE,
+    Unit,
+    code_version,
+    computing_modules,
+    expected_cost,
+    experiment_code,
+    import_closure,
+    unit_key,
+)
+from curgen.studies.experiments import EXPERIMENTS
+from curgen.teachers.fixed import RandomCurriculum
 
 FUTURE = "from __future__ import annotations\n"
 """A line every module has, after its docstring: code added after it is code."""
@@ -26,13 +39,38 @@ def package(tmp_path) -> Path:
     return copy
 
 
-def edited(package: Path, module: str, old: str, new: str) -> str:
-    """code_version of ``package`` after replacing ``old`` by ``new`` once in ``module`` (a path in it)."""
+def edit(package: Path, module: str, old: str, new: str) -> None:
+    """Replace ``old`` by ``new`` once in ``module`` (a path in ``package``)."""
     path = package / module
     text = path.read_text()
     assert old in text, (module, old)
     path.write_text(text.replace(old, new, 1))
+
+
+def edited(package: Path, module: str, old: str, new: str) -> str:
+    """code_version of ``package`` after replacing ``old`` by ``new`` once in ``module`` (a path in it)."""
+    edit(package, module, old, new)
     return code_version(package)
+
+
+DEFAULT = RunConfig()
+
+
+def codes(package: Path | None = None, config: RunConfig = DEFAULT) -> dict[str, str]:
+    """Experiment name -> `experiment_code` of ``package`` (default: the installed one) under ``config``."""
+    return {name: experiment_code(name, config, package) for name in EXPERIMENTS}
+
+
+def recomputed(package: Path, module: str, old: str, new: str, config: RunConfig = DEFAULT) -> set[str]:
+    """The experiments whose units' keys an edit of ``module`` in ``package`` changes."""
+    before = codes(None, config)
+    edit(package, module, old, new)
+    return {name for name, code in codes(package, config).items() if code != before[name]}
+
+
+DQN_EXPERIMENTS = {"interpolation", "extrapolation", "zero-shot", "ablation", "long-run", "sensitivity", "teachers",
+                   "generalization"}
+"""The experiments that build the paper's DQN or a variant of it."""
 
 
 def test_the_copy_hashes_as_the_package(package):
@@ -93,6 +131,78 @@ def test_editing_the_report_reuses_every_unit_and_editing_the_student_recomputes
     student = tree / "curgen" / "world" / "student.py"
     student.write_text(student.read_text() + "\nAN_ADDED_NAME = 1\n")
     assert "(1 units computed, 0 reused)" in run()
+
+
+def test_each_experiment_hashes_the_copy_as_the_package(package):
+    assert codes(package) == codes()
+    assert len(set(codes().values())) > 5  # the experiments' closures differ
+
+
+@pytest.mark.parametrize("module, old, new, changed", [
+    ("teachers/tscl.py", FUTURE, FUTURE + "SOMETHING = 1\n", {"teachers", "generalization"}),
+    ("teachers/tscl.py", '"""TSCL (', '"""An edited docstring. TSCL (', set()),
+    ("teachers/tscl.py", FUTURE, FUTURE + "# a comment\n", set()),
+    ("teachers/bandit.py", FUTURE, FUTURE + "SOMETHING = 1\n", {"teachers", "generalization"}),
+    ("teachers/stacked.py", FUTURE, FUTURE + "SOMETHING = 1\n", DQN_EXPERIMENTS),
+    ("teachers/lockstep.py", FUTURE, FUTURE + "SOMETHING = 1\n", DQN_EXPERIMENTS),
+    ("teachers/fixed.py", FUTURE, FUTURE + "SOMETHING = 1\n", set(EXPERIMENTS)),
+    ("world/student.py", "return 3  # unreachable", "return 2  # unreachable", set(EXPERIMENTS)),
+    ("world/student.py", '"""The tabular', '"""An edited module docstring. The tabular', set()),
+    ("cmdp.py", FUTURE, FUTURE + "SOMETHING = 1\n", set(EXPERIMENTS)),
+    ("config.py", FUTURE, FUTURE + "SOMETHING = 1\n", set(EXPERIMENTS)),
+    ("results.py", '"steps": "i", "episodes": "i"', '"steps": "i", "episodes": "f"', set(EXPERIMENTS)),
+    ("results.py", "def read_csv(", "def _a_reader_helper():\n    return 1\n\n\ndef read_csv(", set()),
+    ("catalog.py", '"#ff7f0e"', '"#ff7f00"', set()),
+    ("catalog.py", '{"mask_forced": True}, settings', '{"mask_forced": False}, settings', {"zero-shot", "ablation"}),
+    ("report/tables.py", FUTURE, FUTURE + "SOMETHING = 1\n", set()),
+])
+def test_an_edit_recomputes_the_experiments_whose_code_it_touches(package, module, old, new, changed):
+    """Editing a teacher's code recomputes the experiments that build it (TSCL: the teachers study and the
+    generalization curve; not the baseline, the search, the natural curriculum or the paper's interpolation);
+    editing what every experiment runs recomputes all; editing prose, a colour or the report recomputes none."""
+    assert recomputed(package, module, old, new) == changed
+
+
+def test_the_policy_experiments_follow_the_policy(package):
+    tscl = RunConfig(policy="tscl")
+    assert recomputed(package, "teachers/tscl.py", FUTURE, FUTURE + "SOMETHING = 1\n", tscl) \
+        == {"interpolation", "extrapolation", "teachers", "generalization"}
+
+
+def test_a_users_teacher_file_is_keyed_by_the_modules_it_imports(package, tmp_path):
+    own = tmp_path / "mine.py"
+    own.write_text("from curgen.teachers import tscl\n\n\ndef mine(config, planned_episodes, seed):\n"
+                   "    return tscl.make(config, planned_episodes, seed)\n")
+    config = RunConfig(policy=f"{own}:mine")
+    assert recomputed(package, "teachers/tscl.py", FUTURE, FUTURE + "SOMETHING = 1\n", config) \
+        == {"interpolation", "extrapolation", "teachers", "generalization"}
+
+
+def test_the_closure_follows_function_local_imports_and_not_the_registrys_strings(package):
+    new_thing = package / "world" / "new_thing.py"
+    new_thing.write_text("def f():\n    from curgen.teachers import linalg\n")
+    assert {"curgen.teachers", "curgen.teachers.linalg"} <= set(import_closure([new_thing], package))
+    registry = set(import_closure(["curgen.teachers"]))
+    assert registry.isdisjoint(entry.module for entry in catalog.TEACHERS)  # its factories are named by strings
+
+
+def test_each_experiment_declares_the_teachers_it_builds(monkeypatch):
+    """`Experiment.teachers` is what its function builds (each teacher replaced by a random curriculum, so the
+    experiments run in seconds): a teacher left out would leave its code out of the experiment's key."""
+    built = []
+
+    def make(name, config, planned_episodes, seed):
+        built.append(name)
+        return RandomCurriculum(seed, label=name)
+
+    monkeypatch.setattr(teachers, "make", make)
+    for name, experiment in EXPERIMENTS.items():
+        if name == "search":  # it builds no teacher, and is minutes long even at --quick's sizes
+            assert experiment.teachers(QUICK) == ()
+            continue
+        built.clear()
+        experiment.run(QUICK, experiment.readings(QUICK)[0], experiment.seeds(QUICK)[0])
+        assert set(built) == set(experiment.teachers(QUICK)), name
 
 
 def test_expected_cost_ranks_units_as_their_sizes():

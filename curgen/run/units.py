@@ -2,11 +2,16 @@
 its file.
 
 - A unit's key hashes everything that determines its CSV: experiment, reading, seed, the student, teacher and
-  CMDP configs, the RunConfig fields the experiment reads (`Experiment.fields`), and the code version, a hash of
-  the code that computes rows (`code_version`: every module but the report's, the analysis' and the runner's,
-  docstrings and comments left out, and the stored schema), and of a user's teacher file if the unit runs one.
-  So a run with other settings or other computing code never reuses stale results, and a change to how results
-  are read, reported or drawn never recomputes them.
+  CMDP configs, the RunConfig fields the experiment reads (`Experiment.fields`), and its experiment's code
+  (`experiment_code`): the code, docstrings and comments left out, of every module of the package that the
+  experiment's function imports statically (curgen/studies/experiments.py and all it imports, function-local
+  imports included), of each teacher the experiment builds (`Experiment.teachers`: its catalog entry's module and
+  all that imports; the registry names its factories by strings, so it imports none of them), and the stored
+  schema; a user's teacher file is hashed whole (`curgen.teachers.source_hash`). So a run with other settings or
+  other computing code never reuses stale results, editing one teacher's module recomputes the units of the
+  experiments that build that teacher and no other, editing the student or the episode loop recomputes every
+  unit, and a change to how results are read, reported or drawn (a colour of the catalog included) recomputes
+  nothing.
 - A unit file is valid only with the schema's header, the row count its config implies and the SHA-256
   recorded beside it when it was written; anything else is reported in one line and recomputed.
 """
@@ -16,11 +21,13 @@ from __future__ import annotations
 import ast
 import hashlib
 import json
+import runpy
 from collections import Counter
 from dataclasses import asdict, dataclass, is_dataclass
 from functools import cache
 from pathlib import Path
 
+from curgen import catalog
 from curgen.config import RunConfig
 from curgen.results import SCHEMAS, stored, write_atomic
 from curgen.studies.experiments import EXPERIMENTS
@@ -94,7 +101,10 @@ and record the computing (run). What the runner does to a frame's bytes is the s
 def _code_tree(path: Path) -> ast.Module:
     """A module's syntax tree with every docstring removed (module, class, function and attribute docstrings);
     comments are not in a syntax tree at all."""
-    tree = ast.parse(path.read_bytes())
+    return _strip_docstrings(ast.parse(path.read_bytes()))
+
+
+def _strip_docstrings(tree: ast.Module) -> ast.Module:
     for node in ast.walk(tree):
         if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
             node.body = [s for s in node.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
@@ -105,7 +115,21 @@ def _code_tree(path: Path) -> ast.Module:
 def _code_text(path: Path) -> bytes:
     """A module's code without its docstrings and comments (the dump of `_code_tree`), so that editing prose
     never recomputes a unit while any change to what runs does."""
-    return ast.dump(_code_tree(path)).encode()
+    return _parsed(path.read_bytes())[0]
+
+
+@cache
+def _parsed(source: bytes) -> tuple[bytes, tuple[tuple[str, int, tuple[str, ...]], ...]]:
+    """(the code text of a module's source, its import statements as (module, level, names) with module '' for
+    ``import a.b`` and names the modules it names), each source parsed once per process."""
+    tree = ast.parse(source)
+    statements = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            statements.append(("", 0, tuple(alias.name for alias in node.names)))
+        elif isinstance(node, ast.ImportFrom):
+            statements.append((node.module or "", node.level, tuple(alias.name for alias in node.names)))
+    return ast.dump(_strip_docstrings(tree)).encode(), tuple(statements)
 
 
 def computing_modules(package: Path = PACKAGE) -> list[Path]:
@@ -139,10 +163,10 @@ def _target(node: ast.Assign | ast.AnnAssign) -> str | None:
 
 
 def code_version(package: Path | None = None) -> str:
-    """Hash of the code a unit's rows depend on, 12 hex digits: `computing_modules` (relative path and code without
-    docstrings or comments) and `schema_code`. Editing the report, the analysis, the figures, a docstring or the
-    CLI's help recomputes nothing; editing any computing module (the student, any teacher, any experiment)
-    changes this one hash, so every unit is recomputed, not only those of the code edited.
+    """Hash of the code any unit's rows may depend on, 12 hex digits: `computing_modules` (relative path and code
+    without docstrings or comments) and `schema_code`; the manifest records it beside each run. Editing the
+    report, the analysis, the figures, a docstring or the CLI's help leaves it as it is. A unit's key hashes
+    less: its experiment's code (`experiment_code`).
     ``package``: a copy of the package to hash (default: this one, hashed once per process)."""
     return _installed_code_version() if package is None else _hash_code(Path(package))
 
@@ -160,13 +184,138 @@ def _hash_code(package: Path) -> str:
     return digest.hexdigest()[:12]
 
 
+ROOT = "curgen.studies.experiments"
+"""The module of every experiment's function: the root of every experiment's import closure."""
+LOCKSTEP = "curgen.teachers.lockstep"
+"""The module that runs a `curgen.studies.experiments.Experiment.lockstep` experiment's units side by side (the
+runner calls it, which the closure from ROOT does not see)."""
+UNHASHED = ("curgen.results", "curgen.catalog")
+"""Modules a closure reaches whose part in the key is not their code: the stored schema's (`schema_code`), and the
+catalog entries of the teachers an experiment builds (`catalog_code`: its colours are the figures')."""
+
+
+def module_file(module: str, package: Path) -> Path | None:
+    """The file of the dotted ``module`` in ``package`` (for curgen's teachers.tscl, package/teachers/tscl.py; for a
+    package, its __init__.py), or None if it is not a module of it."""
+    parts = module.split(".")
+    if parts[0] != "curgen":
+        return None
+    base = Path(package).joinpath(*parts[1:])
+    for path in (base.with_suffix(".py") if len(parts) > 1 else None, base / "__init__.py"):
+        if path is not None and path.is_file():
+            return path
+    return None
+
+
+def _module_name(path: Path, package: Path) -> str:
+    parts = path.relative_to(package).with_suffix("").parts
+    return ".".join(("curgen", *(parts[:-1] if parts[-1] == "__init__" else parts)))
+
+
+def imported(path: Path, package: Path) -> list[str]:
+    """The modules of ``package`` that the file ``path`` imports statically, at module level or inside a
+    function, and the packages above each (importing curgen.teachers.tscl runs curgen/teachers/__init__.py);
+    ``from curgen.teachers import frame`` imports curgen.teachers.frame if that is a module. A module named by a
+    string (`curgen.teachers.lazy`) is not among them: the experiments name the teachers they build."""
+    package = Path(package)
+    inside = path.is_relative_to(package)
+    here = _module_name(path, package).split(".") if inside else []
+    if inside and path.name != "__init__.py":
+        here = here[:-1]
+    found = []
+    for base, level, names in _parsed(path.read_bytes())[1]:
+        if not base and not level:  # import a.b, c
+            found += names
+            continue
+        if level:
+            base = ".".join([*here[:len(here) - level + 1], *([base] if base else [])])
+        found += [base, *(f"{base}.{name}" for name in names)]
+    modules = []
+    for name in found:
+        parts = name.split(".")
+        modules += [".".join(parts[:n]) for n in range(1, len(parts) + 1)]
+    return [name for name in dict.fromkeys(modules) if module_file(name, package) is not None]
+
+
+def import_closure(roots, package: Path = PACKAGE) -> list[str]:
+    """The modules of ``package`` that importing ``roots`` (dotted module names, or paths of files outside the
+    package) runs: the roots that are its modules and every module they import, transitively (`imported`),
+    sorted."""
+    package = Path(package)
+    seen: set[str] = set()
+    todo = [(root, module_file(root, package)) if isinstance(root, str) else (None, Path(root)) for root in roots]
+    while todo:
+        name, path = todo.pop()
+        if path is None or (name is not None and name in seen):
+            continue
+        if name is not None:
+            seen.add(name)
+        todo += [(module, module_file(module, package)) for module in imported(path, package) if module not in seen]
+    return sorted(seen)
+
+
+def catalog_code(names, package: Path = PACKAGE) -> bytes:
+    """What of ``package``/catalog.py computes the rows of the built-in teachers ``names``: each entry's name,
+    factory, keyword arguments and settings field (its colour, priors and form are read by the figures and the
+    report only)."""
+    entries = {t.name: t for t in runpy.run_path(str(Path(package) / "catalog.py"))["TEACHERS"]}
+    return json.dumps([(n, entries[n].factory, entries[n].kwargs, entries[n].settings) for n in names
+                       if n in entries], sort_keys=True, default=repr).encode()
+
+
+def experiment_roots(experiment: str, config: RunConfig) -> tuple[tuple[str | Path, ...], tuple[str, ...]]:
+    """(the roots of ``experiment``'s import closure under ``config``, the built-in teachers it builds): ROOT,
+    LOCKSTEP for a lockstep experiment, and for each teacher it builds its catalog entry's module, or its file
+    for FILE.py:FACTORY. A teacher of neither kind (one registered at run time) roots every computing module."""
+    e = EXPERIMENTS[experiment]
+    roots: list[str | Path] = [ROOT, *([LOCKSTEP] if e.lockstep else [])]
+    built_in = []
+    for name in e.teachers(config):
+        if name in catalog.BY_NAME:
+            roots.append(catalog.BY_NAME[name].module)
+            built_in.append(name)
+        elif ":" in name:
+            roots.append(Path(name.rpartition(":")[0]).resolve())
+        else:
+            roots += [_module_name(path, PACKAGE) for path in computing_modules(PACKAGE)]
+    return tuple(roots), tuple(built_in)
+
+
+def experiment_code(experiment: str, config: RunConfig, package: Path | None = None) -> str:
+    """Hash of the code ``experiment``'s rows depend on under ``config``, 12 hex digits: every module of
+    `import_closure` of `experiment_roots` (relative path and code without docstrings or comments) but UNHASHED,
+    `schema_code`, and the `catalog_code` of its built-in teachers. ``package``: a copy of the package to hash
+    (default: this one, each closure hashed once per process)."""
+    roots, built_in = experiment_roots(experiment, config)
+    if package is None:
+        return _installed_experiment_code(roots, built_in)
+    return _hash_closure(roots, built_in, Path(package))
+
+
+@cache
+def _installed_experiment_code(roots: tuple, built_in: tuple[str, ...]) -> str:
+    return _hash_closure(roots, built_in, PACKAGE)
+
+
+def _hash_closure(roots: tuple, built_in: tuple[str, ...], package: Path) -> str:
+    digest = hashlib.sha256()
+    for name in import_closure(roots, package):
+        if name in UNHASHED:
+            continue
+        path = module_file(name, package)
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + _code_text(path) + b"\0")
+    digest.update(schema_code(package))
+    digest.update(catalog_code(built_in, package))
+    return digest.hexdigest()[:12]
+
+
 def unit_settings(unit: Unit, config: RunConfig) -> dict:
     """Everything that determines a unit's CSV, as plain JSON-able data."""
     experiment = EXPERIMENTS[unit.experiment]
     settings = {"experiment": unit.experiment, "reading": unit.reading, "seed": unit.seed,
                 "student": asdict(config.student_for(unit.reading)), "teacher": asdict(config.teacher),
                 "cmdp": asdict(config.cmdp), **{f: _plain(getattr(config, f)) for f in experiment.fields},
-                "code": code_version()}
+                "code": experiment_code(unit.experiment, config)}
     if "policy" in experiment.fields:
         field = SETTINGS.get(config.policy)
         if field is not None:  # a teacher from the literature as the policy: its own settings are inputs too

@@ -4,7 +4,8 @@ and the CLI need to know to compute it. It names no figure and no report block: 
 CSVs they read (`figures.DRAWN_BY` and each figure's ``READS``, `curgen.report.blocks.BLOCKS`).
 
 Adding an experiment is one function ``run_<name>(config, reading, seed) -> DataFrame`` and one `Experiment`
-declaration in ``EXPERIMENTS``.
+declaration in ``EXPERIMENTS``, naming the teachers it builds (`Experiment.teachers`): its units' keys hash their
+code.
 """
 
 from __future__ import annotations
@@ -458,6 +459,9 @@ class Experiment:
     episodes: Callable[[RunConfig, str], int] | None = None
     """CMDP episodes one unit computes where they are more than its rows (phases it does not store), for the time
     left a run's progress shows; None: one per row."""
+    teachers: Callable[[RunConfig], tuple[str, ...]] = lambda config: ()
+    """The teachers ``run`` builds under a config (names in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY): a
+    unit's key hashes their modules' code and nothing of the other teachers' (`curgen.run.units.experiment_code`)."""
 
     @property
     def schema(self) -> str:
@@ -480,30 +484,41 @@ class Experiment:
 _EPISODES = ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes")
 _TEACHER = ("policy",)
 
+
+def _policy(config: RunConfig) -> tuple[str, ...]:
+    return (config.policy,)
+
+
+def _sensitivity_teachers(config: RunConfig) -> tuple[str, ...]:
+    return ("natural", "random", *((LONG_RUN_TEACHER,) if config.sensitivity_teacher_rewards else ()))
+
+
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("baseline", run_baseline, ("baseline_stride",), lambda c, r: _n_baseline_tasks(c),
                paper=True),
-    Experiment("natural", run_natural, _EPISODES, lambda c, r: _both_runs(c), paper=True),
+    Experiment("natural", run_natural, _EPISODES, lambda c, r: _both_runs(c), paper=True,
+               teachers=lambda c: ("natural",)),
     Experiment("interpolation", run_interpolation, ("interpolation_episodes", *_TEACHER),
-               lambda c, r: c.interpolation_episodes, paper=True, torch=True, lockstep=True),
+               lambda c, r: c.interpolation_episodes, paper=True, torch=True, lockstep=True, teachers=_policy),
     Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
                lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes,
-               paper=True, torch=True, lockstep=True),
-    Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c)),
+               paper=True, torch=True, lockstep=True, teachers=_policy),
+    Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), teachers=lambda c: ("random",)),
     Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
-               torch=True, lockstep=True),
+               torch=True, lockstep=True, teachers=lambda c: (*ZERO_SHOT_TEACHERS, *ZERO_SHOT_FIXED)),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
-               seeds_field="ablation_seeds", torch=True, lockstep=True),
+               seeds_field="ablation_seeds", torch=True, lockstep=True, teachers=lambda c: ABLATION),
     Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes,
-               seeds_field="ablation_seeds", torch=True, lockstep=True),
+               seeds_field="ablation_seeds", torch=True, lockstep=True, teachers=lambda c: (LONG_RUN_TEACHER,)),
     Experiment("sensitivity", run_sensitivity,
                ("baseline_stride", "interpolation_episodes", "sensitivity_teacher_rewards"),
                lambda c, r: 2 * len(sweep_relations(c)) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
-               seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True),
+               seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True,
+               teachers=_sensitivity_teachers),
     Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *_study_settings(STUDY_TEACHERS)),
                lambda c, r: (len(STUDY_TEACHERS) + 1) * (_both_runs(c) + c.zero_shot_tasks),
                seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
-               in_all=False, episodes=_teachers_episodes),
+               in_all=False, episodes=_teachers_episodes, teachers=lambda c: (*STUDY_TEACHERS, "natural")),
     Experiment("search", search.run_search, ("search",), search.expected_rows,
                seeds_field=None),
     Experiment("generalization", run_generalization,
@@ -512,7 +527,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                lambda c, r: len(GENERALIZATION_TEACHERS) * len(c.generalization_lengths) + 1,
                seeds_field="generalization_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
                readings_field="generalization_readings", in_all=False,
-               episodes=_generalization_episodes),
+               episodes=_generalization_episodes, teachers=lambda c: (*GENERALIZATION_TEACHERS, "natural")),
 )}
 """Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
 
