@@ -23,6 +23,13 @@ transition model or any evaluation of the student that costs no student step, "d
 hand."""
 
 
+KINDS: tuple[str, ...] = ("paper", "ablation", "tuned", "literature", "built", "fixed")
+"""What a built-in teacher is: "paper" the paper's two-stream DQN; "ablation" a variant of it in the teacher
+ablation (paper.md, "Teacher ablation"); "tuned" the paper's DQN tuned like the other teachers; "literature" a
+form of a teacher from the literature (paper.md, "Can other teachers do what the paper claims?"); "built" a form of
+a teacher built to generalize; "fixed" a curriculum that does not learn. The studies pick their teachers by it."""
+
+
 @dataclass(frozen=True)
 class Teacher:
     """One built-in teacher."""
@@ -33,6 +40,8 @@ class Teacher:
     factory: str
     """"module:callable" of what builds it, called as ``callable(config, planned_episodes, seed, **kwargs)`` and
     imported when a teacher is first built."""
+    kind: str
+    """What it is, one of KINDS."""
     color: str | None = None
     """Its colour in every figure (hex RGB); None: the colour of the teacher it is a form of (``form_of``)."""
     kwargs: dict[str, object] = field(default_factory=dict)
@@ -47,8 +56,13 @@ class Teacher:
     settings: str | None = None
     """The RunConfig field holding its settings (every form of a teacher reads the same one); None for a
     curriculum without settings."""
-    learns: bool = True
-    """Whether it learns from its own runs (False: a curriculum designed or drawn, `curgen.teachers.FIXED`)."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"teacher {self.name!r}: kind {self.kind!r} is not one of {list(KINDS)}")
+        unknown = [prior for prior in self.handed if prior not in PRIORS]
+        if unknown:
+            raise ValueError(f"teacher {self.name!r}: handed {unknown} are not among the priors {list(PRIORS)}")
 
     @property
     def module(self) -> str:
@@ -70,41 +84,40 @@ other teachers on tuning seeds (10 settings on seeds 100..104, scripts/teachers-
 setting that won there. The paper's teacher itself keeps the paper's values."""
 
 TEACHERS: tuple[Teacher, ...] = (
-    Teacher("paper", DQN, "#d62728", settings="teacher"),
-    # The ablation's variants of the paper's DQN (paper.md, "Teacher ablation"); "goal-blind" zeroes the task
-    # stream's input: if it does as well, the goal encoding is not what generalises.
-    Teacher("mask-forced", DQN, "#ff7f0e", {"mask_forced": True}, settings="teacher"),
-    Teacher("time-aware", DQN, "#000075", {"time_aware": True}, settings="teacher"),
-    Teacher("mask-forced+time-aware", DQN, "#469990", {"mask_forced": True, "time_aware": True}, settings="teacher"),
-    Teacher("slow-exploration", DQN, "#f032e6", {"exploration_steps": 3000}, settings="teacher"),
-    Teacher("learning-starts-1000", DQN, "#808000", {"learning_starts": 1000}, settings="teacher"),
-    Teacher("goal-blind", DQN, "#9a6324", {"goal_blind": True}, settings="teacher"),
-    Teacher("paper-tuned", DQN, "#8c564b", PAPER_TUNED, settings="teacher"),
-    # The teachers from the literature (paper.md, "Can other teachers do what the paper claims?"), each blind form
-    # followed by its form with priors.
-    Teacher("tscl", "curgen.teachers.tscl:make", "#1f77b4", form_of="tscl", settings="tscl"),
-    Teacher("tscl+symmetry+model", "curgen.teachers.tscl:make", kwargs={"symmetry": True, "model": True},
-            handed=("symmetry", "model"), form_of="tscl", settings="tscl"),
-    Teacher("curriculum-bandit", "curgen.teachers.bandit:make", "#9467bd", form_of="curriculum-bandit",
-            settings="bandit"),
-    Teacher("curriculum-bandit+symmetry", "curgen.teachers.bandit:make", kwargs={"symmetry": True},
-            handed=("symmetry",), form_of="curriculum-bandit", settings="bandit"),
-    Teacher("retrieval", "curgen.teachers.retrieval:make", "#bcbd22", form_of="retrieval", settings="retrieval"),
-    Teacher("retrieval+symmetry", "curgen.teachers.retrieval:make", kwargs={"symmetry": True},
-            handed=("symmetry",), form_of="retrieval", settings="retrieval"),
-    Teacher("dqn-mc", "curgen.teachers.dqn_mc:make", "#17becf", form_of="dqn-mc", settings="dqn_mc"),
-    Teacher("dqn-mc+symmetry", "curgen.teachers.dqn_mc:make", kwargs={"symmetry": True}, handed=("symmetry",),
-            form_of="dqn-mc", settings="dqn_mc"),
-    # A teacher built to generalize: its features encode the symmetries and the map by construction, so its one
-    # form carries both.
-    Teacher("factored+symmetry+map", "curgen.teachers.factored:make", "#e377c2", handed=("symmetry", "map"),
-            form_of="factored", settings="factored"),
-    # The curricula that are not learned.
-    Teacher("natural", "curgen.teachers.fixed:natural", "#2ca02c", handed=("design",), learns=False),
-    Teacher("random", "curgen.teachers.fixed:uniform", "#7f7f7f", learns=False),
+    Teacher("paper", DQN, "paper", "#d62728", settings="teacher"),
+    # "goal-blind" zeroes the task stream's input: if it does as well, the goal encoding is not what generalises.
+    Teacher("mask-forced", DQN, "ablation", "#ff7f0e", {"mask_forced": True}, settings="teacher"),
+    Teacher("time-aware", DQN, "ablation", "#000075", {"time_aware": True}, settings="teacher"),
+    Teacher("mask-forced+time-aware", DQN, "ablation", "#469990", {"mask_forced": True, "time_aware": True},
+            settings="teacher"),
+    Teacher("slow-exploration", DQN, "ablation", "#f032e6", {"exploration_steps": 3000}, settings="teacher"),
+    Teacher("learning-starts-1000", DQN, "ablation", "#808000", {"learning_starts": 1000}, settings="teacher"),
+    Teacher("goal-blind", DQN, "ablation", "#9a6324", {"goal_blind": True}, settings="teacher"),
+    Teacher("paper-tuned", DQN, "tuned", "#8c564b", PAPER_TUNED, settings="teacher"),
+    # Each teacher from the literature: its blind form, then its form with priors.
+    Teacher("tscl", "curgen.teachers.tscl:make", "literature", "#1f77b4", form_of="tscl", settings="tscl"),
+    Teacher("tscl+symmetry+model", "curgen.teachers.tscl:make", "literature",
+            kwargs={"symmetry": True, "model": True}, handed=("symmetry", "model"), form_of="tscl", settings="tscl"),
+    Teacher("curriculum-bandit", "curgen.teachers.bandit:make", "literature", "#9467bd",
+            form_of="curriculum-bandit", settings="bandit"),
+    Teacher("curriculum-bandit+symmetry", "curgen.teachers.bandit:make", "literature",
+            kwargs={"symmetry": True}, handed=("symmetry",), form_of="curriculum-bandit", settings="bandit"),
+    Teacher("retrieval", "curgen.teachers.retrieval:make", "literature", "#bcbd22",
+            form_of="retrieval", settings="retrieval"),
+    Teacher("retrieval+symmetry", "curgen.teachers.retrieval:make", "literature",
+            kwargs={"symmetry": True}, handed=("symmetry",), form_of="retrieval", settings="retrieval"),
+    Teacher("dqn-mc", "curgen.teachers.dqn_mc:make", "literature", "#17becf", form_of="dqn-mc", settings="dqn_mc"),
+    Teacher("dqn-mc+symmetry", "curgen.teachers.dqn_mc:make", "literature",
+            kwargs={"symmetry": True}, handed=("symmetry",), form_of="dqn-mc", settings="dqn_mc"),
+    # Its features encode the symmetries and the map by construction, so its one form carries both.
+    Teacher("factored+symmetry+map", "curgen.teachers.factored:make", "built", "#e377c2",
+            handed=("symmetry", "map"), form_of="factored", settings="factored"),
+    Teacher("natural", "curgen.teachers.fixed:natural", "fixed", "#2ca02c", handed=("design",)),
+    Teacher("random", "curgen.teachers.fixed:uniform", "fixed", "#7f7f7f"),
 )
-"""Every built-in teacher, in the order the report lists them: the paper's DQN and its variants, the teachers from
-the literature, the teacher built to generalize, the curricula that are not learned."""
+"""Every built-in teacher, in the order the report lists them, by kind (KINDS): the paper's DQN, its ablation's
+variants and its tuned variant, the teachers from the literature, the teacher built to generalize, the curricula
+that are not learned."""
 
 BY_NAME: dict[str, Teacher] = {teacher.name: teacher for teacher in TEACHERS}
 """Built-in teacher name -> its entry."""

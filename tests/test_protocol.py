@@ -191,6 +191,8 @@ def test_every_catalog_entry_is_built_by_its_factory_and_has_a_colour():
         if entry.form_of is not None:
             assert set(entry.kwargs) <= {"symmetry", "model"} and set(entry.kwargs) <= set(entry.handed)
         assert catalog.COLORS.get(entry.plain, "").startswith("#"), entry.name
+        assert (entry.kind in ("paper", "ablation", "tuned")) == (entry.factory == catalog.DQN), entry.name
+        assert (entry.kind == "fixed") == (entry.settings is None) == (entry.name in teachers.FIXED), entry.name
     colored = [entry.plain for entry in catalog.TEACHERS if entry.color is not None]
     assert len(colored) == len(set(colored))  # a teacher's forms share their one colour
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from curgen import teachers
+from curgen import catalog, teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
 from curgen.results import SCHEMAS, conform, derive, schema_name
@@ -143,9 +143,9 @@ def run_extrapolation(config: RunConfig, reading: str, seed: int, teacher: str |
                          teachers.make(name, config, len(train) + len(test), seed), baseline_costs=baseline_costs)
 
 
-ABLATION = ("mask-forced", "time-aware", "mask-forced+time-aware", "slow-exploration", "learning-starts-1000",
-            "goal-blind")
-"""Teacher variants of the ablation (names in `curgen.teachers.REGISTRY`); the paper's teacher is the main run."""
+ABLATION: tuple[str, ...] = tuple(t.name for t in catalog.TEACHERS if t.kind == "ablation")
+"""Teacher variants of the ablation, the catalog's of kind "ablation" in its order (`curgen.catalog.TEACHERS`); the
+paper's teacher is the main run."""
 
 
 def run_ablation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
@@ -281,15 +281,16 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-NEW_TEACHERS: tuple[str, ...] = ("tscl", "curriculum-bandit", "retrieval", "dqn-mc")
-"""The teachers from the literature beyond the paper's (plain names in `curgen.teachers.FORMS`)."""
-STUDY_TEACHERS: tuple[str, ...] = ("paper", "paper-tuned", *(form for name in NEW_TEACHERS
-                                                            for form in teachers.FORMS[name]),
-                                   *teachers.FORMS["factored"])
-"""The learned teachers of `run_teachers`: the paper's DQN, its variant tuned like the others, every form of each
-teacher from the literature, blind first (labels in `curgen.teachers.HANDED`), and the teacher built to
-generalize (`curgen.teachers.factored`), whose features encode the symmetries and the map. The two DQNs come
-first: side by side (`curgen.teachers.lockstep`) the seeds then reach their gradient steps together."""
+NEW_TEACHERS: tuple[str, ...] = tuple(dict.fromkeys(t.form_of for t in catalog.TEACHERS if t.kind == "literature"))
+"""The teachers from the literature beyond the paper's (plain names in `curgen.teachers.FORMS`), in the catalog's
+order."""
+STUDIED = ("paper", "tuned", "literature", "built")
+"""The kinds of teacher the teachers study runs (`curgen.catalog.KINDS`)."""
+STUDY_TEACHERS: tuple[str, ...] = tuple(t.name for t in catalog.TEACHERS if t.kind in STUDIED)
+"""The learned teachers of `run_teachers`, in the catalog's order: the paper's DQN, its variant tuned like the
+others, every form of each teacher from the literature, blind first (labels in `curgen.teachers.HANDED`), and the
+teacher built to generalize (`curgen.teachers.factored`), whose features encode the symmetries and the map. The two
+DQNs come first: side by side (`curgen.teachers.lockstep`) the seeds then reach their gradient steps together."""
 TEACHERS_FIRST_SEED = 10
 """The teachers study's first seed. Seeds 0..9 are the paper's runs', on which the literature teachers were
 once compared while their settings were still open; no run any tuning decision saw used a seed from 10 on

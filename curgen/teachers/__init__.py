@@ -9,9 +9,9 @@ Every built-in teacher is one entry of `curgen.catalog.TEACHERS`, and ``REGISTRY
 ``SETTINGS`` and ``FIXED`` are views of it. Adding one is a module under ``curgen/teachers/`` with a
 ``make(config, planned_episodes, seed, **kwargs)`` and one entry there per form, as TSCL's two are::
 
-    Teacher("tscl", "curgen.teachers.tscl:make", "#1f77b4", form_of="tscl", settings="tscl"),
-    Teacher("tscl+symmetry+model", "curgen.teachers.tscl:make", kwargs={"symmetry": True, "model": True},
-            handed=("symmetry", "model"), form_of="tscl", settings="tscl"),
+    Teacher("tscl", "curgen.teachers.tscl:make", "literature", "#1f77b4", form_of="tscl", settings="tscl"),
+    Teacher("tscl+symmetry+model", "curgen.teachers.tscl:make", "literature",
+            kwargs={"symmetry": True, "model": True}, handed=("symmetry", "model"), form_of="tscl", settings="tscl"),
 
 (and, if it has settings of its own, their frozen config class and a `curgen.config.RunConfig` field). A
 teacher in a file of your own is `load`ed by ``python replicate.py --teacher FILE.py:FACTORY`` (README, "Add
@@ -96,7 +96,7 @@ room path, `fixed.natural_actions`). A teacher `load`ed from a file is not in it
 to say."""
 
 
-FIXED: tuple[str, ...] = tuple(t.name for t in TEACHERS if not t.learns)
+FIXED: tuple[str, ...] = tuple(t.name for t in TEACHERS if t.kind == "fixed")
 """The curricula of the registry that do not learn; every other built-in teacher learns from its own runs."""
 
 
