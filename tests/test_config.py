@@ -16,11 +16,14 @@ from curgen.config import (
     BanditConfig,
     CMDPConfig,
     DQNMCConfig,
+    DQNNetworkConfig,
+    FactoredConfig,
     RetrievalConfig,
     RunConfig,
     SearchConfig,
     StudentConfig,
     TeacherConfig,
+    ThompsonConfig,
     TSCLConfig,
     override,
 )
@@ -95,7 +98,7 @@ def test_checks_sit_below_every_layer():
 
 
 CONFIGS = (StudentConfig, TeacherConfig, CMDPConfig, SearchConfig, BanditConfig, TSCLConfig, RetrievalConfig,
-           DQNMCConfig, RunConfig)
+           DQNMCConfig, FactoredConfig, RunConfig)
 
 
 @pytest.mark.parametrize(("cls", "overrides", "message"), [
@@ -143,6 +146,23 @@ def test_the_run_config_holds_every_teachers_settings_at_their_tuned_defaults():
     resolved = json.loads(json.dumps(asdict(config)))
     assert resolved["bandit"]["pessimism"] == 3.0 and resolved["tscl"]["variant"] == "sampling"
     assert resolved["retrieval"]["k"] == 20 and resolved["dqn_mc"]["updates_per_episode"] == 4
+
+
+def test_the_fields_two_teachers_share_are_declared_once_at_each_ones_values():
+    """The paper's DQN and dqn-mc share `DQNNetworkConfig`; the bandit and the factored model `ThompsonConfig`,
+    each setting its own longest curriculum and pessimism. Every default is the value each teacher was run with."""
+    network = {"hidden": 128, "lr": 5e-4, "buffer_size": 5000, "batch_size": 64, "grad_norm_clipping": 10.0}
+    for cls in (TeacherConfig, DQNMCConfig):
+        assert issubclass(cls, DQNNetworkConfig) and {k: asdict(cls())[k] for k in network} == network
+    shared = {"prior_precision": 1.0, "intercept_precision": 0.01, "exploration_scale": 1.0,
+              "exploration_fraction": 0.5, "noise_shape": 2.0, "noise_scale": 1.0}
+    for cls, own in ((BanditConfig, {"max_length": 3, "pessimism": 3.0, "source_prior_mean": 0.3, "pairs": True}),
+                     (FactoredConfig, {"max_length": 5, "pessimism": 0.0, "presence_precision": 100.0})):
+        assert issubclass(cls, ThompsonConfig) and asdict(cls()) == {**shared, **own}
+    with pytest.raises(ValueError, match="grad_norm_clipping = 0.0 is not allowed"):
+        DQNMCConfig(grad_norm_clipping=0.0)
+    with pytest.raises(ValueError, match="noise_scale = 0.0 is not allowed"):
+        FactoredConfig(noise_scale=0.0)
 
 
 # --------------------------------------------------------------------------------------------------------
