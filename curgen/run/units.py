@@ -238,9 +238,9 @@ def imported(path: Path, package: Path) -> list[str]:
 
 
 def import_closure(roots, package: Path = PACKAGE) -> list[str]:
-    """The modules of ``package`` that importing ``roots`` (dotted module names, or paths of files outside the
-    package) runs: the roots that are its modules and every module they import, transitively (`imported`),
-    sorted."""
+    """The modules of ``package`` that importing ``roots`` runs, sorted: the roots that are its modules and every
+    module they import, transitively (`imported`). A root is a dotted module name, or the path of a file (a user's
+    teacher) whose imports are followed and whose own code is not among them."""
     package = Path(package)
     seen: set[str] = set()
     todo = [(root, module_file(root, package)) if isinstance(root, str) else (None, Path(root)) for root in roots]
