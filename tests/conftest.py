@@ -44,6 +44,30 @@ def cli_error(repo, capsys):
     return run
 
 
+@pytest.fixture
+def replicate_main(repo, capsys):
+    """replicate.py's ``main`` run in this process, for runs that stop before computing (a missing or damaged
+    CSV): ``replicate_main(*args)`` returns the exit code and what was written to stdout and stderr. The SIGTERM
+    handler ``main`` installs is put back afterwards."""
+    import importlib.util
+    import signal
+
+    spec = importlib.util.spec_from_file_location("replicate_main", repo / "replicate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    handler = signal.getsignal(signal.SIGTERM)
+
+    def run(*args: str) -> tuple[int, str, str]:
+        try:
+            code = module.main(list(args))
+        finally:
+            signal.signal(signal.SIGTERM, handler)
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run
+
+
 @pytest.fixture(scope="session")
 def quick_run(repo, tmp_path_factory) -> tuple[Path, float]:
     """(--out folder, seconds) of one `python replicate.py --quick --workers 2` run, shared by the tests that read

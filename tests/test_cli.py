@@ -20,17 +20,6 @@ def test_a_bad_flag_gets_one_line_and_exit_2_from_the_process_itself(repo):
     assert "Traceback" not in run.stderr
 
 
-@pytest.mark.parametrize(("args", "message"), [
-    (["--only", "baseline,"], "unknown name"),
-    (["--seeds", "-3"], "positive integer"),
-    (["--frobnicate"], "unrecognized arguments"),
-])
-def test_bad_flags_one_line_exit_2(cli_error, args, message):
-    code, stdout, stderr = cli_error(*args)
-    assert code == 2 and stdout == ""
-    assert len(stderr.strip().splitlines()) == 1 and message in stderr
-
-
 @pytest.mark.parametrize(("setting", "message"), [
     ("nope=1", "--set 'nope=1': key 'nope' is unknown: the run config has the fields seeds, "),
     ("bandit.pessimism=-1", "--set 'bandit.pessimism=-1': bandit.pessimism = -1.0 is not allowed: it must be a "
@@ -64,16 +53,16 @@ def test_set_reaches_the_run_and_its_manifest(repo, tmp_path):
     assert {"retrieval", "dqn_mc"} <= set(config)
 
 
-def test_out_is_a_file(repo, tmp_path):
+def test_out_is_a_file(cli_error, tmp_path):
     path = tmp_path / "file"
     path.write_text("x")
-    run = replicate(repo, "--out", str(path), "--quick")
-    assert run.returncode == 2 and "is a file" in run.stderr and len(run.stderr.splitlines()) == 1
+    code, _, stderr = cli_error("--out", str(path), "--quick")
+    assert code == 2 and "is a file" in stderr and len(stderr.splitlines()) == 1
 
 
-def test_help(repo):
-    run = replicate(repo, "--help")
-    assert run.returncode == 0 and "--figures-only" in run.stdout
+def test_help(cli_error):
+    code, stdout, _ = cli_error("--help")
+    assert code == 0 and "--figures-only" in stdout
 
 
 def test_quick_baseline_end_to_end(repo, tmp_path):
@@ -109,9 +98,9 @@ def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path, quick_run)
     assert csv_bytes(tmp_path / "1") == csv_bytes(out) and len(csv_bytes(out)) == len(PAPER)
 
 
-def test_figures_only_on_missing_csv(repo, tmp_path):
-    run = replicate(repo, "--figures-only", "--out", str(tmp_path))
-    assert run.returncode == 2 and "file not found" in run.stderr and len(run.stderr.splitlines()) == 1
+def test_figures_only_on_missing_csv(replicate_main, tmp_path):
+    code, _, stderr = replicate_main("--figures-only", "--out", str(tmp_path))
+    assert code == 2 and "file not found" in stderr and len(stderr.splitlines()) == 1
 
 
 def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tmp_path):

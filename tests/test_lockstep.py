@@ -104,12 +104,13 @@ def tiny() -> RunConfig:
 
 
 @pytest.mark.parametrize("experiment", ["interpolation", "zero-shot"])
-def test_seed_3_alone_and_among_ten_give_identical_rows(experiment):
-    """Seed 3's unit computed alone, and side by side with nine other seeds."""
+def test_seed_3_alone_and_in_a_full_stack_give_identical_rows(experiment):
+    """Seed 3's unit computed alone, and side by side with the other seeds of the largest stack a run builds
+    (MAX_LOCKSTEP)."""
     config = tiny()
     fn = EXPERIMENTS[experiment].run
     alone = fn(config, "goal-reward", 3)
-    among = lockstep.run(lambda seed: fn(config, "goal-reward", seed), list(range(10)))[3]
+    among = lockstep.run(lambda seed: fn(config, "goal-reward", seed), list(range(MAX_LOCKSTEP)))[3]
     assert alone.equals(among)
 
 

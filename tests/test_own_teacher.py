@@ -66,9 +66,7 @@ def test_a_bad_teacher_file_gets_one_line(tmp_path, source, spec, message):
         teachers.resolve(spec.format(path=path))
 
 
-def test_bad_teacher_flag_is_one_line_exit_2(repo, tmp_path):
-    from tests.conftest import replicate
-
-    run = replicate(repo, "--teacher", str(tmp_path / "nope.py:make"), "--quick", "--out", str(tmp_path / "o"))
-    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and "is not a file" in run.stderr
+def test_bad_teacher_flag_is_one_line_exit_2(cli_error, tmp_path):
+    code, _, stderr = cli_error("--teacher", str(tmp_path / "nope.py:make"), "--quick", "--out", str(tmp_path / "o"))
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and "is not a file" in stderr
     assert not (tmp_path / "o").exists()

@@ -269,25 +269,24 @@ def test_bad_input_one_line_exit_2_nothing_touched(cli_error, tmp_path, args, me
                                                                                             "results"]
 
 
-def test_out_not_writable(repo, tmp_path):
+def test_out_not_writable(cli_error, tmp_path):
     if os.geteuid() == 0:
         # root writes anywhere; a folder under a file stands in for an unwritable place
         blocker = tmp_path / "file"
         blocker.write_text("x")
-        run = replicate(repo, "--quick", "--out", str(blocker / "sub"))
-        assert run.returncode == 2 and "not writable" in run.stderr and len(run.stderr.splitlines()) == 1
+        code, _, stderr = cli_error("--quick", "--out", str(blocker / "sub"))
+        assert code == 2 and "not writable" in stderr and len(stderr.splitlines()) == 1
     else:
         locked = tmp_path / "locked"
         locked.mkdir(mode=0o500)
-        run = replicate(repo, "--quick", "--out", str(locked / "sub"))
-        assert run.returncode == 2 and "not writable" in run.stderr
+        code, _, stderr = cli_error("--quick", "--out", str(locked / "sub"))
+        assert code == 2 and "not writable" in stderr
 
 
 @pytest.mark.parametrize("out", ["/proc/nonexistent/x", "/dev/null/x"])
-def test_out_that_cannot_be_created(repo, out):
-    run = replicate(repo, "--quick", "--out", out)
-    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and out in run.stderr, run.stderr
-    assert "Traceback" not in run.stderr
+def test_out_that_cannot_be_created(cli_error, out):
+    code, _, stderr = cli_error("--quick", "--out", out)
+    assert code == 2 and len(stderr.strip().splitlines()) == 1 and out in stderr, stderr
 
 
 def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
@@ -300,22 +299,23 @@ def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
     assert f"--workers 64 capped at {capped}" in run.stderr and f"on {capped} worker(s)" in run.stderr
 
 
-def test_report_write_to_a_bad_path_is_one_line(repo, tmp_path):
+def test_report_write_to_a_bad_path_is_one_line(tmp_path, capsys):
+    from curgen.report.cli import main
+
     for path in ("/nonexistent/paper.md", str(tmp_path)):
-        run = subprocess.run([sys.executable, "-m", "curgen.report", "--write", path], cwd=repo,
-                             capture_output=True, text=True, timeout=120)
-        assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and path in run.stderr, run.stderr
-        assert "Traceback" not in run.stderr
+        assert main(["--write", path]) == 2
+        stderr = capsys.readouterr().err
+        assert len(stderr.strip().splitlines()) == 1 and path in stderr, stderr
 
 
-def test_figures_only_on_damaged_csv(repo, tmp_path, uninterrupted):
+def test_figures_only_on_damaged_csv(replicate_main, tmp_path, uninterrupted):
     out = tmp_path / "figs"
     shutil.copytree(uninterrupted, out)
     damaged = b"experiment,reading\ninterpolation,literal\n"
     csv_path(out / "results", "interpolation").write_bytes(gzip.compress(damaged))
-    run = replicate(repo, "--figures-only", "--out", str(out))
-    assert run.returncode == 2 and "interpolation.csv" in run.stderr and "schema" in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1
+    code, _, stderr = replicate_main("--figures-only", "--out", str(out))
+    assert code == 2 and "interpolation.csv" in stderr and "schema" in stderr
+    assert len(stderr.strip().splitlines()) == 1
 
 
 def _free_port() -> int:
