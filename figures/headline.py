@@ -1,15 +1,15 @@
 """The headline figure: what the replication finds, in one PNG, from the CSVs alone.
 
 Left, one panel per reading: Figure 1(b)'s run (interpolation: every CMDP episode a new target task), each
-curriculum's smoothed cost over its paired target-only cost (`figures.style.smoothed_ratio_band`), for the paper's
-DQN teacher (interpolation.csv) and the natural curriculum on the same targets and student seeds (natural.csv),
-with the line at 1 (target-only), the search's rooms-level limit at the cap over every task (search.csv, where it
-exists) and the paper's claim, that its teacher passes the baseline after about 300 tasks. Right, beside each: the
-zero-shot ratio on the unseen test tasks, with its 95% interval over seeds, of the same two curricula
-(zero-shot.csv) and of the teachers study's best frozen teacher (teachers.csv, where it exists; on its own seeds),
-with the search's limit on the test pair. That best teacher, the study's frozen teacher of lowest zero-shot ratio
-(`best_teacher`), is drawn in the interpolation panel too: its own interpolation run from teachers.csv, on the
-study's seeds.
+curriculum's smoothed cost over its paired target-only cost (`curgen.analysis.curves.smoothed_ratio_band`), for
+the paper's DQN teacher (interpolation.csv) and the natural curriculum on the same targets and student seeds
+(natural.csv), with the line at 1 (target-only), the search's rooms-level limit at the cap over every task
+(search.csv, where it exists) and the paper's claim, that its teacher passes the baseline after about 300 tasks.
+Right, beside each: the zero-shot ratio on the unseen test tasks, with its 95% interval over seeds, of the same two
+curricula (zero-shot.csv) and of the teachers study's best frozen teacher (teachers.csv, where it exists; on its own
+seeds), with the search's limit on the test pair. That best teacher, the study's frozen teacher of lowest zero-shot
+ratio (`best_teacher`: `curgen.analysis.headline.best_frozen`, the rule the headline table picks its best teachers
+by), is drawn in the interpolation panel too: its own interpolation run from teachers.csv, on the study's seeds.
 """
 
 from __future__ import annotations
@@ -22,9 +22,10 @@ import pandas as pd
 
 from curgen.analysis import limits
 from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
+from curgen.analysis.headline import best_frozen
 from curgen.analysis.labels import seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, search_limits
-from curgen.analysis.selection import measured, on_seeds, paired_ratio, study_only
+from curgen.analysis.selection import measured, on_seeds, paired_ratio
 from curgen.analysis.stats import CURVE_RESAMPLES, LEVEL, SMOOTHING, Interval
 from curgen.results import csv_path, load
 from figures.style import (
@@ -87,29 +88,16 @@ def best_curve(study: pd.DataFrame, best: pd.DataFrame) -> list[tuple[str, pd.Da
     return [(name, rows)] if len(rows) else []
 
 
-def frozen_study(study: pd.DataFrame) -> pd.DataFrame:
-    """The zero-shot episodes of teachers.csv's rows ``study`` (one reading) of the teachers the main runs do not
-    run (`study_only`): the frozen teachers the best is picked from."""
-    return measured(study_only(study[study["experiment"] == "zero-shot"]), "zero-shot")
-
-
-def ranking(frozen: pd.DataFrame) -> pd.Series:
-    """Teacher -> its paired zero-shot ratio (`paired_ratio`) of ``frozen`` (`frozen_study`'s rows), lowest first;
-    teachers that tie keep their order in the CSV."""
-    ratios = {teacher: paired_ratio(part).estimate for teacher, part in frozen.groupby("teacher", sort=False)}
-    return pd.Series(ratios, dtype=np.float64).sort_values(kind="stable")
-
-
 def best_teacher(study: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
-    """The zero-shot episodes of the teachers study's best frozen teacher, the one of lowest ratio (`ranking`),
-    from the rows of one reading of teachers.csv, and the teachers whose ratio ties with it (a teacher that
-    always picks target-only has exactly 1); (empty rows, []) if it has none."""
-    frozen = frozen_study(study)
-    if frozen.empty:
-        return frozen, []
-    ranked = ranking(frozen)
-    tied = ranked.index[1:][np.isclose(ranked.iloc[1:], ranked.iloc[0], rtol=1e-12, atol=0.0)]
-    return frozen[frozen["teacher"] == ranked.index[0]], list(tied)
+    """The zero-shot episodes of the teachers study's best frozen teacher (`curgen.analysis.headline.best_frozen`:
+    the lowest ratio, the first in the CSV's order among equals), from the rows of one reading of teachers.csv,
+    and the teachers whose ratio ties with it (a teacher that always picks target-only has exactly 1); (empty
+    rows, []) if it has none."""
+    best = best_frozen(study)
+    if best is None:
+        return study.iloc[:0], []
+    rows = study[(study["experiment"] == "zero-shot") & (study["teacher"] == best.teacher)]
+    return measured(rows, "zero-shot"), best.tied
 
 
 def zero_shot_table(main_runs: pd.DataFrame, best: pd.DataFrame, teacher: str) -> pd.DataFrame:

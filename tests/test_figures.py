@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 
 import curgen.results
-from curgen.analysis import labels, selection
+from curgen.analysis import curves, labels, selection
 from curgen.analysis.selection import paired_ratio
 from curgen.results import SCHEMAS, ResultsError, csv_path, write_csv
 from curgen.studies.experiments import EXPERIMENTS, sensitivity_rows
@@ -361,7 +361,7 @@ def test_clip_early_leaves_out_the_first_episodes_and_says_so():
     episodes = np.arange(100)
     spiky = np.full(100, 2.0)
     spiky[0] = 50.0
-    full = style.full_windows(100, 10)
+    full = curves.full_windows(100, 10)
     clipped = style.clip_early(ax, [("spiky", episodes, spiky, spiky, spiky, full)], keep=(1.0,))
     assert clipped == [("spiky", 0, 50.0)]
     low, high = ax.get_ylim()

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.analysis import limits
+from curgen.analysis import labels, limits
 from curgen.report import blocks
 from curgen.report import tables as report
 from curgen.results import SCHEMAS, csv_path, write_csv
@@ -138,6 +138,7 @@ def test_the_headline_is_a_block_read_in_run_order():
 
 
 @pytest.mark.parametrize(("seeds", "expected"), [(range(10), "0..9"), ([10, 11], "10, 11"), ([0, 2, 3], "0, 2, 3"),
-                                                 ([1000 + i for i in range(30)], "1000..1029")])
+                                                 ([1000 + i for i in range(30)], "1000..1029"), ([3], "3"),
+                                                 ([2, 1, 0, 1], "0..2")])
 def test_seeds_read_as_a_range_where_they_have_no_gap(seeds, expected):
-    assert report._seeds_text(seeds) == expected
+    assert labels.seeds_text(seeds) == expected

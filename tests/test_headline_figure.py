@@ -9,6 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curgen.analysis import marks
+from curgen.analysis.headline import best_frozen
 from curgen.results import csv_path, load
 from figures import headline
 from tests.helpers import run, write
@@ -63,9 +65,13 @@ def test_the_best_teacher_is_the_studys_lowest_ratio(tiny):
     best, tied = headline.best_teacher(study[study["reading"] == "goal-reward"])
     assert set(best["teacher"]) == {"b"} and set(best["seed"]) == {10, 11} and set(best["phase"]) == {"zero-shot"}
     assert tied == []
-    ranked = headline.ranking(headline.frozen_study(study[study["reading"] == "goal-reward"]))
-    assert list(ranked.index) == ["b", "d", "a", "c"]  # neither the main runs' curricula nor a learning run
-    np.testing.assert_allclose(ranked, [0.70, 0.71, 0.90, 1.10])
+    goal = study[(study["reading"] == "goal-reward") & (study["experiment"] == "zero-shot")]
+    ratios = [marks.study_run(goal[goal["teacher"] == t], "zero-shot")[2].estimate for t in ("b", "d", "a", "c")]
+    np.testing.assert_allclose(ratios, [0.70, 0.71, 0.90, 1.10])
+    # The study's frozen teachers are the candidates: neither the main runs' curricula, cheaper still, nor a
+    # learning run, far cheaper.
+    found = best_frozen(study[study["reading"] == "goal-reward"])
+    assert found.teacher == "b" and found.tied == [] and found.ratio.estimate == pytest.approx(0.70)
 
 
 def test_a_tie_for_the_lowest_ratio_is_named(tiny):
@@ -74,6 +80,11 @@ def test_a_tie_for_the_lowest_ratio_is_named(tiny):
     best, tied = headline.best_teacher(study[study["reading"] == "literal"])
     # The first in the CSV's order is drawn, and the other named as tied with it.
     assert set(best["teacher"]) == {"b"} and tied == ["d"]
+    # Among equals the rule picks the first of the teachers it is given: the CSV's order here, the registry's in
+    # the headline table.
+    frozen = study[(study["reading"] == "literal") & (study["experiment"] == "zero-shot")]
+    found = marks.closest(frozen, "zero-shot", ["d", "b"])
+    assert (found.teacher, found.tied) == ("d", ["b"])
 
 
 def test_the_dots_are_the_paired_ratios_of_their_groups(tiny):

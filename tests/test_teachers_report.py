@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.analysis import composition
+from curgen.analysis import composition, marks
 from curgen.analysis.stats import Crossing, Interval
 from curgen.report import tables as report
 from figures import teachers
@@ -32,7 +32,7 @@ WIDE = Crossing(250, 200.0, 900.0, 0.0)
     ("literal", "interpolation", Interval(1.05, 1.0, 1.1), BY_300, "missed"),
 ])
 def test_the_marks_set_for_the_teachers(reading, test, ratio, cross, expected):
-    assert report.goal_met(reading, test, ratio, cross) == expected
+    assert marks.goal_met(reading, test, ratio, cross) == expected
 
 
 def teacher_rows(name: str, seed: int, cost: int, frozen: bool = True) -> list[pd.DataFrame]:
@@ -116,4 +116,4 @@ def test_a_teacher_of_a_file_of_its_own_is_not_stated_and_never_blind():
     assert report.handed_text("dynamic_or_not") == "not stated"
     assert report.handed_text("curriculum-bandit") == "nothing"
     assert report.handed_text("factored+symmetry+map") == "symmetry + map"
-    assert report._blind(["dynamic_or_not", "tscl", "natural"]) == ["tscl"]
+    assert report.ROSTER.blind(["dynamic_or_not", "tscl", "natural"]) == ["tscl"]

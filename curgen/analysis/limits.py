@@ -66,6 +66,12 @@ def load(results: Path) -> pd.DataFrame:
     return results_load(results, "search", "search")
 
 
+def load_optional(results: Path) -> pd.DataFrame | None:
+    """`load`, or None where results holds no search.csv: for the tables and figures that add the search's limits
+    when it was run."""
+    return load(results) if stored.csv_path(results, "search").exists() else None
+
+
 def in_scope(df: pd.DataFrame, scope: str) -> pd.DataFrame:
     """The rows of ``df`` whose task lies in ``scope`` (a key of SCOPES)."""
     if scope not in SCOPES:

@@ -1,6 +1,9 @@
 """The tables of paper.md, each ``name_table(results) -> str`` (markdown) computed from the CSVs in ``results``
-alone; `curgen.report.blocks` registers them. Which rows each number is taken on is
-`curgen.analysis.selection`'s, how it is written `curgen.report.format`'s.
+alone; `curgen.report.blocks` registers them. The tables arrange and write; every number and rule is the
+analysis's: which rows a number is taken on `curgen.analysis.selection`'s, the search's limits
+`curgen.analysis.limits`', the marks, the closest teachers and the ablation's best `curgen.analysis.marks`', the
+headline's rows `curgen.analysis.headline`'s; how a number is written is `curgen.report.format`'s. What those rules
+know of the built-in teachers they are handed here (`ROSTER`), from `curgen.teachers`.
 """
 
 from __future__ import annotations
@@ -8,12 +11,22 @@ from __future__ import annotations
 import json
 from datetime import datetime
 from pathlib import Path
-from typing import NamedTuple
 
-import numpy as np
 import pandas as pd
 
-from curgen.analysis import composition, limits
+from curgen.analysis import composition, headline, limits
+from curgen.analysis.labels import seeds_text
+from curgen.analysis.marks import (
+    MARKS,
+    Held,
+    Roster,
+    best_variant,
+    goal_met,
+    judged_marks,
+    study_run,
+    variant_means,
+    versus,
+)
 from curgen.analysis.selection import (
     ablation_runs,
     crossing,
@@ -27,22 +40,11 @@ from curgen.analysis.selection import (
     per_seed_means,
     ratio_rows,
     shorter_run,
-    study_only,
     summed_comparison,
     summed_ratio,
     sweep_parts,
 )
-from curgen.analysis.stats import (
-    Comparison,
-    Crossing,
-    Interval,
-    as_mark,
-    bootstrap_ci,
-    both,
-    cheaper,
-    mark,
-    verdict,
-)
+from curgen.analysis.stats import bootstrap_ci, verdict
 from curgen.report.format import (
     CROSSING_HEADER,
     ci,
@@ -53,23 +55,19 @@ from curgen.report.format import (
     estimate_ci,
     share_text,
 )
-from curgen.results import csv_path, file_key, load
+from curgen.results import load
 from curgen.studies.experiments import NEW_TEACHERS
 from curgen.teachers import FIXED, FORMS, HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
+
+ROSTER = Roster(tuple(REGISTRY), HANDED, frozenset(FIXED), frozenset(t for name in NEW_TEACHERS for t in FORMS[name]))
+"""What the analysis's rules know of the built-in teachers (`curgen.analysis.marks.Roster`), from their registry."""
 
 
 def in_registry_order(names) -> list[str]:
     """The distinct teacher names of a results column, in the order of `curgen.teachers.REGISTRY` (the paper's
     teacher, its variants, the new teachers, then the fixed curricula); a user's own teachers after them."""
-    rank = {name: i for i, name in enumerate(REGISTRY)}
-    return sorted(pd.Series(names).unique(), key=lambda name: rank.get(name, len(rank)))
-
-
-def _optional(results: Path, experiment: str) -> list[pd.DataFrame]:
-    """[the rows of ``experiment``] if results holds its CSV, else []: for the studies a table includes when
-    they were run."""
-    return [load(results, experiment)] if csv_path(results, experiment).exists() else []
+    return ROSTER.in_order(names)
 
 
 def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
@@ -137,28 +135,6 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
-_LIMITS: dict[tuple[tuple, str], dict[tuple[str, str], Interval]] = {}
-
-
-def _search_rows(results: Path) -> pd.DataFrame | None:
-    """results' search.csv (`limits.load`; `curgen.results.load` parses one version of a file once), None when
-    results holds none."""
-    return limits.load(results) if csv_path(results, "search").exists() else None
-
-
-def _limit(results: Path, name: str = limits.YARDSTICK) -> dict[tuple[str, str], Interval]:
-    """(reading, scope) -> the search's limit ``name`` (a key of `limits.LIMITS`; by default the learned teachers'
-    yardstick) with its interval (`limits.limit_intervals`); empty without a search study. Computed once per
-    limit and version of the search CSV (`curgen.results.file_key`): it bootstraps every ratio of the search."""
-    search = _search_rows(results)
-    if search is None:
-        return {}
-    key = (file_key(csv_path(results, "search")), name)
-    if key not in _LIMITS:
-        _LIMITS[key] = limits.limit_intervals(search, name)
-    return _LIMITS[key]
-
-
 def _yardstick(teacher: str | None = None) -> str:
     """The limit (a key of `limits.LIMITS`) a curriculum's share is taken against: the rooms-level reference for a
     fixed curriculum, which chooses by the rooms alone; the per-task limit for every learned teacher, which sees
@@ -170,7 +146,7 @@ def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame, lim
     """The share of the attainable saving under ``limit`` of a curriculum measured by ``rows`` (its last 500
     episodes, or its frozen episodes) on ``experiment``'s targets (`limits.scope_of` the run), on the limit's own
     population of targets (`limits.judge`, `format.share_text`); '-' without a search study of the reading."""
-    search = _search_rows(results)
+    search = limits.load_optional(results)
     if search is None or not (search["reading"] == reading).any():
         return "-"
     return share_text(limits.judge(rows, search, reading, limits.scope_of(experiment), limit))
@@ -222,10 +198,10 @@ def baselines_table(results: Path) -> str:
             paper = at[at["teacher"] == "paper"]
             for teacher in in_registry_order(at["teacher"]):
                 part = at[at["teacher"] == teacher]
-                versus = None if teacher == "paper" or paper.empty else paired_comparison(
+                against = None if teacher == "paper" or paper.empty else paired_comparison(
                     last_episodes(part, experiment), last_episodes(on_seeds(paper, part), experiment))
                 lines.append(f"{_comparison_row(results, experiment, reading, teacher, part)} "
-                             f"{comparison_text(versus)} |")
+                             f"{comparison_text(against)} |")
     return "\n".join(lines)
 
 
@@ -239,14 +215,8 @@ def long_run_table(results: Path) -> str:
              "episodes [95% CI] | mean sources | verdict | share of the limit's saving |",
              "|---|---|---|---|---|---|---|---|---|"]
 
-    def cell(rows: pd.DataFrame, experiment: str, reading: str) -> float:
-        part = rows[(rows["experiment"] == experiment) & (rows["reading"] == reading)]
-        return paired_ratio(last_episodes(part, experiment)).estimate
-
-    means = {teacher: np.mean([cell(rows, e, r) for e in ("interpolation", "extrapolation")
-                               for r in rows["reading"].unique()])
-             for teacher, rows in ablation.groupby("teacher", sort=False)}
-    best = min(means, key=means.get)
+    means = variant_means(ablation)
+    best = best_variant(means)
     for reading in long["reading"].unique():
         # Both rows are runs of interpolation (the long run is the same run made longer): its claim's limit.
         for part in (short[short["reading"] == reading], long[long["reading"] == reading]):
@@ -335,29 +305,12 @@ def shares_table(results: Path) -> str:
                 last = last_episodes(part, experiment)
                 cells = []
                 for limit in (limits.YARDSTICK, limits.ROOMS_REFERENCE):
-                    found = _limit(results, limit).get((reading, limits.scope_of(experiment)))
+                    found = limits.search_limits(results, limit).get((reading, limits.scope_of(experiment)))
                     cells += ["-" if found is None else ci(found, digits=3),
                               _share(results, reading, experiment, last, limit)]
                 lines.append(f"| {reading} | {name} | {experiment} | {ci(paired_ratio(last), digits=3)} | "
                              f"{' | '.join(cells)} |")
     return "\n".join(lines)
-
-
-GOALS = {("goal-reward", "interpolation"): (0.60, 300), ("goal-reward", "zero-shot"): (0.60, None)}
-"""The marks set for the teachers from the literature under the goal-reward reading, before they were run: (highest
-ratio to target-only, latest crossing episode or None); under the literal reading the mark of every run is an
-interval wholly below 1."""
-
-
-def goal_met(reading: str, run: str, ratio: Interval, cross: Crossing | None) -> str:
-    """'met', 'missed' or 'inconclusive' for the mark of (reading, run) (`GOALS`), judged by the interval rule
-    (`stats.mark`); '-' where there is none (extrapolation under the goal-reward reading)."""
-    if reading == "literal":
-        return {"holds": "met", "does not hold": "missed"}.get(verdict(ratio), "inconclusive")
-    if (reading, run) not in GOALS:
-        return "-"
-    highest, latest = GOALS[(reading, run)]
-    return mark(ratio, highest, cross, latest)
 
 
 def handed_text(teacher: str) -> str:
@@ -367,15 +320,6 @@ def handed_text(teacher: str) -> str:
     if teacher not in HANDED:
         return "not stated"
     return " + ".join(HANDED[teacher]) or "nothing"
-
-
-def study_run(part: pd.DataFrame, run: str) -> tuple[Crossing | None, pd.DataFrame, Interval]:
-    """One curriculum's rows ``part`` of one run of the teachers study: its crossing (None for a frozen run, which
-    has no learning curve to cross), the rows its ratio is taken over (the last 500 episodes; every unseen test
-    task when frozen) and that ratio to target-only."""
-    rows = ratio_rows(part, run)
-    c = None if run == "zero-shot" else crossing(measured(part, run))
-    return c, rows, paired_ratio(rows)
 
 
 def teachers_table(results: Path) -> str:
@@ -395,10 +339,10 @@ def teachers_table(results: Path) -> str:
             for teacher in in_registry_order(at["teacher"]):
                 part = at[at["teacher"] == teacher]
                 c, rows, r = study_run(part, run)
-                versus = None if teacher == "natural" else _versus(part, at[at["teacher"] == "natural"], run)
+                against = None if teacher == "natural" else versus(part, at[at["teacher"] == "natural"], run)
                 lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
                              f"{crossing_cell(c, measured(part, run))} | {ci(r, digits=3)} | "
-                             f"{verdict(r, c, crossing_limit(run))} | {comparison_text(versus)} | "
+                             f"{verdict(r, c, crossing_limit(run))} | {comparison_text(against)} | "
                              f"{_share(results, reading, run, rows, _yardstick(teacher))} | "
                              f"{goal_met(reading, run, r, c)} |")
     return "\n".join(lines)
@@ -409,7 +353,7 @@ def yardsticks_table(results: Path) -> str:
     (`limits.judge`): per reading, run and curriculum, its ratio to target-only on the limit's targets, the
     limit's ratio and the share of its saving, for the per-task limit at the cap (every learned teacher's) and
     for the rooms-level reference (a fixed curriculum's). '-' without a search study of the reading."""
-    search = _search_rows(results)
+    search = limits.load_optional(results)
     df = load(results, "teachers")
     lines = ["| reading | test | curriculum | on the per-task limit's targets: curriculum / target-only [95% CI] | "
              "per-task limit [95% CI] | share of its saving [95% CI] | on the rooms-level reference's targets | "
@@ -437,10 +381,10 @@ def yardsticks_table(results: Path) -> str:
 def _generalization_limits(results: Path, reading: str) -> str:
     """The search's limits' ratios on the test pair, as text under the generalization table: what the curve is
     measured against ('' without search.csv)."""
-    found = [f"{text} {ci(_limit(results, name)[(reading, 'test')], digits=3)}"
+    found = [f"{text} {ci(limits.search_limits(results, name)[(reading, 'test')], digits=3)}"
              for name, text in (("rooms-cap", "one curriculum per room pair"),
                                 ("per-task-cap", "one curriculum per task"))
-             if (reading, "test") in _limit(results, name)]
+             if (reading, "test") in limits.search_limits(results, name)]
     return "; ".join(found)
 
 
@@ -493,240 +437,78 @@ def generalization_natural_table(results: Path) -> str:
     return "\n\n".join(out)
 
 
-MARKS = {"zero-shot-200": 0.55, "zero-shot-longest": 0.50, "interpolation": (0.55, 300)}
-"""The marks set for a teacher built to generalize under the goal-reward reading, before it was run: the highest
-zero-shot ratio to target-only after the paper's 200 train episodes (and cheaper than the natural curriculum on
-the same seeds), after the longest train phase of the generalization curve, and the highest interpolation ratio
-over the last 500 episodes with the latest crossing episode. Under the literal reading the mark is that some
-learned teacher's interpolation interval lies wholly below 1. Each is judged by the interval rule (`stats.mark`)."""
-
-
-def _blind(names) -> list[str]:
-    """The learned teachers among ``names`` handed nothing beyond the CMDP's observation, the rooms and the source
-    tasks (`curgen.teachers.HANDED`): a teacher loaded from a file, which states nothing, is not among them."""
-    return [t for t in in_registry_order(names) if HANDED.get(t, ("unknown",)) == () and t not in FIXED]
-
-
-def _with_priors(names) -> list[str]:
-    """The learned teachers among ``names`` handed a prior (`curgen.teachers.HANDED`)."""
-    return [t for t in in_registry_order(names) if HANDED.get(t) and t not in FIXED]
-
-
-def _closest(rows: pd.DataFrame, run: str, names: list[str]) -> tuple[str, Crossing | None, Interval]:
-    """Of the teachers ``names`` in one run's rows of the teachers study, the one with the lowest ratio to
-    target-only (`study_run`): its name, crossing and ratio."""
-    found = [(t, *study_run(rows[rows["teacher"] == t], run)) for t in names]
-    teacher, c, _, r = min(found, key=lambda f: f[3].estimate)
-    return teacher, c, r
-
-
-MARK_GROUPS = {"a blind learned teacher": _blind, "a learned teacher with priors": _with_priors}
-"""Who a goal-reward mark is judged for -> how they are picked from a run's teachers. The marks were set for a
-blind teacher; the closest teacher with priors is judged by the same rule beside it, its priors named."""
-
-
 def marks_table(results: Path) -> str:
-    """Each mark of MARKS, for the closest teacher (the lowest ratio) of each group of `MARK_GROUPS`: what it asks,
-    the teacher, what it is handed, its measurement, and whether the mark is met, missed or inconclusive by the
-    interval rule. Zero-shot after 200 train episodes and interpolation come from the teachers study
-    (teachers.csv, its seeds; the natural curriculum on the same seeds); zero-shot after the longest train phase
-    from the generalization curve (generalization.csv, its seeds)."""
-    study = load(results, "teachers")
-    goal = study[study["reading"] == "goal-reward"]
+    """Each mark of `marks.MARKS`, for the closest teacher (the lowest ratio) of each group of `marks.MARK_GROUPS`
+    (`marks.judged_marks`): what it asks, the teacher, what it is handed, its measurement, and whether the mark is
+    met, missed or inconclusive by the interval rule. Zero-shot after 200 train episodes and interpolation come
+    from the teachers study (teachers.csv, its seeds; the natural curriculum on the same seeds); zero-shot after
+    the longest train phase from the generalization curve (generalization.csv, its seeds)."""
     lines = ["| reading | mark | judged for | closest teacher | handed | seeds | measured [95% CI] | judged |",
              "|---|---|---|---|---|---|---|---|"]
-
-    def line(reading: str, text: str, group: str, teacher: str, rows: pd.DataFrame, measured_text: str,
-             judged: str) -> None:
-        lines.append(f"| {reading} | {text} | {group} | {teacher} | {handed_text(teacher)} | "
-                     f"{rows.loc[rows['teacher'] == teacher, 'seed'].nunique()} | {measured_text} | {judged} |")
-
-    zero_shot = goal[goal["experiment"] == "zero-shot"]
-    natural = zero_shot[zero_shot["teacher"] == "natural"]
-    highest = MARKS["zero-shot-200"]
-    for group, pick in MARK_GROUPS.items():
-        if not pick(zero_shot["teacher"]):
-            continue
-        teacher, _, r = _closest(zero_shot, "zero-shot", pick(zero_shot["teacher"]))
-        versus = paired_comparison(measured(zero_shot[zero_shot["teacher"] == teacher], "zero-shot"),
-                                   measured(natural, "zero-shot"))
-        line("goal-reward", f"zero-shot after 200 train episodes: at most {highest:.2f}, and cheaper than the "
-             "natural curriculum on the same seeds", group, teacher, zero_shot,
-             f"{ci(r, digits=3)}; against natural {comparison_text(versus)}",
-             both(mark(r, highest), as_mark(cheaper(versus.ratio))))
-
-    curve = load(results, "generalization")
-    at = curve[curve["reading"] == "goal-reward"]
-    longest = int(at["train_episodes"].max())
-    last = at[at["train_episodes"] == longest]
-    highest = MARKS["zero-shot-longest"]
-    for group, pick in MARK_GROUPS.items():
-        ratios = {t: summed_ratio(last[last["teacher"] == t]) for t in pick(last["teacher"])}
-        if ratios:
-            teacher = min(ratios, key=lambda t: ratios[t].estimate)
-            line("goal-reward", f"zero-shot after {longest} train episodes: at most {highest:.2f}", group, teacher,
-                 last, ci(ratios[teacher], digits=3), mark(ratios[teacher], highest))
-
-    interpolation = goal[goal["experiment"] == "interpolation"]
-    highest, latest = MARKS["interpolation"]
-    for group, pick in MARK_GROUPS.items():
-        if not pick(interpolation["teacher"]):
-            continue
-        teacher, c, r = _closest(interpolation, "interpolation", pick(interpolation["teacher"]))
-        line("goal-reward", f"interpolation: at most {highest:.2f} over the last 500 episodes, below target-only "
-             f"for good by episode {latest}", group, teacher, interpolation,
-             f"{ci(r, digits=3)}, crossing {crossing_text(c)}", mark(r, highest, c, latest))
-
-    literal = study[(study["reading"] == "literal") & (study["experiment"] == "interpolation")]
-    learned = [t for t in in_registry_order(literal["teacher"]) if t not in FIXED]
-    teacher, _, r = _closest(literal, "interpolation", learned)
-    line("literal", "interpolation: an interval wholly below 1", "any learned teacher", teacher, literal,
-         ci(r, digits=3), goal_met("literal", "interpolation", r, None))
+    for found in judged_marks(results, ROSTER):
+        if found.mark == "zero-shot-200":
+            text = (f"zero-shot after 200 train episodes: at most {MARKS['zero-shot-200']:.2f}, and cheaper than the "
+                    "natural curriculum on the same seeds")
+            measured_text = f"{ci(found.ratio, digits=3)}; against natural {comparison_text(found.versus)}"
+        elif found.mark == "zero-shot-longest":
+            text = f"zero-shot after {found.longest} train episodes: at most {MARKS['zero-shot-longest']:.2f}"
+            measured_text = ci(found.ratio, digits=3)
+        elif found.mark == "interpolation":
+            highest, latest = MARKS["interpolation"]
+            text = (f"interpolation: at most {highest:.2f} over the last 500 episodes, below target-only for good by "
+                    f"episode {latest}")
+            measured_text = f"{ci(found.ratio, digits=3)}, crossing {crossing_text(found.crossing)}"
+        else:
+            text, measured_text = "interpolation: an interval wholly below 1", ci(found.ratio, digits=3)
+        lines.append(f"| {found.reading} | {text} | {found.group} | {found.teacher} | {handed_text(found.teacher)} | "
+                     f"{found.seeds} | {measured_text} | {found.judged} |")
     return "\n".join(lines) + ("\n\nJudged: 'met' where the interval lies wholly at or below the mark (and the "
                                "crossing's interval by its episode), 'missed' where it lies wholly above, "
                                "'inconclusive' where it straddles.")
 
 
-HEADLINE_RUNS = ("interpolation", "extrapolation", "zero-shot")
-"""The headline's columns: the paper's two claims and the frozen test."""
 HEADLINE_LIMITS = {"rooms-cap": "limit: one curriculum per room pair, at most 5 sources",
                    "per-task-cap": "limit: one curriculum per task, at most 5 sources (the beam's tasks)"}
-"""The search's limits the headline lists (keys of `limits.LIMITS`) -> their row labels."""
-
-Held = tuple[Interval, str] | None
-"""A headline cell: a ratio to target-only and its verdict; None where there is no such run."""
+"""The search's limits the headline lists (`curgen.analysis.headline.LIMITS`) -> their row labels."""
 
 
-class _Row(NamedTuple):
-    """A headline row: its label, its seeds cell, reading -> run -> `Held`, and reading -> run -> its comparison
-    with the natural curriculum on the same seeds and tasks (None where there is none)."""
-
-    label: str
-    seeds: str
-    cells: dict
-    natural: dict
-
-
-def _seeds_text(seeds) -> str:
-    """Seeds as 'first..last' when they run without a gap, else listed."""
-    seeds = sorted(int(s) for s in set(seeds))
-    if len(seeds) > 2 and seeds[-1] - seeds[0] == len(seeds) - 1:
-        return f"{seeds[0]}..{seeds[-1]}"
-    return ", ".join(str(s) for s in seeds)
-
-
-def _held(part: pd.DataFrame, run: str) -> Held:
-    """One curriculum's rows ``part`` of ``run`` (one reading): its ratio to target-only (`study_run`) and the
-    verdict the run's other tables give it (interpolation's with its crossing limit)."""
-    if part.empty:
-        return None
-    c, _, r = study_run(part, run)
-    return r, verdict(r, c, crossing_limit(run))
-
-
-def _versus(part: pd.DataFrame, natural: pd.DataFrame, run: str) -> Comparison | None:
-    """A curriculum's rows ``part`` of ``run`` (one reading) against the natural curriculum's on the same seeds:
-    `paired_comparison` of the rows each ratio is taken over; None where either is missing or the seeds differ."""
-    if part.empty or natural.empty or set(part["seed"]) != set(natural["seed"]):
-        return None
-    return paired_comparison(ratio_rows(part, run), ratio_rows(natural, run))
-
-
-def _row(label: str, where: str, frames: dict[str, pd.DataFrame], naturals: dict[str, pd.DataFrame] | None,
-         teacher: str, readings: list[str]) -> _Row:
-    """The headline row of ``teacher`` in the rows ``frames`` (run -> rows holding that run's), set against the
-    natural curriculum's rows ``naturals`` (run -> rows on the same seeds; None for the natural curriculum)."""
-    parts = {run: rows[(rows["experiment"] == run) & (rows["teacher"] == teacher)] for run, rows in frames.items()}
-    seeds = set().union(*(set(part["seed"]) for part in parts.values()))
-    cells, versus = {}, {}
-    for reading in readings:
-        mine = {run: part[part["reading"] == reading] for run, part in parts.items()}
-        cells[reading] = {run: _held(rows, run) for run, rows in mine.items()}
-        versus[reading] = {run: None if naturals is None else _versus(
-            rows, naturals[run][(naturals[run]["experiment"] == run) & (naturals[run]["teacher"] == "natural")
-                                & (naturals[run]["reading"] == reading)], run) for run, rows in mine.items()}
-    return _Row(label, f"{_seeds_text(seeds)} ({where})", cells, versus)
-
-
-def _limit_row(results: Path, name: str, label: str, seeds: str, readings: list[str]) -> _Row:
-    """A limit's row from its intervals (each run's on the scope of its targets, `limits.scope_of`; its verdict
-    asking no crossing) and its comparison with the natural curriculum on its own tasks and stage-2 seeds."""
-    found, search = _limit(results, name), _search_rows(results)
-    cells, versus = {}, {}
-    for reading in readings:
-        ratios = {run: found.get((reading, limits.scope_of(run))) for run in HEADLINE_RUNS}
-        cells[reading] = {run: None if r is None else (r, verdict(r)) for run, r in ratios.items()}
-        versus[reading] = {run: None if r is None else limits.against_natural(search, reading, limits.scope_of(run),
-                                                                               name)
-                           for run, r in ratios.items()}
-    return _Row(label, seeds, cells, versus)
-
-
-def headline_rows(results: Path) -> list[_Row]:
-    """The headline's curricula: the paper's DQN and the natural curriculum (the main runs); of the teachers
-    study's learned teachers (its own runs of the main runs' curricula aside, `study_only`), the best handed
-    nothing (blind), the best with priors, and the best from the literature with priors where that is another,
-    best being the lowest zero-shot ratio under the goal-reward reading (`_closest`); the search's limits
-    `HEADLINE_LIMITS` (on every task for interpolation, on the test pair for extrapolation and zero-shot). Each
-    learned row is set against the natural curriculum on its own seeds: the main runs' natural curriculum for
-    the paper's DQN, the teachers study's for the study's teachers, the search's for a limit."""
-    main = {run: load(results, run) for run in HEADLINE_RUNS}
-    natural = load(results, "natural")
-    everything = load(results, "teachers")
-    study = study_only(everything)
-    readings = list(dict.fromkeys(main["interpolation"]["reading"]))
-    main_natural = {"interpolation": natural, "extrapolation": natural, "zero-shot": main["zero-shot"]}
-    study_natural = dict.fromkeys(HEADLINE_RUNS, everything)
-    in_study = dict.fromkeys(HEADLINE_RUNS, study)
-    rows = [_row(f"the paper's DQN, `paper` (handed {handed_text('paper')})", "main runs", main, main_natural,
-                 "paper", readings)]
-    frozen = study[(study["experiment"] == "zero-shot") & (study["reading"] == "goal-reward")]
-    learned = [t for t in in_registry_order(frozen["teacher"]) if t not in FIXED]
-    priors = [t for t in learned if HANDED.get(t)]
-    literature = [t for t in priors if any(t in FORMS[name] for name in NEW_TEACHERS)]
-    picks = []
-    if _blind(learned):
-        picks.append(("best blind teacher", _closest(frozen, "zero-shot", _blind(learned))[0]))
-    if priors:
-        picks.append(("best teacher with priors", _closest(frozen, "zero-shot", priors)[0]))
-    if literature and _closest(frozen, "zero-shot", literature)[0] not in dict(picks).values():
-        picks.append(("best from the literature with priors", _closest(frozen, "zero-shot", literature)[0]))
-    for title, teacher in picks:
-        rows.append(_row(f"{title}: `{teacher}` (handed {handed_text(teacher)})", "teachers study", in_study,
-                         study_natural, teacher, readings))
-    rows.append(_row(f"natural curriculum (handed {handed_text('natural')}; not learned)", "main runs",
-                     main_natural, None, "natural", readings))
-    search = _search_rows(results)
-    if search is not None:
-        seeds = f"{_seeds_text(search.loc[search['stage'] == 'stage2', 'seed'])} (search, stage 2)"
-        rows += [_limit_row(results, name, label, seeds, readings) for name, label in HEADLINE_LIMITS.items()]
-    return rows
+def _headline_label(row: headline.Row) -> tuple[str, str]:
+    """A headline row's (label, seeds) cells: the curriculum, what it is handed, and whose seeds."""
+    seeds = f"{seeds_text(row.seeds)} ({row.where})"
+    if row.kind == "paper":
+        return f"the paper's DQN, `paper` (handed {handed_text('paper')})", seeds
+    if row.kind == "pick":
+        return f"{row.title}: `{row.name}` (handed {handed_text(row.name)})", seeds
+    if row.kind == "natural":
+        return f"natural curriculum (handed {handed_text('natural')}; not learned)", seeds
+    return HEADLINE_LIMITS[row.name], seeds
 
 
 def headline_table(results: Path) -> str:
-    """The first screen of paper.md: per curriculum of `headline_rows`, its ratio to target-only [95% CI] and
-    verdict on interpolation (last 500 episodes), extrapolation (last 500 test episodes) and zero-shot (every
-    unseen test task, frozen) under the goal-reward reading, its zero-shot ratio to the natural curriculum on the
-    same seeds and tasks, and its three verdicts under the literal reading (every run's comparison with the
-    natural curriculum: `versus_natural_table`)."""
-    rows = headline_rows(results)
+    """The first screen of paper.md: per curriculum of `curgen.analysis.headline.headline`, its ratio to
+    target-only [95% CI] and verdict on interpolation (last 500 episodes), extrapolation (last 500 test episodes)
+    and zero-shot (every unseen test task, frozen) under the goal-reward reading, its zero-shot ratio to the
+    natural curriculum on the same seeds and tasks, and its three verdicts under the literal reading (every run's
+    comparison with the natural curriculum: `versus_natural_table`)."""
+    runs = headline.RUNS
 
-    def cell(held: Held) -> str:
-        return "-" if held is None else f"{ci(held[0], digits=3)}: {held[1]}"
+    def cell(found: Held) -> str:
+        return "-" if found is None else f"{ci(found[0], digits=3)}: {found[1]}"
 
     lines = ["| goal-reward reading: curriculum | seeds | interpolation, last 500 episodes: curriculum / "
              "target-only [95% CI]: verdict | extrapolation, last 500 test episodes | zero-shot, every unseen test "
              "task | zero-shot against natural, same seeds and tasks: ratio [95% CI], seeds on which it is cheaper "
              "| literal reading, same curricula: verdicts (interpolation / extrapolation / zero-shot) |",
              "|---|---|---|---|---|---|---|"]
-    for row in rows:
-        goal = row.cells.get("goal-reward", dict.fromkeys(HEADLINE_RUNS))
+    for row in headline.headline(results, ROSTER):
+        label, seeds = _headline_label(row)
+        goal = row.cells.get("goal-reward", dict.fromkeys(runs))
         literal = row.cells.get("literal")
         verdicts = "-" if literal is None else " / ".join("-" if literal[run] is None else literal[run][1]
-                                                         for run in HEADLINE_RUNS)
-        versus = row.natural.get("goal-reward", {}).get("zero-shot")
-        lines.append(f"| {row.label} | {row.seeds} | {' | '.join(cell(goal[run]) for run in HEADLINE_RUNS)} | "
-                     f"{comparison_text(versus)} | {verdicts} |")
+                                                         for run in runs)
+        against = row.natural.get("goal-reward", {}).get("zero-shot")
+        lines.append(f"| {label} | {seeds} | {' | '.join(cell(goal[run]) for run in runs)} | "
+                     f"{comparison_text(against)} | {verdicts} |")
     return "\n".join(lines) + (
         "\n\nVerdict: of \"cheaper than target-only\", holding when the interval lies wholly below 1 and "
         "inconclusive where it reaches 1; interpolation also asks for a crossing whose interval lies by episode 600, "
@@ -741,16 +523,16 @@ def headline_table(results: Path) -> str:
 
 
 def versus_natural_table(results: Path) -> str:
-    """Every curriculum of `headline_rows` but the natural one against the natural curriculum on the same seeds
-    and tasks, per reading and run: the ratio of their ratios to target-only [95% CI], the seeds on which it is
-    the cheaper, and the interval's word (`stats.cheaper`)."""
+    """Every curriculum of `curgen.analysis.headline.headline` but the natural one against the natural curriculum
+    on the same seeds and tasks, per reading and run: the ratio of their ratios to target-only [95% CI], the seeds
+    on which it is the cheaper, and the interval's word (`stats.cheaper`)."""
     lines = ["| curriculum | reading | interpolation, last 500 episodes | extrapolation, last 500 test episodes | "
              "zero-shot, every unseen test task |", "|---|---|---|---|---|"]
-    for row in headline_rows(results):
-        for reading, versus in row.natural.items():
-            if any(found is not None for found in versus.values()):
-                lines.append(f"| {row.label} | {reading} | "
-                             f"{' | '.join(comparison_text(versus[run]) for run in HEADLINE_RUNS)} |")
+    for row in headline.headline(results, ROSTER):
+        for reading, against in row.natural.items():
+            if any(found is not None for found in against.values()):
+                lines.append(f"| {_headline_label(row)[0]} | {reading} | "
+                             f"{' | '.join(comparison_text(against[run]) for run in headline.RUNS)} |")
     return "\n".join(lines) + ("\n\nEach cell: the curriculum's ratio to target-only over the natural curriculum's, "
                                "on the same seeds and tasks [95% CI], the seeds on which it is the cheaper, and the "
                                "interval's word: cheaper, costlier or inconclusive.")
