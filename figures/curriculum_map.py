@@ -21,6 +21,7 @@ from matplotlib.ticker import PercentFormatter
 
 from curgen import results
 from curgen.analysis import composition
+from curgen.analysis.labels import seeds_text
 from curgen.world.gridworld import RELATIONS
 from figures.style import READING_TITLES, plt, save_per_reading
 
@@ -51,20 +52,12 @@ SPAN_TITLES = {"early": f"early (first {composition.EARLY})", "late": f"late (la
 """A column's title: the span's episodes of each run."""
 
 
-def _seed_text(seeds) -> str:
-    """'0–9' for a run of consecutive seeds, else the seeds listed."""
-    seeds = sorted(int(s) for s in seeds)
-    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1)):
-        return f"{seeds[0]}\u2013{seeds[-1]}"
-    return ", ".join(map(str, seeds))
-
-
 def seeds_caption(df: pd.DataFrame) -> str:
     """The seeds behind each row of panels, teachers with the same seeds grouped, e.g. 'paper, natural: seeds
     0–9; mask-forced, time-aware: seeds 0–4'."""
     groups: dict[str, list[str]] = {}
     for teacher in composition.teacher_order(df):
-        groups.setdefault(_seed_text(set(df.loc[df["teacher"] == teacher, "seed"])), []).append(teacher)
+        groups.setdefault(seeds_text(df.loc[df["teacher"] == teacher, "seed"], through="\u2013"), []).append(teacher)
     return "; ".join(f"{', '.join(teachers)}: seeds {seeds}" for seeds, teachers in groups.items())
 
 

@@ -11,18 +11,18 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from curgen.analysis.labels import FIXED
 from curgen.analysis.selection import summed_ratio, sweep_parts
 from curgen.analysis.stats import LAST
 from curgen.results import load
+from curgen.world import gridworld as gw
 from figures.style import color, plt, save, target_only_line
 
 READS: tuple[str, ...] = ("sensitivity",)
 """Experiments whose CSVs `main` reads, in run order."""
 
-RELATIONS = ("all", "same", "adjacent", "diagonal")
-FIXED = ("natural", "random")
-"""The curricula that are not learned, drawn as lines over every R of the sweep; a learning teacher is drawn as
-points at the R it was run at."""
+RELATIONS = ("all", *gw.RELATIONS)
+"""The panels' columns: every task of the sweep, then each room relation."""
 ZOOMED = "natural"
 """The curriculum drawn again alone, in a row of its own, on a y-axis of its own range: beside the random
 curriculum's, which reaches 4 at some R, its rise and fall about 1 would be flattened."""
@@ -71,7 +71,7 @@ def plot(df: pd.DataFrame, axes=None):
         rows = table[table["relation"] == relation]
         for teacher in dict.fromkeys(df["teacher"]):
             line = rows[rows["teacher"] == teacher]
-            if teacher in FIXED:
+            if teacher in FIXED:  # run at every R of the sweep: a line; a learning teacher, at the R it ran at
                 _fixed_line(ax, line, teacher)
             else:
                 x = line["goal_reward"].to_numpy()

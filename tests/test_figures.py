@@ -331,9 +331,9 @@ def test_one_colour_per_curriculum_in_every_figure(repo):
     """Every teacher of the registry, the target-only baseline and the search's curricula have their colour in
     figures.style; curricula drawn together never share one; a form with a prior keeps its blind form's colour,
     dashed; and no figure module names a colour of its own."""
-    from curgen.teachers import PRIORS, REGISTRY
+    from curgen.teachers import FIXED, PRIORS, REGISTRY
 
-    assert labels.PRIORS == PRIORS  # the figures' copy of the registry's prior names
+    assert labels.PRIORS == PRIORS and labels.FIXED == FIXED  # the figures' copy of the registry's names
     assert all(labels.base_name(name) in style.COLORS for name in REGISTRY)
     drawn_together = [
         ("target-only", "paper", "natural", "random", "mask-forced", "paper-tuned", "tscl", "curriculum-bandit",

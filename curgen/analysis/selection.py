@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis.curves import seed_matrix
+from curgen.analysis.labels import FIXED
 from curgen.analysis.stats import (
     LAST,
     Comparison,
@@ -204,15 +205,11 @@ def sweep_parts(df: pd.DataFrame) -> Iterator[tuple[str, float, pd.DataFrame]]:
             yield teacher, reward, sweep_sums(last_episodes(part, "interpolation") if learning else part)
 
 
-COMPANIONS = ("natural", "random")
-"""The curricula that are not learned, set beside a teacher on the same targets where their CSVs exist."""
-
-
 def companions(results_dir: Path, experiment: str) -> dict[str, pd.DataFrame]:
-    """The curricula that are not learned (results_dir/natural.csv, random.csv) on ``experiment``'s targets, for
-    the CSVs that exist: name -> rows."""
+    """The curricula that are not learned (`labels.FIXED`: results_dir/natural.csv, random.csv) on
+    ``experiment``'s targets, to set beside a teacher, for the CSVs that exist: name -> rows."""
     found = {}
-    for name in COMPANIONS:
+    for name in FIXED:
         path = csv_path(results_dir, name)
         if path.exists():
             df = read_csv(path, SCHEMAS["curriculum"])
