@@ -68,6 +68,16 @@ def test_paired_ratio_is_a_ratio_of_per_seed_means():
     # The frame's rule is the per-seed means handed to the array statistic, on the same resamples.
     assert selection.per_seed_means(df).to_numpy().tolist() == [[3.0, 2.0], [6.0, 2.0]]
     assert ratio == ratio_interval(np.array([[3.0, 2.0], [6.0, 2.0]]))
+    # The two means beside it, each over the same per-seed means.
+    cost, baseline, again = selection.paired_means(df)
+    assert again == ratio and cost.estimate == 4.5 and baseline.estimate == 2.0
+    assert (cost.low, cost.high) == (3.0, 6.0) and baseline.low == baseline.high == 2.0
+
+
+def test_mean_steps_is_a_mean_of_per_seed_means():
+    # Seed 0: steps 10 and 30 (mean 20); seed 1: 50.
+    steps, n_seeds = selection.mean_steps(pd.DataFrame({"seed": [0, 0, 1], "steps": [10, 30, 50]}))
+    assert n_seeds == 2 and steps.estimate == 35.0 and (steps.low, steps.high) == (20.0, 50.0)
 
 
 def test_first_stays_below():

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.analysis import composition, marks
+from curgen.analysis import composition, limits, marks
 from curgen.analysis.stats import Crossing, Interval
 from curgen.report import tables as report
 from figures import teachers
@@ -117,3 +117,9 @@ def test_a_teacher_of_a_file_of_its_own_is_not_stated_and_never_blind():
     assert report.handed_text("curriculum-bandit") == "nothing"
     assert report.handed_text("factored+symmetry+map") == "symmetry + map"
     assert report.ROSTER.blind(["dynamic_or_not", "tscl", "natural"]) == ["tscl"]
+
+
+def test_a_fixed_curriculum_is_held_to_the_rooms_level_reference_and_a_learned_teacher_to_the_per_task_limit():
+    assert report.ROSTER.yardstick("natural") == report.ROSTER.yardstick("random") == limits.ROOMS_REFERENCE
+    assert report.ROSTER.yardstick("tscl") == report.ROSTER.yardstick("dynamic_or_not") == limits.YARDSTICK
+    assert report.ROSTER.yardstick() == limits.YARDSTICK

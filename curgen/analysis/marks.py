@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from curgen.analysis import limits
 from curgen.analysis.selection import (
     crossing,
     crossing_limit,
@@ -64,6 +65,12 @@ class Roster(NamedTuple):
     def with_priors(self, names: Iterable[str]) -> list[str]:
         """The learned teachers among ``names`` handed a prior."""
         return [t for t in self.learned(names) if self.handed.get(t)]
+
+    def yardstick(self, teacher: str | None = None) -> str:
+        """The limit (a key of `limits.LIMITS`) a curriculum's share of the attainable saving is taken against: the
+        rooms-level reference for a fixed curriculum, which chooses by the rooms alone; the per-task limit for
+        every learned teacher, which sees the target's cells (`limits.YARDSTICK`)."""
+        return limits.ROOMS_REFERENCE if teacher in self.fixed else limits.YARDSTICK
 
     def from_literature(self, names: Iterable[str]) -> list[str]:
         """The learned teachers among ``names`` handed a prior that are forms of a teacher from the literature."""

@@ -8,7 +8,8 @@ report, the figures and the scripts call these rather than restate a rule.
     on_seeds          rows restricted to another study's seeds (the main runs on the ablation's)
     ablation_runs     the paper's teacher on the ablation's seeds beside every variant, for one run
     shorter_run       the long run's teacher in its 2000-episode ablation run
-    per_seed_means    each seed's mean cost and mean paired target-only cost
+    per_seed_means    each seed's mean cost and mean paired target-only cost; paired_means, their means over seeds
+    mean_steps        the target-only baseline's mean steps over seeds
     paired_ratio      their ratio with its interval over seeds; paired_ratio_of_ratios, one over another
     crossing          when a run's smoothed cost drops below target-only's for good
     crossing_limit    the episode a claim's crossing must come by, where it has one
@@ -35,6 +36,7 @@ from curgen.analysis.stats import (
     Comparison,
     Crossing,
     Interval,
+    bootstrap_ci,
     comparison,
     ratio_interval,
 )
@@ -111,6 +113,22 @@ def paired_ratio(df: pd.DataFrame) -> Interval:
     """Mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column: the ratio of per-seed
     means, and its percentile bootstrap interval resampling seeds (`stats.ratio_interval`)."""
     return ratio_interval(per_seed_means(df).to_numpy())
+
+
+def paired_means(df: pd.DataFrame) -> tuple[Interval, Interval, Interval]:
+    """Mean ``cost``, mean paired ``baseline_cost`` and their ratio (`paired_ratio`) of a frame with a ``seed``
+    column, each with its 95% percentile bootstrap interval over seeds (`stats.bootstrap_ci` of the per-seed
+    means)."""
+    per_seed = per_seed_means(df)
+    return (bootstrap_ci(per_seed["cost"].to_numpy()), bootstrap_ci(per_seed["baseline_cost"].to_numpy()),
+            paired_ratio(df))
+
+
+def mean_steps(df: pd.DataFrame) -> tuple[Interval, int]:
+    """The mean of each seed's mean ``steps`` (the target-only baseline's rows) with its 95% percentile bootstrap
+    interval over seeds (`stats.bootstrap_ci`), and the number of seeds."""
+    per_seed = df.groupby("seed")["steps"].mean().to_numpy()
+    return bootstrap_ci(per_seed), len(per_seed)
 
 
 def paired_ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> Interval:

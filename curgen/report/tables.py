@@ -32,19 +32,20 @@ from curgen.analysis.selection import (
     crossing,
     crossing_limit,
     last_episodes,
+    mean_steps,
     measured,
     natural_by_relation,
     on_seeds,
     paired_comparison,
+    paired_means,
     paired_ratio,
-    per_seed_means,
     ratio_rows,
     shorter_run,
     summed_comparison,
     summed_ratio,
     sweep_parts,
 )
-from curgen.analysis.stats import bootstrap_ci, verdict
+from curgen.analysis.stats import verdict
 from curgen.report.format import (
     CROSSING_HEADER,
     ci,
@@ -71,10 +72,10 @@ def in_registry_order(names) -> list[str]:
 
 
 def _paired(part: pd.DataFrame) -> tuple[str, str, str]:
-    """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds, as text."""
-    per_seed = per_seed_means(part)
-    return (ci(bootstrap_ci(per_seed["cost"].to_numpy())), ci(bootstrap_ci(per_seed["baseline_cost"].to_numpy())),
-            ci(paired_ratio(part), digits=3))
+    """Mean cost, mean paired target-only cost and their ratio, each with its 95% CI over seeds (`paired_means`),
+    as text."""
+    cost, baseline, r = paired_means(part)
+    return ci(cost), ci(baseline), ci(r, digits=3)
 
 
 def baseline_table(results: Path) -> str:
@@ -85,9 +86,9 @@ def baseline_table(results: Path) -> str:
         part = df[df["reading"] == reading]
         for rel in RELATIONS:
             sub = part[part["relation"] == rel]
-            per_seed = sub.groupby("seed")["steps"].mean().to_numpy()
-            lines.append(f"| {reading} | {rel} | {sub['task'].nunique()} | {len(per_seed)} | "
-                         f"{ci(bootstrap_ci(per_seed))} | {int(sub['capped'].sum())} |")
+            steps, n_seeds = mean_steps(sub)
+            lines.append(f"| {reading} | {rel} | {sub['task'].nunique()} | {n_seeds} | "
+                         f"{ci(steps)} | {int(sub['capped'].sum())} |")
     return "\n".join(lines)
 
 
@@ -135,13 +136,6 @@ def curricula_table(results: Path, top: int = 3) -> str:
     return "\n".join(lines)
 
 
-def _yardstick(teacher: str | None = None) -> str:
-    """The limit (a key of `limits.LIMITS`) a curriculum's share is taken against: the rooms-level reference for a
-    fixed curriculum, which chooses by the rooms alone; the per-task limit for every learned teacher, which sees
-    the target's cells (`limits.YARDSTICK`)."""
-    return limits.ROOMS_REFERENCE if teacher in FIXED else limits.YARDSTICK
-
-
 def _share(results: Path, reading: str, experiment: str, rows: pd.DataFrame, limit: str = limits.YARDSTICK) -> str:
     """The share of the attainable saving under ``limit`` of a curriculum measured by ``rows`` (its last 500
     episodes, or its frozen episodes) on ``experiment``'s targets (`limits.scope_of` the run), on the limit's own
@@ -161,7 +155,7 @@ def _comparison_row(results: Path, experiment: str, reading: str, teacher: str, 
     r = paired_ratio(last)
     return (f"| {experiment} | {reading} | {teacher} | {part['seed'].nunique()} | {crossing_cell(c, on)} | "
             f"{ci(r, digits=3)} | {last['n_sources'].mean():.2f} | "
-            f"{_share(results, reading, experiment, last, _yardstick(teacher))} |")
+            f"{_share(results, reading, experiment, last, ROSTER.yardstick(teacher))} |")
 
 
 def ablation_table(results: Path) -> str:
@@ -283,7 +277,7 @@ def zero_shot_table(results: Path) -> str:
             lines.append(f"| {reading} | {teacher} | {part['task'].nunique()} | {part['seed'].nunique()} | "
                          f"{cost} | {baseline} | {r} | {part['n_sources'].mean():.2f} | "
                          f"{verdict(paired_ratio(part), None, None)} | "
-                         f"{_share(results, reading, 'zero-shot', part, _yardstick(teacher))} |")
+                         f"{_share(results, reading, 'zero-shot', part, ROSTER.yardstick(teacher))} |")
     return "\n".join(lines)
 
 
@@ -343,7 +337,7 @@ def teachers_table(results: Path) -> str:
                 lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
                              f"{crossing_cell(c, measured(part, run))} | {ci(r, digits=3)} | "
                              f"{verdict(r, c, crossing_limit(run))} | {comparison_text(against)} | "
-                             f"{_share(results, reading, run, rows, _yardstick(teacher))} | "
+                             f"{_share(results, reading, run, rows, ROSTER.yardstick(teacher))} | "
                              f"{goal_met(reading, run, r, c)} |")
     return "\n".join(lines)
 
