@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from curgen.analysis import composition
 from curgen.analysis.selection import CROSSING_LIMIT
 from curgen.report import claims, tables
 from curgen.world.gridworld import RELATIONS
@@ -126,8 +127,13 @@ def test_first_visit_is_per_run_and_in_episode_order():
     a = run("extrapolation", "paper", "literal", 0, [1] * 6, tasks=[1, 2, 1, 3, 2, 1])
     b = run("extrapolation", "paper", "literal", 1, [1] * 3, tasks=[1, 1, 2])
     df = pd.concat([a, b], ignore_index=True).iloc[::-1]  # rows out of episode order
-    assert claims.first_visit(df).sort_index().tolist() == [True, True, False, True, False, False,
-                                                          True, False, True]
+    assert composition.first_visit(df).sort_index().tolist() == [True, True, False, True, False, False,
+                                                               True, False, True]
+
+
+def test_most_repeated_counts_the_most_frequent_source_and_not_the_target():
+    curricula = pd.Series(["D D D D D T", "S(TL>TR) D S(TL>TR) T", "T", "D D D D D T"])
+    assert composition.most_repeated(curricula).tolist() == [5, 2, 0, 5]
 
 
 def test_first_visits_restricts_the_ratio_to_first_visits(tmp_path):

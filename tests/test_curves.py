@@ -13,6 +13,7 @@ from curgen.analysis.curves import (
     full_windows,
     ratio_curve,
     seed_matrix,
+    share_below,
     smoothed_band,
     smoothed_ratio_band,
 )
@@ -103,3 +104,11 @@ def test_smoothed_ratio_band_by_hand():
     np.testing.assert_array_equal(one[3], one[1])
     restarted = smoothed_ratio_band(df, window=2, boundary=2)[1]
     assert restarted[2] == pytest.approx((6 + 2) / (2 + 2))  # the average restarts at episode 2
+
+
+def test_share_below_compares_the_smoothed_seed_means():
+    # Seed means by episode: cost 4, 1, 1, 1 against baselines 2 throughout; window 2 averages 4, 2.5, 1, 1.
+    df = pd.DataFrame({"seed": [0] * 4 + [1] * 4, "episode": list(range(4)) * 2,
+                       "cost": [6.0, 1, 1, 1, 2, 1, 1, 1], "baseline_cost": [2.0] * 8})
+    assert share_below(df, window=2) == 0.5
+    assert share_below(df, window=1) == 0.75

@@ -74,6 +74,12 @@ def test_paired_ratio_is_a_ratio_of_per_seed_means():
     assert (cost.low, cost.high) == (3.0, 6.0) and baseline.low == baseline.high == 2.0
 
 
+def test_per_task_cheaper_is_the_share_of_targets_cheaper_on_average():
+    # Task 1: mean cost 3 against 4 (cheaper); task 2: 5 against 4; task 3: 1 against 2 (cheaper).
+    df = pd.DataFrame({"task": [1, 1, 2, 3], "cost": [2, 4, 5, 1], "baseline_cost": [4, 4, 4, 2]})
+    assert selection.per_task_cheaper(df) == (pytest.approx(2 / 3), 3)
+
+
 def test_mean_steps_is_a_mean_of_per_seed_means():
     # Seed 0: steps 10 and 30 (mean 20); seed 1: 50.
     steps, n_seeds = selection.mean_steps(pd.DataFrame({"seed": [0, 0, 1], "steps": [10, 30, 50]}))

@@ -16,6 +16,7 @@ The natural curriculum (`curgen.teachers.fixed.natural_actions`) is on-path sour
 
 from __future__ import annotations
 
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -152,6 +153,21 @@ def teacher_order(df: pd.DataFrame) -> list[str]:
     teachers = list(df["teacher"].unique())  # unique keeps the order of first appearance
     return ([t for t in teachers if t == "paper"] + [t for t in teachers if t not in ("paper", "natural")]
             + [t for t in teachers if t == "natural"])
+
+
+def most_repeated(curricula: pd.Series) -> np.ndarray:
+    """int64 (len(curricula),): how many times each curriculum's most frequent source appears (0 for the target
+    alone); each distinct curriculum is counted once."""
+    codes, uniques = pd.factorize(curricula)
+    return np.array([max(Counter(t for t in c.split() if t != "T").values(), default=0) for c in uniques],
+                    dtype=np.int64)[codes]
+
+
+def first_visit(df: pd.DataFrame) -> pd.Series:
+    """Whether each row is its run's first episode with that target, bool aligned with ``df``: a run is one
+    (experiment, teacher, reading, seed) (RUN), its episodes taken in order."""
+    ordered = df.sort_values("episode", kind="stable")
+    return ~ordered.duplicated([*RUN, "task"]).reindex(df.index)
 
 
 def span_mask(df: pd.DataFrame, span: str) -> np.ndarray:

@@ -122,3 +122,11 @@ def ratio_curve(part: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray
     _, episodes, cost = seed_matrix(part, "cost")
     _, _, base = seed_matrix(part, "baseline_cost")
     return episodes, moving_average(cost.mean(0), window) / moving_average(base.mean(0), window)
+
+
+def share_below(part: pd.DataFrame, window: int = SMOOTHING) -> float:
+    """The share of a run's episodes (one reading, one curriculum) at which the trailing moving average over
+    ``window`` episodes of the seed-mean ``cost`` lies below that of the seed-mean paired ``baseline_cost``."""
+    mean = part.groupby("episode")[["cost", "baseline_cost"]].mean()
+    return float((moving_average(mean["cost"].to_numpy(), window)
+                  < moving_average(mean["baseline_cost"].to_numpy(), window)).mean())

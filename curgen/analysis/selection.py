@@ -131,6 +131,13 @@ def mean_steps(df: pd.DataFrame) -> tuple[Interval, int]:
     return bootstrap_ci(per_seed), len(per_seed)
 
 
+def per_task_cheaper(df: pd.DataFrame) -> tuple[float, int]:
+    """The share of the distinct targets of ``df`` on which the mean ``cost`` over the rows (the seeds that ran
+    the target) is below their mean paired ``baseline_cost``, and the number of distinct targets."""
+    per_task = df.groupby("task")[["cost", "baseline_cost"]].mean()
+    return float((per_task["cost"] < per_task["baseline_cost"]).mean()), len(per_task)
+
+
 def paired_ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> Interval:
     """``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% percentile bootstrap interval resampling seeds
     with a seed's four means (cost and paired target-only cost of each frame) kept together. Both frames need the

@@ -12,13 +12,12 @@ comparison of two curricula or of two spans of a run is judged on the ratio of t
 
 from __future__ import annotations
 
-from collections import Counter
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from curgen.analysis import composition
+from curgen.analysis.curves import share_below
 from curgen.analysis.selection import (
     ablation_runs,
     crossing,
@@ -29,8 +28,9 @@ from curgen.analysis.selection import (
     natural_by_relation,
     paired_ratio,
     paired_ratio_of_ratios,
+    per_task_cheaper,
 )
-from curgen.analysis.stats import SMOOTHING, Interval, moving_average, verdict
+from curgen.analysis.stats import Interval, verdict
 from curgen.config import CMDPConfig
 from curgen.report.format import CROSSING_HEADER, ci, crossing_cell
 from curgen.results import load
@@ -93,12 +93,6 @@ def selection_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-def _most_repeated(curriculum: str) -> int:
-    """How many times the curriculum's most frequent source appears (0 for the target alone)."""
-    counts = Counter(task for task in curriculum.split() if task != "T")
-    return max(counts.values(), default=0)
-
-
 def repeats_table(results: Path) -> str:
     """Share of the late curricula of interpolation (the last 500 episodes of each run) that are one source
     MAX_SOURCES times, and that hold one source at least MAX_SOURCES - 1 times, by reading, teacher and room
@@ -107,8 +101,7 @@ def repeats_table(results: Path) -> str:
     ablation = load(results, "ablation")
     df = pd.concat([interpolation, ablation[ablation["experiment"] == "interpolation"]], ignore_index=True)
     df = df[composition.span_mask(df, "late")]
-    codes, uniques = pd.factorize(df["curriculum"])
-    most = np.array([_most_repeated(c) for c in uniques], dtype=np.int64)[codes]
+    most = composition.most_repeated(df["curriculum"])
     n = MAX_SOURCES
     header = " | ".join(f"{rel}: {n}\u00d7 one source | {rel}: \u2265{n - 1}\u00d7" for rel in RELATIONS)
     lines = [f"| reading | teacher | late episodes | {header} |", "|---|---|---|" + "---|" * 2 * len(RELATIONS)]
@@ -159,9 +152,7 @@ def natural_crossing_table(results: Path) -> str:
         for reading in dict.fromkeys(df["reading"]):
             part = measured(df[(df["experiment"] == experiment) & (df["reading"] == reading)], experiment)
             c = crossing(part)
-            mean = part.groupby("episode")[["cost", "baseline_cost"]].mean()
-            below = (moving_average(mean["cost"].to_numpy(), SMOOTHING)
-                     < moving_average(mean["baseline_cost"].to_numpy(), SMOOTHING)).mean()
+            below = share_below(part)
             r = paired_ratio(last_episodes(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {crossing_cell(c, part)} | "
                          f"{below:.1%} | {_ratio(r)} | {verdict(r, c, crossing_limit(experiment))} |")
@@ -184,20 +175,13 @@ def drift_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-def first_visit(df: pd.DataFrame) -> pd.Series:
-    """Whether each row is its run's first episode with that target, bool aligned with ``df``: a run is one
-    (experiment, teacher, reading, seed), its episodes taken in order."""
-    ordered = df.sort_values("episode", kind="stable")
-    return ~ordered.duplicated([*composition.RUN, "task"]).reindex(df.index)
-
-
 def first_visits_table(results: Path) -> str:
     """Extrapolation over the last 500 test episodes, all of them beside only the first visit of each test task
     (the teacher keeps learning in the test phase, so a later visit retrains a target it has already built a
     curriculum for): the paper's teacher on all its seeds, each ablation variant on the ablation's."""
 
     runs = _extrapolation_runs(results)
-    runs = runs.assign(first=first_visit(runs))
+    runs = runs.assign(first=composition.first_visit(runs))
     lines = ["| reading | teacher | seeds | last 500 test episodes: teacher / target-only [95% CI] | verdict | "
              "first visits among them | first visits only: teacher / target-only [95% CI] | verdict |",
              "|---|---|---|---|---|---|---|---|"]
@@ -218,9 +202,8 @@ def per_task_table(results: Path) -> str:
     lines = ["| reading | relation | tasks | runs per task, mean | tasks on which it is cheaper than target-only | "
              "natural / target-only [95% CI] | verdict |", "|---|---|---|---|---|---|---|"]
     for reading, rel, part in natural_by_relation(load(results, "natural")):
-        per_task = part.groupby("task")[["cost", "baseline_cost"]].mean()
-        cheaper = (per_task["cost"] < per_task["baseline_cost"]).mean()
+        cheaper, n_tasks = per_task_cheaper(part)
         r = paired_ratio(part)
-        lines.append(f"| {reading} | {rel} | {len(per_task)} | {len(part) / len(per_task):.2f} | {cheaper:.0%} | "
+        lines.append(f"| {reading} | {rel} | {n_tasks} | {len(part) / n_tasks:.2f} | {cheaper:.0%} | "
                      f"{_ratio(r)} | {verdict(r)} |")
     return "\n".join(lines)
