@@ -80,6 +80,11 @@ def test_per_task_cheaper_is_the_share_of_targets_cheaper_on_average():
     assert selection.per_task_cheaper(df) == (pytest.approx(2 / 3), 3)
 
 
+def test_summed_baseline_steps_pools_every_summed_episode():
+    sums = pd.DataFrame({"seed": [0, 1], "episodes": [2, 6], "baseline_cost": [100, 900]})
+    assert selection.summed_baseline_steps(sums) == 125.0  # (100 + 900) / 8, not the seeds' 50 and 150 averaged
+
+
 def test_mean_steps_is_a_mean_of_per_seed_means():
     # Seed 0: steps 10 and 30 (mean 20); seed 1: 50.
     steps, n_seeds = selection.mean_steps(pd.DataFrame({"seed": [0, 0, 1], "steps": [10, 30, 50]}))

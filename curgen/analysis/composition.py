@@ -12,6 +12,8 @@ to the episode's target (start cell start_x, start_y; goal cell goal_x, goal_y) 
     target     T, the target itself
 
 The natural curriculum (`curgen.teachers.fixed.natural_actions`) is on-path sources, then D, then T, by design.
+Beside the kinds: how often a curriculum repeats its most frequent source (`most_repeated`), and which episodes
+are a run's first with their target (`first_visit`).
 """
 
 from __future__ import annotations

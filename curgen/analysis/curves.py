@@ -3,9 +3,10 @@ row smoothed by a trailing moving average (`smooth_rows`, the window shrunk for 
 and the mean over seeds with a percentile bootstrap band that resamples whole seeds (`band`; `smoothed_ratio_band`
 for a ratio to target-only). Episodes within a seed share one teacher and are not independent, so the seed is the
 unit of replication, as in `curgen.analysis.stats`. A trailing average over a run's first episodes averages fewer
-of them (`full_windows` says where it spans a full window).
+of them (`full_windows` says where it spans a full window). `share_below`: how often a run's smoothed seed-mean
+cost lies below target-only's.
 
-Every function takes a run's rows (one reading, one curriculum) or arrays, and returns arrays: what a figure
+Every function takes a run's rows (one reading, one curriculum) or arrays, and returns arrays or numbers: what a figure
 draws and a table reads, with no drawing here.
 """
 

@@ -14,11 +14,13 @@ report, the figures and the scripts call these rather than restate a rule.
     crossing          when a run's smoothed cost drops below target-only's for good
     crossing_limit    the episode a claim's crossing must come by, where it has one
     natural_by_relation   the natural curriculum on interpolation's targets, by room relation
+    per_task_cheaper  the share of targets on which a curriculum's mean cost is below target-only's
     sweep_parts       each curriculum at each goal reward of the sensitivity sweep, as per-seed sums
     sweep_sums        rows of the sensitivity schema summed per seed and room relation
-    companions        the curricula that are not learned, read from their CSVs, on one run's targets
+    summed_baseline_steps   target-only's mean steps over the episodes such rows sum
     summed_ratio      the paired ratio with its interval over seeds, from rows that each sum episodes (the sweep's,
                       the generalization curve's)
+    companions        the curricula that are not learned, read from their CSVs, on one run's targets
 """
 
 from __future__ import annotations
@@ -204,6 +206,12 @@ def summed_means(sums: pd.DataFrame) -> pd.DataFrame:
     one division."""
     per_seed = sums.groupby("seed")[["cost", "baseline_cost", "episodes"]].sum()
     return per_seed[["cost", "baseline_cost"]].div(per_seed["episodes"], axis=0)
+
+
+def summed_baseline_steps(sums: pd.DataFrame) -> float:
+    """The paired target-only runs' mean cost in steps over every episode the rows ``sums`` sum (`sweep_sums`'
+    rows): their summed ``baseline_cost`` over their summed ``episodes``."""
+    return float(sums["baseline_cost"].sum() / sums["episodes"].sum())
 
 
 def summed_ratio(sums: pd.DataFrame) -> Interval:

@@ -41,6 +41,7 @@ from curgen.analysis.selection import (
     paired_ratio,
     ratio_rows,
     shorter_run,
+    summed_baseline_steps,
     summed_comparison,
     summed_ratio,
     sweep_parts,
@@ -237,7 +238,7 @@ def sensitivity_table(results: Path) -> str:
              "same rooms | adjacent rooms | diagonal rooms | capped episodes: curriculum, target-only |",
              "|---|---|---|---|---|---|---|---|---|"]
     for teacher, reward, sums in sweep_parts(df):
-        cells = [f"{sums['baseline_cost'].sum() / sums['episodes'].sum():,.0f}", ci(summed_ratio(sums), digits=3)]
+        cells = [f"{summed_baseline_steps(sums):,.0f}", ci(summed_ratio(sums), digits=3)]
         cells += [f"{summed_ratio(sums[sums['relation'] == rel]).estimate:.3f}" for rel in RELATIONS]
         cells.append(f"{int(sums['capped'].sum())}, {int(sums['baseline_capped'].sum())}")
         lines.append(f"| {reward:g} | {teacher} | {sums['seed'].nunique()} | {' | '.join(cells)} |")
