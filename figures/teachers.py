@@ -22,7 +22,7 @@ from matplotlib.lines import Line2D
 from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
 from curgen.analysis.labels import base_name, has_prior, seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, scope_of, search_limits
-from curgen.analysis.selection import measured, paired_ratio
+from curgen.analysis.selection import measured, ratios_by
 from curgen.analysis.stats import LEVEL, Interval
 from curgen.results import load
 from figures.style import (
@@ -61,11 +61,8 @@ FONT = HALF_PAGE_FONT
 
 def zero_shot_ratios(df: pd.DataFrame) -> pd.DataFrame:
     """Per curriculum of one reading's zero-shot rows (their frozen episodes, `measured`): teacher, ratio, low,
-    high, in the order the teachers first appear."""
-    frozen = measured(df[df["experiment"] == "zero-shot"], "zero-shot")
-    rows = [{"teacher": name, **paired_ratio(frozen[frozen["teacher"] == name])._asdict()}
-            for name in dict.fromkeys(frozen["teacher"])]
-    return pd.DataFrame(rows).rename(columns={"estimate": "ratio"})
+    high, in the order the teachers first appear (`ratios_by`)."""
+    return ratios_by(measured(df[df["experiment"] == "zero-shot"], "zero-shot"), ["teacher"])
 
 
 def families(teachers) -> dict[str, list[str]]:

@@ -14,7 +14,7 @@ import pandas as pd
 
 from curgen.analysis.labels import seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, search_limits
-from curgen.analysis.selection import measured, paired_ratio, study_only
+from curgen.analysis.selection import measured, ratios_by, study_only
 from curgen.results import csv_path, load
 from figures.style import (
     READING_TITLES,
@@ -33,14 +33,8 @@ GROUPS = {"zero-shot": "the paper's experiments", "teachers": "the teachers stud
 
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """Per curriculum ('teacher' column, within its 'group' where the rows have one): ratio of mean cost to mean
-    target-only cost, with its bootstrap CI over seeds, of the zero-shot episodes of one reading."""
-    keys = ["group", "teacher"] if "group" in df else ["teacher"]
-    rows = []
-    for key, part in df.groupby(keys, sort=False):
-        estimate, low, high = paired_ratio(part)
-        rows.append({**dict(zip(keys, key if isinstance(key, tuple) else (key,), strict=True)),
-                     "ratio": estimate, "low": low, "high": high})
-    return pd.DataFrame(rows)
+    target-only cost, with its bootstrap CI over seeds, of the zero-shot episodes of one reading (`ratios_by`)."""
+    return ratios_by(df, ["group", "teacher"] if "group" in df else ["teacher"])
 
 
 def plot(df: pd.DataFrame, ax=None, limit=None):

@@ -80,6 +80,18 @@ def test_per_task_cheaper_is_the_share_of_targets_cheaper_on_average():
     assert selection.per_task_cheaper(df) == (pytest.approx(2 / 3), 3)
 
 
+def test_ratios_by_is_the_paired_ratio_of_each_group_in_order_of_first_appearance():
+    df = pd.DataFrame({"group": ["b", "b", "a", "b"], "teacher": ["x", "x", "y", "z"], "seed": [0, 1, 0, 0],
+                       "cost": [2, 4, 3, 1], "baseline_cost": [1, 2, 3, 2]})
+    table = selection.ratios_by(df, ["group", "teacher"])
+    assert list(zip(table["group"], table["teacher"], strict=True)) == [("b", "x"), ("a", "y"), ("b", "z")]
+    for row, (g, t) in zip(table.itertuples(), [("b", "x"), ("a", "y"), ("b", "z")], strict=True):
+        part = df[(df["group"] == g) & (df["teacher"] == t)]
+        np.testing.assert_array_equal((row.ratio, row.low, row.high), selection.paired_ratio(part))  # NaN: 1 seed
+    assert table["ratio"].tolist() == [2.0, 1.0, 0.5]
+    assert selection.ratios_by(df, ["teacher"])["teacher"].tolist() == ["x", "y", "z"]
+
+
 def test_summed_baseline_steps_pools_every_summed_episode():
     sums = pd.DataFrame({"seed": [0, 1], "episodes": [2, 6], "baseline_cost": [100, 900]})
     assert selection.summed_baseline_steps(sums) == 125.0  # (100 + 900) / 8, not the seeds' 50 and 150 averaged

@@ -10,7 +10,8 @@ report, the figures and the scripts call these rather than restate a rule.
     shorter_run       the long run's teacher in its 2000-episode ablation run
     per_seed_means    each seed's mean cost and mean paired target-only cost; paired_means, their means over seeds
     mean_steps        the target-only baseline's mean steps over seeds
-    paired_ratio      their ratio with its interval over seeds; paired_ratio_of_ratios, one over another
+    paired_ratio      their ratio with its interval over seeds; paired_ratio_of_ratios, one over another;
+                      ratios_by, one per group of rows
     crossing          when a run's smoothed cost drops below target-only's for good
     crossing_limit    the episode a claim's crossing must come by, where it has one
     natural_by_relation   the natural curriculum on interpolation's targets, by room relation
@@ -138,6 +139,17 @@ def per_task_cheaper(df: pd.DataFrame) -> tuple[float, int]:
     the target) is below their mean paired ``baseline_cost``, and the number of distinct targets."""
     per_task = df.groupby("task")[["cost", "baseline_cost"]].mean()
     return float((per_task["cost"] < per_task["baseline_cost"]).mean()), len(per_task)
+
+
+def ratios_by(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """`paired_ratio` of each group of ``df``'s rows by the columns ``keys``, in order of first appearance: one
+    row per group with the ``keys`` columns, then ratio, low and high."""
+    rows = []
+    for key, part in df.groupby(keys, sort=False):
+        estimate, low, high = paired_ratio(part)
+        rows.append({**dict(zip(keys, key if isinstance(key, tuple) else (key,), strict=True)),
+                     "ratio": estimate, "low": low, "high": high})
+    return pd.DataFrame(rows)
 
 
 def paired_ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> Interval:
