@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from curgen.analysis import composition
 from curgen.analysis.selection import CROSSING_LIMIT
@@ -129,6 +130,11 @@ def test_first_visit_is_per_run_and_in_episode_order():
     df = pd.concat([a, b], ignore_index=True).iloc[::-1]  # rows out of episode order
     assert composition.first_visit(df).sort_index().tolist() == [True, True, False, True, False, False,
                                                                True, False, True]
+
+
+def test_shares_are_the_most_frequent_curricula_first():
+    found = composition.shares(pd.Series(["D T", "T", "D T", "S(TL>TR) T", "D T", "T"]), 2)
+    assert found.to_dict() == {"D T": 0.5, "T": pytest.approx(1 / 3)}
 
 
 def test_most_repeated_counts_the_most_frequent_source_and_not_the_target():

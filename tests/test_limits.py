@@ -206,3 +206,16 @@ def test_search_limits_are_the_search_tables_ratios_of_the_limits_kind(repo, tmp
     assert limits.search_limits(tmp_path) == {}  # no search.csv: no limit
     with pytest.raises(ValueError, match="unknown"):
         limits.search_limits(repo / "results", "rooms")
+
+
+def test_cap_picks_divide_the_caps_stage1_cost_by_the_cheapest_short_curriculum():
+    rows = [("rooms-cap", "TL>TR", "adjacent", "S(TL>TR) D D D T", 90), ("pair", "TL>TR", "adjacent", "D T", 120),
+            ("pair", "TL>TR", "adjacent", "S(TL>TR) T", 100), ("rooms-cap", "TL>TL", "same", "T", 50),
+            ("pair", "TL>TL", "same", "T", 50), ("rooms-cap", "TL>TL", "same", "T", 40)]
+    df = pd.DataFrame([{"reading": "literal", "stage": "stage1-pair", "kind": k, "pair": p, "relation": r,
+                        "curriculum": c, "cost": cost} for k, p, r, c, cost in rows])
+    df = pd.concat([df, df.assign(reading="goal-reward", cost=1)], ignore_index=True)
+    picks = limits.cap_picks(df, "literal")
+    assert picks.columns.tolist() == ["relation", "pair", "curriculum", "ratio"]
+    assert picks["pair"].tolist() == ["TL>TR", "TL>TL", "TL>TL"] and picks["relation"].tolist()[0] == "adjacent"
+    np.testing.assert_allclose(picks["ratio"], [0.9, 1.0, 0.8])  # against the cheapest of each pair's short ones

@@ -12,8 +12,8 @@ to the episode's target (start cell start_x, start_y; goal cell goal_x, goal_y) 
     target     T, the target itself
 
 The natural curriculum (`curgen.teachers.fixed.natural_actions`) is on-path sources, then D, then T, by design.
-Beside the kinds: how often a curriculum repeats its most frequent source (`most_repeated`), and which episodes
-are a run's first with their target (`first_visit`).
+Beside the kinds: the most frequent curricula (`shares`), how often a curriculum repeats its most frequent source
+(`most_repeated`), and which episodes are a run's first with their target (`first_visit`).
 """
 
 from __future__ import annotations
@@ -155,6 +155,12 @@ def teacher_order(df: pd.DataFrame) -> list[str]:
     teachers = list(df["teacher"].unique())  # unique keeps the order of first appearance
     return ([t for t in teachers if t == "paper"] + [t for t in teachers if t not in ("paper", "natural")]
             + [t for t in teachers if t == "natural"])
+
+
+def shares(curricula: pd.Series, top: int) -> pd.Series:
+    """The ``top`` most frequent curricula of ``curricula`` -> their share of it, most frequent first (ties in
+    pandas' `value_counts` order)."""
+    return curricula.value_counts(normalize=True).head(top)
 
 
 def most_repeated(curricula: pd.Series) -> np.ndarray:

@@ -176,6 +176,20 @@ def stage1_ratio(rows: pd.DataFrame) -> float:
     return float((w * rows["cost"]).sum() / (w * rows["baseline_cost"]).sum())
 
 
+def cap_picks(df: pd.DataFrame, reading: str) -> pd.DataFrame:
+    """The rooms-level curriculum at the cap of each room pair for ``reading``, from search.csv's rows ``df``: one
+    row per pair (search.csv's order) with columns relation, pair, curriculum, and ratio, its stage-1 cost over the
+    rooms-only curriculum's (the cheapest of at most 3 sources: the pair's sampled tasks, the stage-1 seeds; 1
+    where the cap's pick is the rooms-only curriculum)."""
+    pairs = df[(df["reading"] == reading) & (df["stage"] == "stage1-pair")]
+    cap = pairs[pairs["kind"] == "rooms-cap"]
+    short = pairs[pairs["kind"] == "pair"].sort_values("cost", kind="stable").drop_duplicates("pair")
+    short = short.set_index("pair")["cost"]
+    return pd.DataFrame({"relation": cap["relation"].to_numpy(), "pair": cap["pair"].to_numpy(),
+                         "curriculum": cap["curriculum"].to_numpy(),
+                         "ratio": [cost / short[p] for p, cost in zip(cap["pair"], cap["cost"], strict=True)]})
+
+
 def ratios(df: pd.DataFrame) -> pd.DataFrame:
     """Every ratio to target-only of the report and the figure, stage 2: one row per (reading, scope, kind) with
     columns reading, scope, kind, tasks, ratio, low, high. Kinds: natural, rooms-only, rooms-cap, top-1, best

@@ -131,7 +131,7 @@ def curricula_table(results: Path, top: int = 3) -> str:
         part = last_episodes(df[df["reading"] == reading], "interpolation")
         for rel in RELATIONS:
             sub = part[part["relation"] == rel]
-            listed = curricula_text(sub["curriculum"].value_counts(normalize=True).head(top))
+            listed = curricula_text(composition.shares(sub["curriculum"], top))
             lines.append(f"| {reading} | {rel} | {listed} | {sub['n_sources'].mean():.2f} | "
                          f"{ci(paired_ratio(sub), digits=3)} |")
     return "\n".join(lines)
@@ -620,9 +620,9 @@ def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
         winners = part[(part["stage"] == "stage1") & (part["kind"] == "top-1")]
         rooms = part[(part["stage"] == "stage2") & (part["kind"] == "rooms-only")].drop_duplicates("pair")
         for relation in RELATIONS:
-            shares = winners.loc[winners["relation"] == relation, "curriculum"].value_counts(normalize=True)
+            shares = composition.shares(winners.loc[winners["relation"] == relation, "curriculum"], top)
             pairs = rooms[rooms["relation"] == relation]
-            lines.append(f"| {reading} | {relation} | {curricula_text(shares.head(top))} | "
+            lines.append(f"| {reading} | {relation} | {curricula_text(shares)} | "
                          + "; ".join(f"{p}: `{c}`" for p, c in zip(pairs["pair"], pairs["curriculum"], strict=True))
                          + " |")
     return "\n".join(lines)
@@ -630,20 +630,16 @@ def search_curricula_table(df: pd.DataFrame, top: int = 3) -> str:
 
 def search_cap_table(df: pd.DataFrame) -> str:
     """Per reading and relation of search.csv's rows ``df``: the rooms-level curriculum at the cap of each room
-    pair, and its stage-1 cost over the rooms-only curriculum's (the pair's sampled tasks, the stage-1 seeds; 1
-    where the cap's pick is the rooms-only curriculum)."""
+    pair, and its stage-1 cost over the rooms-only curriculum's (`limits.cap_picks`)."""
     lines = ["| reading | relation | rooms-level curriculum at the cap of each room pair (stage-1 cost / "
              "rooms-only's) |", "|---|---|---|"]
     for reading in df["reading"].unique():
-        pairs = df[(df["reading"] == reading) & (df["stage"] == "stage1-pair")]
-        cap = pairs[pairs["kind"] == "rooms-cap"].set_index("pair")
-        short = pairs[pairs["kind"] == "pair"].sort_values("cost", kind="stable").drop_duplicates("pair")
-        short = short.set_index("pair")["cost"]
+        picks = limits.cap_picks(df, reading)
         for relation in RELATIONS:
-            at = cap[cap["relation"] == relation]
+            at = picks[picks["relation"] == relation]
             lines.append(f"| {reading} | {relation} | "
-                         + "; ".join(f"{p}: `{c}` ({cost / short[p]:.3f})"
-                                     for p, c, cost in zip(at.index, at["curriculum"], at["cost"], strict=True))
+                         + "; ".join(f"{p}: `{c}` ({ratio:.3f})"
+                                     for p, c, ratio in zip(at["pair"], at["curriculum"], at["ratio"], strict=True))
                          + " |")
     return "\n".join(lines)
 
