@@ -88,6 +88,11 @@ SCHEMAS: dict[str, dict[str, str]] = {
     },
 }
 """Schema of each kind of CSV."""
+EPISODE_SUMS: tuple[str, ...] = ("n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped")
+"""The curriculum-row columns a row of the sensitivity or the generalization schema sums over its episodes."""
+SUMMED: tuple[str, ...] = ("episodes", *EPISODE_SUMS, "baseline_capped")
+"""The numbers a row of those schemas holds for its episodes: how many, the sums of EPISODE_SUMS, and how many
+paired target-only runs were capped."""
 SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search", "sensitivity": "sensitivity",
                              "generalization": "generalization"}
 """The kind of CSV (a key of SCHEMAS) of the experiments whose rows are not one curriculum episode each; every
@@ -121,10 +126,6 @@ def stored(schema: dict[str, str]) -> dict[str, str]:
     return {c: k for c, k in schema.items() if c not in skip}
 
 
-# Room relation of every (start room, goal room), as an index into gridworld.RELATIONS.
-_RELATION_OF_ROOMS = np.array([[gw.room_distance(a, b) for b in range(4)] for a in range(4)])
-
-
 def goal_rewards(readings: pd.Series) -> dict[str, float]:
     """`goal_reward_of` each distinct reading of a column (a results file has a handful, in millions of rows)."""
     return {reading: goal_reward_of(reading) for reading in readings.unique()}
@@ -139,7 +140,7 @@ def derive(df: pd.DataFrame, schema: dict[str, str]) -> pd.DataFrame:
         start, goal = cells[:, 0], cells[:, 1]
         columns.update(start_x=start % gw.SIZE, start_y=start // gw.SIZE, goal_x=goal % gw.SIZE,
                        goal_y=goal // gw.SIZE,
-                       relation=np.array(gw.RELATIONS)[_RELATION_OF_ROOMS[gw.ROOM_OF[start], gw.ROOM_OF[goal]]])
+                       relation=np.array(gw.RELATIONS)[gw.ROOM_DISTANCE[gw.ROOM_OF[start], gw.ROOM_OF[goal]]])
     if "cost" in wanted:
         columns["cost"] = df["source_steps"].to_numpy() + df["target_steps"].to_numpy()
     return conform(df.assign(**{c: columns[c] for c in wanted}), schema)

@@ -28,6 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from curgen import catalog  # noqa: E402
 from curgen.analysis import limits  # noqa: E402
 from curgen.analysis.curves import (  # noqa: E402
     effective_window,
@@ -80,23 +81,7 @@ def only_reading(df: pd.DataFrame) -> str:
 TARGET_ONLY = "target-only"
 COLORS: dict[str, str] = {
     TARGET_ONLY: "#1a1a1a",
-    "paper": "#d62728",
-    "natural": "#2ca02c",
-    "random": "#7f7f7f",
-    # The ablation's variants of the paper's DQN.
-    "mask-forced": "#ff7f0e",
-    "time-aware": "#000075",
-    "mask-forced+time-aware": "#469990",
-    "slow-exploration": "#f032e6",
-    "learning-starts-1000": "#808000",
-    "goal-blind": "#9a6324",
-    # The teachers study's.
-    "paper-tuned": "#8c564b",
-    "tscl": "#1f77b4",
-    "curriculum-bandit": "#9467bd",
-    "retrieval": "#bcbd22",
-    "dqn-mc": "#17becf",
-    "factored": "#e377c2",
+    **catalog.COLORS,  # every built-in teacher's, by its plain name
     # The search's curricula, by search.csv's kinds: slate for those measured on every sampled task (rooms-cap is
     # the limit drawn beside the teachers), brown for those on the beam's tasks alone.
     "rooms-only": "#9db4cc",

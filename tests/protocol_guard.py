@@ -25,7 +25,7 @@ import types
 
 FACTS: dict[str, dict[str, tuple[str, ...]]] = {
     "map": {"curgen.world.gridworld": ("DOORS", "ADJACENT", "DOOR_OFFSET", "door_cell", "room_distance",
-                                       "room_path", "relation", "pair_relation")},
+                                       "ROOM_DISTANCE", "room_path", "relation", "pair_relation")},
     "model": {"curgen.world.gridworld": ("SUCCESSORS", "target_task", "static_source", "dynamic_source"),
               "curgen.teachers.tscl": ("expected_steps", "_expected_steps", "proxy")},
     "symmetry": {"curgen.world.symmetry": ("*",), "curgen.teachers.frame": ("*",)},

@@ -333,7 +333,7 @@ def test_one_colour_per_curriculum_in_every_figure(repo):
     dashed; and no figure module names a colour of its own."""
     from curgen.teachers import FIXED, PRIORS, REGISTRY
 
-    assert labels.PRIORS == PRIORS and labels.FIXED == FIXED  # the figures' copy of the registry's names
+    assert labels.PRIORS == PRIORS and labels.FIXED == FIXED  # both read from curgen.catalog
     assert all(labels.base_name(name) in style.COLORS for name in REGISTRY)
     drawn_together = [
         ("target-only", "paper", "natural", "random", "mask-forced", "paper-tuned", "tscl", "curriculum-bandit",

@@ -1,18 +1,16 @@
 """What a results column's labels say, read the same way by the report and the figures: the priors a teacher's
 label carries (``tscl+symmetry+model``), the curricula that are not learned, and a set of seeds as text. The
-figures may not import `curgen.teachers`, so the names the teachers' registry uses are written here once for
-every reader of results (`PRIORS` and `FIXED`, equal to `curgen.teachers.PRIORS` and `FIXED`: a test holds them
-equal).
+figures and the analysis may not import `curgen.teachers`, so they read the names from `curgen.catalog`, as the
+teachers' registry does.
 """
 
 from __future__ import annotations
 
-PRIORS: tuple[str, ...] = ("symmetry", "map", "model", "design")
-"""The words a teacher's label carries for what it is handed beyond the protocol, in the order a label names
-them."""
+from curgen.catalog import PRIORS, TEACHERS
 
+__all__ = ["PRIORS", "FIXED", "base_name", "has_prior", "seeds_text"]
 
-FIXED: tuple[str, ...] = ("natural", "random")
+FIXED: tuple[str, ...] = tuple(teacher.name for teacher in TEACHERS if teacher.kind == "fixed")
 """The curricula that are not learned, in the registry's order."""
 
 
@@ -29,10 +27,14 @@ def has_prior(teacher: str) -> bool:
 
 
 def seeds_text(seeds, through: str = "..") -> str:
-    """Seeds (any iterable of ints, repeats allowed) as first, ``through``, last when more than two run without a
-    gap, else listed: [0, 1, 2, 3] -> '0..3', [0, 2, 3] -> '0, 2, 3', [3] -> '3'. ``through``: '..' in markdown
-    and most figures; a figure may set it as type sets a range, with an en dash."""
-    seeds = sorted(int(s) for s in set(seeds))
-    if len(seeds) > 2 and seeds[-1] - seeds[0] == len(seeds) - 1:
-        return f"{seeds[0]}{through}{seeds[-1]}"
-    return ", ".join(str(s) for s in seeds)
+    """Seeds (any iterable of ints, repeats allowed) in ascending order, each run of more than two without a gap
+    as first, ``through``, last, the others listed: [0, 1, 2, 3] -> '0..3', [0, 2, 3] -> '0, 2, 3', [3] -> '3',
+    [0, 1, 2, 10, 11, 13] -> '0..2, 10, 11, 13'. ``through``: '..' in markdown, the CLI and most figures; a figure
+    may set it as type sets a range, with an en dash."""
+    runs: list[list[int]] = []
+    for seed in sorted(int(s) for s in set(seeds)):
+        if runs and seed == runs[-1][-1] + 1:
+            runs[-1].append(seed)
+        else:
+            runs.append([seed])
+    return ", ".join(f"{run[0]}{through}{run[-1]}" if len(run) > 2 else ", ".join(map(str, run)) for run in runs)

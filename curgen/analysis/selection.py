@@ -44,7 +44,7 @@ from curgen.analysis.stats import (
     ratio_interval,
 )
 from curgen.analysis.stats import crossing as crossing_of
-from curgen.results import SCHEMAS, csv_path, read_csv
+from curgen.results import SCHEMAS, SUMMED, csv_path, read_csv
 from curgen.world.gridworld import RELATIONS
 
 MEASURED_PHASE = {"extrapolation": "test", "zero-shot": "zero-shot"}
@@ -199,16 +199,11 @@ def natural_by_relation(natural: pd.DataFrame) -> Iterator[tuple[str, str, pd.Da
             yield reading, rel, part if rel == "all" else part[part["relation"] == rel]
 
 
-SWEEP_SUMS = ("episodes", "n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped",
-              "baseline_capped")
-"""What a row of the sensitivity schema (curgen.results) sums over its episodes: every number its readers take."""
-
-
 def sweep_sums(rows: pd.DataFrame) -> pd.DataFrame:
     """Rows of the sensitivity schema summed per (seed, relation), both ascending: a frame with those two columns
-    and SWEEP_SUMS. A fixed curriculum's stored rows are such sums already; a learning teacher's rows, one per
-    episode, become them."""
-    return rows.groupby(["seed", "relation"])[list(SWEEP_SUMS)].sum().reset_index()
+    and `curgen.results.SUMMED`. A fixed curriculum's stored rows are such sums already; a learning teacher's
+    rows, one per episode, become them."""
+    return rows.groupby(["seed", "relation"])[list(SUMMED)].sum().reset_index()
 
 
 def summed_means(sums: pd.DataFrame) -> pd.DataFrame:

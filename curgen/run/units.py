@@ -59,9 +59,9 @@ def plan(config: RunConfig, experiments) -> list[Unit]:
 
 
 MAX_LOCKSTEP = 5
-"""Most units run side by side in one process. A 400-episode interpolation of 20 units on 2 workers took
-50.6 s one unit at a time, and 41.6, 40.0 and 43.3 s with at most 3, 5 and 10 side by side: past a
-few, the stacked tensors no longer fit the caches, and each added unit costs 16 MB of replay buffer."""
+"""Most units run side by side in one process. Stacking pays for a few: a 400-episode interpolation of 20 units
+on 2 workers ran about a fifth faster with at most 3 or 5 side by side than one at a time, and slower again with
+10, whose stacked tensors no longer fit the caches; each added unit also costs 16 MB of replay buffer."""
 
 
 def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Unit, ...]]:
@@ -142,8 +142,8 @@ def computing_modules(package: Path = PACKAGE) -> list[Path]:
             and path.relative_to(package).as_posix() != "results.py"]
 
 
-SCHEMA_NAMES = ("_TASK_COLUMNS", "SCHEMAS", "TASK_DERIVED", "SCHEMA_OF", "derived", "stored", "conform",
-                "to_csv_bytes")
+SCHEMA_NAMES = ("_TASK_COLUMNS", "SCHEMAS", "TASK_DERIVED", "SCHEMA_OF", "EPISODE_SUMS", "derived", "stored",
+                "conform", "to_csv_bytes")
 """What of `curgen.results` shapes a unit's bytes: the schemas, and the code that conforms a frame to them and
 writes it."""
 
@@ -350,13 +350,12 @@ def expected_rows(unit: Unit, config: RunConfig) -> int:
 TRAININGS_PER_EPISODE = 5
 """Student trainings of a CMDP episode, roughly: a few sources, the target and the paired target-only run."""
 TEACHER_STEP_COST = 20
-"""What a torch teacher's steps and gradient steps add to an episode, in student trainings (about 7.5 ms against
-about 0.4 ms per training on one core of the machines the canonical run used)."""
+"""What a torch teacher's steps and gradient steps add to an episode, in student trainings: on one core, a
+teacher's share of an episode takes about twenty times a student training."""
 SEARCH_TRAINING_COST = 3
 """A search training, in the trainings of a CMDP episode: the search trains sources and targets from a fresh or
-a one-source Q-table, which take longer to converge than a curriculum's later tasks. Measured on the canonical
-run's AMD EPYC with 2 workers: 1255 s per search unit against 444 s per teachers-study unit, whose expected costs
-without this factor were about equal."""
+a one-source Q-table, which take longer to converge than a curriculum's later tasks: a search unit took about
+three times a teachers-study unit whose expected cost without this factor was about equal."""
 
 
 def expected_cost(unit: Unit, config: RunConfig) -> float:

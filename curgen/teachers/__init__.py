@@ -89,11 +89,11 @@ HANDED: dict[str, tuple[str, ...]] = {t.name: t.handed for t in TEACHERS}
 docstring), in the words of ``PRIORS``: () nothing more (blind); "symmetry" the square's 8 symmetries
 (`curgen.world.symmetry`, through the target's canonical frame `curgen.teachers.frame`, or features invariant
 under them by construction), so what is learned on one target holds for its images; "map" how the rooms
-connect (`gridworld.DOORS`, `door_cell`, `ADJACENT`, `room_distance`, `room_path`, `relation`); "model" the
-world's transition model (`gridworld.SUCCESSORS`) or any evaluation of the student that costs no student step
-(TSCL's `expected_steps`); "design" a curriculum designed by hand from the layout (the natural curriculum's
-room path, `fixed.natural_actions`). A teacher `load`ed from a file is not in it: what it uses is its author's
-to say."""
+connect (`gridworld.DOORS`, `door_cell`, `ADJACENT`, `room_distance`, `ROOM_DISTANCE`, `room_path`,
+`relation`); "model" the world's transition model (`gridworld.SUCCESSORS`) or any evaluation of the student
+that costs no student step (TSCL's `expected_steps`); "design" a curriculum designed by hand from the layout
+(the natural curriculum's room path, `fixed.natural_actions`). A teacher `load`ed from a file is not in it: what
+it uses is its author's to say."""
 
 
 FIXED: tuple[str, ...] = tuple(t.name for t in TEACHERS if t.kind == "fixed")

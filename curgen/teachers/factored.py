@@ -83,7 +83,6 @@ TARGET_DIM = GEOMETRY + RELATIONAL + 2 + N_SOURCES
 DOOR_SCALE = 8.0
 """Largest Manhattan distance within a room: door distances are divided by it."""
 
-_ROOM_DISTANCE = np.array([[gw.room_distance(a, b) for b in range(4)] for a in range(4)])
 _SOURCE_ROOMS = np.array(STATIC_SOURCES, dtype=np.int64)  # (8, 2): the room a static source starts in, its end
 
 
@@ -148,7 +147,7 @@ def door_distances(task: int) -> tuple[float, float, float, float]:
     (0 for a target within one room)."""
     start, goal = (int(c) for c in gw.TASKS[task])
     a, b = int(gw.ROOM_OF[start]), int(gw.ROOM_OF[goal])
-    d = _ROOM_DISTANCE
+    d = gw.ROOM_DISTANCE
     forward = [(r, o) for r, o in STATIC_SOURCES if d[a, r] + 1 + d[o, b] == d[a, b]]
     leave = min((gw.manhattan(start, gw.door_cell(o, a)) for r, o in forward if r == a), default=0)
     enter = min((gw.manhattan(goal, gw.door_cell(r, b)) for r, o in forward if o == b), default=0)
@@ -159,7 +158,7 @@ def door_distances(task: int) -> tuple[float, float, float, float]:
 def geometry(task: int) -> np.ndarray:
     """float64 (GEOMETRY,): [1, log ||start - goal||_1, adjacent, diagonal, (leave + enter door distance) / 2]."""
     start, goal = (int(c) for c in gw.TASKS[task])
-    doors = _ROOM_DISTANCE[gw.ROOM_OF[start], gw.ROOM_OF[goal]]
+    doors = gw.ROOM_DISTANCE[gw.ROOM_OF[start], gw.ROOM_OF[goal]]
     leave, enter, _, _ = door_distances(task)
     return np.array([1.0, math.log(gw.manhattan(start, goal)), doors == 1, doors == 2, (leave + enter) / 2])
 
@@ -168,7 +167,7 @@ def moves(start_room: int, goal_room: int) -> tuple[np.ndarray, np.ndarray, list
     """For a target from ``start_room`` to ``goal_room``: which static sources are a move along a shortest room path
     (bool (8,)), which are such a move backwards (bool (8,)), and each shortest path as the static sources of its
     moves in order (one path of one move for adjacent rooms, two of two for diagonal ones, none within a room)."""
-    d = _ROOM_DISTANCE
+    d = gw.ROOM_DISTANCE
     forward = np.array([d[start_room, r] + 1 + d[o, goal_room] == d[start_room, goal_room] for r, o in STATIC_SOURCES])
     backward = np.array([d[start_room, o] + 1 + d[r, goal_room] == d[start_room, goal_room] for r, o in STATIC_SOURCES])
     paths: list[tuple[int, ...]] = [()]

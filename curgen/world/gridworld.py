@@ -92,6 +92,11 @@ def room_distance(a: int, b: int) -> int:
     return 1 if frozenset((a, b)) in ADJACENT else 2
 
 
+ROOM_DISTANCE = np.array([[room_distance(a, b) for b in range(4)] for a in range(4)])
+"""`room_distance` of every (room a, room b), int64 (4, 4): an index into RELATIONS, for lookups over arrays of
+tasks."""
+
+
 def room_path(start_room: int, goal_room: int) -> list[int]:
     """Rooms from start_room to goal_room along a shortest path of doors. Between diagonal rooms both paths
     are two doors long; the tie is broken horizontally first (TL -> TR -> BR, BR -> BL -> TL, ...)."""
