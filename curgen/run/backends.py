@@ -81,8 +81,8 @@ def keep_freed_memory() -> bool:
     Why: by default, a freed block above the (dynamic) mmap threshold is unmapped and the top of a heap above
     the trim threshold is returned, and touching that memory again costs a page fault per 4 KiB. The stacked
     tensors of ten teachers (1-2 MB each, `curgen.teachers.lockstep`) crossed those thresholds on every gradient step:
-    a 400-episode interpolation on 2 workers took 11 million page faults and 20 s of system time, against
-    0.2 million and 1.7 s with these settings."""
+    a 400-episode interpolation on 2 workers took about fifty times the page faults and ten times the system time
+    it takes with these settings."""
     try:
         libc = ctypes.CDLL("libc.so.6")
     except OSError:

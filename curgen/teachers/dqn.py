@@ -291,8 +291,8 @@ class ReplayBuffer:
 class FusedAdam:
     """Adam (TF's epsilon 1e-8, as Baselines' `tf.train.AdamOptimizer(lr)`) as one call of torch's fused CPU
     kernel per step: the arithmetic of ``torch.optim.Adam(params, lr, eps=1e-8, fused=True)``, bit for bit
-    (tests/test_dqn.py), without its per-step Python bookkeeping, which costs about 0.25 ms here, an
-    eighth of a batch-64 update.
+    (tests/test_dqn.py), without its per-step Python bookkeeping, which costs about an eighth of a batch-64
+    update.
 
     params: the tensors to optimise (all with gradients after each backward pass).
     """

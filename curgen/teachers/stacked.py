@@ -1,8 +1,8 @@
 """The paper's DQN update for T teachers at once: their parameters stacked on a leading axis, every operation
 one batched call.
 
-Why: one gradient step of one teacher at batch 64 does about 0.6 ms of arithmetic and about 1 ms
-of per-operation overhead (dispatch, autograd bookkeeping, Python). Stacked, T teachers pay that overhead once.
+Why: one gradient step of one teacher at batch 64 spends more time on per-operation overhead (dispatch, autograd
+bookkeeping, Python) than on arithmetic. Stacked, T teachers pay that overhead once.
 
 The contract is exact: slice i of every result is, bit for bit, what `curgen.teachers.dqn.DQNTeacher.learn_step`
 computes for teacher i alone, whatever the other slices hold and however many there are. Three things make it
