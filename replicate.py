@@ -88,7 +88,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                              f"(default: {', '.join(PAPER)})")
     parser.add_argument("--all", action="store_true",
                         help=f"run the studies beyond the paper too ({', '.join(studies)}); not "
-                             f"{', '.join(apart)}, which runs with --only alone (README)")
+                             f"{', '.join(apart)}, each run with --only alone (README); with --figures-only, "
+                             "also the figures of those whose CSVs are in --out")
     parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(defaults.readings),
                         help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: "
                              f"{', '.join(defaults.readings)}; the sensitivity study sweeps the goal reward instead)")
@@ -161,6 +162,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     except ValueError as error:
         parser.error(str(error))
     _check_out(parser, args.out)
+    if args.figures_only and args.all:
+        # Drawing takes seconds: redraw the figures of the studies run by --only alone too, where their CSVs are.
+        from curgen.results import csv_path
+
+        args.only += [name for name, e in EXPERIMENTS.items()
+                      if not e.in_all and csv_path(args.out / "results", name).exists()]
     return args
 
 
@@ -204,21 +211,11 @@ def _import_figures(names: list[str]) -> None:
         pass
 
 
-def seed_ranges(seeds: list[int]) -> str:
-    """Sorted distinct seeds as runs of consecutive ones: [0, 1, 2, 10, 11] -> '0..2, 10..11'."""
-    runs: list[list[int]] = []
-    for seed in seeds:
-        if runs and seed == runs[-1][-1] + 1:
-            runs[-1].append(seed)
-        else:
-            runs.append([seed])
-    return ", ".join(str(r[0]) if len(r) == 1 else f"{r[0]}..{r[-1]}" for r in runs)
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
 
+    from curgen.analysis.labels import seeds_text
     from curgen.results import MissingResults, ResultsError
     from curgen.run.backends import usable_cores
     from curgen.run.provenance import write_manifest
@@ -249,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
             seeds = sorted({unit.seed for unit in units})
             readings = dict.fromkeys(unit.reading for unit in units)  # a study may run readings of its own
             print_line(f"running {len(units)} units ({', '.join(args.only)}; readings {', '.join(readings)}; "
-                       f"seeds {seed_ranges(seeds)}) on {where}")
+                       f"seeds {seeds_text(seeds)}) on {where}")
             began = time.perf_counter()
             summary = run_units(units, config, results_dir, workers, fresh=args.fresh, cluster=args.cluster,
                                 report=print_line)

@@ -9,6 +9,7 @@ from curgen.results import SCHEMAS, csv_path, read_csv
 from tests.conftest import replicate
 
 
+@pytest.mark.e2e
 def test_a_bad_flag_gets_one_line_and_exit_2_from_the_process_itself(repo):
     """The one case run in a fresh interpreter, as a user runs it; every other bad flag is parsed in-process
     (`cli_error`), here and in tests/test_runner.py."""
@@ -35,6 +36,7 @@ def test_bad_set_one_line_exit_2_nothing_written(cli_error, tmp_path, setting, m
     assert stderr.startswith("replicate.py: error: ")
 
 
+@pytest.mark.e2e
 def test_set_reaches_the_run_and_its_manifest(repo, tmp_path):
     """--set applies after --quick and the other flags; the manifest records the command and the resolved
     config, the teachers' settings included."""
@@ -65,24 +67,35 @@ def test_help(cli_error):
     assert code == 0 and "--figures-only" in stdout
 
 
-def test_quick_baseline_end_to_end(repo, tmp_path):
-    run = replicate(repo, "--only", "baseline", "--quick", "--out", str(tmp_path))
-    assert run.returncode == 0, run.stderr
-    df = read_csv(csv_path(tmp_path / "results", "baseline"), SCHEMAS["baseline"])
+@pytest.mark.e2e
+def test_quick_baseline_end_to_end(repo, tmp_path, quick_run, quick_run_log):
+    """The quick run's baseline: its rows, its figure, the lines saying where they went; then its figure redrawn
+    alone from the CSV, to the same bytes."""
+    import shutil
+
+    out = tmp_path / "out"
+    shutil.copytree(quick_run[0], out)
+    df = read_csv(csv_path(out / "results", "baseline"), SCHEMAS["baseline"])
     assert len(df) == 2 * 2 * 100  # readings x seeds x every 99th task
-    assert (tmp_path / "figures" / "baseline.png").stat().st_size > 10_000
-    assert "wrote" in run.stderr and str(tmp_path) in run.stderr
-    redraw = replicate(repo, "--figures-only", "--only", "baseline", "--out", str(tmp_path))
+    png = out / "figures" / "baseline.png"
+    drawn = png.read_bytes()
+    assert len(drawn) > 10_000
+    assert f"wrote {csv_path(quick_run[0] / 'results', 'baseline')}" in quick_run_log
+    assert f"drew {quick_run[0] / 'figures' / 'baseline.png'}" in quick_run_log
+    png.unlink()
+    redraw = replicate(repo, "--figures-only", "--only", "baseline", "--out", str(out))
     assert redraw.returncode == 0, redraw.stderr
+    assert png.read_bytes() == drawn
 
 
 def csv_bytes(out) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv.gz"))}
 
 
-def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path, quick_run):
+@pytest.mark.e2e
+def test_quick_end_to_end_every_experiment_and_figure(quick_run, quick_run_one_worker):
     """`--quick` runs every experiment under a minute into --out; then every CSV has its schema and every
-    figure exists; `--workers 1` gives the same bytes as `--workers 2`."""
+    figure exists; `--workers 1` gives the same bytes as `--workers 2`, and `--no-figures` draws nothing."""
     from curgen.run.units import schema_of
     from curgen.studies.experiments import PAPER
 
@@ -93,9 +106,8 @@ def test_quick_end_to_end_every_experiment_and_figure(repo, tmp_path, quick_run)
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert pngs == {"baseline.png", "fig1a.png", "fig1b_literal.png", "fig1b_goal-reward.png",
                     "fig1c_literal.png", "fig1c_goal-reward.png"}
-    one = replicate(repo, "--quick", "--workers", "1", "--no-figures", "--out", str(tmp_path / "1"))
-    assert one.returncode == 0, one.stderr
-    assert csv_bytes(tmp_path / "1") == csv_bytes(out) and len(csv_bytes(out)) == len(PAPER)
+    assert csv_bytes(quick_run_one_worker) == csv_bytes(out) and len(csv_bytes(out)) == len(PAPER)
+    assert not list(quick_run_one_worker.rglob("*.png"))
 
 
 def test_figures_only_on_missing_csv(replicate_main, tmp_path):
@@ -103,10 +115,14 @@ def test_figures_only_on_missing_csv(replicate_main, tmp_path):
     assert code == 2 and "file not found" in stderr and len(stderr.splitlines()) == 1
 
 
-def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tmp_path):
+@pytest.mark.e2e
+def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tmp_path, quick_run):
     """`--only ablation --out DIR` writes the ablation's CSV; its figures also read the main runs' CSVs, which
     are not in DIR: each skipped module gets one line saying what to run, and the exit code is 0. Redrawing
-    with --figures-only still fails on the missing file, in one line."""
+    with --figures-only still fails on the missing file, in one line, and draws them once the main runs' CSVs
+    are there."""
+    import shutil
+
     run = replicate(repo, "--quick", "--only", "ablation", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
     from curgen.run.units import schema_of
@@ -117,9 +133,32 @@ def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tm
     assert "Traceback" not in run.stderr
     redraw = replicate(repo, "--figures-only", "--only", "ablation", "--out", str(tmp_path))
     assert redraw.returncode == 2 and "file not found" in redraw.stderr and len(redraw.stderr.splitlines()) == 1
+    for path in (quick_run[0] / "results").glob("*.csv.gz"):
+        shutil.copy(path, tmp_path / "results")
+    redraw = replicate(repo, "--figures-only", "--only", "ablation", "--out", str(tmp_path))
+    assert redraw.returncode == 0, redraw.stderr
+    pngs = {p.name for p in (tmp_path / "figures").glob("*.png")}
+    drawn = {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}
+    assert drawn <= pngs
 
 
-def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run):
+def test_figures_only_all_redraws_the_studies_run_apart_whose_csvs_are_there(tmp_path):
+    """--all runs no study that takes --only alone (the ablation, the teachers study, the generalization curve),
+    but `--figures-only --all` redraws their figures where their CSVs are in --out."""
+    import replicate as script
+    from curgen.studies.experiments import EXPERIMENTS
+
+    apart = [name for name, e in EXPERIMENTS.items() if not e.in_all]
+    assert {"ablation", "teachers", "generalization"} <= set(apart)
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "ablation.csv.gz").write_bytes(b"")
+    every = [name for name, e in EXPERIMENTS.items() if e.in_all]
+    assert script.parse_args(["--all", "--out", str(tmp_path)]).only == every
+    assert script.parse_args(["--figures-only", "--all", "--out", str(tmp_path)]).only == [*every, "ablation"]
+
+
+@pytest.mark.e2e
+def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run, quick_run_one_worker):
     """`--quick --all` runs every study too, reusing the paper's experiments' units of a `--quick` run in the same
     --out, and its CSVs do not depend on the number of workers either."""
     import shutil
@@ -134,21 +173,22 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run):
     run = replicate(repo, "--quick", "--all", "--workers", "2", "--out", str(both))
     assert run.returncode == 0, run.stderr
     assert f"{len(plan(QUICK, PAPER))} of {len(plan(QUICK, every))} units already complete" in run.stderr
+    shutil.copytree(quick_run_one_worker, tmp_path / "1")
     one = replicate(repo, "--quick", "--all", "--workers", "1", "--no-figures", "--out", str(tmp_path / "1"))
     assert one.returncode == 0, one.stderr
     assert csv_bytes(tmp_path / "1") == csv_bytes(both) and len(csv_bytes(both)) == len(every)
-    assert "generalization" not in every  # its own --only study
+    assert not {"ablation", "teachers", "generalization"} & set(every)  # each its own --only study
     for experiment in every:
         read_csv(csv_path(both / "results", experiment), schema_of(experiment))
     pngs = {p.name for p in (both / "figures").glob("*.png")}
-    expected = {"zero_shot.png", "long_run.png", "sensitivity.png"}
-    expected |= {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}
-    assert expected <= pngs
+    assert {"zero_shot.png", "long_run.png", "sensitivity.png"} <= pngs
+    assert not any(name.startswith(("ablation", "curriculum_map")) for name in pngs)
 
 
 def test_the_run_line_names_the_seeds_its_units_run():
-    """The teachers study runs seeds from 10 on: the line a run opens with names its units' seeds, not 0..N-1."""
-    import replicate as script
+    """The teachers study runs seeds from 10 on: the line a run opens with names its units' seeds, not 0..N-1,
+    in the words paper.md uses (tests/test_generalization.py reads such a line from a run)."""
+    from curgen.analysis.labels import seeds_text
 
-    assert script.seed_ranges([0, 1, 2, 10, 11, 13]) == "0..2, 10..11, 13"
-    assert script.seed_ranges([10]) == "10"
+    assert seeds_text([0, 1, 2, 10, 11, 13]) == "0..2, 10, 11, 13"
+    assert seeds_text(range(10, 20)) == "10..19" and seeds_text([10]) == "10"

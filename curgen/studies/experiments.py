@@ -19,7 +19,7 @@ import pandas as pd
 from curgen import catalog, teachers
 from curgen.cmdp import TARGET, CurriculumEnv, run_episode
 from curgen.config import RunConfig, StudentConfig
-from curgen.results import SCHEMAS, conform, derive, schema_name
+from curgen.results import EPISODE_SUMS, SCHEMAS, conform, derive, schema_name
 from curgen.seeding import student_seed, task_rng
 from curgen.studies import search
 from curgen.teachers.base import CurriculumPolicy
@@ -193,15 +193,11 @@ def run_sensitivity(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
                             config.student_for(reading).max_steps)
 
 
-SWEEP_SUMMED = ("n_sources", "source_steps", "target_steps", "cost", "baseline_cost", "capped")
-"""Columns of curriculum rows that a row of the sensitivity or the generalization schema sums over its episodes."""
-
-
 def episode_sums(episodes: pd.DataFrame, max_steps: int) -> dict[str, int]:
     """What a row of the sensitivity or the generalization schema holds for the curriculum rows ``episodes``:
-    their number, the sums of SWEEP_SUMMED, and how many paired target-only runs were capped (their cost reached
-    ``max_steps``, where a capped student stops; the curriculum rows have no flag for it)."""
-    return {"episodes": len(episodes), **{c: int(episodes[c].sum()) for c in SWEEP_SUMMED},
+    their number, the sums of `curgen.results.EPISODE_SUMS`, and how many paired target-only runs were capped
+    (their cost reached ``max_steps``, where a capped student stops; the curriculum rows have no flag for it)."""
+    return {"episodes": len(episodes), **{c: int(episodes[c].sum()) for c in EPISODE_SUMS},
             "baseline_capped": int((episodes["baseline_cost"] >= max_steps).sum())}
 
 
@@ -508,7 +504,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
                torch=True, lockstep=True, teachers=lambda c: (*ZERO_SHOT_TEACHERS, *ZERO_SHOT_FIXED)),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
-               seeds_field="ablation_seeds", torch=True, lockstep=True, teachers=lambda c: ABLATION),
+               seeds_field="ablation_seeds", torch=True, lockstep=True, teachers=lambda c: ABLATION, in_all=False),
     Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes,
                seeds_field="ablation_seeds", torch=True, lockstep=True, teachers=lambda c: (LONG_RUN_TEACHER,)),
     Experiment("sensitivity", run_sensitivity,
