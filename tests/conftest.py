@@ -68,17 +68,48 @@ def replicate_main(repo, capsys):
     return run
 
 
-@pytest.fixture(scope="session")
-def quick_run(repo, tmp_path_factory) -> tuple[Path, float]:
-    """(--out folder, seconds) of one `python replicate.py --quick --workers 2` run, shared by the tests that read
-    a quick run's CSVs and figures; a test that writes into it works on a copy."""
+def shared_run(tmp_path_factory, name: str, *args: str) -> tuple[Path, float]:
+    """(--out folder, seconds) of one `python replicate.py *args --out FOLDER` run made once for the whole
+    session: under pytest-xdist the first worker to ask runs it while the others wait on a lock, then all read
+    the same folder (a run's CSVs take tens of seconds to compute, twice over with two workers otherwise). A
+    test that writes into it works on a copy."""
+    import fcntl
+    import os
     import time
 
-    out = tmp_path_factory.mktemp("quick") / "out"
-    began = time.perf_counter()
-    run = replicate(repo, "--quick", "--workers", "2", "--out", str(out))
-    assert run.returncode == 0, run.stderr
-    return out, time.perf_counter() - began
+    root = tmp_path_factory.getbasetemp()
+    if "PYTEST_XDIST_WORKER" in os.environ:
+        root = root.parent  # the workers' temp folders share this parent
+    out, done = root / name, root / f"{name}.seconds"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            began = time.perf_counter()
+            run = replicate(REPO, *args, "--out", str(out))
+            assert run.returncode == 0, run.stderr
+            (root / f"{name}.stderr").write_text(run.stderr)
+            done.write_text(f"{time.perf_counter() - began}\n")
+    return out, float(done.read_text())
+
+
+@pytest.fixture(scope="session")
+def quick_run(tmp_path_factory) -> tuple[Path, float]:
+    """(--out folder, seconds) of one `python replicate.py --quick --workers 2` run, shared by the tests that read
+    a quick run's CSVs and figures (`shared_run`)."""
+    return shared_run(tmp_path_factory, "quick", "--quick", "--workers", "2")
+
+
+@pytest.fixture(scope="session")
+def quick_run_log(quick_run) -> str:
+    """What `quick_run`'s run wrote to stderr."""
+    return (quick_run[0].parent / "quick.stderr").read_text()
+
+
+@pytest.fixture(scope="session")
+def quick_run_one_worker(tmp_path_factory) -> Path:
+    """--out folder of `python replicate.py --quick --workers 1 --no-figures`, for the tests that compare bytes
+    across worker counts (`shared_run`)."""
+    return shared_run(tmp_path_factory, "quick-1", "--quick", "--workers", "1", "--no-figures")[0]
 
 
 @pytest.fixture

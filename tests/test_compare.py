@@ -14,19 +14,15 @@ from curgen.analysis.stats import Crossing, Interval
 from curgen.report import cli
 from curgen.report.compare import compare, crossings_agree, main, ratios_agree
 from curgen.results import SCHEMAS, csv_path, load, write_csv
-from tests.conftest import replicate
-
-RUN = ("--quick", "--only", "interpolation,extrapolation", "--workers", "1", "--no-figures")  # what compare reads
 
 
 @pytest.fixture(scope="module")
-def runs(repo, tmp_path_factory):
-    """Two --quick runs into separate folders (each from scratch), and a copy of the second whose literal
-    interpolation costs are tripled."""
+def runs(tmp_path_factory, quick_run, quick_run_one_worker):
+    """Two --quick runs made apart (the session's, on two workers and on one), copied into "a" and "b", and a
+    copy of the second whose literal interpolation costs are tripled."""
     root = tmp_path_factory.mktemp("compare")
-    for name in ("a", "b"):
-        done = replicate(repo, *RUN, "--out", str(root / name))
-        assert done.returncode == 0, done.stderr
+    for name, out in (("a", quick_run[0]), ("b", quick_run_one_worker)):
+        shutil.copytree(out / "results", root / name / "results")
     shutil.copytree(root / "b" / "results", root / "doctored" / "results")
     doctored = root / "doctored" / "results"
     df = load(doctored, "interpolation")
@@ -40,6 +36,7 @@ def _rows(table: str) -> list[list[str]]:
     return [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()[2:] if line.startswith("|")]
 
 
+@pytest.mark.e2e
 def test_reruns_agree_on_every_claim(runs):
     table = compare(runs / "a" / "results", runs / "b" / "results")
     rows = _rows(table)
@@ -49,6 +46,7 @@ def test_reruns_agree_on_every_claim(runs):
     assert table.splitlines()[-1] == "8 of 8 measures agree (95% intervals overlap)."
 
 
+@pytest.mark.e2e
 def test_a_doctored_run_disagrees(runs, capsys):
     assert cli.main(["--compare", str(runs / "doctored"), "--results", str(runs / "a" / "results")]) == 1
     rows = {(r[0], r[1], r[2]): r[5] for r in _rows(capsys.readouterr().out)}
@@ -57,12 +55,14 @@ def test_a_doctored_run_disagrees(runs, capsys):
     assert rows[("extrapolation", "literal", "teacher / target-only, last 500")] == "yes"
 
 
+@pytest.mark.e2e
 def test_command_line(repo, runs):
     done = subprocess.run([sys.executable, "-m", "curgen.report", "--compare", str(runs / "b"), "--results",
                            str(runs / "a" / "results")], capture_output=True, text=True, cwd=repo)
     assert done.returncode == 0 and "8 of 8 measures agree" in done.stdout
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("case", ["missing", "file", "empty", "shorter"])
 def test_bad_input_is_one_line_and_exit_2(runs, tmp_path, capsys, case):
     if case == "missing":

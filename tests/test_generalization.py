@@ -85,6 +85,7 @@ def test_the_figure_draws_one_png_per_reading_with_the_limits(rows, repo, tmp_pa
     assert table["ratio"].iloc[-1] == natural["cost"].sum() / natural["baseline_cost"].sum()  # one seed
 
 
+@pytest.mark.e2e
 def test_its_run_line_names_the_readings_its_units_run(repo, tmp_path):
     """--readings is the paper's experiments'; the study runs its own (goal-reward), and the first line says so."""
     from tests.conftest import replicate

@@ -19,6 +19,7 @@ def readme_section(repo) -> str:
     return text[text.index("## Add your own teacher"):text.index("## Tests and benchmarks")]
 
 
+@pytest.mark.e2e
 def test_the_readme_example_runs_as_documented(repo, tmp_path):
     section = readme_section(repo)
     code = re.search(r"```python\n(# my_teacher\.py\n.*?)```", section, re.DOTALL).group(1)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 import curgen.results
 from curgen.report import blocks as report
 from curgen.report import tables
@@ -12,8 +14,10 @@ from curgen.studies.experiments import EXPERIMENTS
 from tests.helpers import rows
 
 
-def test_every_block_matches_the_committed_results(repo, monkeypatch):
-    """Each block equals its render; rendering it reads the CSVs of the experiments it declares."""
+@pytest.mark.parametrize("name", list(report.BLOCKS))
+def test_every_block_matches_the_committed_results(repo, monkeypatch, name):
+    """Each block equals its render; rendering it reads the CSVs of the experiments it declares. One test a block,
+    so that the workers share the rendering."""
     results = repo / "results"
     real_key = curgen.results.file_key
     read: set[str] = set()
@@ -25,14 +29,11 @@ def test_every_block_matches_the_committed_results(repo, monkeypatch):
         return real_key(path)
 
     monkeypatch.setattr(curgen.results, "file_key", recording_read)
-    text = (repo / "paper.md").read_text()
-    found = report.blocks(text)
-    assert found, "paper.md has no generated blocks"
-    for name, body in found.items():
-        read.clear()
-        assert body == report.render(name, results), (
-            f"paper.md block {name!r} is stale: run `python -m curgen.report --write paper.md`")
-        assert read == set(report.BLOCKS[name].reads) | set(report.BLOCKS[name].derived), name
+    found = report.blocks((repo / "paper.md").read_text())
+    assert name in found, f"paper.md has no block {name!r}"
+    assert found[name] == report.render(name, results), (
+        f"paper.md block {name!r} is stale: run `python -m curgen.report --write paper.md`")
+    assert read == set(report.BLOCKS[name].reads) | set(report.BLOCKS[name].derived), name
 
 
 def test_every_block_is_in_paper(repo):

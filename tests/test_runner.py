@@ -28,18 +28,18 @@ tests/test_cli.py's and tests/test_figures.py's)."""
 
 
 def csv_bytes(out):
-    return {p.name: p.read_bytes() for p in sorted((out / "results").glob("*.csv.gz"))}
+    """The bytes of the CSVs of QUICK_ARGS' experiments in ``out``."""
+    return {name: csv_path(out / "results", name).read_bytes() for name in ("baseline", "interpolation")}
 
 
 @pytest.fixture(scope="module")
-def uninterrupted(repo, tmp_path_factory):
-    out = tmp_path_factory.mktemp("uninterrupted")
-    run = replicate(repo, *QUICK_ARGS, "--out", str(out))
-    assert run.returncode == 0, run.stderr
-    assert "drew" not in run.stderr and not list(out.rglob("*.png"))  # --no-figures
-    return out
+def uninterrupted(quick_run):
+    """An uninterrupted run's folder: the session's quick run, whose units include QUICK_ARGS' 8, so a rerun of
+    QUICK_ARGS in a copy of it reuses them."""
+    return quick_run[0]
 
 
+@pytest.mark.signal
 def test_sigkill_then_rerun_gives_identical_bytes(repo, tmp_path, uninterrupted):
     out = tmp_path / "killed"
     process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), *QUICK_ARGS, "--workers", "1",
@@ -59,6 +59,7 @@ def test_sigkill_then_rerun_gives_identical_bytes(repo, tmp_path, uninterrupted)
     assert csv_bytes(out) == csv_bytes(uninterrupted)
 
 
+@pytest.mark.e2e
 def test_truncated_unit_is_recomputed(repo, tmp_path, uninterrupted):
     out = tmp_path / "damaged"
     shutil.copytree(uninterrupted, out)
@@ -73,6 +74,7 @@ def test_truncated_unit_is_recomputed(repo, tmp_path, uninterrupted):
     assert csv_bytes(out) == csv_bytes(uninterrupted)
 
 
+@pytest.mark.e2e
 def test_changed_setting_is_not_served_from_cache(repo, tmp_path, uninterrupted):
     out = tmp_path / "changed"
     shutil.copytree(uninterrupted, out)
@@ -82,6 +84,7 @@ def test_changed_setting_is_not_served_from_cache(repo, tmp_path, uninterrupted)
     assert len(load(out / "results", "interpolation")) == 2 * 2 * 13
 
 
+@pytest.mark.e2e
 def test_fresh_recomputes_everything(repo, tmp_path, uninterrupted):
     out = tmp_path / "fresh"
     shutil.copytree(uninterrupted, out)
@@ -100,6 +103,7 @@ def test_keys_change_with_what_determines_a_unit():
     assert unit_key(unit, replace(QUICK, seeds=7)) == key  # the seed count is not part of one seed's unit
 
 
+@pytest.mark.e2e
 def test_check_unit(tmp_path, uninterrupted):
     unit = plan(QUICK, ["baseline"])[0]
     path = unit_path(uninterrupted / "results", unit, QUICK)
@@ -116,6 +120,7 @@ def test_check_unit(tmp_path, uninterrupted):
     assert "file not found" in check_unit(copy, unit, QUICK)
 
 
+@pytest.mark.signal
 def test_ctrl_c_stops_cleanly(repo, tmp_path):
     out = tmp_path / "interrupted"
     # A suite started in the background of a non-interactive shell (`nohup ... &`) runs with SIGINT ignored, and
@@ -195,6 +200,7 @@ def test_a_signal_while_the_workers_spawn_waits_for_the_block_to_end():
         signal.signal(signal.SIGTERM, previous)
 
 
+@pytest.mark.signal
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigterm_ends_the_workers_and_says_how_to_resume(repo, tmp_path):
     process, children = start_long_run(repo, tmp_path / "terminated")
@@ -208,6 +214,7 @@ def test_sigterm_ends_the_workers_and_says_how_to_resume(repo, tmp_path):
     assert not [c for c in children if alive(c)], "a worker or the resource tracker outlived the run"
 
 
+@pytest.mark.signal
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_a_worker_ends_by_itself_when_its_parent_dies(repo, tmp_path):
     process, children = start_long_run(repo, tmp_path / "orphaned")
@@ -219,6 +226,7 @@ def test_a_worker_ends_by_itself_when_its_parent_dies(repo, tmp_path):
     assert not [c for c in children if alive(c)], "a worker kept computing for a dead parent"
 
 
+@pytest.mark.e2e
 def test_manifest(uninterrupted):
     manifest = json.loads((uninterrupted / "results" / "manifest.json").read_text())
     entry = manifest["experiments"]["interpolation"]
@@ -289,6 +297,7 @@ def test_out_that_cannot_be_created(cli_error, out):
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and out in stderr, stderr
 
 
+@pytest.mark.e2e
 def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
     from curgen.run.backends import usable_cores
 
@@ -308,6 +317,7 @@ def test_report_write_to_a_bad_path_is_one_line(tmp_path, capsys):
         assert len(stderr.strip().splitlines()) == 1 and path in stderr, stderr
 
 
+@pytest.mark.e2e
 def test_figures_only_on_damaged_csv(replicate_main, tmp_path, uninterrupted):
     out = tmp_path / "figs"
     shutil.copytree(uninterrupted, out)
@@ -324,6 +334,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.cluster
 def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
     pytest.importorskip("distributed", reason="the cluster extra is not installed: pip install -e '.[cluster]'")
     port = _free_port()
@@ -356,6 +367,7 @@ def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
             process.wait(timeout=30)
 
 
+@pytest.mark.cluster
 def test_unreachable_cluster(repo, tmp_path):
     pytest.importorskip("distributed", reason="the cluster extra is not installed: pip install -e '.[cluster]'")
     run = replicate(repo, "--quick", "--only", "baseline", "--no-figures", "--cluster", f"tcp://127.0.0.1:{_free_port()}",

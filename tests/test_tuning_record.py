@@ -142,13 +142,18 @@ def test_kept_rows_agree_with_the_csv_or_say_both(record, md):
             assert row["record"].startswith("not recorded") and row["agrees"] == "-", key
 
 
-def test_the_scripts_refuse_reported_seeds(repo):
-    """Both tuning scripts stop before running anything when given a seed below 100."""
-    import subprocess
+def test_the_scripts_refuse_reported_seeds(repo, monkeypatch):
+    """Both tuning scripts stop before running anything when given a seed below 100 (run in this process: the
+    refusal is their argument check, before any computing)."""
+    import importlib.util
     import sys
 
+    monkeypatch.syspath_prepend(str(repo / "scripts"))  # the scripts import tuning_record beside them
     for script in ("teachers_tuning.py", "dqn_tuning.py"):
-        args = [sys.executable, str(repo / "scripts" / script), *(["tscl"] if script == "teachers_tuning.py" else []),
-                "--seeds", "19", "100"]
-        run = subprocess.run(args, capture_output=True, text=True, cwd=repo, timeout=120)
-        assert run.returncode != 0 and "seeds from 100 on" in run.stderr, (script, run.stderr)
+        spec = importlib.util.spec_from_file_location(script.removesuffix(".py"), repo / "scripts" / script)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        monkeypatch.setattr(sys, "argv", [script, *(["tscl"] if script == "teachers_tuning.py" else []),
+                                          "--seeds", "19", "100"])
+        with pytest.raises(SystemExit, match="seeds from 100 on"):
+            module.main()

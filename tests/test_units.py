@@ -111,6 +111,7 @@ def test_a_new_module_is_hashed_unless_it_presents(package):
     assert code_version(package) == code_version()
 
 
+@pytest.mark.e2e
 def test_editing_the_report_reuses_every_unit_and_editing_the_student_recomputes(repo, tmp_path):
     tree = tmp_path / "repo"
     for name in ("curgen", "figures"):  # with __pycache__: numba's cached kernels spare each run a compilation
