@@ -18,7 +18,7 @@ from curgen.results import SCHEMAS, csv_path, load, write_csv
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory, quick_run, quick_run_one_worker):
-    """Two --quick runs made apart (the session's, on two workers and on one), copied into "a" and "b", and a
+    """Two --quick runs made apart (the suite's, on two workers and on one), copied into "a" and "b", and a
     copy of the second whose literal interpolation costs are tripled."""
     root = tmp_path_factory.mktemp("compare")
     for name, out in (("a", quick_run[0]), ("b", quick_run_one_worker)):

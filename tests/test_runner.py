@@ -34,7 +34,7 @@ def csv_bytes(out):
 
 @pytest.fixture(scope="module")
 def uninterrupted(quick_run):
-    """An uninterrupted run's folder: the session's quick run, whose units include QUICK_ARGS' 8, so a rerun of
+    """An uninterrupted run's folder: the suite's quick run, whose units include QUICK_ARGS' 8, so a rerun of
     QUICK_ARGS in a copy of it reuses them."""
     return quick_run[0]
 
