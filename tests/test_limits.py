@@ -219,3 +219,14 @@ def test_cap_picks_divide_the_caps_stage1_cost_by_the_cheapest_short_curriculum(
     assert picks.columns.tolist() == ["relation", "pair", "curriculum", "ratio"]
     assert picks["pair"].tolist() == ["TL>TR", "TL>TL", "TL>TL"] and picks["relation"].tolist()[0] == "adjacent"
     np.testing.assert_allclose(picks["ratio"], [0.9, 1.0, 0.8])  # against the cheapest of each pair's short ones
+
+
+def test_a_limits_rows_are_taken_once_per_frame(repo):
+    """The report judges hundreds of curricula against a few limits: `limit_rows` takes a limit's rows once per
+    search frame, and the same rows again for an equal frame that is another object."""
+    search = limits.load(repo / "results")
+    rows = limits.limit_rows(search, "goal-reward", "test")
+    assert limits.limit_rows(search, "goal-reward", "test") is rows
+    again = limits.limit_rows(search.copy(), "goal-reward", "test")
+    assert again is not rows and again.equals(rows)
+    assert not limits.limit_rows(search, "literal", "test").equals(rows)

@@ -21,6 +21,7 @@ beam's 4- and 5-source curricula, on the beam's tasks only (per-task-cap: the li
 from __future__ import annotations
 
 import re
+import weakref
 from pathlib import Path
 from typing import NamedTuple
 
@@ -356,13 +357,31 @@ class Judgement(NamedTuple):
     """How the rows were put on the limit's population: a value of POPULATIONS."""
 
 
+_LIMIT_ROWS: dict[tuple[int, str, str, str], tuple[weakref.ref, pd.DataFrame]] = {}
+"""`limit_rows` already taken, by (id of the search frame, reading, scope, limit), with a weak reference that
+tells the same frame from a later one at the same address. The report judges some three hundred curricula
+against a handful of limits, and cross-fitting a limit's rows is most of a judgement's cost."""
+
+
 def limit_rows(search: pd.DataFrame, reading: str, scope: str, limit: str = YARDSTICK) -> pd.DataFrame:
     """The stage-2 rows of search.csv (``search``) that measure ``limit`` (a key of LIMITS) for ``reading`` on
-    ``scope`` (a key of SCOPES)."""
+    ``scope`` (a key of SCOPES). A pure function of a frame nobody edits in place (`curgen.results.load` hands
+    every reader the same one), so the rows for one frame are taken once (`_LIMIT_ROWS`); do not edit them."""
     if limit not in LIMITS:
         raise ValueError(f"limit {limit!r} is unknown: choose from {list(LIMITS)}")
     if scope not in SCOPES:
         raise ValueError(f"scope {scope!r} is unknown: choose from {list(SCOPES)}")
+    key = (id(search), reading, scope, limit)
+    taken = _LIMIT_ROWS.get(key)
+    if taken is None or taken[0]() is not search:
+        for gone in [k for k, (frame, _) in _LIMIT_ROWS.items() if frame() is None]:
+            del _LIMIT_ROWS[gone]  # rows of a frame no longer in use
+        _LIMIT_ROWS[key] = taken = (weakref.ref(search), _limit_rows(search, reading, scope, limit))
+    return taken[1]
+
+
+def _limit_rows(search: pd.DataFrame, reading: str, scope: str, limit: str) -> pd.DataFrame:
+    """`limit_rows`, taken."""
     df = search[search["reading"] == reading]
     if df.empty:
         raise ValueError(f"reading {reading!r} is not in search.csv: it has {list(dict.fromkeys(search['reading']))}")
