@@ -1,7 +1,8 @@
 """Provenance of a run: results/manifest.json records, per experiment, the command, git commit and whether the
 tree was dirty, the code version, package versions, the resolved config, the seeds, each unit's key, start and
 end times, the backend and the machine: its CPU model and the instruction-set choices of torch, MKL and LLVM
-(`curgen.run.machine`), on which the teacher's numbers depend bit for bit."""
+(`curgen.run.machine`), on which the teacher's numbers depend bit for bit; and what each teacher it ran is
+handed beyond the protocol (`handed`), which the report reads back (`curgen.analysis.added.priors`)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
+from curgen import catalog, teachers
 from curgen.config import RunConfig
 from curgen.results import write_atomic
 from curgen.run.machine import machine_info
@@ -57,6 +59,20 @@ def _versions() -> dict[str, str]:
     return found
 
 
+def handed(experiment: str, config: RunConfig) -> dict[str, list[str] | None]:
+    """Each teacher ``experiment`` runs under ``config`` (`Experiment.teachers`), by its results label -> what it is
+    handed beyond the protocol, in the words and order of `curgen.catalog.PRIORS`: a built-in teacher's from the
+    catalog ([] for a blind one), a teacher of a file of its own from its factory's ``handed`` attribute (checked
+    by `curgen.teachers.load`), None where the file does not say."""
+    found: dict[str, list[str] | None] = {}
+    for spec in EXPERIMENTS[experiment].teachers(config):
+        name = teachers.resolve(spec)
+        declared = (catalog.BY_NAME[name].handed if name in catalog.BY_NAME
+                    else getattr(teachers.REGISTRY[name], "handed", None))
+        found[name] = None if declared is None else [p for p in catalog.PRIORS if p in declared]
+    return found
+
+
 def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summary: RunSummary,
                    argv: list[str], backend: str) -> Path:
     """Record a run's provenance in results_dir/manifest.json, one entry per experiment it ran (entries of
@@ -85,7 +101,7 @@ def write_manifest(results_dir: Path, config: RunConfig, units: list[Unit], summ
         members = [u for u in units if u.experiment == experiment]
         experiments[experiment] = {
             **run, "readings": list(dict.fromkeys(u.reading for u in members)),
-            "seeds": sorted({u.seed for u in members}),
+            "seeds": sorted({u.seed for u in members}), "handed": handed(experiment, config),
             "units": [{"reading": u.reading, "seed": u.seed, "key": unit_key(u, config), "reused": u in reused}
                       for u in members],
         }

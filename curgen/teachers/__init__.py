@@ -138,7 +138,9 @@ def load(spec: str) -> str:
     """Register the factory ``FACTORY`` of a Python file given as ``FILE.py:FACTORY`` under the name
     ``FACTORY``, and return that name. Loading the same spec again is a no-op, so worker processes can call it
     for every unit. Raises ValueError, one line, for a missing file, a file that fails to import, or a factory
-    that is not there or not callable."""
+    that is not there or not callable, or that declares what it is handed (its attribute ``handed``: a tuple of
+    words of ``PRIORS``, () for a blind teacher; what the manifest records, `curgen.run.provenance`) in other
+    words."""
     path_text, sep, name = spec.rpartition(":")
     path = Path(path_text)
     if not sep or not name.isidentifier() or path.suffix != ".py":
@@ -161,6 +163,10 @@ def load(spec: str) -> str:
         raise ValueError(f"teacher {spec!r}: {str(path)!r} defines no callable {name!r}")
     if name in _BUILT_IN:
         raise ValueError(f"teacher {spec!r}: {name!r} is a built-in teacher's name; rename the factory")
+    handed = getattr(factory, "handed", None)
+    if handed is not None and (not isinstance(handed, tuple) or any(p not in PRIORS for p in handed)):
+        raise ValueError(f"teacher {spec!r}: {name}.handed = {handed!r} is not a tuple of the priors "
+                         f"{', '.join(PRIORS)} (() for a blind teacher)")
     REGISTRY[name] = factory
     return name
 
