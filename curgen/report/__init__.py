@@ -5,7 +5,7 @@
     claims.py    the blocks behind its prose claims
     compare.py   whether two runs agree on the claims (`--compare`, and the cross-CPU block)
     blocks.py    paper.md's block registry: name -> table and the experiments it reads; the rewriter
-    cli.py       `python -m curgen.report`
+    cli.py       `python -m curgen.report`; ``teachers --add DIR`` sets a teacher of one's own beside the study
 """
 
 from pathlib import Path

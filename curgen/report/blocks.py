@@ -72,12 +72,22 @@ BLOCKS: dict[str, Block] = {
 }
 """Block name -> its table and the experiments it reads, in the order `python -m curgen.report` prints them."""
 
+ADDS: dict[str, Callable[[Path, Path], str]] = {"teachers": tables.teachers_table}
+"""The blocks that can set a teacher of one's own beside the committed ones (``--add DIR``) -> their table as a
+function of (results folder, the added teacher's results folder). Never in paper.md: `update` renders none."""
 
-def render(name: str, results: Path = REPO / "results") -> str:
-    """The markdown of block ``name``, ending with the command that prints it."""
+
+def render(name: str, results: Path = REPO / "results", added: Path | None = None) -> str:
+    """The markdown of block ``name``, ending with the command that prints it; with ``added`` (a block of `ADDS`
+    only), with the teachers of that results folder added (`curgen.analysis.added.joined`)."""
     if name not in BLOCKS:
         raise ValueError(f"report block {name!r} is unknown: choose from {sorted(BLOCKS)}")
-    return f"{BLOCKS[name].table(Path(results))}\n\n<sub>`python -m curgen.report {name}`</sub>\n"
+    if added is None:
+        return f"{BLOCKS[name].table(Path(results))}\n\n<sub>`python -m curgen.report {name}`</sub>\n"
+    if name not in ADDS:
+        raise ValueError(f"report block {name!r} cannot add a teacher: --add applies to {', '.join(ADDS)}")
+    return (f"{ADDS[name](Path(results), Path(added))}\n\n"
+            f"<sub>`python -m curgen.report {name} --add {added}`</sub>\n")
 
 
 def update(text: str, results: Path = REPO / "results") -> str:

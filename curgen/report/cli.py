@@ -1,4 +1,5 @@
-"""`python -m curgen.report`: print report blocks, rewrite them in a markdown file, or check a rerun's claims."""
+"""`python -m curgen.report`: print report blocks, rewrite them in a markdown file, or check a rerun's claims;
+``teachers --add DIR`` prints the teachers study's table with a teacher of one's own run alone on its seeds."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import sys
 from pathlib import Path
 
 from curgen.report import REPO, compare
-from curgen.report.blocks import BLOCKS, render, update
+from curgen.report.blocks import ADDS, BLOCKS, render, update
 from curgen.results import ResultsError, write_atomic
 
 
@@ -17,18 +18,29 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = _Parser(description="Print report blocks, or rewrite them in a markdown file.")
+    parser = _Parser(description="Print report blocks, or rewrite them in a markdown file; with --add, the "
+                                 "teachers study's table with a teacher of your own.")
     parser.add_argument("names", nargs="*", help=f"blocks to print (default: all): {', '.join(BLOCKS)}")
     parser.add_argument("--results", type=Path, default=REPO / "results", help="folder of the CSVs")
     parser.add_argument("--write", type=Path, metavar="MARKDOWN", help="rewrite the blocks of this file in place")
     parser.add_argument("--compare", type=Path, metavar="DIR",
                         help="check the claims of the run in DIR against --results' (curgen.report.compare); "
                              "exit 1 if not")
+    parser.add_argument("--add", type=Path, metavar="DIR",
+                        help="a results folder of a teacher of your own run alone on the teachers study's seeds "
+                             "(python replicate.py --teacher FILE.py:FACTORY --only teachers --out RUN: "
+                             "RUN/results): print the teachers block with it as one more row, paired with the "
+                             "study's natural curriculum and target-only on the same seeds and judged as every "
+                             "other row; exit 2 if its rows do not pair with the study's. --results is only read. "
+                             "The study's figure with it: python -m figures.teachers --add DIR "
+                             "(into DIR/../figures)")
     args = parser.parse_args(argv)
     if args.compare:
-        if args.write or args.names:
-            parser.error("--compare cannot be combined with --write or block names")
+        if args.write or args.names or args.add:
+            parser.error("--compare cannot be combined with --write, --add or block names")
         return compare.main([str(args.compare), "--reference", str(args.results)])
+    if args.add and args.write:
+        parser.error("--add cannot be combined with --write: the markdown's blocks are the committed study's")
     try:
         if args.write:
             try:
@@ -39,8 +51,8 @@ def main(argv: list[str] | None = None) -> int:
             write_atomic(args.write, update(text, args.results).encode())
             print(f"updated {args.write}", file=sys.stderr)
             return 0
-        for name in args.names or BLOCKS:
-            print(render(name, args.results))
+        for name in args.names or (ADDS if args.add else BLOCKS):
+            print(render(name, args.results, args.add))
     except (ResultsError, ValueError) as error:
         print(f"curgen.report: error: {error}", file=sys.stderr)
         return 2

@@ -3,18 +3,22 @@ alone; `curgen.report.blocks` registers them. The tables arrange and write; ever
 analysis's: which rows a number is taken on `curgen.analysis.selection`'s, the search's limits
 `curgen.analysis.limits`', the marks, the closest teachers and the ablation's best `curgen.analysis.marks`', the
 headline's rows `curgen.analysis.headline`'s; how a number is written is `curgen.report.format`'s. What those rules
-know of the built-in teachers they are handed here (`ROSTER`), from `curgen.teachers`.
+know of the built-in teachers they are handed here (`ROSTER`), from `curgen.teachers`; what each teacher of a
+study is handed, the tables read from its run's manifest (`curgen.analysis.added.priors`), and a teacher of one's
+own joins the teachers study's table by `curgen.analysis.added.joined`.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from datetime import datetime
 from pathlib import Path
 
 import pandas as pd
 
 from curgen.analysis import composition, headline, limits
+from curgen.analysis.added import Priors, joined, priors
 from curgen.analysis.labels import seeds_text
 from curgen.analysis.marks import (
     MARKS,
@@ -308,22 +312,28 @@ def shares_table(results: Path) -> str:
     return "\n".join(lines)
 
 
-def handed_text(teacher: str) -> str:
-    """What a teacher's inputs encode beyond the CMDP's observation, the rooms and the source tasks
-    (`curgen.teachers.HANDED`), as a cell: 'nothing', or its priors joined by ' + '; 'not stated' for a teacher
-    loaded from a file of its own, which is never taken for blind."""
-    if teacher not in HANDED:
+def handed_text(teacher: str, handed: Mapping[str, Priors] = HANDED) -> str:
+    """What a teacher's inputs encode beyond the CMDP's observation, the rooms and the source tasks, as a cell:
+    'nothing', or its priors joined by ' + '; 'not stated' where ``handed`` (teacher -> its priors, or None where
+    its author did not say; default the built-in teachers', `curgen.teachers.HANDED`) has no word for it, as for a
+    teacher loaded from a file of its own that declares nothing: such a teacher is never taken for blind."""
+    priors = handed.get(teacher)
+    if priors is None:
         return "not stated"
-    return " + ".join(HANDED[teacher]) or "nothing"
+    return " + ".join(priors) or "nothing"
 
 
-def teachers_table(results: Path) -> str:
+def teachers_table(results: Path, added: Path | None = None) -> str:
     """The teachers study (teachers.csv alone: every learned teacher in each of its forms, the paper's teacher and
     its tuned variant, and the natural curriculum, on the study's own seeds), per reading and test: what each is
-    handed, crossing, ratio to target-only (last 500 episodes; extrapolation: of the test phase; zero-shot: every
-    unseen test task, frozen), verdict, share of the attainable saving at the CMDP's cap on the limit's targets
-    (`_share`), and whether its mark (`GOALS`) is met."""
-    df = load(results, "teachers")
+    handed (as its run's manifest records it, `curgen.analysis.added.priors`), crossing, ratio to target-only
+    (last 500 episodes; extrapolation: of the test phase; zero-shot: every unseen test task, frozen), verdict,
+    share of the attainable saving at the CMDP's cap on the limit's targets (`_share`), and whether its mark
+    (`GOALS`) is met. ``added``: a results folder whose teachers.csv holds teachers of one's own run alone on the
+    study's seeds, each one more row after the study's, checked to pair with it first (`curgen.analysis.added.
+    joined`, ValueError where they do not)."""
+    study = joined(results, added)
+    df, handed = study.rows, study.handed
     lines = [f"| reading | test | curriculum | handed | seeds | {CROSSING_HEADER} | "
              "curriculum / target-only [95% CI] | verdict | against natural, same seeds [95% CI] | "
              "share of the limit's saving [95% CI] | mark |",
@@ -335,7 +345,8 @@ def teachers_table(results: Path) -> str:
                 part = at[at["teacher"] == teacher]
                 c, rows, r = study_run(part, run)
                 against = None if teacher == "natural" else versus(part, at[at["teacher"] == "natural"], run)
-                lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
+                lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher, handed)} | "
+                             f"{part['seed'].nunique()} | "
                              f"{crossing_cell(c, measured(part, run))} | {ci(r, digits=3)} | "
                              f"{verdict(r, c, crossing_limit(run))} | {comparison_text(against)} | "
                              f"{_share(results, reading, run, rows, ROSTER.yardstick(teacher))} | "
@@ -395,10 +406,11 @@ def generalization_table(results: Path) -> str:
         lines = [f"| reading | teacher | handed | seeds | {' | '.join(f'after {n} train episodes' for n in lengths)} |",
                  "|---|---|---|---|" + "---|" * len(lengths)]
         learned = at[at["train_episodes"] > 0]
+        handed = priors(results, "generalization", learned["teacher"])
         for teacher in in_registry_order(learned["teacher"]):
             part = learned[learned["teacher"] == teacher]
             cells = [ci(summed_ratio(part[part["train_episodes"] == n]), digits=3) for n in lengths]
-            lines.append(f"| {reading} | {teacher} | {handed_text(teacher)} | {part['seed'].nunique()} | "
+            lines.append(f"| {reading} | {teacher} | {handed_text(teacher, handed)} | {part['seed'].nunique()} | "
                          f"{' | '.join(cells)} |")
         fixed = at[at["train_episodes"] == 0]
         references = [f"{t} curriculum (not learned) {ci(summed_ratio(fixed[fixed['teacher'] == t]), digits=3)}"
@@ -424,10 +436,11 @@ def generalization_natural_table(results: Path) -> str:
         learned = at[at["train_episodes"] > 0]
         lines = [f"| reading | teacher | handed | {' | '.join(f'after {n} train episodes' for n in lengths)} |",
                  "|---|---|---|" + "---|" * len(lengths)]
+        handed = priors(results, "generalization", learned["teacher"])
         for teacher in in_registry_order(learned["teacher"]):
             part = learned[learned["teacher"] == teacher]
             cells = [comparison_text(summed_comparison(part[part["train_episodes"] == n], natural)) for n in lengths]
-            lines.append(f"| {reading} | {teacher} | {handed_text(teacher)} | {' | '.join(cells)} |")
+            lines.append(f"| {reading} | {teacher} | {handed_text(teacher, handed)} | {' | '.join(cells)} |")
         out.append("\n".join(lines))
     return "\n\n".join(out)
 
