@@ -7,10 +7,18 @@ every task beside interpolation, on the test pair beside the test phase and zero
 Twelve curves in one panel cannot be told apart, so the curves are small multiples: one row of panels per teacher
 (`families`: its blind form solid, its forms handed a prior, ``+symmetry``, ``+model``, ``+map``, dashed, in its
 colour, `figures.style.COLORS`), each beside the natural curriculum, on a y-axis shared down each column; the
-zero-shot dots of every teacher sit below, a form with a prior an open dot."""
+zero-shot dots of every teacher sit below, a form with a prior an open dot.
+
+A teacher of one's own, run alone on the study's seeds (``python replicate.py --teacher FILE.py:FACTORY --only
+teachers --out RUN``), is drawn as one more row beside the committed teachers, its rows checked to pair with the
+study's first (`curgen.analysis.added.joined`), in a colour of `figures.style.SPARE_COLORS`:
+
+    python -m figures.teachers --add RUN/results     # RUN/figures/teachers_<reading>.png
+"""
 
 from __future__ import annotations
 
+import argparse
 import sys
 import textwrap
 from pathlib import Path
@@ -19,12 +27,12 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
+from curgen.analysis.added import joined
 from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
 from curgen.analysis.labels import base_name, has_prior, seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, scope_of, search_limits
 from curgen.analysis.selection import measured, ratios_by
 from curgen.analysis.stats import LEVEL, Interval
-from curgen.results import load
 from figures.style import (
     COLORS,
     HALF_PAGE_FONT,
@@ -183,21 +191,55 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str,
     return curve_axes, dot_ax
 
 
-def main(results_dir: Path, figures_dir: Path) -> list[Path]:
+def main(results_dir: Path, figures_dir: Path, *, added: Path | None = None) -> list[Path]:
     """Draw figures_dir/teachers_<reading>.png from results_dir/teachers.csv, with the search's limits from
-    search.csv where it exists."""
-    df = load(results_dir, "teachers")
+    search.csv where it exists; ``added``: a results folder whose teachers.csv holds teachers of one's own run
+    alone on the study's seeds, drawn beside the study's (`curgen.analysis.added.joined`: ValueError where their
+    rows do not pair with the study's)."""
+    study = joined(results_dir, added)
     found = search_limits(results_dir, ROOMS_REFERENCE)
+    beside = f", with {', '.join(study.added)} (run alone, same seeds)" if study.added else ""
 
     def draw(part: pd.DataFrame, reading: str):
         limits = {e: found[(reading, scope_of(e))] for e in (*RUNS, "zero-shot") if (reading, scope_of(e)) in found}
         fig = plot(part, limits=limits)[1].figure
-        fig.suptitle(f"Teachers study \u2014 {READING_TITLES.get(reading, reading)}\nbelow 1: cheaper than "
+        fig.suptitle(f"Teachers study{beside} \u2014 {READING_TITLES.get(reading, reading)}\nbelow 1: cheaper than "
                      "target-only", fontsize=FONT + 1.5, y=1.0)
         return fig
 
-    return save_per_reading(df, figures_dir, "teachers", draw)
+    return save_per_reading(study.rows, figures_dir, "teachers", draw)
+
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+"""The committed results, beside the figures package."""
+
+
+def cli(argv: list[str] | None = None) -> int:
+    """``python -m figures.teachers [RESULTS [FIGURES]] [--add DIR]``: draw the figure from RESULTS (default: the
+    committed results/) into FIGURES (default: DIR/../figures with --add); a problem is one line, exit 2."""
+    parser = argparse.ArgumentParser(prog="python -m figures.teachers", description="Draw the teachers study's figure, "
+                                     "teachers_<reading>.png, with a teacher of your own beside the study's.")
+    parser.add_argument("results", type=Path, nargs="?", default=RESULTS, help="folder of the study's CSVs "
+                        "(default: the committed results/, only read)")
+    parser.add_argument("figures", type=Path, nargs="?", help="folder of the PNGs (default with --add: "
+                        "DIR/../figures, e.g. my-run/figures)")
+    parser.add_argument("--add", type=Path, metavar="DIR",
+                        help="a results folder of a teacher of your own run alone on the teachers study's seeds "
+                             "(python replicate.py --teacher FILE.py:FACTORY --only teachers --out RUN: "
+                             "RUN/results), drawn as one more row beside the study's teachers; its table: "
+                             "python -m curgen.report teachers --add DIR")
+    args = parser.parse_args(argv)
+    if args.figures is None and args.add is None:
+        parser.exit(2, "figures.teachers: error: give FIGURES, or --add DIR to draw into DIR/../figures\n")
+    figures_dir = args.figures if args.figures is not None else args.add.parent / "figures"
+    try:
+        paths = main(args.results, figures_dir, added=args.add)
+    except ValueError as error:  # ResultsError included: a file missing or damaged, or rows that do not pair
+        parser.exit(2, f"figures.teachers: error: {error}\n")
+    for path in paths:
+        print(path)
+    return 0
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]), Path(sys.argv[2]))
+    sys.exit(cli())

@@ -226,12 +226,15 @@ def test_each_figure_reads_the_csvs_it_declares(repo, monkeypatch, tmp_path):
 
 
 def test_figure_modules_keep_the_contract_and_import_no_other_figure_or_the_report(repo):
-    """Every figure module has plot and main(results_dir, figures_dir); none imports another figure module or
-    curgen.report (what they share is figures.style)."""
+    """Every figure module has plot and main(results_dir, figures_dir), any further parameter keyword-only with a
+    default (the teachers figure's added teacher); none imports another figure module or curgen.report (what
+    they share is figures.style)."""
     for name in sorted(set(MODULES) - set(HELPERS)):
         module = importlib.import_module(f"figures.{name}")
         assert callable(module.plot), name
-        assert list(inspect.signature(module.main).parameters) == ["results_dir", "figures_dir"], name
+        parameters = list(inspect.signature(module.main).parameters.values())
+        assert [p.name for p in parameters[:2]] == ["results_dir", "figures_dir"], name
+        assert all(p.kind is p.KEYWORD_ONLY and p.default is not p.empty for p in parameters[2:]), name
         tree = ast.parse((repo / "figures" / f"{name}.py").read_text())
         imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module}
         imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
