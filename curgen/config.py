@@ -490,6 +490,11 @@ class RunConfig:
     policy: str = "paper"
     """The teacher of interpolation and extrapolation: a name in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY
     for a teacher of your own (README, "Add your own teacher")."""
+    only_teacher: str | None = None
+    """A teacher (as ``policy``) that the studies taking one (zero-shot, teachers, generalization:
+    `curgen.studies.experiments.Experiment.takes_teacher`) run alone, on their own targets, seeds and paired
+    student seeds, in the place of their built-in teachers and fixed curricula: its rows pair row for row with
+    theirs. None: each runs its own teachers. ``--teacher`` sets it with ``policy``."""
 
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
@@ -507,6 +512,8 @@ class RunConfig:
             raise ValueError(f"sensitivity_teacher_rewards {stray!r} are not allowed: each must be one of "
                              f"sensitivity_rewards {list(rewards)!r}")
         check_str("policy", self.policy, " (a teacher's name or FILE.py:FACTORY)")
+        if self.only_teacher is not None:
+            check_str("only_teacher", self.only_teacher, " (a teacher's name, FILE.py:FACTORY or None)")
         check_names("readings", self.readings, READINGS)
         check_names("generalization_readings", self.generalization_readings, READINGS)
         lengths = self.generalization_lengths

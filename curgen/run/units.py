@@ -58,6 +58,18 @@ def plan(config: RunConfig, experiments) -> list[Unit]:
             for reading in EXPERIMENTS[name].readings(config) for seed in EXPERIMENTS[name].seeds(config)]
 
 
+TEACHER_FIELDS = ("policy", "only_teacher")
+"""The RunConfig fields that name a teacher an experiment runs, where they are among its `Experiment.fields`: a name
+in `curgen.teachers.REGISTRY` or FILE.py:FACTORY, or None (only_teacher: the experiment's own teachers)."""
+
+
+def named_teachers(experiment: str, config: RunConfig) -> dict[str, str]:
+    """Field of TEACHER_FIELDS -> the teacher it names, for the fields ``experiment`` reads that name one."""
+    fields_read = EXPERIMENTS[experiment].fields
+    return {field: getattr(config, field) for field in TEACHER_FIELDS
+            if field in fields_read and getattr(config, field) is not None}
+
+
 MAX_LOCKSTEP = 5
 """Most units run side by side in one process. Stacking pays for a few: a 400-episode interpolation of 20 units
 on 2 workers ran about a fifth faster with at most 3 or 5 side by side than one at a time, and slower again with
@@ -74,7 +86,7 @@ def batches(todo: list[Unit], config: RunConfig, workers: int) -> list[tuple[Uni
     single = []
     for unit in todo:
         experiment = EXPERIMENTS[unit.experiment]
-        own_teacher = "policy" in experiment.fields and ":" in config.policy
+        own_teacher = any(":" in name for name in named_teachers(unit.experiment, config).values())
         if experiment.lockstep and not own_teacher:
             groups.setdefault((unit.experiment, unit.reading), []).append(unit)
         else:
@@ -310,18 +322,20 @@ def _hash_closure(roots: tuple, built_in: tuple[str, ...], package: Path) -> str
 
 
 def unit_settings(unit: Unit, config: RunConfig) -> dict:
-    """Everything that determines a unit's CSV, as plain JSON-able data."""
+    """Everything that determines a unit's CSV, as plain JSON-able data. A field at None is left out: None is a
+    field's "not set" (only_teacher's: the experiment's own teachers) and keys nothing."""
     experiment = EXPERIMENTS[unit.experiment]
     settings = {"experiment": unit.experiment, "reading": unit.reading, "seed": unit.seed,
                 "student": asdict(config.student_for(unit.reading)), "teacher": asdict(config.teacher),
-                "cmdp": asdict(config.cmdp), **{f: _plain(getattr(config, f)) for f in experiment.fields},
+                "cmdp": asdict(config.cmdp),
+                **{f: _plain(getattr(config, f)) for f in experiment.fields if getattr(config, f) is not None},
                 "code": experiment_code(unit.experiment, config)}
-    if "policy" in experiment.fields:
-        field = SETTINGS.get(config.policy)
-        if field is not None:  # a teacher from the literature as the policy: its own settings are inputs too
-            settings[field] = asdict(getattr(config, field))
-        elif ":" in config.policy:
-            settings["policy_source"] = source_hash(Path(config.policy.rpartition(":")[0]))
+    for field, name in named_teachers(unit.experiment, config).items():
+        own = SETTINGS.get(name)
+        if own is not None:  # a teacher from the literature: its own settings are inputs too
+            settings[own] = asdict(getattr(config, own))
+        elif ":" in name:  # a file's code is not in `experiment_code`, which follows only its imports
+            settings[f"{field}_source"] = source_hash(Path(name.rpartition(":")[0]))
     return settings
 
 

@@ -240,6 +240,18 @@ ZERO_SHOT_FIXED = ("random", "natural")
 """Curricula that are not learned, run on the zero-shot test tasks beside the frozen teachers."""
 
 
+def chosen_teachers(config: RunConfig, learned: tuple[str, ...],
+                    fixed: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(the learned teachers, the fixed curricula) a study that takes a teacher runs (`Experiment.takes_teacher`):
+    its own ``learned`` and ``fixed``, or ``config.only_teacher`` alone, in the place of its kind (a name of
+    `curgen.teachers.FIXED` is a fixed curriculum; any other, a file's factory included, learns). Names are as
+    given: a name in `curgen.teachers.REGISTRY` or FILE.py:FACTORY, which the study resolves."""
+    name = config.only_teacher
+    if name is None:
+        return learned, fixed
+    return ((), (name,)) if name in teachers.FIXED else ((name,), ())
+
+
 def zero_shot_tasks(config: RunConfig) -> np.ndarray:
     """The test tasks of the zero-shot test: the first ``zero_shot_tasks`` of the 625, in id order."""
     return gw.split()[1][: config.zero_shot_tasks]
@@ -268,12 +280,14 @@ def run_zero_shot(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """The paper's zero-shot claim tested directly. Each teacher of ZERO_SHOT_TEACHERS trains on the train
     phase of extrapolation and is then frozen (`run_frozen`); the random and natural curricula run the same
     test tasks with the same paired student seeds. Rows: the training episodes (phase 'train') and the test
-    episodes ('zero-shot')."""
+    episodes ('zero-shot'). With ``config.only_teacher``, that teacher alone, run as the test runs one of its kind
+    (`chosen_teachers`): its rows are those it has in the full test."""
     test = zero_shot_tasks(config)
-    frames = [run_frozen(config, reading, seed, name) for name in ZERO_SHOT_TEACHERS]
-    for name in ZERO_SHOT_FIXED:
+    learned, fixed = chosen_teachers(config, ZERO_SHOT_TEACHERS, ZERO_SHOT_FIXED)
+    frames = [run_frozen(config, reading, seed, name) for name in learned]
+    for name in fixed:
         frames.append(run_curricula("zero-shot", config, reading, seed, test, ["zero-shot"] * len(test),
-                                    teachers.make(name, config, len(test), seed)))
+                                    teachers.make(teachers.resolve(name), config, len(test), seed)))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -308,22 +322,32 @@ def run_teachers(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     1(c)) and zero-shot (frozen after the train phase, `run_frozen`); then the natural curriculum on the same
     targets (``experiment`` says which run's). The paired target-only costs are computed once per run's targets.
     A frozen run stores its test phase only: its train phase is the extrapolation run's first episodes row for
-    row (the same fresh teacher, seed, plan, targets and student seeds), which the extrapolation rows hold."""
+    row (the same fresh teacher, seed, plan, targets and student seeds), which the extrapolation rows hold.
+
+    With ``config.only_teacher``, that teacher alone, run as the study runs one of its kind (`chosen_teachers`):
+    its rows are those it has in the full study, in their order, and it computes its own paired costs."""
+    learned, fixed = chosen_teachers(config, STUDY_TEACHERS, ("natural",))
     train, test = extrapolation_tasks(config, seed)
-    interpolation = baseline_costs(config, reading, seed, interpolation_tasks(config, seed))
-    extrapolation = baseline_costs(config, reading, seed, np.concatenate([train, test]))
-    frozen_test = baseline_costs(config, reading, seed, zero_shot_tasks(config))
-    frozen = (extrapolation[: len(train)], frozen_test)
+    interpolation = extrapolation = frozen_test = frozen = None
+    if len(learned) + len(fixed) > 1:  # costs shared by several curricula; one computes its own (the same)
+        interpolation = baseline_costs(config, reading, seed, interpolation_tasks(config, seed))
+        extrapolation = baseline_costs(config, reading, seed, np.concatenate([train, test]))
+        frozen_test = baseline_costs(config, reading, seed, zero_shot_tasks(config))
+        frozen = (extrapolation[: len(train)], frozen_test)
     frames = []
-    for name in (*STUDY_TEACHERS, "natural"):
+    for name in learned:
         frames += [run_interpolation(config, reading, seed, name, interpolation),
                    run_extrapolation(config, reading, seed, name, extrapolation)]
-        if name != "natural":
-            rows = run_frozen(config, reading, seed, name, frozen)
-            frames.append(rows[rows["phase"] == "zero-shot"])
+        rows = run_frozen(config, reading, seed, name, frozen)
+        frames.append(rows[rows["phase"] == "zero-shot"])
+    for name in fixed:
+        frames += [run_interpolation(config, reading, seed, name, interpolation),
+                   run_extrapolation(config, reading, seed, name, extrapolation)]
     tasks = zero_shot_tasks(config)
-    frames.append(run_curricula("zero-shot", config, reading, seed, tasks, ["zero-shot"] * len(tasks),
-                                teachers.make("natural", config, len(tasks), seed), baseline_costs=frozen_test))
+    for name in fixed:
+        frames.append(run_curricula("zero-shot", config, reading, seed, tasks, ["zero-shot"] * len(tasks),
+                                    teachers.make(teachers.resolve(name), config, len(tasks), seed),
+                                    baseline_costs=frozen_test))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -339,12 +363,14 @@ def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFra
     train phase (SCHEMAS["generalization"], `episode_sums`); the train phases are not stored. At N =
     extrapolation_train_episodes a teacher's frozen episodes are `run_frozen`'s zero-shot episodes: same targets,
     student seeds and plan. Each teacher's train phases are prefixes of one sequence, and share its paired
-    target-only costs."""
+    target-only costs. With ``config.only_teacher``, that teacher alone, run as the curve runs one of its kind
+    (`chosen_teachers`): its rows are those it has in the full curve."""
+    learned, fixed = chosen_teachers(config, GENERALIZATION_TEACHERS, ("natural",))
     train_set, _ = gw.split()
     lengths = config.generalization_lengths
     train = task_sequence(train_set, lengths[-1], task_rng(seed))
     test = zero_shot_tasks(config)
-    train_costs = baseline_costs(config, reading, seed, train)
+    train_costs = baseline_costs(config, reading, seed, train) if learned else None
     test_costs = baseline_costs(config, reading, seed, test)
     max_steps = config.student_for(reading).max_steps
     rows = []
@@ -355,14 +381,16 @@ def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFra
         rows.append({"teacher": policy.label, "reading": reading, "seed": seed, "train_episodes": n,
                      **episode_sums(episodes, max_steps)})
 
-    for name in GENERALIZATION_TEACHERS:
+    for name in learned:
+        name = teachers.resolve(name)
         for n in lengths:
             policy = teachers.make(name, config, n + config.extrapolation_test_episodes, seed)
             run_curricula("generalization", config, reading, seed, train[:n], ["train"] * n, policy,
                           baseline_costs=train_costs[:n])
             policy.learning = False
             frozen(policy, n)
-    frozen(teachers.make("natural", config, len(test), seed), 0)
+    for name in fixed:
+        frozen(teachers.make(teachers.resolve(name), config, len(test), seed), 0)
     return derive(pd.DataFrame(rows), SCHEMAS["generalization"])
 
 
@@ -399,22 +427,34 @@ def _frozen_rows(config: RunConfig) -> int:
 
 
 def _zero_shot_rows(config: RunConfig) -> int:
-    return len(ZERO_SHOT_TEACHERS) * _frozen_rows(config) + len(ZERO_SHOT_FIXED) * config.zero_shot_tasks
+    learned, fixed = chosen_teachers(config, ZERO_SHOT_TEACHERS, ZERO_SHOT_FIXED)
+    return len(learned) * _frozen_rows(config) + len(fixed) * config.zero_shot_tasks
+
+
+def _generalization_rows(config: RunConfig, reading: str) -> int:
+    learned, fixed = chosen_teachers(config, GENERALIZATION_TEACHERS, ("natural",))
+    return len(learned) * len(config.generalization_lengths) + len(fixed)
 
 
 def _generalization_episodes(config: RunConfig, reading: str) -> int:
-    """CMDP episodes of one generalization unit: every teacher's train phases and frozen test runs, and the natural
-    curriculum's test run."""
+    """CMDP episodes of one generalization unit: every learned teacher's train phases and frozen test runs, and
+    each fixed curriculum's test run."""
+    learned, fixed = chosen_teachers(config, GENERALIZATION_TEACHERS, ("natural",))
     lengths = config.generalization_lengths
     per_teacher = sum(lengths) + len(lengths) * config.zero_shot_tasks
-    return len(GENERALIZATION_TEACHERS) * per_teacher + config.zero_shot_tasks
+    return len(learned) * per_teacher + len(fixed) * config.zero_shot_tasks
+
+
+def _teachers_rows(config: RunConfig, reading: str) -> int:
+    learned, fixed = chosen_teachers(config, STUDY_TEACHERS, ("natural",))
+    return (len(learned) + len(fixed)) * (_both_runs(config) + config.zero_shot_tasks)
 
 
 def _teachers_episodes(config: RunConfig, reading: str) -> int:
-    """CMDP episodes of one teachers-study unit: its rows and the frozen runs' train phases, which it does not
-    store."""
-    return (len(STUDY_TEACHERS) + 1) * (_both_runs(config) + config.zero_shot_tasks) \
-        + len(STUDY_TEACHERS) * config.extrapolation_train_episodes
+    """CMDP episodes of one teachers-study unit: its rows and the learned teachers' frozen runs' train phases,
+    which it does not store."""
+    learned, _ = chosen_teachers(config, STUDY_TEACHERS, ("natural",))
+    return _teachers_rows(config, reading) + len(learned) * config.extrapolation_train_episodes
 
 
 def _study_settings(names) -> tuple[str, ...]:
@@ -432,7 +472,8 @@ class Experiment:
     run: Callable[[RunConfig, str, int], pd.DataFrame]
     """Computes one unit, (reading, seed), as rows of its schema."""
     fields: tuple[str, ...]
-    """The RunConfig fields ``run`` reads besides the student, teacher and CMDP configs (part of the unit key)."""
+    """The RunConfig fields ``run`` reads besides the student, teacher and CMDP configs (part of the unit key; a
+    field at None, only_teacher unset, keys nothing)."""
     rows: Callable[[RunConfig, str], int]
     """Rows of one complete unit under a config and reading (the integrity check)."""
     paper: bool = False
@@ -459,6 +500,11 @@ class Experiment:
     teachers: Callable[[RunConfig], tuple[str, ...]] = lambda config: ()
     """The teachers ``run`` builds under a config (names in `curgen.teachers.REGISTRY`, or FILE.py:FACTORY): a
     unit's key hashes their modules' code and nothing of the other teachers' (`curgen.run.units.experiment_code`)."""
+    takes_teacher: bool = False
+    """Runs the teacher ``--teacher`` names: interpolation and extrapolation as their teacher (`RunConfig.policy`),
+    the studies that take one alone in the place of theirs (`RunConfig.only_teacher`). An experiment that does not
+    take one either builds no learned teacher and runs as it is beside it, or builds learned teachers of its own
+    and refuses it (`refuses_teacher`)."""
 
     @property
     def schema(self) -> str:
@@ -477,13 +523,26 @@ class Experiment:
             return tuple(config.sweep_readings)
         return getattr(config, self.readings_field) if self.readings_field else config.readings
 
+    def refuses_teacher(self, config: RunConfig) -> bool:
+        """Whether it refuses ``--teacher``: it takes no teacher and builds learned teachers of its own under
+        ``config`` (a teacher of `teachers` not in `curgen.teachers.FIXED`: the DQN variants of the ablation, its
+        long run and the reward sweep)."""
+        return not self.takes_teacher and any(name not in teachers.FIXED for name in self.teachers(config))
+
 
 _EPISODES = ("interpolation_episodes", "extrapolation_train_episodes", "extrapolation_test_episodes")
 _TEACHER = ("policy",)
+_ONLY = ("only_teacher",)
 
 
 def _policy(config: RunConfig) -> tuple[str, ...]:
     return (config.policy,)
+
+
+def _study_teachers(learned: tuple[str, ...], fixed: tuple[str, ...]) -> Callable[[RunConfig], tuple[str, ...]]:
+    """`Experiment.teachers` of a study that takes a teacher: its ``learned`` and ``fixed``, or
+    ``config.only_teacher`` alone (`chosen_teachers`)."""
+    return lambda config: tuple(name for kind in chosen_teachers(config, learned, fixed) for name in kind)
 
 
 def _sensitivity_teachers(config: RunConfig) -> tuple[str, ...]:
@@ -496,13 +555,15 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("natural", run_natural, _EPISODES, lambda c, r: _both_runs(c), paper=True,
                teachers=lambda c: ("natural",)),
     Experiment("interpolation", run_interpolation, ("interpolation_episodes", *_TEACHER),
-               lambda c, r: c.interpolation_episodes, paper=True, torch=True, lockstep=True, teachers=_policy),
+               lambda c, r: c.interpolation_episodes, paper=True, torch=True, lockstep=True, teachers=_policy,
+               takes_teacher=True),
     Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
                lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes,
-               paper=True, torch=True, lockstep=True, teachers=_policy),
+               paper=True, torch=True, lockstep=True, teachers=_policy, takes_teacher=True),
     Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), teachers=lambda c: ("random",)),
-    Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks"), lambda c, r: _zero_shot_rows(c),
-               torch=True, lockstep=True, teachers=lambda c: (*ZERO_SHOT_TEACHERS, *ZERO_SHOT_FIXED)),
+    Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks", *_ONLY),
+               lambda c, r: _zero_shot_rows(c), torch=True, lockstep=True,
+               teachers=_study_teachers(ZERO_SHOT_TEACHERS, ZERO_SHOT_FIXED), takes_teacher=True),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
                seeds_field="ablation_seeds", torch=True, lockstep=True, teachers=lambda c: ABLATION, in_all=False),
     Experiment("long-run", run_long, ("long_episodes",), lambda c, r: c.long_episodes,
@@ -512,19 +573,19 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                lambda c, r: 2 * len(sweep_relations(c)) + (c.interpolation_episodes if sweep_runs_teacher(c, r) else 0),
                seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True,
                teachers=_sensitivity_teachers),
-    Experiment("teachers", run_teachers, (*_EPISODES, "zero_shot_tasks", *_study_settings(STUDY_TEACHERS)),
-               lambda c, r: (len(STUDY_TEACHERS) + 1) * (_both_runs(c) + c.zero_shot_tasks),
+    Experiment("teachers", run_teachers,
+               (*_EPISODES, "zero_shot_tasks", *_study_settings(STUDY_TEACHERS), *_ONLY), _teachers_rows,
                seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
-               in_all=False, episodes=_teachers_episodes, teachers=lambda c: (*STUDY_TEACHERS, "natural")),
+               in_all=False, episodes=_teachers_episodes, teachers=_study_teachers(STUDY_TEACHERS, ("natural",)),
+               takes_teacher=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows,
                seeds_field=None),
     Experiment("generalization", run_generalization,
                ("generalization_lengths", "extrapolation_test_episodes", "zero_shot_tasks",
-                *_study_settings(GENERALIZATION_TEACHERS)),
-               lambda c, r: len(GENERALIZATION_TEACHERS) * len(c.generalization_lengths) + 1,
+                *_study_settings(GENERALIZATION_TEACHERS), *_ONLY), _generalization_rows,
                seeds_field="generalization_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
-               readings_field="generalization_readings", in_all=False,
-               episodes=_generalization_episodes, teachers=lambda c: (*GENERALIZATION_TEACHERS, "natural")),
+               readings_field="generalization_readings", in_all=False, episodes=_generalization_episodes,
+               teachers=_study_teachers(GENERALIZATION_TEACHERS, ("natural",)), takes_teacher=True),
 )}
 """Every experiment, in the order they run: the paper's (``paper``) first, then the studies of ``--all``."""
 
