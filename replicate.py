@@ -80,6 +80,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     defaults = RunConfig()
     studies = tuple(name for name, e in EXPERIMENTS.items() if name not in PAPER and e.in_all)
     apart = tuple(name for name, e in EXPERIMENTS.items() if not e.in_all)
+    takers = tuple(name for name, e in EXPERIMENTS.items() if e.takes_teacher)
+    policy = tuple(name for name in takers if "policy" in EXPERIMENTS[name].fields)
+    alone = tuple(name for name in takers if "only_teacher" in EXPERIMENTS[name].fields)
+    refusing = tuple(name for name, e in EXPERIMENTS.items() if e.refuses_teacher(defaults))
     parser = _Parser(
         description="Replicate Narvekar & Stone (2020): run the seeded experiments, write CSVs, draw figures. "
                     "Rerunning an interrupted command resumes it.")
@@ -106,9 +110,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--teachers-seeds", type=_count(MAX_SEEDS), default=None, metavar="N",
                         help=f"seeds of the teachers study (default {defaults.teachers_seeds}; at most --seeds)")
     parser.add_argument("--teacher", metavar="NAME|FILE.py:FACTORY", default=None,
-                        help=f"the teacher of interpolation and extrapolation (default {defaults.policy}): one of "
-                             f"{', '.join(REGISTRY)}, or a factory in a file of your own (README, 'Add your own "
-                             "teacher')")
+                        help=f"a teacher, one of {', '.join(REGISTRY)}, or a factory in a file of your own "
+                             "(README, 'Add your own teacher'), for the experiments that take one: "
+                             f"{', '.join(takers)}. It is the teacher of {' and '.join(policy)} (default "
+                             f"{defaults.policy}); {', '.join(alone)} run it alone, on their own targets and paired "
+                             f"seeds, in the place of their teachers. {', '.join(refusing)} run DQN variants of "
+                             "their own and refuse it; the others run no learned teacher and run as they are")
     parser.add_argument("--out", type=Path, default=REPO, metavar="DIR",
                         help="write DIR/results/*.csv and DIR/figures/*.png (default: this repo)")
     parser.add_argument("--workers", type=_count(MAX_WORKERS), default=None, metavar="N",
@@ -155,12 +162,20 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         key, sep, _ = item.partition("=")
         if not sep or not key:
             parser.error(f"--set {item!r}: give KEY=VALUE, e.g. --set bandit.pessimism=2")
-        if key == "policy":  # --teacher resolves a teacher file's path for the workers and checks the factory
+        if key in ("policy", "only_teacher"):  # --teacher resolves a file's path for the workers, checks the factory
             parser.error(f"--set {item!r}: set the teacher with --teacher NAME|FILE.py:FACTORY")
     try:  # every --set is judged here, before anything in --out is touched
-        build_config(args)
+        config = build_config(args)
     except ValueError as error:
         parser.error(str(error))
+    refused = [name for name in args.only if EXPERIMENTS[name].refuses_teacher(config)]
+    if args.teacher is not None and refused:
+        one = len(refused) == 1 and not args.all
+        which = (f"--all runs {', '.join(refused)}, which run" if args.all
+                 else f"{', '.join(refused)} {'runs' if one else 'run'}")
+        parser.error(f"--teacher: {which} learned teachers of {'its' if one else 'their'} own (DQN variants) and "
+                     f"{'takes' if one else 'take'} no other; the experiments that take --teacher are "
+                     f"{', '.join(takers)} (name them with --only)")
     _check_out(parser, args.out)
     if args.figures_only and args.all:
         # Drawing takes seconds: redraw the figures of the studies run by --only alone too, where their CSVs are.
@@ -182,7 +197,7 @@ def build_config(args: argparse.Namespace):
     overrides = {"seeds": args.seeds, "interpolation_episodes": args.interpolation_episodes,
                  "extrapolation_train_episodes": args.train_episodes,
                  "extrapolation_test_episodes": args.test_episodes, "policy": args.teacher,
-                 "teachers_seeds": args.teachers_seeds}
+                 "only_teacher": args.teacher, "teachers_seeds": args.teachers_seeds}
     config = replace(config, readings=tuple(args.readings), **{k: v for k, v in overrides.items() if v is not None})
     for item in args.settings:
         key, _, text = item.partition("=")
