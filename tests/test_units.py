@@ -8,6 +8,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -204,6 +205,13 @@ def test_each_experiment_declares_the_teachers_it_builds(monkeypatch):
         built.clear()
         experiment.run(QUICK, experiment.readings(QUICK)[0], experiment.seeds(QUICK)[0])
         assert set(built) == set(experiment.teachers(QUICK)), name
+    for only in ("paper", "natural"):  # a study that takes a teacher builds it alone
+        config = replace(QUICK, only_teacher=only)
+        for name, experiment in EXPERIMENTS.items():
+            if "only_teacher" in experiment.fields:
+                built.clear()
+                experiment.run(config, experiment.readings(config)[0], experiment.seeds(config)[0])
+                assert built and set(built) == set(experiment.teachers(config)) == {only}, (name, only)
 
 
 def test_expected_cost_ranks_units_as_their_sizes():
