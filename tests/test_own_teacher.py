@@ -71,3 +71,29 @@ def test_bad_teacher_flag_is_one_line_exit_2(cli_error, tmp_path):
     code, _, stderr = cli_error("--teacher", str(tmp_path / "nope.py:make"), "--quick", "--out", str(tmp_path / "o"))
     assert code == 2 and len(stderr.strip().splitlines()) == 1 and "is not a file" in stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_the_readme_comparison_commands_take_their_flags(repo, tmp_path, monkeypatch, capsys):
+    """README's comparison with the teachers study, command by command: the run's flags parse with the example
+    teacher, whose declared priors load, and the table's and the figure's commands take --add (each says in one
+    line, exit 2, that the folder has no run yet). The comparison itself: tests/test_add_teacher.py."""
+    import replicate as script
+    from curgen.report import cli
+    from figures import teachers as figure
+
+    section = readme_section(repo)
+    (tmp_path / "my_teacher.py").write_text(re.search(r"```python\n(# my_teacher\.py\n.*?)```", section,
+                                                      re.DOTALL).group(1))
+    block = re.search(r"```bash\n(python replicate\.py [^\n]*--only teachers[^\n]*\n.*?)```", section, re.DOTALL)
+    run, table, draw = (shlex.split(line.partition("#")[0]) for line in block.group(1).splitlines())
+    monkeypatch.chdir(tmp_path)
+    args = script.parse_args(run[2:])
+    assert args.only == ["teachers"] and args.teacher.endswith("my_teacher.py:dynamic_or_not")
+    assert teachers.REGISTRY["dynamic_or_not"].handed == ("map",)
+    assert table[:3] == ["python", "-m", "curgen.report"] and cli.main(table[3:]) == 2
+    assert draw[:3] == ["python", "-m", "figures.teachers"]
+    with pytest.raises(SystemExit) as stopped:
+        figure.cli(draw[3:])
+    assert stopped.value.code == 2
+    errors = capsys.readouterr().err.strip().splitlines()
+    assert len(errors) == 2 and all("my-run" in line for line in errors), errors
