@@ -123,3 +123,19 @@ def test_a_fixed_curriculum_is_held_to_the_rooms_level_reference_and_a_learned_t
     assert report.ROSTER.yardstick("natural") == report.ROSTER.yardstick("random") == limits.ROOMS_REFERENCE
     assert report.ROSTER.yardstick("tscl") == report.ROSTER.yardstick("dynamic_or_not") == limits.YARDSTICK
     assert report.ROSTER.yardstick() == limits.YARDSTICK
+
+
+def test_the_study_table_asks_the_analysis_once_and_only_writes(repo):
+    """`marks.study_rows` gives every row of the teachers table with its numbers and judgements; the table writes
+    one line per row, in that order, and the natural curriculum is not compared with itself."""
+    from curgen.analysis import limits
+    from curgen.analysis.marks import study_rows
+    from curgen.report.tables import ROSTER, teachers_table
+    from curgen.results import load
+
+    found = study_rows(load(repo / "results", "teachers"), limits.load_optional(repo / "results"), ROSTER)
+    lines = teachers_table(repo / "results").splitlines()[2:]
+    assert [(r.reading, r.run, r.teacher) for r in found] == [tuple(line.split(" | ")[:3]) for line in
+                                                              (line.removeprefix("| ") for line in lines)]
+    assert all((r.against_natural is None) == (r.teacher == "natural") for r in found)
+    assert all(r.judgement is not None for r in found)  # the committed search covers both readings

@@ -79,6 +79,54 @@ class Roster(NamedTuple):
 
 # --- one run of the teachers study, and the closest of its teachers ---
 
+class StudyRow(NamedTuple):
+    """One curriculum in one run of the teachers study, with every number and judgement of its row."""
+
+    reading: str
+    run: str
+    """interpolation, extrapolation or zero-shot."""
+    teacher: str
+    seeds: int
+    """Distinct seeds of its rows."""
+    crossing: Crossing | None
+    """Its crossing (`study_run`); None for a frozen run."""
+    measured: pd.DataFrame
+    """The rows the crossing was taken on (`selection.measured`): where its episodes start."""
+    ratio: Interval
+    """Its cost over its paired target-only cost on `study_run`'s rows, 95% CI over seeds."""
+    verdict: str
+    """`stats.verdict` of the ratio and crossing, with the run's crossing limit."""
+    against_natural: Comparison | None
+    """`versus` the natural curriculum on the same seeds; None for the natural curriculum itself."""
+    judgement: limits.Judgement | None
+    """Its share of the saving of its yardstick (`Roster.yardstick`, `limits.judge`); None without a search
+    study of the reading."""
+    mark: str
+    """`goal_met`: its mark, or '-' where the run has none."""
+
+
+def study_rows(rows: pd.DataFrame, search: pd.DataFrame | None, roster: Roster) -> list[StudyRow]:
+    """Every row of the teachers study's table from its rows ``rows`` (the curriculum schema; teachers of one's own
+    included, `curgen.analysis.added.joined`) and search.csv's rows ``search`` (None without one): per reading (in
+    the rows' order), run and curriculum (in the roster's order)."""
+    found = []
+    for reading in rows["reading"].unique():
+        searched = search is not None and bool((search["reading"] == reading).any())
+        for run in ("interpolation", "extrapolation", "zero-shot"):
+            at = rows[(rows["reading"] == reading) & (rows["experiment"] == run)]
+            natural = at[at["teacher"] == "natural"]
+            for teacher in roster.in_order(at["teacher"]):
+                part = at[at["teacher"] == teacher]
+                c, taken, r = study_run(part, run)
+                judgement = (limits.judge(taken, search, reading, limits.scope_of(run), roster.yardstick(teacher))
+                             if searched else None)
+                found.append(StudyRow(reading, run, teacher, int(part["seed"].nunique()), c, measured(part, run), r,
+                                      verdict(r, c, crossing_limit(run)),
+                                      None if teacher == "natural" else versus(part, natural, run), judgement,
+                                      goal_met(reading, run, r, c)))
+    return found
+
+
 def study_run(part: pd.DataFrame, run: str) -> tuple[Crossing | None, pd.DataFrame, Interval]:
     """One curriculum's rows ``part`` of one run of the teachers study: its crossing (None for a frozen run, which
     has no learning curve to cross), the rows its ratio is taken over (the last 500 episodes; every unseen test

@@ -25,11 +25,9 @@ from curgen.analysis.marks import (
     Held,
     Roster,
     best_variant,
-    goal_met,
     judged_marks,
-    study_run,
+    study_rows,
     variant_means,
-    versus,
 )
 from curgen.analysis.selection import (
     ablation_runs,
@@ -333,24 +331,15 @@ def teachers_table(results: Path, added: Path | None = None) -> str:
     study's seeds, each one more row after the study's, checked to pair with it first (`curgen.analysis.added.
     joined`, ValueError where they do not)."""
     study = joined(results, added)
-    df, handed = study.rows, study.handed
     lines = [f"| reading | test | curriculum | handed | seeds | {CROSSING_HEADER} | "
              "curriculum / target-only [95% CI] | verdict | against natural, same seeds [95% CI] | "
              "share of the limit's saving [95% CI] | mark |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for reading in df["reading"].unique():
-        for run in ("interpolation", "extrapolation", "zero-shot"):
-            at = df[(df["reading"] == reading) & (df["experiment"] == run)]
-            for teacher in in_registry_order(at["teacher"]):
-                part = at[at["teacher"] == teacher]
-                c, rows, r = study_run(part, run)
-                against = None if teacher == "natural" else versus(part, at[at["teacher"] == "natural"], run)
-                lines.append(f"| {reading} | {run} | {teacher} | {handed_text(teacher, handed)} | "
-                             f"{part['seed'].nunique()} | "
-                             f"{crossing_cell(c, measured(part, run))} | {ci(r, digits=3)} | "
-                             f"{verdict(r, c, crossing_limit(run))} | {comparison_text(against)} | "
-                             f"{_share(results, reading, run, rows, ROSTER.yardstick(teacher))} | "
-                             f"{goal_met(reading, run, r, c)} |")
+    for row in study_rows(study.rows, limits.load_optional(results), ROSTER):
+        lines.append(f"| {row.reading} | {row.run} | {row.teacher} | {handed_text(row.teacher, study.handed)} | "
+                     f"{row.seeds} | {crossing_cell(row.crossing, row.measured)} | {ci(row.ratio, digits=3)} | "
+                     f"{row.verdict} | {comparison_text(row.against_natural)} | "
+                     f"{'-' if row.judgement is None else share_text(row.judgement)} | {row.mark} |")
     return "\n".join(lines)
 
 
