@@ -84,20 +84,17 @@ def test_a_teacher_alone_in_the_teachers_study_has_its_rows_of_the_full_study(st
     assert list(dict.fromkeys(rows["experiment"])) == ["interpolation", "extrapolation", "zero-shot"]
 
 
-@pytest.mark.parametrize("teacher", ["mask-forced", "random"])
-def test_a_teacher_alone_in_the_zero_shot_test_has_its_rows_of_the_full_test(zero_shot, teacher):
+@pytest.mark.parametrize(("experiment", "reading", "teacher"), [
+    ("zero-shot", "literal", "mask-forced"), ("zero-shot", "literal", "random"),
+    ("generalization", "goal-reward", "paper-tuned"), ("generalization", "goal-reward", "natural"),
+])
+def test_a_teacher_alone_in_zero_shot_or_on_the_curve_has_its_rows_of_the_full_run(request, experiment, reading,
+                                                                                   teacher):
+    full = request.getfixturevalue({"zero-shot": "zero_shot", "generalization": "curve"}[experiment])
     config = alone(TINY, teacher)
-    rows = ex.run_zero_shot(config, "literal", SEED)
-    assert rows.equals(of(zero_shot, teacher))
-    assert len(rows) == ex.EXPERIMENTS["zero-shot"].rows(config, "literal")
-
-
-@pytest.mark.parametrize("teacher", ["paper-tuned", "natural"])
-def test_a_teacher_alone_on_the_generalization_curve_has_its_rows_of_the_full_curve(curve, teacher):
-    config = alone(TINY, teacher)
-    rows = ex.run_generalization(config, "goal-reward", SEED)
-    assert rows.equals(of(curve, teacher))
-    assert len(rows) == ex.EXPERIMENTS["generalization"].rows(config, "goal-reward")
+    rows = ex.EXPERIMENTS[experiment].run(config, reading, SEED)
+    assert rows.equals(of(full, teacher))
+    assert len(rows) == ex.EXPERIMENTS[experiment].rows(config, reading)
 
 
 def test_a_users_teacher_pairs_row_for_row_with_every_teacher_of_the_study(study, zero_shot, curve, own_teacher):
