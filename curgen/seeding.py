@@ -1,6 +1,6 @@
 """The seeds of a run's parts, each derived from the run's seed: the student's trainings, the teacher, the order
 of the targets, a random curriculum. A teacher derives its own generators from the seed its factory is given
-(each under a spawn key of its own, named in its module), and the search's task sample has a fixed root of its
+(each under a spawn key of its own, `TEACHER_KEYS`), and the search's task sample has a fixed root of its
 own (`curgen.studies.search.sample`); no random draw of a run comes from anywhere else.
 
 A student's training on one task gets a 32-bit seed derived from (run seed, CMDP episode, CMDP step) with
@@ -16,6 +16,13 @@ from curgen.checks import check_int
 
 # Distinct spawn keys keep the streams of a run's parts apart even when their integer keys coincide.
 STUDENT, TEACHER, TASK_ORDER, CURRICULUM = 0, 1, 2, 3
+
+TEACHER_KEYS: dict[str, tuple[int, int]] = {
+    "tscl": (13, 1), "curriculum-bandit": (13, 2), "retrieval": (13, 3), "dqn-mc": (13, 4), "factored": (13, 5),
+}
+"""The spawn key under which each teacher that draws from its run seed directly (`numpy.random.SeedSequence(seed,
+spawn_key=key)`) makes its generators, by plain name: one first word for all of them, apart from the run's parts
+above, and a second word each, so no two teachers share a stream."""
 
 
 def _check_seed(seed: int) -> None:

@@ -50,12 +50,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from curgen.config import BanditConfig, RunConfig
+from curgen.seeding import TEACHER_KEYS
 from curgen.teachers import frame, linalg
-from curgen.teachers.base import check_max_length, check_planned
+from curgen.teachers.base import InCanonicalFrame, check_max_length, check_planned
 from curgen.world import gridworld as gw
 from curgen.world.gridworld import N_SOURCES, TARGET
 
-SEED_KEY = (13, 2)
+SEED_KEY = TEACHER_KEYS["curriculum-bandit"]
 """Spawn key of the bandit's generator under the run seed (distinct from curgen.seeding's keys)."""
 CANDIDATES = 32
 """Arms of least predicted cost among which a pessimistic greedy choice is made (the penalty is computed for
@@ -160,7 +161,7 @@ def expected_noise(post: NIGPosterior) -> float:
     return post.scale / max(post.shape - 1.0, 1.0)
 
 
-class CurriculumBandit:
+class CurriculumBandit(InCanonicalFrame):
     """Thompson sampling over whole curricula (see the module docstring). ``planned_episodes``: the episodes
     the run plans (the Thompson scale's schedule); ``seed``: the run seed, the generator being
     `numpy.random.SeedSequence(seed, spawn_key=SEED_KEY)`'s.
@@ -211,11 +212,7 @@ class CurriculumBandit:
         start, goal = gw.TASKS[task]
         return int(4 * gw.ROOM_OF[start] + gw.ROOM_OF[goal])
 
-    def _own_frame(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.symmetry else action
 
-    def _world(self, task: int, action: int) -> int:
-        return frame.to_world(task, action) if self.symmetry else action
 
     @staticmethod
     def covariates(task: int) -> np.ndarray:
@@ -279,7 +276,7 @@ class CurriculumBandit:
     def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
         task, k = int(info["target"]), int(info["n_sources"])
         if k == 0:
-            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [TARGET]
+            self.plan = [self.to_world(task, a) for a in self.choose(task, explore)] + [TARGET]
             self.sources, self.source_costs = [], []
         return self.plan[min(k, len(self.plan) - 1)]
 
@@ -292,7 +289,7 @@ class CurriculumBandit:
         task = int(info["target"])
         steps = int(next_info["steps"])
         if not done:
-            self.sources.append(self._own_frame(task, int(action)))
+            self.sources.append(self.to_own(task, int(action)))
             self.source_costs.append(steps)
             return None
         context = self.context(task)

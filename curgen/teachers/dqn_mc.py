@@ -42,14 +42,15 @@ import numpy as np
 import torch
 
 from curgen.config import DQNMCConfig, RunConfig
+from curgen.seeding import TEACHER_KEYS
 from curgen.teachers import frame
-from curgen.teachers.base import check_planned
+from curgen.teachers.base import InCanonicalFrame, check_planned
 from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tensor, huber_loss
 from curgen.world import gridworld as gw
 
 Q_DIM = gw.N_CELLS * gw.N_MOVES
 N_ACTIONS = gw.N_TASK_KINDS
-SEED_KEY = (13, 4)
+SEED_KEY = TEACHER_KEYS["dqn-mc"]
 """Spawn key of the teacher's generators under the run seed (distinct from curgen.seeding's keys)."""
 
 
@@ -107,7 +108,7 @@ class MCReplay:
         return self.q[idx], self.task[idx], self.action[idx], self.ret[idx]
 
 
-class DQNMCTeacher:
+class DQNMCTeacher(InCanonicalFrame):
     """See the module docstring. ``seed``: the run seed; `numpy.random.SeedSequence(seed,
     spawn_key=SEED_KEY).spawn(3)` seeds the network's initialisation, the exploration draws and the replay
     sampling. The global torch and NumPy generators are neither used nor advanced.
@@ -145,11 +146,7 @@ class DQNMCTeacher:
             q = frame.canonical_q(task, q)
         return np.ascontiguousarray(q), task_features(task, n_sources, self.symmetry, self.max_sources)
 
-    def _own(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.symmetry else action
 
-    def _world(self, task: int, action: int) -> int:
-        return frame.to_world(task, action) if self.symmetry else action
 
     @torch.no_grad()
     def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
@@ -165,9 +162,9 @@ class DQNMCTeacher:
         own_mask = mask[frame.INVERSE_ACTION_MAP[frame.frame_of(task)]] if self.symmetry else mask
         allowed = np.flatnonzero(own_mask)
         if explore and self.rng.random() < self.epsilon:
-            return self._world(task, int(allowed[self.rng.integers(allowed.size)]))
+            return self.to_world(task, int(allowed[self.rng.integers(allowed.size)]))
         values = np.where(own_mask, self.q_values(obs, info), -np.inf)
-        return self._world(task, int(np.argmax(values)))
+        return self.to_world(task, int(np.argmax(values)))
 
     def observe(self, obs, info, action, reward, next_obs, next_info, done) -> float | None:
         """Keep the step; at the episode's end push every step with its Monte-Carlo return into the replay
@@ -176,7 +173,7 @@ class DQNMCTeacher:
             return None
         task = int(info["target"])
         q, t = self.inputs(obs, task, int(info["n_sources"]))
-        self.trajectory.append((q, t, self._own(task, int(action)), float(reward)))
+        self.trajectory.append((q, t, self.to_own(task, int(action)), float(reward)))
         if not done:
             return None
         returns = monte_carlo_returns([step[3] for step in self.trajectory])

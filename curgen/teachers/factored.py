@@ -53,6 +53,7 @@ from functools import cache
 import numpy as np
 
 from curgen.config import FactoredConfig, RunConfig
+from curgen.seeding import TEACHER_KEYS
 from curgen.teachers import linalg
 from curgen.teachers.bandit import (
     CANDIDATES,
@@ -67,7 +68,7 @@ from curgen.teachers.base import check_max_length, check_planned
 from curgen.world import gridworld as gw
 from curgen.world.gridworld import DYNAMIC, N_SOURCES, STATIC_SOURCES, TARGET
 
-SEED_KEY = (13, 5)
+SEED_KEY = TEACHER_KEYS["factored"]
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's and the other
 teachers' keys)."""
 N_STATIC = len(STATIC_SOURCES)

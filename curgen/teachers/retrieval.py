@@ -36,12 +36,13 @@ import math
 import numpy as np
 
 from curgen.config import RetrievalConfig, RunConfig
+from curgen.seeding import TEACHER_KEYS
 from curgen.teachers import frame
-from curgen.teachers.base import check_max_length, check_planned
+from curgen.teachers.base import InCanonicalFrame, check_max_length, check_planned
 from curgen.world import gridworld as gw
 from curgen.world.gridworld import N_SOURCES, TARGET
 
-SEED_KEY = (13, 3)
+SEED_KEY = TEACHER_KEYS["retrieval"]
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
 
 
@@ -82,7 +83,7 @@ def mutate(curriculum: tuple[int, ...], max_length: int, rng: np.random.Generato
     return tuple(c)
 
 
-class RetrievalTeacher:
+class RetrievalTeacher(InCanonicalFrame):
     """See the module docstring. ``seed``: the run seed; the generator is
     `numpy.random.SeedSequence(seed, spawn_key=SEED_KEY)`'s.
 
@@ -153,16 +154,12 @@ class RetrievalTeacher:
             curriculum = mutate(curriculum, self.config.max_length, self.rng)
         return curriculum
 
-    def _world(self, task: int, action: int) -> int:
-        return frame.to_world(task, action) if self.symmetry else action
 
-    def _own(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.symmetry else action
 
     def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
         task, n = int(info["target"]), int(info["n_sources"])
         if n == 0:
-            self.plan = [self._world(task, a) for a in self.choose(task, explore)] + [TARGET]
+            self.plan = [self.to_world(task, a) for a in self.choose(task, explore)] + [TARGET]
             self.sources, self.cost = [], 0
         return self.plan[min(n, len(self.plan) - 1)]
 
@@ -174,7 +171,7 @@ class RetrievalTeacher:
         task = int(info["target"])
         self.cost += int(next_info["steps"])
         if not done:
-            self.sources.append(self._own(task, int(action)))
+            self.sources.append(self.to_own(task, int(action)))
             return None
         key, group = self.key(task)
         y = math.log(max(self.cost, 1))

@@ -83,12 +83,13 @@ import numpy as np
 
 from curgen.checks import check_number
 from curgen.config import RunConfig, TSCLConfig
+from curgen.seeding import TEACHER_KEYS
 from curgen.teachers import frame
-from curgen.teachers.base import check_planned
+from curgen.teachers.base import InCanonicalFrame, check_planned
 from curgen.world import gridworld as gw
 from curgen.world.gridworld import N_SOURCES, TARGET
 
-SEED_KEY = (13, 1)
+SEED_KEY = TEACHER_KEYS["tscl"]
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's keys)."""
 N_ROOM_SETS = 1 << len(gw.ROOM_NAMES)
 """Values of a context's room bit mask (any set of the 4 rooms)."""
@@ -203,7 +204,7 @@ class ProgressScale:
         return math.exp(a + b * p + 0.5 * s2)
 
 
-class TSCLTeacher:
+class TSCLTeacher(InCanonicalFrame):
     """See the module docstring. ``seed``: the run seed; the generator is
     `numpy.random.SeedSequence(seed, spawn_key=SEED_KEY)`'s; ``student_epsilon``: the student's exploration
     rate, which the proxy evaluates its policy with; ``symmetry``, ``model``: the priors it is handed (both
@@ -305,11 +306,7 @@ class TSCLTeacher:
                 rates[arm] = sum(saved for saved, _ in credits) / max(sum(steps for _, steps in credits), 1)
         return rates
 
-    def _world(self, task: int, arm: int) -> int:
-        return frame.to_world(task, arm) if self.symmetry else arm
 
-    def _own(self, task: int, action: int) -> int:
-        return frame.to_canonical(task, action) if self.symmetry else action
 
     def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
         """The source of highest estimated rate if that exceeds 1 (the target's own rate), else the target;
@@ -318,10 +315,10 @@ class TSCLTeacher:
         if not np.asarray(info["action_mask"])[:TARGET].any():
             return TARGET
         if explore and self.rng.random() < self.config.epsilon:
-            return self._world(task, int(self.rng.integers(N_SOURCES)))
+            return self.to_world(task, int(self.rng.integers(N_SOURCES)))
         rates = self.rates(self.context(obs, task), explore)
         arm = int(np.argmax(rates))
-        return self._world(task, arm) if rates[arm] > 1.0 else TARGET
+        return self.to_world(task, arm) if rates[arm] > 1.0 else TARGET
 
     def observe(self, obs, info, action, reward, next_obs, next_info, done) -> float | None:
         """With the model: a source step stores (proxy before, proxy after, its student steps) for its arm and
@@ -340,7 +337,7 @@ class TSCLTeacher:
         steps = int(next_info["steps"])
         context = self.context(obs, task)
         if not done:
-            self.episode_pulls.append((context, self._own(task, int(action)), steps))
+            self.episode_pulls.append((context, self.to_own(task, int(action)), steps))
             return None
         start, goal = (int(c) for c in gw.TASKS[task])
         p = math.log(gw.manhattan(start, goal))
@@ -363,7 +360,7 @@ class TSCLTeacher:
             self.scale.add(context[0], before, steps)
             return None
         pull = (before, self.proxy(next_obs, task), steps)
-        arm = self._own(task, int(action))
+        arm = self.to_own(task, int(action))
         self.pulls.setdefault((context, arm), deque(maxlen=self.config.window)).append(pull)
         return self.rate(context, pull)
 
