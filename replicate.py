@@ -23,12 +23,6 @@ MAX_EPISODES = 100_000
 MAX_WORKERS = 256
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):
-        # One line and exit code 2, never a usage dump or a traceback.
-        self.exit(2, f"replicate.py: error: {message}\n")
-
-
 def _count(maximum: int):
     """An argparse type: an integer in 1..maximum."""
 
@@ -73,6 +67,7 @@ def _check_out(parser: argparse.ArgumentParser, out: Path) -> None:
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    from curgen.checks import OneLineParser
     from curgen.config import READINGS, RunConfig
     from curgen.studies.experiments import EXPERIMENTS, PAPER
     from curgen.teachers import REGISTRY
@@ -84,7 +79,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     policy = tuple(name for name in takers if "policy" in EXPERIMENTS[name].fields)
     alone = tuple(name for name in takers if "only_teacher" in EXPERIMENTS[name].fields)
     refusing = tuple(name for name, e in EXPERIMENTS.items() if e.refuses_teacher(defaults))
-    parser = _Parser(
+    parser = OneLineParser(
+        label="replicate.py",
         description="Replicate Narvekar & Stone (2020): run the seeded experiments, write CSVs, draw figures. "
                     "Rerunning an interrupted command resumes it.")
     parser.add_argument("--only", metavar="NAME[,NAME...]", default=None,

@@ -7,9 +7,22 @@ It imports nothing of curgen, so every layer, the world included, can use it. Bo
 
 from __future__ import annotations
 
+import argparse
 import math
 import numbers
 from collections.abc import Callable, Collection, Sequence
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argparse parser whose every error, a bad flag or one its program raises through `error`, is one line,
+    "{label}: error: {message}", and exit code 2: never a usage dump or a traceback."""
+
+    def __init__(self, *args, label: str, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.label = label
+
+    def error(self, message: str):
+        self.exit(2, f"{self.label}: error: {message}\n")
 
 
 def _refuse(name: str, value, allowed: str, why: str = "") -> None:

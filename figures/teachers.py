@@ -18,7 +18,6 @@ study's first (`curgen.analysis.added.joined`), in a colour of `figures.style.SP
 
 from __future__ import annotations
 
-import argparse
 import sys
 import textwrap
 from pathlib import Path
@@ -33,6 +32,7 @@ from curgen.analysis.labels import base_name, has_prior, seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, scope_of, search_limits
 from curgen.analysis.selection import measured, ratios_by
 from curgen.analysis.stats import LEVEL, Interval
+from curgen.checks import OneLineParser
 from figures.style import (
     COLORS,
     HALF_PAGE_FONT,
@@ -217,8 +217,9 @@ RESULTS = Path(__file__).resolve().parents[1] / "results"
 def cli(argv: list[str] | None = None) -> int:
     """``python -m figures.teachers [RESULTS [FIGURES]] [--add DIR]``: draw the figure from RESULTS (default: the
     committed results/) into FIGURES (default: DIR/../figures with --add); a problem is one line, exit 2."""
-    parser = argparse.ArgumentParser(prog="python -m figures.teachers", description="Draw the teachers study's figure, "
-                                     "teachers_<reading>.png, with a teacher of your own beside the study's.")
+    parser = OneLineParser(label="figures.teachers", prog="python -m figures.teachers",
+                           description="Draw the teachers study's figure, teachers_<reading>.png, with a teacher of "
+                                       "your own beside the study's.")
     parser.add_argument("results", type=Path, nargs="?", default=RESULTS, help="folder of the study's CSVs "
                         "(default: the committed results/, only read)")
     parser.add_argument("figures", type=Path, nargs="?", help="folder of the PNGs (default with --add: "
@@ -230,12 +231,12 @@ def cli(argv: list[str] | None = None) -> int:
                              "python -m curgen.report teachers --add DIR")
     args = parser.parse_args(argv)
     if args.figures is None and args.add is None:
-        parser.exit(2, "figures.teachers: error: give FIGURES, or --add DIR to draw into DIR/../figures\n")
+        parser.error("give FIGURES, or --add DIR to draw into DIR/../figures")
     figures_dir = args.figures if args.figures is not None else args.add.parent / "figures"
     try:
         paths = main(args.results, figures_dir, added=args.add)
     except ValueError as error:  # ResultsError included: a file missing or damaged, or rows that do not pair
-        parser.exit(2, f"figures.teachers: error: {error}\n")
+        parser.error(str(error))
     for path in paths:
         print(path)
     return 0

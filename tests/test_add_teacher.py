@@ -233,6 +233,14 @@ def test_the_figure_command_draws_into_the_runs_figures_and_refuses_unpaired_row
     assert "seeds 10 against 10, 11" in err
 
 
+@pytest.mark.parametrize("argv", [[], ["--unknown"]], ids=["no-figures-folder", "unknown-flag"])
+def test_the_figure_command_refuses_bad_arguments_in_one_line(argv, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        figure.cli(argv)
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and err.startswith("figures.teachers: error: ") and err.count("\n") == 1
+
+
 # --- what the author declares, checked when loaded and recorded by the run ---
 
 def teacher_file(folder, handed_line: str = ""):

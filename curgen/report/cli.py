@@ -3,23 +3,19 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
+from curgen.checks import OneLineParser
 from curgen.report import REPO, compare
 from curgen.report.blocks import ADDS, BLOCKS, render, update
 from curgen.results import ResultsError, write_atomic
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):
-        self.exit(2, f"curgen.report: error: {message}\n")  # one line, never a usage dump
-
-
 def main(argv: list[str] | None = None) -> int:
-    parser = _Parser(description="Print report blocks, or rewrite them in a markdown file; with --add, the "
-                                 "teachers study's table with a teacher of your own.")
+    parser = OneLineParser(label="curgen.report",
+                           description="Print report blocks, or rewrite them in a markdown file; with --add, the "
+                                       "teachers study's table with a teacher of your own.")
     parser.add_argument("names", nargs="*", help=f"blocks to print (default: all): {', '.join(BLOCKS)}")
     parser.add_argument("--results", type=Path, default=REPO / "results", help="folder of the CSVs")
     parser.add_argument("--write", type=Path, metavar="MARKDOWN", help="rewrite the blocks of this file in place")
