@@ -23,11 +23,21 @@ transition model or any evaluation of the student that costs no student step, "d
 hand."""
 
 
-KINDS: tuple[str, ...] = ("paper", "ablation", "tuned", "literature", "built", "fixed")
+REPRESENTED: dict[str, tuple[str, ...]] = {
+    "coordinates": (), "rooms": (), "geometry": (), "map": ("map",), "frame": ("symmetry",),
+}
+"""The representations of a target a learner of the representation study is shown
+(`curgen.teachers.representation`), in the study's order, with what each encodes beyond the information protocol:
+the map's door and room-path features are handed the map, the canonical frame's coordinates the symmetries."""
+
+
+KINDS: tuple[str, ...] = ("paper", "ablation", "tuned", "literature", "built", "represented", "fixed")
 """What a built-in teacher is: "paper" the paper's two-stream DQN; "ablation" a variant of it in the teacher
 ablation (paper.md, "Teacher ablation"); "tuned" the paper's DQN tuned like the other teachers; "literature" a
 form of a teacher from the literature (paper.md, "Can other teachers do what the paper claims?"); "built" a form of
-a teacher built to generalize; "fixed" a curriculum that does not learn. The studies pick their teachers by it."""
+a teacher built to generalize; "represented" a learner of the representation study shown one representation of
+the target (``LEARNERS``, ``REPRESENTED``); "fixed" a curriculum that does not learn. The studies pick their
+teachers by it."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +81,11 @@ class Teacher:
 
     @property
     def plain(self) -> str:
-        """The name its colour is keyed by: ``form_of``, else its own name."""
+        """The name its colour is keyed by: ``form_of``, else its own name without the priors its label carries
+        ("dqn@map" of "dqn@map+map")."""
+        suffix = "".join(f"+{prior}" for prior in self.handed)
+        if self.form_of is None and suffix and self.name.endswith(suffix):
+            return self.name[:-len(suffix)]
         return self.form_of or self.name
 
 
@@ -82,6 +96,24 @@ PAPER_TUNED: dict[str, object] = {"mask_forced": True}
 """The `curgen.config.TeacherConfig` overrides of ``paper-tuned``: the paper's DQN given the tuning budget of the
 other teachers on tuning seeds (10 settings on seeds 100..104, scripts/teachers-tuning.md, "The paper's DQN"), the
 setting that won there. The paper's teacher itself keeps the paper's values."""
+
+LEARNERS: dict[str, tuple[str, str, tuple[str, ...]]] = {
+    "dqn": (DQN, "teacher", ("#67000d", "#a50f15", "#ef3b2c", "#fb6a4a", "#fc9272")),
+    "stages": ("curgen.teachers.stages:make", "factored", ("#49006a", "#7a0177", "#ae017e", "#dd3497", "#f768a1")),
+    "pooled": ("curgen.teachers.pooled:make", "bandit", ("#7f2704", "#a63603", "#d94801", "#f16913", "#fd8d3c")),
+}
+"""The learners of the representation study, each shown every representation of ``REPRESENTED``: name -> (its
+factory, called with ``representation=NAME``; the RunConfig field of its settings; a colour per representation, in
+``REPRESENTED``'s order, darkest first). "dqn" is the paper's DQN, its task stream fed the representation
+(`curgen.teachers.shown`); "stages" factored's stage models and search (`curgen.teachers.stages`); "pooled" the
+curriculum bandit's model pooled over targets with the representation as covariates (`curgen.teachers.pooled`)."""
+
+
+def represented_name(learner: str, representation: str) -> str:
+    """The registry name of ``learner`` shown ``representation``: "learner@representation", then what the
+    representation is handed ("dqn@frame+symmetry")."""
+    return f"{learner}@{representation}" + "".join(f"+{prior}" for prior in REPRESENTED[representation])
+
 
 TEACHERS: tuple[Teacher, ...] = (
     Teacher("paper", DQN, "paper", "#d62728", settings="teacher"),
@@ -112,6 +144,10 @@ TEACHERS: tuple[Teacher, ...] = (
     # Its features encode the symmetries and the map by construction, so its one form carries both.
     Teacher("factored+symmetry+map", "curgen.teachers.factored:make", "built", "#e377c2",
             handed=("symmetry", "map"), form_of="factored", settings="factored"),
+    # Each learner of the representation study shown each representation: a teacher of its own.
+    *(Teacher(represented_name(learner, shown), factory, "represented", colors[i], {"representation": shown},
+              handed=REPRESENTED[shown], settings=settings)
+      for learner, (factory, settings, colors) in LEARNERS.items() for i, shown in enumerate(REPRESENTED)),
     Teacher("natural", "curgen.teachers.fixed:natural", "fixed", "#2ca02c", handed=("design",)),
     Teacher("random", "curgen.teachers.fixed:uniform", "fixed", "#7f7f7f"),
 )

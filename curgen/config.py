@@ -21,7 +21,7 @@ from curgen.checks import (
     is_int,
     is_number,
 )
-from curgen.world.gridworld import ADJACENT, DELTA, N_SOURCES
+from curgen.world.gridworld import ADJACENT, DELTA, N_SOURCES, ROOM_PAIRS, TEST_PAIR
 from curgen.world.rng import MAX_SEED
 
 # The two readings of the student's reward (paper.md, "Two readings of the student's reward").
@@ -120,9 +120,14 @@ class TeacherConfig(DQNNetworkConfig):
     """Feed the number of sources used so far, divided by 5, to the task stream (off: not in the paper)."""
     goal_blind: bool = False
     """Zero the task stream's input (a baseline: a teacher that cannot see the target)."""
+    representation: str = "coordinates"
+    """What the task stream is fed: the target's coordinates from the observation (paper), or another representation
+    of the target (`curgen.teachers.representation`, the representation study's); one in the target's canonical
+    frame puts the Q-table stream's input and the actions in that frame too (`curgen.teachers.shown`)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        check_str("representation", self.representation)
         for name in ("target_network_update_freq", "train_freq"):
             check_int(name, getattr(self, name), 1)
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps", "gamma"):
@@ -469,6 +474,15 @@ class RunConfig:
     time, README)."""
     generalization_readings: tuple[str, ...] = ("goal-reward",)
     """Readings of the generalization study (the one under which learned teachers beat target-only zero-shot)."""
+    representation_seeds: int = 10
+    """Seeds of the representation study, from its first seed on
+    (`curgen.studies.experiments.REPRESENTATION_FIRST_SEED`: seeds that no design decision saw)."""
+    representation_readings: tuple[str, ...] = ("goal-reward",)
+    """Readings of the representation study (the one under which curricula can pay at all)."""
+    heldout_pair: tuple[int, int] | None = None
+    """A train room pair (start room, goal room), held out of the train phase of extrapolation and zero-shot and
+    frozen on in the test pair's place: how settings are validated without ever running the test pair. None: the
+    paper's split, the test pair TL>BR."""
     student: StudentConfig = StudentConfig()
     """The student; its goal_reward is replaced by each reading's."""
     teacher: TeacherConfig = TeacherConfig()
@@ -499,8 +513,12 @@ class RunConfig:
     def __post_init__(self) -> None:
         for name in ("seeds", "baseline_stride", "interpolation_episodes", "extrapolation_train_episodes",
                      "extrapolation_test_episodes", "ablation_seeds", "long_episodes", "sensitivity_seeds",
-                     "teachers_seeds", "generalization_seeds"):
+                     "teachers_seeds", "generalization_seeds", "representation_seeds"):
             check_int(name, getattr(self, name), 1)
+        if self.heldout_pair is not None:
+            pairs = [pair for pair in ROOM_PAIRS if pair[0] != pair[1] and pair != TEST_PAIR]
+            check_choice("heldout_pair", self.heldout_pair, pairs,
+                         " (a pair of two rooms, 0..3 as TL, TR, BL, BR, other than the test pair (0, 3)) or None")
         check_int("zero_shot_tasks", self.zero_shot_tasks, 1, 625, " (there are 625 test tasks)")
         rewards = self.sensitivity_rewards
         check_tuple("sensitivity_rewards", rewards, is_number, "finite numbers", distinct=True)
@@ -516,6 +534,7 @@ class RunConfig:
             check_str("only_teacher", self.only_teacher, " (a teacher's name, FILE.py:FACTORY or None)")
         check_names("readings", self.readings, READINGS)
         check_names("generalization_readings", self.generalization_readings, READINGS)
+        check_names("representation_readings", self.representation_readings, READINGS)
         lengths = self.generalization_lengths
         check_tuple("generalization_lengths", lengths, lambda n: is_int(n) and n >= 1, "positive integers")
         if list(lengths) != sorted(set(lengths)):
@@ -538,7 +557,8 @@ class RunConfig:
 QUICK = RunConfig(seeds=2, baseline_stride=99, interpolation_episodes=12, extrapolation_train_episodes=6,
                   extrapolation_test_episodes=6, zero_shot_tasks=6, ablation_seeds=1, long_episodes=15,
                   sensitivity_rewards=(0, 10), sensitivity_teacher_rewards=(0,), sensitivity_seeds=1,
-                  teachers_seeds=1, generalization_lengths=(3, 6), generalization_seeds=1, search=QUICK_SEARCH)
+                  teachers_seeds=1, generalization_lengths=(3, 6), generalization_seeds=1, representation_seeds=1,
+                  search=QUICK_SEARCH)
 """A tiny budget for a smoke run (`--quick`)."""
 
 

@@ -76,6 +76,25 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "source_steps": "i", "target_steps": "i", "cost": "i", "baseline_cost": "i", "capped": "i",
         "baseline_capped": "i", "epsilon": "f",
     },
+    # The representation study (curgen.studies.experiments.run_representation). Interpolation rows (phase
+    # 'online') each sum ``episodes`` (500) episodes of one run from its first, ``episode``: task -1, no curriculum;
+    # its readers take the last 500 episodes and the coarse curve of the windows, and one row per interpolation
+    # episode (320,000 in the canonical run) would take about 4 MB of the results budget. Zero-shot rows (phase
+    # 'zero-shot') are one test task each, with its curriculum: the paired comparisons with the search's limits
+    # take the tasks they share.
+    "representation": {
+        "experiment": "s", "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "phase": "s",
+        "episodes": "i", "episode": "i", "task": "i", "curriculum": "t", "n_sources": "i", "source_steps": "i",
+        "target_steps": "i", "cost": "i", "baseline_cost": "i", "capped": "i", "baseline_capped": "i",
+    },
+    # Where the zero-shot test's targets lie against its train targets' under each representation of the
+    # representation study (curgen.studies.experiments.run_in_distribution, curgen.teachers.representation):
+    # ``equal`` the share of the test targets whose vector equals a train target's, ``near`` the share within
+    # ``typical`` (the median distance between a distinct train vector and its nearest other) of one.
+    "in-distribution": {
+        "reading": "s", "representation": "s", "handed": "t", "dim": "i", "train_tasks": "i", "test_tasks": "i",
+        "typical": "f", "equal": "f", "near": "f",
+    },
     # How often each bootstrap interval of a ratio covers (scripts/interval_coverage.py, no experiment of the
     # registry): per cell of the committed results (source CSV, run, curriculum, reading), its seeds' per-seed
     # means taken as a population, and per interval method and number of seeds drawn from it, the shares of
@@ -94,7 +113,8 @@ SUMMED: tuple[str, ...] = ("episodes", *EPISODE_SUMS, "baseline_capped")
 """The numbers a row of those schemas holds for its episodes: how many, the sums of EPISODE_SUMS, and how many
 paired target-only runs were capped."""
 SCHEMA_OF: dict[str, str] = {"baseline": "baseline", "search": "search", "sensitivity": "sensitivity",
-                             "generalization": "generalization"}
+                             "generalization": "generalization", "representation": "representation",
+                             "in-distribution": "in-distribution"}
 """The kind of CSV (a key of SCHEMAS) of the experiments whose rows are not one curriculum episode each; every
 other experiment's rows are curriculum rows. The experiment registry (`curgen.studies.experiments.Experiment.schema`)
 reads it."""

@@ -19,6 +19,7 @@ STUDENT, TEACHER, TASK_ORDER, CURRICULUM = 0, 1, 2, 3
 
 TEACHER_KEYS: dict[str, tuple[int, int]] = {
     "tscl": (13, 1), "curriculum-bandit": (13, 2), "retrieval": (13, 3), "dqn-mc": (13, 4), "factored": (13, 5),
+    "stages": (13, 6), "pooled": (13, 7),
 }
 """The spawn key under which each teacher that draws from its run seed directly (`numpy.random.SeedSequence(seed,
 spawn_key=key)`) makes its generators, by plain name: one first word for all of them, apart from the run's parts

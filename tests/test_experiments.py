@@ -191,21 +191,22 @@ def test_a_variant_overrides_the_runs_teacher_config():
 
 def test_a_literature_teachers_setting_enters_the_teachers_unit_key_alone():
     """The teachers study and the generalization study run the four teachers from the literature, so their
-    settings are part of their units' keys; no other experiment runs them, so its keys stay; the factored
-    teacher's settings key the two studies that run it. Setting a default back gives the same key (the key
-    is of values, not of how they were set)."""
+    settings are part of their units' keys; the representation study's learners read the bandit's and the factored
+    teacher's settings, so those key it too; no other experiment runs them, so its keys stay. Setting a default
+    back gives the same key (the key is of values, not of how they were set)."""
     from curgen.config import override
     from curgen.run.units import Unit, unit_key
 
     changed = override(SMALL, "bandit.prior_precision", "2")
     for name, experiment in ex.EXPERIMENTS.items():
         unit = Unit(name, experiment.readings(SMALL)[0], 0)
-        assert (unit_key(unit, changed) != unit_key(unit, SMALL)) == (name in ("teachers", "generalization")), name
+        assert (unit_key(unit, changed) != unit_key(unit, SMALL)) == (
+            name in ("teachers", "representation", "generalization")), name
     factored = override(SMALL, "factored.pessimism", "1")
     keyed = [name for name, e in ex.EXPERIMENTS.items()
              if unit_key(Unit(name, e.readings(SMALL)[0], 0), factored) != unit_key(Unit(name, e.readings(SMALL)[0], 0),
                                                                                      SMALL)]
-    assert keyed == ["teachers", "generalization"]
+    assert keyed == ["teachers", "representation", "generalization"]
     unit = Unit("teachers", "literal", 0)
     for key, text in (("tscl.window", "20"), ("retrieval.k", "7"), ("dqn_mc.lr", "0.001")):
         assert unit_key(unit, override(SMALL, key, text)) != unit_key(unit, SMALL), key

@@ -131,7 +131,7 @@ def test_the_teachers_an_experiment_builds_follow_only_teacher():
 # Which experiments take a teacher
 
 
-TAKERS = ("interpolation", "extrapolation", "zero-shot", "teachers", "generalization")
+TAKERS = ("interpolation", "extrapolation", "zero-shot", "teachers", "representation", "generalization")
 REFUSERS = ("ablation", "long-run", "sensitivity")
 
 
@@ -156,7 +156,7 @@ def test_only_teacher_keys_the_studies_that_take_it_and_nothing_else(own_teacher
             unit = Unit(name, experiment.readings(config)[0], experiment.seeds(config)[0])
             assert "only_teacher" not in unit_settings(unit, config)
             changed = unit_key(unit, alone(config, "paper")) != unit_key(unit, config)
-            assert changed == (name in ("zero-shot", "teachers", "generalization")), name
+            assert changed == (name in ("zero-shot", "teachers", "representation", "generalization")), name
     unit = Unit("zero-shot", "literal", 0)
     assert unit_settings(unit, alone(QUICK, "tscl"))["tscl"] == unit_settings(Unit("teachers", "literal", 10),
                                                                            QUICK)["tscl"]
@@ -184,7 +184,7 @@ def test_an_experiment_with_teachers_of_its_own_refuses_teacher_in_one_line(cli_
     code, _, stderr = cli_error("--teacher", "paper", *only, "--out", str(tmp_path / "o"))
     assert code == 2 and len(stderr.strip().splitlines()) == 1
     assert named in stderr and "take --teacher are interpolation, extrapolation, zero-shot, teachers, " \
-                               "generalization" in stderr
+                               "representation, generalization" in stderr
     assert not (tmp_path / "o").exists()
 
 
@@ -211,7 +211,7 @@ def test_the_help_names_the_experiments_that_take_a_teacher(cli_error):
 
     assert code == 0
     assert bare("for the experiments that take one: interpolation, extrapolation, zero-shot, teachers, "
-                "generalization") in bare(out)
+                "representation, generalization") in bare(out)
     assert bare("ablation, long-run, sensitivity run DQN variants of their own and refuse it") in bare(out)
 
 

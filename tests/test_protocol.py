@@ -23,7 +23,8 @@ import pytest
 
 from curgen import catalog, cmdp, teachers
 from curgen.config import RunConfig
-from curgen.teachers import bandit, dqn_mc, factored, frame, retrieval, tscl
+from curgen.teachers import bandit, dqn_mc, factored, frame, representation, retrieval, stages, tscl
+from curgen.teachers.shown import ShownDQN
 from curgen.world import fourrooms, reference, student, symmetry
 from curgen.world import gridworld as gw
 
@@ -134,6 +135,10 @@ def features(name: str, teacher, task: int, sources: tuple[int, ...]) -> np.ndar
     module's own feature functions; the curriculum's own code (which sources, in its frame) is left out, since
     that is what a symmetry maps. The paper's DQN and its variants read the CMDP's observation of the target."""
     start, goal = (int(c) for c in gw.TASKS[task])
+    if isinstance(teacher, stages.StagesTeacher):  # what it sees of a target: the representation, the goal's room
+        return np.concatenate([teacher.shown(task), [teacher.goal_room(task)]])
+    if isinstance(teacher, ShownDQN):
+        return representation.vector(teacher.representation, task)
     if isinstance(teacher, factored.FactoredTeacher):
         target = factored.target_features(task, list(sources))[:-gw.N_SOURCES]  # without each source's presence
         return np.concatenate([target, factored.dynamic_features(list(sources), task)])
@@ -191,7 +196,8 @@ def test_every_catalog_entry_is_built_by_its_factory_and_has_a_colour():
         if entry.form_of is not None:
             assert set(entry.kwargs) <= {"symmetry", "model"} and set(entry.kwargs) <= set(entry.handed)
         assert catalog.COLORS.get(entry.plain, "").startswith("#"), entry.name
-        assert (entry.kind in ("paper", "ablation", "tuned")) == (entry.factory == catalog.DQN), entry.name
+        dqn = entry.kind in ("paper", "ablation", "tuned") or entry.name.startswith("dqn@")
+        assert dqn == (entry.factory == catalog.DQN), entry.name
         assert (entry.kind == "fixed") == (entry.settings is None) == (entry.name in teachers.FIXED), entry.name
     colored = [entry.plain for entry in catalog.TEACHERS if entry.color is not None]
     assert len(colored) == len(set(colored))  # a teacher's forms share their one colour
@@ -209,7 +215,9 @@ def test_handed_and_forms_cover_the_registry():
         assert len({teachers.HANDED[label] for label in forms}) == len(forms)
         assert {teachers.SETTINGS[label] for label in forms} == {teachers.SETTINGS[forms[0]]}
         assert teachers.HANDED[forms[0]] == () or len(forms) == 1  # a blind form, if any, comes first
-    assert set(teachers.SETTINGS) == set(labels)
+    # Beyond the forms, the representation study's learners other than the paper's DQN have settings of their own.
+    represented = {t.name for t in catalog.TEACHERS if t.kind == "represented" and t.settings != "teacher"}
+    assert set(teachers.SETTINGS) == set(labels) | represented
     assert all(list(handed) == [p for p in teachers.PRIORS if p in handed] for handed in teachers.HANDED.values())
 
 

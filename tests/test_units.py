@@ -70,7 +70,7 @@ def recomputed(package: Path, module: str, old: str, new: str, config: RunConfig
 
 
 DQN_EXPERIMENTS = {"interpolation", "extrapolation", "zero-shot", "ablation", "long-run", "sensitivity", "teachers",
-                   "generalization"}
+                   "representation", "generalization"}
 """The experiments that build the paper's DQN or a variant of it."""
 
 
@@ -144,7 +144,7 @@ def test_each_experiment_hashes_the_copy_as_the_package(package):
     ("teachers/tscl.py", FUTURE, FUTURE + "SOMETHING = 1\n", {"teachers", "generalization"}),
     ("teachers/tscl.py", '"""TSCL (', '"""An edited docstring. TSCL (', set()),
     ("teachers/tscl.py", FUTURE, FUTURE + "# a comment\n", set()),
-    ("teachers/bandit.py", FUTURE, FUTURE + "SOMETHING = 1\n", {"teachers", "generalization"}),
+    ("teachers/bandit.py", FUTURE, FUTURE + "SOMETHING = 1\n", {"teachers", "representation", "generalization"}),
     ("teachers/stacked.py", FUTURE, FUTURE + "SOMETHING = 1\n", DQN_EXPERIMENTS),
     ("teachers/lockstep.py", FUTURE, FUTURE + "SOMETHING = 1\n", DQN_EXPERIMENTS),
     ("teachers/fixed.py", FUTURE, FUTURE + "SOMETHING = 1\n", set(EXPERIMENTS)),

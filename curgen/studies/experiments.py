@@ -22,6 +22,7 @@ from curgen.config import RunConfig, StudentConfig
 from curgen.results import EPISODE_SUMS, SCHEMAS, conform, derive, schema_name
 from curgen.seeding import student_seed, task_rng
 from curgen.studies import search
+from curgen.teachers import representation
 from curgen.teachers.base import CurriculumPolicy
 from curgen.world import gridworld as gw
 from curgen.world.student import Student, TrainResult
@@ -122,10 +123,21 @@ def run_interpolation(config: RunConfig, reading: str, seed: int, teacher: str |
                          teachers.make(name, config, n, seed), baseline_costs=baseline_costs)
 
 
+def split(config: RunConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(train targets, test targets) of extrapolation and zero-shot, ascending int64: the paper's split
+    (`gridworld.split`: the test pair TL>BR against every other pair), or, with ``config.heldout_pair``, every train
+    target but the held-out pair's against the held-out pair's, so that settings are chosen without the test pair."""
+    train, test = gw.split()
+    if config.heldout_pair is None:
+        return train, test
+    held = gw.pair_tasks(tuple(config.heldout_pair))
+    return np.setdiff1d(train, held), np.array(held)
+
+
 def extrapolation_tasks(config: RunConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """The targets of extrapolation: (train phase (n_train,), test phase (n_test,)), each a seeded shuffle of
-    its split, reshuffled when exhausted."""
-    train, test = gw.split()
+    its split (`split`), reshuffled when exhausted."""
+    train, test = split(config)
     rng = task_rng(seed)
     return (task_sequence(train, config.extrapolation_train_episodes, rng),
             task_sequence(test, config.extrapolation_test_episodes, rng))
@@ -216,8 +228,7 @@ def sensitivity_rows(fixed: list[pd.DataFrame], teacher: pd.DataFrame | None, re
                          **episode_sums(part, max_steps), "epsilon": float(part["epsilon"].mean())})
     frames = [pd.DataFrame(rows)] if rows else []
     if teacher is not None:
-        frames.append(teacher.assign(episodes=1, capped=teacher["capped"].astype(np.int64),
-                                     baseline_capped=(teacher["baseline_cost"] >= max_steps).astype(np.int64)))
+        frames.append(per_episode(teacher, max_steps))
     return conform(pd.concat(frames, ignore_index=True), SCHEMAS["sensitivity"])
 
 
@@ -253,8 +264,9 @@ def chosen_teachers(config: RunConfig, learned: tuple[str, ...],
 
 
 def zero_shot_tasks(config: RunConfig) -> np.ndarray:
-    """The test tasks of the zero-shot test: the first ``zero_shot_tasks`` of the 625, in id order."""
-    return gw.split()[1][: config.zero_shot_tasks]
+    """The test tasks of the zero-shot test: the first ``zero_shot_tasks`` of the 625 of the test pair (or of the
+    held-out pair, `split`), in id order."""
+    return split(config)[1][: config.zero_shot_tasks]
 
 
 def run_frozen(config: RunConfig, reading: str, seed: int, teacher: str,
@@ -366,7 +378,7 @@ def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFra
     target-only costs. With ``config.only_teacher``, that teacher alone, run as the curve runs one of its kind
     (`chosen_teachers`): its rows are those it has in the full curve."""
     learned, fixed = chosen_teachers(config, GENERALIZATION_TEACHERS, ("natural",))
-    train_set, _ = gw.split()
+    train_set, _ = split(config)
     lengths = config.generalization_lengths
     train = task_sequence(train_set, lengths[-1], task_rng(seed))
     test = zero_shot_tasks(config)
@@ -392,6 +404,85 @@ def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFra
     for name in fixed:
         frozen(teachers.make(teachers.resolve(name), config, len(test), seed), 0)
     return derive(pd.DataFrame(rows), SCHEMAS["generalization"])
+
+
+CROSSED: tuple[str, ...] = tuple(t.name for t in catalog.TEACHERS if t.kind == "represented")
+"""Every learner of `curgen.catalog.LEARNERS` shown every representation of `curgen.catalog.REPRESENTED`, learner by
+learner, the paper's DQN first."""
+HEADLINE_RERUN: tuple[str, ...] = ("paper-tuned", "curriculum-bandit+symmetry", "factored+symmetry+map")
+"""The headline's learned curricula beyond the paper's DQN (which the study runs as ``dqn@coordinates``, the same
+teacher), rerun on the study's fresh seeds (docs/preregistration.md, "The confirmatory rerun of the headline")."""
+REPRESENTATION_TEACHERS: tuple[str, ...] = (*CROSSED[:len(catalog.REPRESENTED)], HEADLINE_RERUN[0],
+                                            *CROSSED[len(catalog.REPRESENTED):], *HEADLINE_RERUN[1:])
+"""The learned teachers of the representation study: CROSSED and HEADLINE_RERUN, the DQNs first (side by side,
+their seeds' gradient steps are batched, `curgen.teachers.lockstep`)."""
+REPRESENTATION_FIRST_SEED = 20
+"""The representation study's first seed: seeds 0..19 are the paper's runs' and the teachers study's, whose results
+shaped the study's design; no run any design or tuning decision saw used a seed from 20 to 99 (tuning uses 100
+and above, docs/preregistration.md)."""
+WINDOW = 500
+"""Interpolation episodes one row of the representation study sums: its readers take the last 500 episodes, as
+the headline does, and the coarse curve of the four windows."""
+
+
+def windowed(episodes: pd.DataFrame, max_steps: int) -> pd.DataFrame:
+    """Rows of the representation schema summing the curriculum rows ``episodes`` (one run, in episode order) per
+    WINDOW episodes (`episode_sums`): each row's ``episode`` is its window's first, ``task`` -1, no curriculum."""
+    first = episodes.iloc[0]
+    rows = [{**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
+             "episode": start, "task": -1, "curriculum": "",
+             **episode_sums(episodes.iloc[start:start + WINDOW], max_steps)}
+            for start in range(0, len(episodes), WINDOW)]
+    return pd.DataFrame(rows)
+
+
+def per_episode(episodes: pd.DataFrame, max_steps: int) -> pd.DataFrame:
+    """The curriculum rows ``episodes`` as rows of a summing schema, one episode each."""
+    return episodes.assign(episodes=1, capped=episodes["capped"].astype(np.int64),
+                           baseline_capped=(episodes["baseline_cost"] >= max_steps).astype(np.int64))
+
+
+def run_representation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """The representation study's unit: every teacher of REPRESENTATION_TEACHERS, each a fresh teacher on the
+    targets and paired student seeds of the teachers study's tests, in interpolation (learning online) and
+    zero-shot (trained on the train phase, then frozen on the test tasks, `run_frozen`), then the natural curriculum
+    on the same targets. Rows of the representation schema (curgen.results): interpolation summed per WINDOW
+    episodes (`windowed`), zero-shot one per test task; the frozen runs' train phases are not stored. The paired
+    target-only costs are computed once per run's targets. With ``config.only_teacher``, that teacher alone
+    (`chosen_teachers`): its rows are those it has in the full study."""
+    learned, fixed = chosen_teachers(config, REPRESENTATION_TEACHERS, ("natural",))
+    train, _ = extrapolation_tasks(config, seed)
+    tasks = zero_shot_tasks(config)
+    interpolation = baseline_costs(config, reading, seed, interpolation_tasks(config, seed))
+    frozen = (baseline_costs(config, reading, seed, train) if learned else None,
+              baseline_costs(config, reading, seed, tasks))
+    max_steps = config.student_for(reading).max_steps
+    frames = []
+    for name in (*learned, *fixed):
+        frames.append(windowed(run_interpolation(config, reading, seed, name, interpolation), max_steps))
+        if name in learned:
+            rows = run_frozen(config, reading, seed, name, frozen)
+            test = rows[(rows["phase"] == "zero-shot").to_numpy()]
+        else:
+            test = run_curricula("zero-shot", config, reading, seed, tasks, ["zero-shot"] * len(tasks),
+                                 teachers.make(teachers.resolve(name), config, len(tasks), seed),
+                                 baseline_costs=frozen[1])
+        frames.append(per_episode(test, max_steps))
+    return conform(pd.concat(frames, ignore_index=True), SCHEMAS["representation"])
+
+
+def run_in_distribution(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
+    """How far the zero-shot test's targets lie inside its train targets' under each representation of the
+    representation study (`curgen.teachers.representation.in_distribution`): one row per representation. It
+    depends on no seed and no reading; the unit's reading is the study's."""
+    train, test = split(config)
+    rows = []
+    for name, shown in representation.REPRESENTATIONS.items():
+        coverage = representation.in_distribution(name, train, test)
+        rows.append({"reading": reading, "representation": name, "handed": "+".join(shown.handed), "dim": shown.dim,
+                     "train_tasks": len(train), "test_tasks": len(test), "typical": coverage.typical,
+                     "equal": coverage.equal, "near": coverage.near})
+    return conform(pd.DataFrame(rows), SCHEMAS["in-distribution"])
 
 
 def run_natural(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
@@ -455,6 +546,20 @@ def _teachers_episodes(config: RunConfig, reading: str) -> int:
     which it does not store."""
     learned, _ = chosen_teachers(config, STUDY_TEACHERS, ("natural",))
     return _teachers_rows(config, reading) + len(learned) * config.extrapolation_train_episodes
+
+
+def _representation_rows(config: RunConfig, reading: str) -> int:
+    learned, fixed = chosen_teachers(config, REPRESENTATION_TEACHERS, ("natural",))
+    windows = -(-config.interpolation_episodes // WINDOW)
+    return (len(learned) + len(fixed)) * (windows + config.zero_shot_tasks)
+
+
+def _representation_episodes(config: RunConfig, reading: str) -> int:
+    """CMDP episodes of one representation-study unit: every interpolation episode, the frozen runs' train phases
+    and every zero-shot episode."""
+    learned, fixed = chosen_teachers(config, REPRESENTATION_TEACHERS, ("natural",))
+    return ((len(learned) + len(fixed)) * (config.interpolation_episodes + config.zero_shot_tasks)
+            + len(learned) * config.extrapolation_train_episodes)
 
 
 def _study_settings(names) -> tuple[str, ...]:
@@ -557,11 +662,11 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("interpolation", run_interpolation, ("interpolation_episodes", *_TEACHER),
                lambda c, r: c.interpolation_episodes, paper=True, torch=True, lockstep=True, teachers=_policy,
                takes_teacher=True),
-    Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], *_TEACHER),
+    Experiment("extrapolation", run_extrapolation, (*_EPISODES[1:], "heldout_pair", *_TEACHER),
                lambda c, r: c.extrapolation_train_episodes + c.extrapolation_test_episodes,
                paper=True, torch=True, lockstep=True, teachers=_policy, takes_teacher=True),
     Experiment("random", run_random, _EPISODES, lambda c, r: _both_runs(c), teachers=lambda c: ("random",)),
-    Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks", *_ONLY),
+    Experiment("zero-shot", run_zero_shot, (*_EPISODES[1:], "zero_shot_tasks", "heldout_pair", *_ONLY),
                lambda c, r: _zero_shot_rows(c), torch=True, lockstep=True,
                teachers=_study_teachers(ZERO_SHOT_TEACHERS, ZERO_SHOT_FIXED), takes_teacher=True),
     Experiment("ablation", run_ablation, _EPISODES, lambda c, r: len(ABLATION) * _both_runs(c),
@@ -574,14 +679,23 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
                seeds_field="sensitivity_seeds", sweep=True, torch=True, lockstep=True,
                teachers=_sensitivity_teachers),
     Experiment("teachers", run_teachers,
-               (*_EPISODES, "zero_shot_tasks", *_study_settings(STUDY_TEACHERS), *_ONLY), _teachers_rows,
+               (*_EPISODES, "zero_shot_tasks", "heldout_pair", *_study_settings(STUDY_TEACHERS), *_ONLY),
+               _teachers_rows,
                seeds_field="teachers_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
                in_all=False, episodes=_teachers_episodes, teachers=_study_teachers(STUDY_TEACHERS, ("natural",)),
                takes_teacher=True),
     Experiment("search", search.run_search, ("search",), search.expected_rows,
                seeds_field=None),
+    Experiment("in-distribution", run_in_distribution, ("heldout_pair",), lambda c, r: len(catalog.REPRESENTED),
+               seeds_field=None, readings_field="representation_readings"),
+    Experiment("representation", run_representation,
+               (*_EPISODES, "zero_shot_tasks", "heldout_pair", *_study_settings(REPRESENTATION_TEACHERS), *_ONLY),
+               _representation_rows, seeds_field="representation_seeds", first_seed=REPRESENTATION_FIRST_SEED,
+               torch=True, lockstep=True, readings_field="representation_readings", in_all=False,
+               episodes=_representation_episodes, teachers=_study_teachers(REPRESENTATION_TEACHERS, ("natural",)),
+               takes_teacher=True),
     Experiment("generalization", run_generalization,
-               ("generalization_lengths", "extrapolation_test_episodes", "zero_shot_tasks",
+               ("generalization_lengths", "extrapolation_test_episodes", "zero_shot_tasks", "heldout_pair",
                 *_study_settings(GENERALIZATION_TEACHERS), *_ONLY), _generalization_rows,
                seeds_field="generalization_seeds", first_seed=TEACHERS_FIRST_SEED, torch=True, lockstep=True,
                readings_field="generalization_readings", in_all=False, episodes=_generalization_episodes,

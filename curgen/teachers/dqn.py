@@ -45,7 +45,7 @@ from torch import nn
 from curgen.checks import check_int
 from curgen.cmdp import N_ACTIONS, OBS_DIM, Q_DIM, TASK_DIM
 from curgen.config import TeacherConfig
-from curgen.teachers import torch_private
+from curgen.teachers import representation, torch_private
 
 # --------------------------------------------------------------------------------------------------------
 # Network and its inputs
@@ -105,9 +105,19 @@ class TwoStreamQNetwork(nn.Module):
         return F.linear(x, out.weight, out.bias)
 
 
+def represented_dim(config: TeacherConfig) -> int:
+    """Width of the target's features in the observation the network reads: the CMDP's 4 coordinates, or the
+    representation's width (`curgen.teachers.representation`)."""
+    if config.representation == "coordinates":
+        return TASK_DIM
+    representation.check_name(config.representation)
+    return representation.REPRESENTATIONS[config.representation].dim
+
+
 def task_dim(config: TeacherConfig) -> int:
-    """Width of the task stream's input: 4 coordinates, plus n_sources / max_sources when time-aware."""
-    return TASK_DIM + 1 if config.time_aware else TASK_DIM
+    """Width of the task stream's input: the target's features (`represented_dim`), plus n_sources / max_sources
+    when time-aware."""
+    return represented_dim(config) + 1 if config.time_aware else represented_dim(config)
 
 
 def features(
@@ -115,15 +125,17 @@ def features(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The network's inputs from observations.
 
-    obs: float (..., 404), one observation or a batch; n_sources: int or int array (...,), the sources used
-    before the observation; max_sources: the CMDP's cap (`CMDPConfig.max_sources`). Returns float32 arrays
-    q_feat (..., 400), a view of obs, and task_feat (..., task_dim(config)). Time-aware appends
+    obs: float (..., 400 + represented_dim(config)), one observation or a batch: the CMDP's (404 wide) or, with
+    another representation, the one `curgen.teachers.shown` builds; n_sources: int or int array (...,), the
+    sources used before the observation; max_sources: the CMDP's cap (`CMDPConfig.max_sources`). Returns float32
+    arrays q_feat (..., 400), a view of obs, and task_feat (..., task_dim(config)). Time-aware appends
     n_sources / max_sources, in [0, 1], to the task features; goal-blind zeros the whole task-stream input
     (the config's definition), the time feature included.
     """
     obs = np.asarray(obs, dtype=np.float32)
-    if obs.shape[-1] != OBS_DIM:
-        raise ValueError(f"an observation has {obs.shape[-1]} features; the teacher expects {OBS_DIM}")
+    width = Q_DIM + represented_dim(config)
+    if obs.shape[-1] != width:
+        raise ValueError(f"an observation has {obs.shape[-1]} features; the teacher expects {width}")
     q_feat = obs[..., :Q_DIM]  # a strided view: gemm reads it in place, a copy would cost more
     if config.goal_blind:
         return q_feat, np.zeros((*obs.shape[:-1], task_dim(config)), dtype=np.float32)
@@ -367,7 +379,7 @@ class DQNTeacher:
                 p.data = p.data.t().contiguous().t()
         self.optimizer = FusedAdam(self.online.parameters(), config.lr)
         self.rng = np.random.default_rng(explore_seq)
-        self.buffer = ReplayBuffer(config.buffer_size, buffer_seq)
+        self.buffer = ReplayBuffer(config.buffer_size, buffer_seq, Q_DIM + represented_dim(config))
         self.t = 0
         self.n_updates = 0
         self.n_syncs = 0

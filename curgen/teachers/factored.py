@@ -65,6 +65,7 @@ from curgen.teachers.bandit import (
     thompson_scale,
 )
 from curgen.teachers.base import check_max_length, check_planned
+from curgen.teachers.roompaths import DOOR_SCALE, door_distances, moves  # noqa: F401  (the map's, read here)
 from curgen.world import gridworld as gw
 from curgen.world.gridworld import DYNAMIC, N_SOURCES, STATIC_SOURCES, TARGET
 
@@ -81,8 +82,6 @@ distances."""
 RELATIONAL = 11
 """Target-stage features of how a curriculum relates to the target's rooms (`pair_features`)."""
 TARGET_DIM = GEOMETRY + RELATIONAL + 2 + N_SOURCES
-DOOR_SCALE = 8.0
-"""Largest Manhattan distance within a room: door distances are divided by it."""
 
 _SOURCE_ROOMS = np.array(STATIC_SOURCES, dtype=np.int64)  # (8, 2): the room a static source starts in, its end
 
@@ -141,41 +140,12 @@ def static_features(source: int, prefix: list[int], goal_room: int) -> np.ndarra
     return x.reshape(-1)
 
 
-@cache
-def door_distances(task: int) -> tuple[float, float, float, float]:
-    """(start to the door it leaves by, goal to the door it is entered by, goal to its room's nearer door, to its
-    farther door), each / DOOR_SCALE: the doors of a shortest room path, the nearest of them where there are two
-    (0 for a target within one room)."""
-    start, goal = (int(c) for c in gw.TASKS[task])
-    a, b = int(gw.ROOM_OF[start]), int(gw.ROOM_OF[goal])
-    d = gw.ROOM_DISTANCE
-    forward = [(r, o) for r, o in STATIC_SOURCES if d[a, r] + 1 + d[o, b] == d[a, b]]
-    leave = min((gw.manhattan(start, gw.door_cell(o, a)) for r, o in forward if r == a), default=0)
-    enter = min((gw.manhattan(goal, gw.door_cell(r, b)) for r, o in forward if o == b), default=0)
-    doors = sorted(gw.manhattan(goal, gw.door_cell(r, b)) for r, o in STATIC_SOURCES if o == b)
-    return leave / DOOR_SCALE, enter / DOOR_SCALE, doors[0] / DOOR_SCALE, doors[-1] / DOOR_SCALE
-
-
 def geometry(task: int) -> np.ndarray:
     """float64 (GEOMETRY,): [1, log ||start - goal||_1, adjacent, diagonal, (leave + enter door distance) / 2]."""
     start, goal = (int(c) for c in gw.TASKS[task])
     doors = gw.ROOM_DISTANCE[gw.ROOM_OF[start], gw.ROOM_OF[goal]]
     leave, enter, _, _ = door_distances(task)
     return np.array([1.0, math.log(gw.manhattan(start, goal)), doors == 1, doors == 2, (leave + enter) / 2])
-
-
-def moves(start_room: int, goal_room: int) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
-    """For a target from ``start_room`` to ``goal_room``: which static sources are a move along a shortest room path
-    (bool (8,)), which are such a move backwards (bool (8,)), and each shortest path as the static sources of its
-    moves in order (one path of one move for adjacent rooms, two of two for diagonal ones, none within a room)."""
-    d = gw.ROOM_DISTANCE
-    forward = np.array([d[start_room, r] + 1 + d[o, goal_room] == d[start_room, goal_room] for r, o in STATIC_SOURCES])
-    backward = np.array([d[start_room, o] + 1 + d[r, goal_room] == d[start_room, goal_room] for r, o in STATIC_SOURCES])
-    paths: list[tuple[int, ...]] = [()]
-    for _ in range(d[start_room, goal_room]):
-        paths = [p + (s,) for p in paths for s in np.flatnonzero(forward)
-                 if STATIC_SOURCES[s][0] == (STATIC_SOURCES[p[-1]][1] if p else start_room)]
-    return forward, backward, [p for p in paths if p]
 
 
 def pair_features(arms: np.ndarray, start_room: int, goal_room: int) -> np.ndarray:
@@ -285,30 +255,23 @@ def dynamic_rows(prefix_holds: np.ndarray, task: int) -> np.ndarray:
                             prefix_holds[:, DYNAMIC], other / 5]).astype(np.float64)
 
 
-class FactoredTeacher:
-    """See the module docstring. ``planned_episodes``: the episodes the run plans (the Thompson scale's
-    schedule); ``seed``: the run seed, the generator being `numpy.random.SeedSequence(seed, spawn_key=SEED_KEY)`'s.
+class StageModels:
+    """The learner of `FactoredTeacher`, shared with the teachers built on it (`curgen.teachers.stages`): three stage
+    models ("static", "dynamic", "target") and a curriculum planned at an episode's first step, with Thompson
+    sampling at the `thompson_scale` schedule. A subclass gives the models' prior precisions (``priors``: stage ->
+    float64 (d,)) and its generator's spawn key, and what it scores (``choose``) and learns (``observe``).
 
     State, learned only while ``learning``: the three stage models' sufficient statistics (``stats``, `NIGStats`
     keyed "static", "dynamic", "target") and ``episodes`` learned from. Per episode: the curriculum chosen at its
     first step (``plan``, world actions) and each source stage so far as (model, source, features, steps)."""
 
-    label = "factored"
-    symmetry = False
-
-    def __init__(self, config: FactoredConfig, planned_episodes: int, seed: int) -> None:
+    def __init__(self, config: FactoredConfig, planned_episodes: int, seed: int, seed_key: tuple[int, int],
+                 priors: dict[str, np.ndarray]) -> None:
         self.config = config
         self.planned_episodes = planned_episodes
-        self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=SEED_KEY))
+        self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=seed_key))
         self.tree = tree(config.max_length)
-        c = config
-        self.priors = {
-            "static": np.tile(np.r_[c.intercept_precision, np.full(STATIC_TERMS - 1, c.prior_precision)], N_STATIC),
-            "dynamic": np.r_[np.full(3, c.intercept_precision), np.full(DYNAMIC_DIM - 3, c.prior_precision)],
-            "target": np.r_[np.full(GEOMETRY, c.intercept_precision),
-                            np.full(TARGET_DIM - GEOMETRY - N_SOURCES, c.prior_precision),
-                            np.full(N_SOURCES, c.presence_precision)],
-        }
+        self.priors = priors
         self.stats = {stage: NIGStats.empty(len(prior)) for stage, prior in self.priors.items()}
         self._posteriors: dict[str, tuple[int, NIGPosterior]] = {}
         self.episodes = 0
@@ -343,6 +306,36 @@ class FactoredTeacher:
         if scale <= 0:
             return post.mean, expected_noise(post)
         return thompson_draw(post, self.rng, scale)
+
+    def _arm(self, row: int) -> tuple[int, ...]:
+        arm = self.tree.arms[row]
+        return tuple(int(a) for a in arm[arm >= 0])
+
+    def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
+        task, k = int(info["target"]), int(info["n_sources"])
+        if k == 0:
+            self.plan = [*self.choose(task, explore), TARGET]
+            self.stages = []
+        return self.plan[min(k, len(self.plan) - 1)]
+
+
+class FactoredTeacher(StageModels):
+    """See the module docstring. ``planned_episodes``: the episodes the run plans (the Thompson scale's
+    schedule); ``seed``: the run seed, the generator being `numpy.random.SeedSequence(seed, spawn_key=SEED_KEY)`'s.
+    Its state is `StageModels`'s."""
+
+    label = "factored"
+    symmetry = False
+
+    def __init__(self, config: FactoredConfig, planned_episodes: int, seed: int) -> None:
+        c = config
+        super().__init__(config, planned_episodes, seed, SEED_KEY, {
+            "static": np.tile(np.r_[c.intercept_precision, np.full(STATIC_TERMS - 1, c.prior_precision)], N_STATIC),
+            "dynamic": np.r_[np.full(3, c.intercept_precision), np.full(DYNAMIC_DIM - 3, c.prior_precision)],
+            "target": np.r_[np.full(GEOMETRY, c.intercept_precision),
+                            np.full(TARGET_DIM - GEOMETRY - N_SOURCES, c.prior_precision),
+                            np.full(N_SOURCES, c.presence_precision)],
+        })
 
     def source_costs(self, task: int, static: tuple[np.ndarray, float], dynamic: tuple[np.ndarray, float]
                      ) -> np.ndarray:
@@ -381,17 +374,6 @@ class FactoredTeacher:
         sd = np.sqrt(sigma2 * np.einsum("ij,ij->j", v, v))
         penalised = sources[candidates] + np.exp(log_target[candidates] + self.config.pessimism * sd + 0.5 * sigma2)
         return self._arm(int(candidates[np.argmin(penalised)]))
-
-    def _arm(self, row: int) -> tuple[int, ...]:
-        arm = self.tree.arms[row]
-        return tuple(int(a) for a in arm[arm >= 0])
-
-    def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
-        task, k = int(info["target"]), int(info["n_sources"])
-        if k == 0:
-            self.plan = [*self.choose(task, explore), TARGET]
-            self.stages = []
-        return self.plan[min(k, len(self.plan) - 1)]
 
     def observe(self, obs, info, action, reward, next_obs, next_info, done) -> float | None:
         """Keep each source stage's features and steps; at the target's stage, add every stage of the episode

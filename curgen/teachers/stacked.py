@@ -35,6 +35,7 @@ from torch import nn
 from curgen.config import RunConfig, TeacherConfig
 from curgen.seeding import teacher_seed
 from curgen.teachers import lockstep
+from curgen.teachers.base import CurriculumPolicy
 from curgen.teachers.dqn import Batch, DQNTeacher, double_q_target, features, fused_adam
 from curgen.teachers.lockstep import Hub
 
@@ -279,15 +280,22 @@ def dqn_teacher(config: TeacherConfig, planned_steps: int, seed: int, max_source
     return StackedDQN(config, planned_steps, seed, max_sources, *here)
 
 
-def make(config: RunConfig, planned_episodes: int, seed: int, **overrides) -> DQNTeacher:
+def make(config: RunConfig, planned_episodes: int, seed: int, **overrides) -> CurriculumPolicy:
     """The paper's two-stream DQN teacher with the run's `TeacherConfig` and these field overrides (a variant's,
-    `curgen.catalog.TEACHERS`), planning ``planned_episodes`` CMDP episodes of at most max_sources + 1 steps (the
-    epsilon schedule's length), its seed derived from the run seed ``seed``."""
+    `curgen.catalog.TEACHERS`; with another ``representation``, shown it through `curgen.teachers.shown`), planning
+    ``planned_episodes`` CMDP episodes of at most max_sources + 1 steps (the epsilon schedule's length), its seed
+    derived from the run seed ``seed``."""
     # One thread: at these sizes a second one only adds overhead, the runner's worker processes are the
     # parallelism, and a teacher's arithmetic then cannot depend on the machine's core count.
     torch.set_num_threads(1)
     max_sources = config.cmdp.max_sources
     # Inside curgen.teachers.lockstep.run a slot of a stack shared with the other seeds' teachers, else alone: the
     # same teacher, bit for bit, either way.
-    return dqn_teacher(replace(config.teacher, **overrides), planned_steps=planned_episodes * (max_sources + 1),
-                       seed=teacher_seed(seed), max_sources=max_sources)
+    teacher_config = replace(config.teacher, **overrides)
+    teacher = dqn_teacher(teacher_config, planned_steps=planned_episodes * (max_sources + 1), seed=teacher_seed(seed),
+                          max_sources=max_sources)
+    if teacher_config.representation == "coordinates":  # the paper's: the CMDP's observation as it is
+        return teacher
+    from curgen.teachers.shown import ShownDQN  # shown imports dqn, as this module does
+
+    return ShownDQN(teacher, teacher_config.representation)
