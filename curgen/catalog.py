@@ -109,6 +109,20 @@ factory, called with ``representation=NAME``; the RunConfig field of its setting
 curriculum bandit's model pooled over targets with the representation as covariates (`curgen.teachers.pooled`)."""
 
 
+KEPT: dict[str, dict[str, object]] = {
+    "dqn@coordinates": {"mask_forced": True}, "dqn@rooms": {"mask_forced": True},
+    "dqn@geometry": {"mask_forced": True, "time_aware": True}, "dqn@map+map": {"mask_forced": True, "time_aware": True},
+    "dqn@frame+symmetry": {"mask_forced": True},
+    "stages@coordinates": {}, "stages@rooms": {}, "stages@geometry": {"prior_precision": 10.0},
+    "stages@map+map": {"prior_precision": 10.0}, "stages@frame+symmetry": {"prior_precision": 10.0},
+    "pooled@coordinates": {"prior_precision": 10.0}, "pooled@rooms": {}, "pooled@geometry": {"prior_precision": 10.0},
+    "pooled@map+map": {}, "pooled@frame+symmetry": {"prior_precision": 10.0},
+}
+"""Each representation-study teacher's kept setting, as overrides of its learner's config: of the three settings
+its learner tries (scripts/representation_tuning.py, docs/preregistration.md), the one of lowest zero-shot ratio on
+tuning seeds 100..102 with the pair TR>BL held out (every setting's runs: results/representation-tuning.csv.gz)."""
+
+
 def represented_name(learner: str, representation: str) -> str:
     """The registry name of ``learner`` shown ``representation``: "learner@representation", then what the
     representation is handed ("dqn@frame+symmetry")."""
@@ -145,8 +159,9 @@ TEACHERS: tuple[Teacher, ...] = (
     Teacher("factored+symmetry+map", "curgen.teachers.factored:make", "built", "#e377c2",
             handed=("symmetry", "map"), form_of="factored", settings="factored"),
     # Each learner of the representation study shown each representation: a teacher of its own.
-    *(Teacher(represented_name(learner, shown), factory, "represented", colors[i], {"representation": shown},
-              handed=REPRESENTED[shown], settings=settings)
+    *(Teacher(represented_name(learner, shown), factory, "represented", colors[i],
+              {"representation": shown, **KEPT[represented_name(learner, shown)]}, handed=REPRESENTED[shown],
+              settings=settings)
       for learner, (factory, settings, colors) in LEARNERS.items() for i, shown in enumerate(REPRESENTED)),
     Teacher("natural", "curgen.teachers.fixed:natural", "fixed", "#2ca02c", handed=("design",)),
     Teacher("random", "curgen.teachers.fixed:uniform", "fixed", "#7f7f7f"),

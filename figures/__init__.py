@@ -25,6 +25,7 @@ DRAWN_BY: dict[str, str | tuple[str, ...]] = {
     "teachers": "teachers",
     "search": "search",
     "generalization": "generalization",
+    "representation": "representation",
     "headline": ("zero-shot", "teachers"),
 }
 """Figure module -> the experiment whose run draws it, in drawing order within an experiment, or the experiments

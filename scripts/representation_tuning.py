@@ -67,7 +67,9 @@ def one(job: tuple[str, str, int]) -> dict:
     module, _, factory = entry.factory.partition(":")
     make = getattr(importlib.import_module(module), factory)
     tuning = f"tuning-{name}-{label}"
-    teachers.REGISTRY[tuning] = lambda c, p, s: make(c, p, s, **entry.kwargs, **overrides)
+    # The representation alone of its entry: the grid's settings replace the kept ones.
+    teachers.REGISTRY[tuning] = lambda c, p, s: make(c, p, s, representation=entry.kwargs["representation"],
+                                                     **overrides)
     config = RunConfig(heldout_pair=HELDOUT)
     started = time.perf_counter()
     rows = ex.run_frozen(config, READING, seed, tuning, paired_costs(config, seed))

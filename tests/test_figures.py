@@ -173,7 +173,7 @@ def test_every_figure_module_is_drawn_by_one_experiment():
 def test_a_run_draws_its_experiments_figures_in_order():
     assert for_experiments(EXPERIMENTS) == ["baseline", "fig1a", "fig1b", "fig1c", "zero_shot", "headline",
                                             "ablation", "curriculum_map", "long_run", "sensitivity", "teachers",
-                                            "search", "generalization"]
+                                            "search", "representation", "generalization"]
     # The order is the run's, each figure once, where it is first drawn; an experiment that draws nothing adds
     # nothing.
     assert for_experiments(["ablation", "natural", "interpolation", "ablation"]) == ["ablation", "curriculum_map",

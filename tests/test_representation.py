@@ -15,7 +15,7 @@ from curgen.config import RunConfig
 from curgen.studies import experiments
 from curgen.studies.experiments import run_frozen, split
 from curgen.teachers import frame, lockstep, representation
-from curgen.teachers.dqn import DQNTeacher, features
+from curgen.teachers.dqn import DQNTeacher, features, represented_dim
 from curgen.teachers.shown import ShownDQN
 from curgen.world import gridworld as gw
 from curgen.world import symmetry
@@ -104,7 +104,8 @@ def test_shown_coordinates_is_the_papers_teacher_and_the_others_wrap_it():
     for name in NAMES[1:]:
         teacher = teachers_of(catalog.represented_name("dqn", name), config)
         assert isinstance(teacher, ShownDQN) and teacher.inner.config.representation == name
-        assert teacher.inner.online.task_dim == representation.REPRESENTATIONS[name].dim
+        assert represented_dim(teacher.inner.config) == representation.REPRESENTATIONS[name].dim
+        assert teacher.inner.online.task_dim == represented_dim(teacher.inner.config) + teacher.inner.config.time_aware
         assert teacher.symmetry == representation.REPRESENTATIONS[name].in_frame
 
 
@@ -128,7 +129,7 @@ def test_the_shown_observation_is_the_q_table_then_the_vector_in_the_teachers_fr
         q = frame.canonical_q(task, obs[:400]) if name == "frame" else obs[:400]
         assert np.array_equal(own, np.concatenate([q, representation.vector(name, task)]))
         q_feat, task_feat = features(own, 1, shown.inner.config, 5)
-        assert np.array_equal(task_feat, representation.vector(name, task))
+        assert np.array_equal(task_feat[:representation.REPRESENTATIONS[name].dim], representation.vector(name, task))
         mask = shown.own_info(info)["action_mask"]
         assert [mask[shown.to_own(task, a)] for a in range(10)] == info["action_mask"].tolist()
 
@@ -167,9 +168,11 @@ def test_a_shown_dqn_in_lockstep_gives_its_rows_alone(tiny, name):
     assert alone[0]["curriculum"].str.contains("S\\(").any()  # it chose sources, not only the target
 
 
-def test_the_coordinates_dqn_gives_the_papers_rows(tiny):
-    paper, shown = (run_frozen(tiny, "goal-reward", 20, name) for name in ("paper", "dqn@coordinates"))
-    assert paper.drop(columns="teacher").equals(shown.drop(columns="teacher"))
+def test_the_coordinates_dqn_is_the_papers_learner_with_its_kept_setting(tiny):
+    # Its tuning kept mask_forced, paper-tuned's setting: the two are one teacher under two names.
+    assert catalog.KEPT["dqn@coordinates"] == catalog.PAPER_TUNED
+    tuned, shown = (run_frozen(tiny, "goal-reward", 20, name) for name in ("paper-tuned", "dqn@coordinates"))
+    assert tuned.drop(columns="teacher").equals(shown.drop(columns="teacher"))
 
 
 # --- the study's rows and its validation pair ---

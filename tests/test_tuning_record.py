@@ -149,7 +149,7 @@ def test_the_scripts_refuse_reported_seeds(repo, monkeypatch):
     import sys
 
     monkeypatch.syspath_prepend(str(repo / "scripts"))  # the scripts import tuning_record beside them
-    for script in ("teachers_tuning.py", "dqn_tuning.py"):
+    for script in ("teachers_tuning.py", "dqn_tuning.py", "representation_tuning.py"):
         spec = importlib.util.spec_from_file_location(script.removesuffix(".py"), repo / "scripts" / script)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
@@ -157,3 +157,25 @@ def test_the_scripts_refuse_reported_seeds(repo, monkeypatch):
                                           "--seeds", "19", "100"])
         with pytest.raises(SystemExit, match="seeds from 100 on"):
             module.main()
+
+
+def test_the_representation_studys_kept_settings_are_its_records(repo, monkeypatch):
+    """Each representation-study teacher's setting in the catalog is the one its tuning record keeps: of its
+    learner's three, the lowest ratio on the held-out pair (scripts/representation_tuning.py), on seeds from 100."""
+    import importlib.util
+
+    from curgen import catalog
+
+    monkeypatch.syspath_prepend(str(repo / "scripts"))
+    script = repo / "scripts" / "representation_tuning.py"
+    spec = importlib.util.spec_from_file_location("representation_tuning", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    from tuning_record import ratios, read
+
+    record = read(module.RECORD)
+    assert record["seed"].min() >= 100 and set(record["run"]) == {module.RUN}
+    kept = module.kept(ratios(record))
+    assert set(kept) == set(catalog.KEPT)
+    for name, label in kept.items():
+        assert dict(module.GRID[module.learner_of(name)])[label] == catalog.KEPT[name], name

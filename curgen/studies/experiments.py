@@ -409,11 +409,12 @@ def run_generalization(config: RunConfig, reading: str, seed: int) -> pd.DataFra
 CROSSED: tuple[str, ...] = tuple(t.name for t in catalog.TEACHERS if t.kind == "represented")
 """Every learner of `curgen.catalog.LEARNERS` shown every representation of `curgen.catalog.REPRESENTED`, learner by
 learner, the paper's DQN first."""
-HEADLINE_RERUN: tuple[str, ...] = ("paper-tuned", "curriculum-bandit+symmetry", "factored+symmetry+map")
-"""The headline's learned curricula beyond the paper's DQN (which the study runs as ``dqn@coordinates``, the same
-teacher), rerun on the study's fresh seeds (docs/preregistration.md, "The confirmatory rerun of the headline")."""
-REPRESENTATION_TEACHERS: tuple[str, ...] = (*CROSSED[:len(catalog.REPRESENTED)], HEADLINE_RERUN[0],
-                                            *CROSSED[len(catalog.REPRESENTED):], *HEADLINE_RERUN[1:])
+HEADLINE_RERUN: tuple[str, ...] = ("paper", "paper-tuned", "curriculum-bandit+symmetry", "factored+symmetry+map")
+"""The headline's learned curricula, rerun on the study's fresh seeds (docs/preregistration.md, "The confirmatory
+rerun of the headline"): the paper's DQN with the paper's values (``dqn@coordinates`` is the same learner with the
+setting its tuning kept), the best blind form and the best forms with priors of the teachers study."""
+REPRESENTATION_TEACHERS: tuple[str, ...] = (*CROSSED[:len(catalog.REPRESENTED)], *HEADLINE_RERUN[:2],
+                                            *CROSSED[len(catalog.REPRESENTED):], *HEADLINE_RERUN[2:])
 """The learned teachers of the representation study: CROSSED and HEADLINE_RERUN, the DQNs first (side by side,
 their seeds' gradient steps are batched, `curgen.teachers.lockstep`)."""
 REPRESENTATION_FIRST_SEED = 20
