@@ -68,7 +68,7 @@ TRACKER = re.compile(r"(?<![\w&/])#\d+\b|\b(?:issue|issues|PR|pull request|ticke
 SETUP_NUMBERS = frozenset({
     "0.1", "0.7",  # the student's epsilon, alpha and lambda
     "1.0", "0.02", "0.05",  # the DQN's exploration schedule: from 1.0 to 0.02 over a fraction 0.05
-    "0.50", "0.55", "0.60",  # the thresholds the marks set, before the runs they judge
+    "0.50", "0.55", "0.60", "80%",  # the thresholds the marks set, before the runs they judge
     "0%", "100%",  # the share of attainable saving's anchors, in its definition
     "2.5%", "97.5%", "95%",  # the bootstrap's quantiles and its coverage
     "5%", "2%",  # the exploration fraction as a share, and the trace-horizon test's bound

@@ -43,6 +43,8 @@ def original_rows(ratios: dict[str, float]) -> dict[str, pd.DataFrame]:
     frames = {}
     for experiment in ("zero-shot", "teachers"):
         names = {t: label for t, (e, label) in study.ORIGINAL.items() if e == experiment}
+        if experiment == "teachers":  # the teachers study ran the natural curriculum beside its teachers
+            names["natural"] = "natural"
         found = rows_with({label: ratios[t] for t, label in names.items()})
         found = found[found["experiment"] == "zero-shot"]
         frames[experiment] = found.assign(phase="zero-shot")

@@ -134,8 +134,18 @@ def judged(rows: pd.DataFrame, original: dict[str, pd.DataFrame], search: pd.Dat
         then = then[((then["teacher"] == label) & (then["reading"] == "goal-reward")).to_numpy()]
         before, now = verdict(paired_ratio(then)), verdict(zero[teacher])
         same.append(before == now)
-        lines.append(f"{teacher} {now} (was {before})")
-    out.append(Judged("H6", "the headline's curricula reach their original zero-shot verdicts on fresh seeds",
+        lines.append(f"{teacher} {_text(zero[teacher])}: {now} (was {before})")
+    # And the built teacher against the natural curriculum, on the teachers study's seeds then and these now.
+    then = measured(original["teachers"], "zero-shot")
+    then = then[(then["reading"] == "goal-reward").to_numpy()]
+    built = "factored+symmetry+map"
+    before = verdict(paired_comparison(then[(then["teacher"] == built).to_numpy()],
+                                       then[(then["teacher"] == "natural").to_numpy()]).ratio)
+    now_against = versus(rows, built, "natural", "zero-shot")
+    same.append(verdict(now_against.ratio) == before)
+    lines.append(f"{built} / natural {_text(now_against.ratio)}: {verdict(now_against.ratio)} (was {before})")
+    out.append(Judged("H6", "the headline's curricula reach their original zero-shot verdicts on fresh seeds, and "
+                      "`factored+symmetry+map` against natural",
                       "supported" if all(same) else "refuted", "; ".join(lines)))
     out.append(Judged("mark 1", "a blind teacher cheaper than target-only zero-shot", _mark(verdict(zero[best_blind])),
                       f"{best_blind} {_text(zero[best_blind])}"))

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from curgen.report import REPO, claims, compare, coverage, tables
+from curgen.report import REPO, claims, compare, coverage, representation, tables
 
 BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
@@ -66,6 +66,10 @@ BLOCKS: dict[str, Block] = {
     "generalization": Block(tables.generalization_table, ("search", "generalization")),
     "generalization-natural": Block(tables.generalization_natural_table, ("generalization",)),
     "marks": Block(tables.marks_table, ("teachers", "generalization")),
+    "representation": Block(representation.representation_table, ("in-distribution", "representation")),
+    "representation-natural": Block(representation.representation_natural_table, ("representation",)),
+    "representation-hypotheses": Block(representation.hypotheses_table,
+                                       ("zero-shot", "teachers", "search", "representation")),
     "search-long": Block(tables.long_table, ("search",)),
     "cross-cpu": Block(compare.cross_cpu_table, ("interpolation", "extrapolation")),
     "coverage": Block(coverage.coverage_table, (), ("interval-coverage",)),
