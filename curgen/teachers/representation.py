@@ -158,14 +158,21 @@ TOLERANCE = 1e-6
 
 def _nearest(points: np.ndarray, against: np.ndarray, exclude_self: bool = False) -> np.ndarray:
     """Euclidean distance from each row of ``points`` to the nearest row of ``against``, float64 (n,); with
-    ``exclude_self`` (``points`` is ``against``) to the nearest other row. Differences, not the expanded square,
-    so that equal distances come out equal."""
+    ``exclude_self`` (``points`` is ``against``) to the nearest other row.
+
+    The candidates come from the expanded square |p|^2 + |a|^2 - 2 p.a, one matrix product per block of rows; the
+    distance is then the smallest of the candidates' squared differences, summed as differences, so that equal
+    distances come out equal (the expanded square's rounding would tell them apart)."""
     out = np.empty(len(points))
-    for lo in range(0, len(points), 64):
-        d2 = ((points[lo:lo + 64, None, :] - against[None, :, :]) ** 2).sum(axis=2)
+    norms = (against * against).sum(axis=1)
+    for lo in range(0, len(points), 256):
+        block = points[lo:lo + 256]
+        rough = (block * block).sum(axis=1)[:, None] + norms[None, :] - 2.0 * block @ against.T
         if exclude_self:
-            d2[np.arange(len(d2)), np.arange(lo, lo + len(d2))] = np.inf
-        out[lo:lo + len(d2)] = np.sqrt(d2.min(axis=1))
+            rough[np.arange(len(block)), np.arange(lo, lo + len(block))] = np.inf
+        for i, row in enumerate(rough):
+            near = np.flatnonzero(row <= row.min() + 1e-9)
+            out[lo + i] = np.sqrt((((block[i] - against[near]) ** 2).sum(axis=1)).min())
     return out
 
 
