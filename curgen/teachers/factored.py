@@ -115,6 +115,14 @@ class Tree:
         self.prefix_holds[1:] = self.holds[self.parent[1:]]
         self.by_length = [np.flatnonzero(self.length == k) for k in range(max_length + 1)]
 
+    def summed(self, stage: np.ndarray) -> np.ndarray:
+        """Each curriculum's sum of its stages, float64 (n,), given each row's own last stage ``stage`` (n,; the
+        root's is not read): summed from the root down the prefixes, shortest first."""
+        total = np.zeros(len(self.arms))
+        for rows in self.by_length[1:]:
+            total[rows] = total[self.parent[rows]] + stage[rows]
+        return total
+
 
 @cache
 def tree(max_length: int) -> Tree:
@@ -241,18 +249,29 @@ def dynamic_features(prefix: list[int], task: int) -> np.ndarray:
     return dynamic_rows(holds, task)[0]
 
 
+PREFIX_TERMS = 4
+"""Dynamic-stage terms of its prefix (`prefix_terms`)."""
+
+
+def prefix_terms(prefix_holds: np.ndarray, goal_room: int) -> np.ndarray:
+    """The dynamic stage's terms of its prefix, given as which sources it holds (bool (n, 9)), for a goal in
+    ``goal_room``, float64 (n, PREFIX_TERMS): [a static source ending in the goal's room, one starting in it, the
+    dynamic source, the other static sources / 5]. Rooms only: what the protocol gives every teacher."""
+    static = prefix_holds[:, :N_STATIC]
+    enters = static & (_SOURCE_ROOMS[:, 1] == goal_room)
+    leaves = static & (_SOURCE_ROOMS[:, 0] == goal_room)
+    other = static.sum(axis=1) - enters.sum(axis=1) - leaves.sum(axis=1)
+    return np.column_stack([enters.any(axis=1), leaves.any(axis=1), prefix_holds[:, DYNAMIC], other / 5]
+                           ).astype(np.float64)
+
+
 def dynamic_rows(prefix_holds: np.ndarray, task: int) -> np.ndarray:
     """Dynamic-stage rows float64 (n, DYNAMIC_DIM) for prefixes given as which sources they hold (n, 9): [1, the
-    goal's nearer and farther door distance, a prefix source entering the goal's room, one leaving it, the
-    dynamic source before, the other static sources / 5]."""
+    goal's nearer and farther door distance, `prefix_terms`]."""
     goal_room = int(gw.ROOM_OF[int(gw.TASKS[task][1])])
     _, _, near, far = door_distances(task)
-    enters = prefix_holds[:, :N_STATIC] & (_SOURCE_ROOMS[:, 1] == goal_room)
-    leaves = prefix_holds[:, :N_STATIC] & (_SOURCE_ROOMS[:, 0] == goal_room)
-    other = prefix_holds[:, :N_STATIC].sum(axis=1) - enters.sum(axis=1) - leaves.sum(axis=1)
     n = len(prefix_holds)
-    return np.column_stack([np.ones(n), np.full(n, near), np.full(n, far), enters.any(axis=1), leaves.any(axis=1),
-                            prefix_holds[:, DYNAMIC], other / 5]).astype(np.float64)
+    return np.column_stack([np.ones(n), np.full(n, near), np.full(n, far), prefix_terms(prefix_holds, goal_room)])
 
 
 class StageModels:
@@ -307,6 +326,18 @@ class StageModels:
             return post.mean, expected_noise(post)
         return thompson_draw(post, self.rng, scale)
 
+    def pessimistic(self, cost: np.ndarray, sources: np.ndarray, log_target: np.ndarray, sigma2: float,
+                    rows_of) -> int:
+        """The row of least cost among the CANDIDATES cheapest by ``cost`` (float64 (n,), each curriculum's
+        ``sources`` plus its target stage's lognormal mean of ``log_target``), with each one's mean log target steps
+        raised by ``pessimism`` posterior sd of it; ``rows_of(rows)``: the target stage's feature rows of those
+        curricula, float64 (len(rows), d)."""
+        candidates = np.sort(np.argsort(cost, kind="stable")[:CANDIDATES])
+        v = linalg.solve_lower(self.posterior("target").chol, np.ascontiguousarray(rows_of(candidates).T))
+        sd = np.sqrt(sigma2 * np.einsum("ij,ij->j", v, v))
+        penalised = sources[candidates] + np.exp(log_target[candidates] + self.config.pessimism * sd + 0.5 * sigma2)
+        return int(candidates[np.argmin(penalised)])
+
     def _arm(self, row: int) -> tuple[int, ...]:
         arm = self.tree.arms[row]
         return tuple(int(a) for a in arm[arm >= 0])
@@ -349,10 +380,7 @@ class FactoredTeacher(StageModels):
         stage[rows] = np.exp(np.einsum("ij,ij->i", terms, weights[t.last[rows]]) + 0.5 * static[1])
         rows = np.flatnonzero(t.last == DYNAMIC)
         stage[rows] = np.exp(dynamic_rows(t.prefix_holds[rows], task) @ dynamic[0] + 0.5 * dynamic[1])
-        total = np.zeros(len(t.arms))
-        for rows in t.by_length[1:]:
-            total[rows] = total[t.parent[rows]] + stage[rows]
-        return total
+        return t.summed(stage)
 
     def choose(self, task: int, explore: bool) -> tuple[int, ...]:
         """The curriculum (world sources) for target ``task``: least predicted cost under a Thompson draw, or,
@@ -368,12 +396,8 @@ class FactoredTeacher(StageModels):
         cost = sources + np.exp(log_target + 0.5 * sigma2)
         if scale > 0 or self.config.pessimism == 0:
             return self._arm(int(np.argmin(cost)))
-        candidates = np.sort(np.argsort(cost, kind="stable")[:CANDIDATES])
-        x = target_rows(task, block[candidates])
-        v = linalg.solve_lower(posts["target"].chol, np.ascontiguousarray(x.T))
-        sd = np.sqrt(sigma2 * np.einsum("ij,ij->j", v, v))
-        penalised = sources[candidates] + np.exp(log_target[candidates] + self.config.pessimism * sd + 0.5 * sigma2)
-        return self._arm(int(candidates[np.argmin(penalised)]))
+        return self._arm(self.pessimistic(cost, sources, log_target, sigma2,
+                                          lambda rows: target_rows(task, block[rows])))
 
     def observe(self, obs, info, action, reward, next_obs, next_info, done) -> float | None:
         """Keep each source stage's features and steps; at the target's stage, add every stage of the episode

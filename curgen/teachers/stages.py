@@ -57,16 +57,16 @@ import numpy as np
 
 from curgen.config import FactoredConfig, RunConfig
 from curgen.seeding import TEACHER_KEYS
-from curgen.teachers import frame, linalg
-from curgen.teachers.bandit import CANDIDATES
+from curgen.teachers import frame
 from curgen.teachers.base import InCanonicalFrame, check_max_length, check_planned
 from curgen.teachers.factored import (
     _SOURCE_ROOMS,
     N_STATIC,
+    PREFIX_TERMS,
     STATIC_TERMS,
     StageModels,
-    Tree,
     _static_block,
+    prefix_terms,
     static_features,
     tree,
 )
@@ -77,9 +77,6 @@ from curgen.world.gridworld import DYNAMIC, N_SOURCES
 SEED_KEY = TEACHER_KEYS["stages"]
 """Spawn key of the teacher's generator under the run seed (distinct from curgen.seeding's and the other
 teachers' keys)."""
-PREFIX_TERMS = 4
-"""Dynamic-stage terms of the prefix (`prefix_terms`): enters the goal's room, leaves it, the dynamic source, the
-other static sources / 5."""
 TAIL = 5
 """Target-stage terms after the interactions (`curriculum_block`): repeats / 5, sources / 5, the dynamic source
 last, the last static source ends in the goal's room, no source."""
@@ -93,18 +90,6 @@ def dynamic_terms(dim: int) -> int:
 def target_terms(dim: int) -> int:
     """Width of a target-stage row for a representation of width ``dim``: 1 + dim + 9 + 9 dim + TAIL."""
     return 1 + dim + N_SOURCES + N_SOURCES * dim + TAIL
-
-
-def prefix_terms(prefix_holds: np.ndarray, goal_room: int) -> np.ndarray:
-    """The dynamic stage's terms of its prefix, given as which sources it holds (bool (n, 9)), float64 (n,
-    PREFIX_TERMS): [a static source ending in the goal's room, one starting in it, the dynamic source, the other
-    static sources / 5]."""
-    static = prefix_holds[:, :N_STATIC]
-    enters = static & (_SOURCE_ROOMS[:, 1] == goal_room)
-    leaves = static & (_SOURCE_ROOMS[:, 0] == goal_room)
-    other = static.sum(axis=1) - enters.sum(axis=1) - leaves.sum(axis=1)
-    return np.column_stack([enters.any(axis=1), leaves.any(axis=1), prefix_holds[:, DYNAMIC], other / 5]
-                           ).astype(np.float64)
 
 
 def dynamic_rows(prefix_holds: np.ndarray, r: np.ndarray, goal_room: int) -> np.ndarray:
@@ -184,15 +169,6 @@ def target_log_steps(r: np.ndarray, weights: np.ndarray, block: np.ndarray) -> n
     return float(weights[0] + r @ weights[1:1 + dim]) + block @ folded
 
 
-def along_the_tree(t: Tree, stage: np.ndarray) -> np.ndarray:
-    """Each curriculum's sum of its stages, float64 (n,), given each row's own last stage ``stage`` (n,) of `Tree`
-    ``t``: summed from the root down the prefixes, shortest first."""
-    total = np.zeros_like(stage)
-    for level in t.by_length[1:]:
-        total[level] = stage[level] + total[t.parent[level]]
-    return total
-
-
 class StagesTeacher(InCanonicalFrame, StageModels):
     """See the module docstring. ``representation_name``: what it is shown (a name of `REPRESENTATIONS`);
     ``planned_episodes`` and ``seed`` as `FactoredTeacher`'s, the generator being
@@ -238,7 +214,7 @@ class StagesTeacher(InCanonicalFrame, StageModels):
         rows, terms = _dynamic_block(self.config.max_length, goal_room)
         w = dynamic[0]
         log_stage[rows] = w[0] + r @ w[1:1 + len(r)] + terms @ w[1 + len(r):] + 0.5 * dynamic[1]
-        return along_the_tree(t, np.exp(log_stage))
+        return t.summed(np.exp(log_stage))
 
     def choose(self, task: int, explore: bool) -> tuple[int, ...]:
         """The curriculum (world sources) for target ``task``: least predicted cost under a Thompson draw, or,
@@ -253,11 +229,7 @@ class StagesTeacher(InCanonicalFrame, StageModels):
         cost = sources + np.exp(log_target + 0.5 * sigma2)
         row = int(np.argmin(cost))
         if scale <= 0 and self.config.pessimism > 0:
-            near = np.sort(np.argsort(cost, kind="stable")[:CANDIDATES])
-            # sd of each candidate's mean log target steps: sqrt(sigma^2 x^T precision^-1 x)
-            v = linalg.solve_lower(posts["target"].chol, np.ascontiguousarray(target_rows(r, block[near]).T))
-            raised = log_target[near] + self.config.pessimism * np.sqrt(sigma2 * np.einsum("ij,ij->j", v, v))
-            row = int(near[np.argmin(sources[near] + np.exp(raised + 0.5 * sigma2))])
+            row = self.pessimistic(cost, sources, log_target, sigma2, lambda rows: target_rows(r, block[rows]))
         return tuple(self.to_world(task, a) for a in self._arm(row))
 
     def stage_features(self, task: int, source: int, prefix: list[int]) -> tuple[str, np.ndarray]:
