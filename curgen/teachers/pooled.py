@@ -187,7 +187,7 @@ class PooledBandit(CurriculumBandit):
         task = int(info["target"])
         psi = self.covariates(task)
         y = math.log(max(int(next_info["steps"]), 1))
-        self.stats.add(np.kron(arm_phi(self.sources), psi), y)
+        self.stats.add(self.features(task, self.sources), y)
         for kind, cost in zip(source_kinds(self.sources, len(self.sources)), self.source_costs, strict=True):
             self.source_steps[kind] += (cost, 1.0)
             if kind in DYNAMIC_KINDS:
