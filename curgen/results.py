@@ -79,9 +79,11 @@ SCHEMAS: dict[str, dict[str, str]] = {
     # The representation study (curgen.studies.experiments.run_representation). Interpolation rows (phase
     # 'online') each sum ``episodes`` (500) episodes of one run from its first, ``episode``: task -1, no curriculum;
     # its readers take the last 500 episodes and the coarse curve of the windows, and one row per interpolation
-    # episode (320,000 in the canonical run) would take about 4 MB of the results budget. Zero-shot rows (phase
-    # 'zero-shot') are one test task each, with its curriculum: the paired comparisons with the search's limits
-    # take the tasks they share.
+    # episode (320,000 in the canonical run) would take about 4 MB of the results budget. A frozen run's zero-shot
+    # test is one row (phase 'zero-shot') summing its ``episodes`` test tasks, task -1, no curriculum, which is all
+    # its ratios and comparisons read; and one row per test task of the search's sample of the test pair (phase
+    # 'sampled', with its curriculum: 48 of 625), the tasks a share of the search's limits is taken on. One row per
+    # test task (125,000 in the canonical run) took 1.6 MB.
     "representation": {
         "experiment": "s", "teacher": "s", "reading": "s", "goal_reward": "f", "seed": "i", "phase": "s",
         "episodes": "i", "episode": "i", "task": "i", "curriculum": "t", "n_sources": "i", "source_steps": "i",

@@ -51,7 +51,7 @@ def plot(rows, axes, limit=None):
         part = study.taken_rows(rows, test)
         one = part[(part["teacher"] == part["teacher"].iloc[0]) & (part["seed"] == part["seed"].iloc[0])]
         if test == "zero-shot":
-            title = f"zero-shot on the unseen test pair ({one['task'].nunique()} targets)"
+            title = f"zero-shot on the unseen test pair ({int(one['episodes'].sum())} targets)"
         else:
             run = rows[(rows["experiment"] == test) & (rows["teacher"] == one["teacher"].iloc[0])
                        & (rows["seed"] == one["seed"].iloc[0])]

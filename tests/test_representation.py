@@ -177,7 +177,7 @@ def test_the_coordinates_dqn_is_the_papers_learner_with_its_kept_setting(tiny):
 
 # --- the study's rows and its validation pair ---
 
-def test_the_study_sums_interpolation_windows_and_keeps_each_zero_shot_task(tiny):
+def test_the_study_sums_interpolation_windows_and_the_test_keeping_the_searchs_tasks(tiny):
     config = replace(tiny, interpolation_episodes=1200, only_teacher="natural")
     rows = experiments.run_representation(config, "goal-reward", 20)
     online = rows[rows["phase"] == "online"]
@@ -185,8 +185,17 @@ def test_the_study_sums_interpolation_windows_and_keeps_each_zero_shot_task(tiny
     natural = experiments.run_interpolation(config, "goal-reward", 20, "natural")
     assert online["cost"].sum() == (natural["source_steps"] + natural["target_steps"]).sum()
     assert online["baseline_cost"].tolist() == [int(natural["baseline_cost"][a:a + 500].sum()) for a in (0, 500, 1000)]
-    frozen = rows[rows["phase"] == "zero-shot"]
-    assert frozen["task"].tolist() == experiments.zero_shot_tasks(config).tolist()
+    tasks = experiments.zero_shot_tasks(config)
+    test = experiments.run_curricula("zero-shot", config, "goal-reward", 20, tasks, ["zero-shot"] * len(tasks),
+                                     teachers.make(teachers.resolve("natural"), config, len(tasks), 20))
+    total = rows[rows["phase"] == "zero-shot"].iloc[0]
+    assert (total["task"], total["episodes"]) == (-1, len(tasks)) and (rows["phase"] == "zero-shot").sum() == 1
+    assert total["cost"] == test["cost"].sum() and total["baseline_cost"] == test["baseline_cost"].sum()
+    # The search's sample of the test pair holds the third of these six, and only it: its row is kept as run.
+    sampled = rows[rows["phase"] == "sampled"]
+    assert experiments.sampled_test_tasks(config).tolist() == sampled["task"].tolist() == [tasks[2]]
+    assert sampled[["cost", "baseline_cost", "curriculum"]].values.tolist() == \
+        test.iloc[[2]][["cost", "baseline_cost", "curriculum"]].values.tolist()
     assert len(rows) == experiments.EXPERIMENTS["representation"].rows(config, "goal-reward")
 
 

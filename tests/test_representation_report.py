@@ -10,32 +10,48 @@ import pytest
 from curgen import catalog
 from curgen.analysis import representation as study
 from curgen.results import SCHEMAS, conform, csv_path, write_csv
-from curgen.studies.experiments import REPRESENTATION_TEACHERS, task_columns
+from curgen.studies.experiments import REPRESENTATION_TEACHERS, frozen_rows, task_columns
 from curgen.world import gridworld as gw
 
 SEEDS = range(20, 26)
 BASELINE = 1000
 
 
+TEST_TASKS = gw.split()[1][:4].tolist()
+"""The zero-shot test's tasks here: the first four of the test pair."""
+
+
 def rows_with(ratios: dict[str, float], interpolation: dict[str, float] | None = None, spread: float = 0.02,
               tasks: int = 4) -> pd.DataFrame:
-    """Representation-schema rows: each teacher's zero-shot cost ``ratios[teacher]`` times a baseline of 1000 on
-    ``tasks`` tasks, give or take ``spread`` by seed, and its interpolation window likewise."""
+    """Representation-schema rows, one per zero-shot test task (the layout of zero-shot.csv and teachers.csv):
+    each teacher's zero-shot cost ``ratios[teacher]`` times a baseline of 1000 on the first ``tasks`` of
+    TEST_TASKS, give or take ``spread`` by seed, and its interpolation window likewise."""
     interpolation = interpolation or ratios
     rows = []
     for teacher in ratios:
         for k, seed in enumerate(SEEDS):
             jitter = spread * (k - (len(SEEDS) - 1) / 2) / len(SEEDS)
             for test, ratio, n in (("zero-shot", ratios[teacher], tasks), ("interpolation", interpolation[teacher], 1)):
-                for task in range(n):
+                for task in (TEST_TASKS[:n] if n > 1 else [-1]):
                     cost = int(round((ratio + jitter) * BASELINE))
                     rows.append({"experiment": test, "teacher": teacher, "reading": "goal-reward", "goal_reward": 10.0,
                                  "seed": seed, "phase": "zero-shot" if test == "zero-shot" else "online",
                                  "episodes": 1 if test == "zero-shot" else 500, "episode": task if n > 1 else 1500,
-                                 "task": task if n > 1 else -1, "curriculum": "", "n_sources": 1, "source_steps": 0,
+                                 "task": task, "curriculum": "", "n_sources": 1, "source_steps": 0,
                                  "target_steps": cost, "cost": cost, "baseline_cost": BASELINE, "capped": 0,
                                  "baseline_capped": 0})
     return conform(pd.DataFrame(rows), SCHEMAS["representation"])
+
+
+def study_rows(ratios: dict[str, float], interpolation: dict[str, float] | None = None,
+               sampled: tuple[int, ...] = ()) -> pd.DataFrame:
+    """`rows_with` in the study's own layout (`frozen_rows`): each frozen run's test summed, and a row per task of
+    ``sampled``, the tasks of the search's sample."""
+    rows = rows_with(ratios, interpolation)
+    frames = [rows[rows["experiment"] == "interpolation"]]
+    for _, run in rows[rows["experiment"] == "zero-shot"].groupby(["teacher", "seed"], sort=False):
+        frames.append(frozen_rows(run, max_steps=10 ** 6, sampled=np.asarray(sampled)))
+    return conform(pd.concat(frames, ignore_index=True), SCHEMAS["representation"])
 
 
 def original_rows(ratios: dict[str, float]) -> dict[str, pd.DataFrame]:
@@ -57,7 +73,7 @@ def everything(blind: float, priors: float, natural: float = 0.6) -> dict[str, f
 
 
 def outcomes(ratios, original=None, interpolation=None) -> dict[str, str]:
-    rows = rows_with(ratios, interpolation)
+    rows = study_rows(ratios, interpolation)
     found = study.judged(rows, original_rows(original or ratios), None)
     return {j.label: j.outcome for j in found}
 
@@ -96,6 +112,24 @@ def test_a_headline_verdict_that_changes_refutes_the_sixth():
     assert outcomes(ratios, original=before)["H6"] == "refuted"
 
 
+def test_the_third_mark_is_taken_on_the_searchs_tasks_alone():
+    # The summed rows say 0.5 of target-only; the search's two sampled tasks, 0.7, against a per-task limit of
+    # 0.4 there: a share of (1 - 0.7) / (1 - 0.4) = 50% of the saving, wholly below the mark's 80%.
+    rows = study_rows(everything(blind=1.0, priors=0.5), sampled=tuple(TEST_TASKS[:2]))
+    on_sample = (rows["phase"] == "sampled").to_numpy()
+    assert on_sample.sum() == len(REPRESENTATION_TEACHERS + ("natural",)) * len(SEEDS) * 2
+    rows.loc[on_sample, "cost"] = (rows.loc[on_sample, "cost"] * 0.7 / 0.5).round().astype(np.int64)
+    search = []
+    for kind, ratio in (("top-1", 0.6), ("long-4", 0.4)):
+        for task in TEST_TASKS[:2]:
+            search += [{"stage": "stage2", "kind": kind, "reading": "goal-reward", "task": task, "seed": seed,
+                        "cost": ratio * BASELINE, "baseline_cost": BASELINE, "pair": gw.pair_name(gw.TEST_PAIR),
+                        "relation": "diagonal"} for seed in range(1000, 1030)]
+    mark = study.share_mark(rows, pd.DataFrame(search))
+    assert mark.outcome == "missed" and "on 2 tasks" in mark.evidence and mark.evidence.split(": ")[1].startswith("50%")
+    assert study.ratio(rows, "factored+symmetry+map", "zero-shot").estimate == pytest.approx(0.5, abs=1e-3)
+
+
 def test_the_interpolation_ratio_is_the_last_window():
     rows = rows_with({"natural": 0.5})
     early = rows[rows["experiment"] == "interpolation"].assign(episode=0, cost=BASELINE, target_steps=BASELINE)
@@ -106,7 +140,7 @@ def test_the_interpolation_ratio_is_the_last_window():
 @pytest.fixture
 def results(tmp_path):
     ratios = everything(blind=1.0, priors=0.5)
-    write_csv(rows_with(ratios), csv_path(tmp_path, "representation"), SCHEMAS["representation"])
+    write_csv(study_rows(ratios), csv_path(tmp_path, "representation"), SCHEMAS["representation"])
     for experiment, frame in original_rows(ratios).items():
         curriculum = frame.assign(**task_columns(gw.split()[1][0]), curriculum="T", epsilon=0.0, capped=False)
         write_csv(curriculum, csv_path(tmp_path, experiment), SCHEMAS["curriculum"])

@@ -3,8 +3,9 @@ interpolation, its paired comparison with the natural curriculum, and every prer
 interval rule (`stats.verdict`: "holds" where the interval lies wholly below 1, "does not hold" where it lies at or
 above 1, "inconclusive" otherwise).
 
-Rows are representation.csv's (`curgen.results.SCHEMAS["representation"]`): zero-shot one per test task,
-interpolation one per window of 500 episodes, of which the last is the one measured. The learners and
+Rows are representation.csv's (`curgen.results.SCHEMAS["representation"]`): zero-shot one per run summing its test
+tasks (phase 'zero-shot') and one per task of the search's sample (phase 'sampled'), interpolation one per window of
+500 episodes, of which the last is the one measured. The learners and
 representations are the catalog's (`curgen.catalog.LEARNERS`, `REPRESENTED`), so this module reads no teacher code.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import pandas as pd
 
 from curgen import catalog
@@ -41,11 +43,22 @@ def name(learner: str, representation: str) -> str:
 
 
 def taken_rows(rows: pd.DataFrame, test: str) -> pd.DataFrame:
-    """The rows a test's ratio is taken on: zero-shot's every test task, interpolation's last window."""
+    """The rows a test's ratio is taken on, one per seed and teacher: zero-shot's sum over every test task as
+    per-task means (cost and baseline_cost over ``episodes``, as float, so a seed's mean is the one its tasks'
+    rows would give, bit for bit), interpolation's last window."""
     part = rows[(rows["experiment"] == test).to_numpy()]
     if test == "interpolation":
-        part = part[(part["episode"] == part["episode"].max()).to_numpy()]
-    return part
+        return part[(part["episode"] == part["episode"].max()).to_numpy()]
+    part = part[(part["phase"] == "zero-shot").to_numpy()]
+    episodes = part["episodes"].to_numpy(dtype=np.float64)
+    return part.assign(cost=part["cost"].to_numpy(dtype=np.float64) / episodes,
+                       baseline_cost=part["baseline_cost"].to_numpy(dtype=np.float64) / episodes)
+
+
+def sampled_rows(rows: pd.DataFrame) -> pd.DataFrame:
+    """Zero-shot's rows on the search's sample of the test tasks, one per task: what a share of the search's
+    limits is taken on."""
+    return rows[((rows["experiment"] == "zero-shot") & (rows["phase"] == "sampled")).to_numpy()]
 
 
 def ratio(rows: pd.DataFrame, teacher: str, test: str) -> Interval:
@@ -163,7 +176,7 @@ def share_mark(rows: pd.DataFrame, search: pd.DataFrame | None) -> Judged:
     claim = f"a teacher with priors at {SHARE_MARK:.0%} of the per-task attainable saving on the unseen pair"
     if search is None or not (search["reading"] == "goal-reward").any():
         return Judged("mark 3", claim, "inconclusive", "no search study to hold it against")
-    part = taken_rows(rows, "zero-shot")
+    part = sampled_rows(rows)
     handed = {t.name: t.handed for t in catalog.TEACHERS}
     candidates = [t for t in part["teacher"].unique() if handed.get(t) and t != "natural"]
     judged_ = {t: limits.judge(part[(part["teacher"] == t).to_numpy()], search, "goal-reward", "test")

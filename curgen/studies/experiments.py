@@ -443,17 +443,40 @@ def per_episode(episodes: pd.DataFrame, max_steps: int) -> pd.DataFrame:
                            baseline_capped=(episodes["baseline_cost"] >= max_steps).astype(np.int64))
 
 
+def sampled_test_tasks(config: RunConfig) -> np.ndarray:
+    """The zero-shot test tasks the search measures its limits on (its sample of the test pair,
+    `curgen.studies.search.sample_tasks`), in id order: the tasks on which a run's share of a limit's saving is
+    taken (`curgen.analysis.limits.judge`)."""
+    sample = search.sample_tasks(config.search)
+    drawn = sample.loc[sample["stratum"] == "test", "task"].to_numpy()
+    tasks = zero_shot_tasks(config)
+    return tasks[np.isin(tasks, drawn)]
+
+
+def frozen_rows(episodes: pd.DataFrame, max_steps: int, sampled: np.ndarray) -> pd.DataFrame:
+    """Rows of a summing schema for one frozen run's test episodes ``episodes``: one row summing them all (phase
+    'zero-shot', `episode_sums`; its ``episode`` the first's, ``task`` -1, no curriculum), then one row per episode
+    on the tasks ``sampled`` (phase 'sampled', `per_episode`, with its curriculum)."""
+    first = episodes.iloc[0]
+    total = {**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
+             "episode": first["episode"], "task": -1, "curriculum": "", **episode_sums(episodes, max_steps)}
+    kept = per_episode(episodes[episodes["task"].isin(sampled).to_numpy()], max_steps).assign(phase="sampled")
+    return pd.concat([pd.DataFrame([total]), kept], ignore_index=True)
+
+
 def run_representation(config: RunConfig, reading: str, seed: int) -> pd.DataFrame:
     """The representation study's unit: every teacher of REPRESENTATION_TEACHERS, each a fresh teacher on the
     targets and paired student seeds of the teachers study's tests, in interpolation (learning online) and
     zero-shot (trained on the train phase, then frozen on the test tasks, `run_frozen`), then the natural curriculum
     on the same targets. Rows of the representation schema (curgen.results): interpolation summed per WINDOW
-    episodes (`windowed`), zero-shot one per test task; the frozen runs' train phases are not stored. The paired
-    target-only costs are computed once per run's targets. With ``config.only_teacher``, that teacher alone
-    (`chosen_teachers`): its rows are those it has in the full study."""
+    episodes (`windowed`), zero-shot summed over the test tasks with one row per task of the search's sample
+    (`frozen_rows`); the frozen runs' train phases are not stored. The paired target-only costs are computed once
+    per run's targets. With ``config.only_teacher``, that teacher alone (`chosen_teachers`): its rows are those it
+    has in the full study."""
     learned, fixed = chosen_teachers(config, REPRESENTATION_TEACHERS, ("natural",))
     train, _ = extrapolation_tasks(config, seed)
     tasks = zero_shot_tasks(config)
+    sampled = sampled_test_tasks(config)
     interpolation = baseline_costs(config, reading, seed, interpolation_tasks(config, seed))
     frozen = (baseline_costs(config, reading, seed, train) if learned else None,
               baseline_costs(config, reading, seed, tasks))
@@ -468,7 +491,7 @@ def run_representation(config: RunConfig, reading: str, seed: int) -> pd.DataFra
             test = run_curricula("zero-shot", config, reading, seed, tasks, ["zero-shot"] * len(tasks),
                                  teachers.make(teachers.resolve(name), config, len(tasks), seed),
                                  baseline_costs=frozen[1])
-        frames.append(per_episode(test, max_steps))
+        frames.append(frozen_rows(test, max_steps, sampled))
     return conform(pd.concat(frames, ignore_index=True), SCHEMAS["representation"])
 
 
@@ -552,7 +575,7 @@ def _teachers_episodes(config: RunConfig, reading: str) -> int:
 def _representation_rows(config: RunConfig, reading: str) -> int:
     learned, fixed = chosen_teachers(config, REPRESENTATION_TEACHERS, ("natural",))
     windows = -(-config.interpolation_episodes // WINDOW)
-    return (len(learned) + len(fixed)) * (windows + config.zero_shot_tasks)
+    return (len(learned) + len(fixed)) * (windows + 1 + len(sampled_test_tasks(config)))
 
 
 def _representation_episodes(config: RunConfig, reading: str) -> int:
