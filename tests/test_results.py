@@ -129,6 +129,18 @@ def test_row_count(tmp_path):
         read_csv(tmp_path / "b.csv", SCHEMA, rows=2)
 
 
+RESULTS_BUDGET = 25_000_000
+"""Bytes the committed results/ may take: a clone stays small, so a file that stores what no reader reads (every
+episode of a run whose readers take sums) shows here."""
+
+
+def test_the_committed_results_fit_their_budget(repo):
+    files = [p for p in (repo / "results").rglob("*") if p.is_file() and "units" not in p.relative_to(repo).parts]
+    sizes = sorted(((p.stat().st_size, p.name) for p in files), reverse=True)
+    assert sum(size for size, _ in sizes) <= RESULTS_BUDGET, f"results/ takes {sum(s for s, _ in sizes):,} bytes, " \
+        f"over {RESULTS_BUDGET:,}; the largest: {sizes[:3]}"
+
+
 def test_load_knows_each_experiments_schema(repo):
     for name in ("baseline", "search", "interpolation", "sensitivity"):
         df = load(repo / "results", name)
