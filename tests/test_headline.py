@@ -133,7 +133,7 @@ def test_every_headline_row_is_set_against_the_natural_curriculum_on_its_own_see
 
 def test_the_headline_is_a_block_read_in_run_order():
     assert blocks.BLOCKS["headline"].reads == ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
-                                               "search")
+                                               "search", "representation")
     assert list(blocks.BLOCKS)[0] == "headline"  # the first block printed, for the first screen
 
 
@@ -142,3 +142,29 @@ def test_the_headline_is_a_block_read_in_run_order():
                                                  ([2, 1, 0, 1], "0..2")])
 def test_seeds_read_as_a_range_where_they_have_no_gap(seeds, expected):
     assert labels.seeds_text(seeds) == expected
+
+
+def fresh_rows(costs: dict[str, int], seeds=(20, 21)) -> pd.DataFrame:
+    """representation.csv's zero-shot rows: each curriculum's frozen run of 3 test tasks summed, ``cost`` against
+    100 a task."""
+    return pd.DataFrame([{"experiment": "zero-shot", "teacher": teacher, "reading": "goal-reward", "goal_reward": 10.0,
+                          "seed": seed, "phase": "zero-shot", "episodes": 3, "episode": 0, "task": -1,
+                          "curriculum": "", "n_sources": 3, "source_steps": 0, "target_steps": 3 * cost,
+                          "cost": 3 * cost, "baseline_cost": 300, "capped": 0, "baseline_capped": 0}
+                         for teacher, cost in costs.items() for seed in seeds])
+
+
+def test_the_rerun_on_fresh_seeds_gives_the_zero_shot_cells_of_the_curricula_it_ran(tmp_path):
+    make_results(tmp_path, 50)
+    write_csv(fresh_rows({"paper": 95, "factored+symmetry+map": 45, "natural": 60}),
+              csv_path(tmp_path, "representation"), SCHEMAS["representation"])
+    found = {row[0]: row for row in rows(report.headline_table(tmp_path))}
+    paper = found[PAPER[0]]
+    assert paper[1] == "zero-shot: 20, 21 (fresh); the rest: 0, 1 (main runs)"
+    assert paper[2:4] == PAPER[2:4] and paper[6] == PAPER[6]  # learning runs and the literal reading as they were
+    assert paper[4:6] == ["0.950 [0.950, 0.950]: holds",
+                          "1.583 [1.583, 1.583], 0 of 2 seeds: costlier"]  # 95 against the rerun's natural 60
+    assert found[FACTORED[0]][4:6] == ["0.450 [0.450, 0.450]: holds", "0.750 [0.750, 0.750], 2 of 2 seeds: cheaper"]
+    assert found[NATURAL[0]][1].startswith("zero-shot: 20, 21 (fresh)") and found[NATURAL[0]][4] == \
+        "0.600 [0.600, 0.600]: holds"
+    assert found[DQN_MC[0]] == DQN_MC  # not rerun: its seeds and cells stay the teachers study's

@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import pandas as pd
 
-from curgen.analysis import limits
+from curgen.analysis import limits, representation
 from curgen.analysis.marks import Held, Roster, closest, held, versus
 from curgen.analysis.selection import study_only
 from curgen.analysis.stats import verdict
@@ -24,6 +24,13 @@ LIMITS = ("rooms-cap", "per-task-cap")
 """The search's limits the headline lists (keys of `limits.LIMITS`)."""
 PICKS = ("best blind teacher", "best teacher with priors", "best from the literature with priors")
 """The titles of the teachers study's teachers the headline lists (`headline`)."""
+FRESH = "representation"
+"""The experiment that reruns the headline's learned curricula and the natural curriculum zero-shot on seeds no
+design decision saw (docs/preregistration.md, "The confirmatory rerun of the headline"). The picks are chosen on
+the teachers study's seeds and confirmed on these: where results holds it, a curriculum it reran takes its
+goal-reward zero-shot cell and its comparison with natural from it. Interpolation and extrapolation stay on the
+original seeds: the rerun runs no extrapolation, and stores interpolation as 500-episode sums, which have no
+learning curve for a crossing."""
 
 
 class Row(NamedTuple):
@@ -44,6 +51,9 @@ class Row(NamedTuple):
     natural: dict
     """Reading -> run -> its `stats.Comparison` with the natural curriculum on the same seeds and tasks (None
     where there is none)."""
+    fresh: tuple[int, ...] = ()
+    """The seeds of its goal-reward zero-shot cell and comparison where FRESH reran it, ascending; () where
+    those are on ``seeds`` too."""
 
 
 def _row(kind: str, title: str, where: str, frames: dict[str, pd.DataFrame], naturals: dict[str, pd.DataFrame] | None,
@@ -108,10 +118,31 @@ def headline(results: Path, roster: Roster) -> list[Row]:
     for title, teacher in picks.items():
         rows.append(_row("pick", title, "teachers study", in_study, study_natural, teacher, readings))
     rows.append(_row("natural", "", "main runs", main_natural, None, "natural", readings))
+    if csv_path(results, FRESH).exists():
+        rows = _on_fresh_seeds(rows, load(results, FRESH))
     if csv_path(results, "search").exists():
         search = limits.load(results)
         rows += [_limit_row(search, results, name, readings) for name in LIMITS]
     return rows
+
+
+def _on_fresh_seeds(rows: list[Row], fresh: pd.DataFrame) -> list[Row]:
+    """``rows`` with the goal-reward zero-shot cell of each curriculum the FRESH rerun ``fresh`` holds, and its
+    comparison with the natural curriculum, taken on the rerun's seeds (`FRESH`)."""
+    zero = representation.taken_rows(fresh[(fresh["reading"] == "goal-reward").to_numpy()], "zero-shot")
+    natural = zero[(zero["teacher"] == "natural").to_numpy()]
+    out = []
+    for row in rows:
+        mine = zero[(zero["teacher"] == row.name).to_numpy()]
+        if mine.empty or "goal-reward" not in row.cells:
+            out.append(row)
+            continue
+        cells = {**row.cells, "goal-reward": {**row.cells["goal-reward"], "zero-shot": held(mine, "zero-shot")}}
+        against = None if row.kind == "natural" else versus(mine, natural, "zero-shot")
+        natural_cells = {**row.natural, "goal-reward": {**row.natural["goal-reward"], "zero-shot": against}}
+        seeds = tuple(sorted(int(s) for s in set(mine["seed"])))
+        out.append(row._replace(cells=cells, natural=natural_cells, fresh=seeds))
+    return out
 
 
 def best_frozen(study: pd.DataFrame):

@@ -37,9 +37,9 @@ class Block:
 
 BLOCKS: dict[str, Block] = {
     "headline": Block(tables.headline_table, ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
-                                              "search")),
+                                              "search", "representation")),
     "versus-natural": Block(tables.versus_natural_table, ("natural", "interpolation", "extrapolation", "zero-shot",
-                                                          "teachers", "search")),
+                                                          "teachers", "search", "representation")),
     "runs": Block(tables.runs_table, ()),
     "baseline": Block(tables.baseline_table, ("baseline",)),
     "natural": Block(tables.natural_table, ("natural",)),

@@ -470,8 +470,11 @@ HEADLINE_LIMITS = {"rooms-cap": "limit: one curriculum per room pair, at most 5 
 
 
 def _headline_label(row: headline.Row) -> tuple[str, str]:
-    """A headline row's (label, seeds) cells: the curriculum, what it is handed, and whose seeds."""
+    """A headline row's (label, seeds) cells: the curriculum, what it is handed, and whose seeds (the fresh seeds
+    of its goal-reward zero-shot cells first, where the rerun gave them, `headline.FRESH`)."""
     seeds = f"{seeds_text(row.seeds)} ({row.where})"
+    if row.fresh:
+        seeds = f"zero-shot: {seeds_text(row.fresh)} (fresh); the rest: {seeds}"
     if row.kind == "paper":
         return f"the paper's DQN, `paper` (handed {handed_text('paper')})", seeds
     if row.kind == "pick":
@@ -516,7 +519,10 @@ def headline_table(results: Path) -> str:
         f"{sum(limits.POPULATION.values())} tasks (the per-task limit on the beam's), its extrapolation and "
         f"zero-shot on the test pair {limits.TEST_PAIR} "
         f"({limits.POPULATION[limits.TEST_PAIR]} tasks; the limits on the search's sample of them), each against "
-        "the natural curriculum on its own tasks and seeds.")
+        "the natural curriculum on its own tasks and seeds. Fresh: seeds no design or tuning decision saw, on which "
+        "the representation study reran the headline's curricula zero-shot (preregistered, docs/preregistration.md); "
+        "the best teachers are picked on the teachers study's seeds and confirmed there. Their original zero-shot "
+        "numbers are in the teachers study's table and the rerun's hypothesis H6 (Appendix A.8).")
 
 
 def versus_natural_table(results: Path) -> str:
@@ -532,7 +538,8 @@ def versus_natural_table(results: Path) -> str:
                              f"{' | '.join(comparison_text(against[run]) for run in headline.RUNS)} |")
     return "\n".join(lines) + ("\n\nEach cell: the curriculum's ratio to target-only over the natural curriculum's, "
                                "on the same seeds and tasks [95% CI], the seeds on which it is the cheaper, and the "
-                               "interval's word: cheaper, costlier or inconclusive.")
+                               "interval's word: cheaper, costlier or inconclusive. Goal-reward zero-shot, on the "
+                               "headline's fresh seeds where it gives them.")
 
 
 def runs_table(results: Path) -> str:
