@@ -7,9 +7,11 @@ the paper's DQN teacher (interpolation.csv) and the natural curriculum on the sa
 (search.csv, where it exists) and the paper's claim, that its teacher passes the baseline after about 300 tasks.
 Right, beside each: the zero-shot ratio on the unseen test tasks, with its 95% interval over seeds, of the same two
 curricula (zero-shot.csv) and of the teachers study's best frozen teacher (teachers.csv, where it exists; on its own
-seeds), with the search's limit on the test pair. That best teacher, the study's frozen teacher of lowest zero-shot
-ratio (`best_teacher`: `curgen.analysis.headline.best_frozen`, the rule the headline table picks its best teachers
-by), is drawn in the interpolation panel too: its own interpolation run from teachers.csv, on the study's seeds.
+seeds), with the search's limit on the test pair; and the same three again as the preregistered rerun ran them on
+fresh seeds (representation.csv, where it exists: the goal-reward reading), the seeds the headline table's
+zero-shot column takes. That best teacher, the study's frozen teacher of lowest zero-shot ratio (`best_teacher`:
+`curgen.analysis.headline.best_frozen`, the rule the headline table picks its best teachers by), is drawn in the
+interpolation panel too: its own interpolation run from teachers.csv, on the study's seeds.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from curgen.analysis import limits
+from curgen.analysis import limits, representation
 from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
 from curgen.analysis.headline import best_frozen
 from curgen.analysis.labels import seeds_text
@@ -45,8 +47,11 @@ from figures.style import (
     target_only_line,
 )
 
-READS: tuple[str, ...] = ("natural", "interpolation", "zero-shot", "teachers", "search")
-"""Experiments whose CSVs `main` reads, in run order (teachers and search where present)."""
+READS: tuple[str, ...] = ("natural", "interpolation", "zero-shot", "teachers", "search", "representation")
+"""Experiments whose CSVs `main` reads, in run order (teachers, search and representation where present)."""
+BEST_GROUP = "best of the\nteachers study"
+FRESH_GROUP = "rerun on\nfresh seeds"
+"""The dot groups beside the main runs', each named above its dots with its seeds."""
 
 PAPER_CROSSING = 300
 """Narvekar & Stone (2020), Figure 1(b): the teacher's curriculum cost passes the target-only baseline "after
@@ -66,7 +71,7 @@ def figsize(n_readings: int) -> tuple[float, float]:
     return (14.0, 2.9 * n_readings + 1.2)
 
 
-GRID = {"width_ratios": (2.3, 1), "hspace": 0.55, "wspace": 0.16}
+GRID = {"width_ratios": (1.9, 1.4), "hspace": 0.75, "wspace": 0.16}
 
 
 def curves(interpolation: pd.DataFrame, natural: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
@@ -100,13 +105,19 @@ def best_teacher(study: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
     return measured(rows, "zero-shot"), best.tied
 
 
-def zero_shot_table(main_runs: pd.DataFrame, best: pd.DataFrame, teacher: str) -> pd.DataFrame:
+def zero_shot_table(main_runs: pd.DataFrame, best: pd.DataFrame, teacher: str,
+                    fresh: pd.DataFrame | None = None) -> pd.DataFrame:
     """One row per dot (group, teacher, ratio, low, high) of one reading: ``teacher`` and the natural curriculum
-    from zero-shot.csv's frozen episodes (``main_runs``), then the study's ``best``, each group named by its
-    seeds, since a comparison across groups is across seeds."""
+    from zero-shot.csv's frozen episodes (``main_runs``), then the study's ``best``, then those three as the rerun
+    ran them (``fresh``, representation.csv's rows of the reading; None or none of theirs: no such group), each
+    group named by its seeds, since a comparison across groups is across seeds."""
     frozen = measured(main_runs, "zero-shot")
     parts = [("main runs", frozen[frozen["teacher"] == name]) for name in (teacher, NATURAL)]
-    parts += [("best of the teachers study", best)]
+    parts += [(BEST_GROUP, best)]
+    if fresh is not None and len(fresh):
+        rerun = representation.taken_rows(fresh, "zero-shot")
+        names = [teacher, NATURAL, *([str(best["teacher"].iloc[0])] if len(best) else [])]
+        parts += [(FRESH_GROUP, rerun[(rerun["teacher"] == name).to_numpy()]) for name in names]
     rows = []
     for group, part in parts:
         if part.empty:
@@ -183,29 +194,32 @@ def plot_curves(ax, runs: list[tuple[str, pd.DataFrame]], limit: Interval | None
 
 
 def plot_zero_shot(ax, reading: str, main_runs: pd.DataFrame, teacher: str, best: pd.DataFrame,
-                   tied: list[str], limit: Interval | None = None):
+                   tied: list[str], limit: Interval | None = None, fresh: pd.DataFrame | None = None):
     """The zero-shot panel of one reading: ``teacher`` and the natural curriculum (zero-shot.csv's rows
-    ``main_runs``) and the best of the teachers study (`best_teacher`'s ``best`` and ``tied``; empty: not drawn)
-    as dots with their intervals on an axis centred on 1, with the search's ``limit`` on the test pair."""
-    table = zero_shot_table(main_runs, best, teacher)
+    ``main_runs``), the best of the teachers study (`best_teacher`'s ``best`` and ``tied``; empty: not drawn) and
+    the three rerun on fresh seeds (``fresh``, `zero_shot_table`) as dots with their intervals on an axis centred
+    on 1, with the search's ``limit`` on the test pair."""
+    table = zero_shot_table(main_runs, best, teacher, fresh)
     if len(table):
         plot_ratio_dots(ax, table, limit)
-        names = [SHORT_NAMES.get(name, name) for name in table["teacher"]]
+        names = [margin_name(name).replace(" ", "\n") for name in table["teacher"]]  # narrow slots
         if tied:  # the pick among equals is the CSV's order: say so rather than let one name stand for them all
-            names[-1] += f"\n(tied with {len(tied)} other{'s' if len(tied) > 1 else ''})"
+            at = [i for i, group in enumerate(table["group"]) if group.startswith(BEST_GROUP)][0]
+            names[at] += f"\n(tied with {len(tied)} other{'s' if len(tied) > 1 else ''})"
         ax.set_xticks(ax.get_xticks(), names, rotation=0, ha="center", fontsize=8)
     ax.set_ylabel("zero-shot cost / target-only cost", fontsize=9)
     tasks = sorted({measured(rows, "zero-shot")["task"].nunique() for rows in (main_runs, best) if len(rows)})
     ax.set_title(f"{reading} reading: zero-shot, {' or '.join(map(str, tasks))} unseen test tasks", fontsize=10,
-                 pad=26)
+                 pad=40)
 
 
 def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_shot: pd.DataFrame | None = None,
-         study: pd.DataFrame | None = None, found: dict[tuple[str, str], Interval] | None = None):
+         study: pd.DataFrame | None = None, found: dict[tuple[str, str], Interval] | None = None,
+         fresh: pd.DataFrame | None = None):
     """The headline's panels, (curves, dots) for each reading of ``df`` (interpolation.csv's rows), on ``axes`` of
-    shape (n_readings, 2), with one legend and caption under them: ``natural``, ``zero_shot`` and ``study`` are
-    natural.csv's, zero-shot.csv's and teachers.csv's rows (None: not drawn), ``found`` the search's limits
-    (`search_limits`). Returns the axes."""
+    shape (n_readings, 2), with one legend and caption under them: ``natural``, ``zero_shot``, ``study`` and
+    ``fresh`` are natural.csv's, zero-shot.csv's, teachers.csv's and representation.csv's rows (None: not drawn),
+    ``found`` the search's limits (`search_limits`). Returns the axes."""
     readings = list(dict.fromkeys(df["reading"]))
     if axes is None:
         _, axes = plt.subplots(len(readings), 2, figsize=figsize(len(readings)), squeeze=False, gridspec_kw=GRID)
@@ -226,14 +240,14 @@ def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_
         title = READING_TITLES.get(reading, reading)
         curve_ax.set_title(f"{title}: interpolation, a new target task every CMDP episode", fontsize=10, pad=16)
         plot_zero_shot(dot_ax, reading, zero_shot[zero_shot["reading"] == reading], teacher, best, tied,
-                       found.get((reading, "test")))
+                       found.get((reading, "test")), None if fresh is None else fresh[fresh["reading"] == reading])
         text = clip_text(clipped, window, "{:.2f}")
         if text:
             notes.append(f"{reading}: {text}")
     axes[-1][0].set_xlabel("CMDP episode (target tasks seen)")
     fig = axes[0][0].figure
     fig.suptitle("The paper's DQN teacher, the natural curriculum and the teachers study's best against target-only "
-                 "(1)\non every task (left), and zero-shot on the unseen test tasks (right)", fontsize=11.5, y=1.02)
+                 "(1)\non every task (left), and zero-shot on the unseen test tasks (right)", fontsize=11.5, y=1.05)
     lines = [f"left: mean over seeds of each seed's trailing {window}-episode moving average of cost, over that of "
              f"the paired target-only cost; band: {LEVEL:.0%} percentile bootstrap over seeds ({CURVE_RESAMPLES} "
              "resamples)",
@@ -242,7 +256,10 @@ def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_
              "the study's best: its frozen teacher of lowest zero-shot ratio (right), and its own interpolation run "
              "(left, on the study's seeds); open dot, dashed bar or line: a form handed a prior",
              *(["dash-dot: the search's limit (every task, left; the test pair, right), on its own seeds and "
-                "sampled tasks, with its 95% interval"] if found else []), *notes]
+                "sampled tasks, with its 95% interval"] if found else []),
+             *(["rerun on fresh seeds: the same three frozen on seeds no design decision saw (preregistered), the "
+                "seeds of the headline table's zero-shot column"] if fresh is not None and len(fresh) else []),
+             *notes]
     if df["episode"].max() < PAPER_CROSSING:
         lines.append(f"the paper's crossing at {PAPER_CROSSING} tasks lies beyond this run's "
                      f"{df['episode'].nunique()} episodes")
@@ -252,16 +269,17 @@ def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/headline.png from results_dir's natural.csv, interpolation.csv and zero-shot.csv, and
-    teachers.csv and search.csv where they exist."""
+    teachers.csv, search.csv and representation.csv where they exist."""
     results_dir = Path(results_dir)
     natural = load(results_dir, "natural")
     df = load(results_dir, "interpolation")
     zero_shot = load(results_dir, "zero-shot")
     study = load(results_dir, "teachers") if csv_path(results_dir, "teachers").exists() else None
+    fresh = load(results_dir, "representation") if csv_path(results_dir, "representation").exists() else None
     found = search_limits(results_dir, ROOMS_REFERENCE)
     n_readings = df["reading"].nunique()
     fig, axes = plt.subplots(n_readings, 2, figsize=figsize(n_readings), squeeze=False, gridspec_kw=GRID)
-    plot(df, axes, natural, zero_shot, study, found)
+    plot(df, axes, natural, zero_shot, study, found, fresh)
     return save(fig, Path(figures_dir) / "headline.png")
 
 

@@ -94,9 +94,23 @@ def test_the_dots_are_the_paired_ratios_of_their_groups(tiny):
     table = headline.zero_shot_table(main_runs[main_runs["reading"] == "literal"], best, "paper")
     assert list(table["teacher"]) == ["paper", "natural", "b"]
     assert list(table["group"]) == ["main runs\nseeds 0, 1", "main runs\nseeds 0, 1",
-                                    "best of the teachers study\nseeds 10, 11"]
+                                    "best of the\nteachers study\nseeds 10, 11"]
     np.testing.assert_allclose(table["ratio"], [1.05, 0.61, 0.70])
     assert (table["low"] <= table["ratio"]).all() and (table["ratio"] <= table["high"]).all()
+
+
+def test_the_rerun_on_fresh_seeds_is_a_group_of_the_same_three(tiny):
+    study = load(tiny, "teachers")
+    best, _ = headline.best_teacher(study[study["reading"] == "literal"])
+    main_runs = load(tiny, "zero-shot")
+    fresh = pd.DataFrame([{"experiment": "zero-shot", "teacher": teacher, "reading": "literal", "seed": seed,
+                           "phase": "zero-shot", "episodes": 3, "cost": 3 * cost, "baseline_cost": 300}
+                          for teacher, cost in (("paper", 99), ("natural", 60), ("b", 66), ("other", 10))
+                          for seed in (20, 21)])
+    table = headline.zero_shot_table(main_runs[main_runs["reading"] == "literal"], best, "paper", fresh)
+    assert list(table["teacher"]) == ["paper", "natural", "b", "paper", "natural", "b"]
+    assert list(table["group"][3:]) == ["rerun on\nfresh seeds\nseeds 20, 21"] * 3
+    np.testing.assert_allclose(table["ratio"][3:], [0.99, 0.60, 0.66])
 
 
 def test_it_draws_without_the_optional_csvs(tiny, tmp_path):
