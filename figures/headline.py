@@ -27,7 +27,7 @@ from curgen.analysis.curves import effective_window, full_windows, smoothed_rati
 from curgen.analysis.headline import best_frozen
 from curgen.analysis.labels import seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, search_limits
-from curgen.analysis.selection import measured, on_seeds, paired_ratio
+from curgen.analysis.selection import measured, on_seeds, paired_ratio, summed_ratio
 from curgen.analysis.stats import CURVE_RESAMPLES, LEVEL, SMOOTHING, Interval
 from curgen.results import csv_path, load
 from figures.style import (
@@ -112,17 +112,17 @@ def zero_shot_table(main_runs: pd.DataFrame, best: pd.DataFrame, teacher: str,
     ran them (``fresh``, representation.csv's rows of the reading; None or none of theirs: no such group), each
     group named by its seeds, since a comparison across groups is across seeds."""
     frozen = measured(main_runs, "zero-shot")
-    parts = [("main runs", frozen[frozen["teacher"] == name]) for name in (teacher, NATURAL)]
-    parts += [(BEST_GROUP, best)]
-    if fresh is not None and len(fresh):
+    parts = [("main runs", frozen[frozen["teacher"] == name], paired_ratio) for name in (teacher, NATURAL)]
+    parts += [(BEST_GROUP, best, paired_ratio)]
+    if fresh is not None and len(fresh):  # the rerun's rows each sum a frozen run's test tasks
         rerun = representation.taken_rows(fresh, "zero-shot")
         names = [teacher, NATURAL, *([str(best["teacher"].iloc[0])] if len(best) else [])]
-        parts += [(FRESH_GROUP, rerun[(rerun["teacher"] == name).to_numpy()]) for name in names]
+        parts += [(FRESH_GROUP, rerun[(rerun["teacher"] == name).to_numpy()], summed_ratio) for name in names]
     rows = []
-    for group, part in parts:
+    for group, part, ratio_of in parts:
         if part.empty:
             continue
-        estimate, low, high = paired_ratio(part)
+        estimate, low, high = ratio_of(part)
         rows.append({"group": f"{group}\nseeds {seeds_text(part['seed'])}", "teacher": str(part["teacher"].iloc[0]),
                      "ratio": estimate, "low": low, "high": high})
     return pd.DataFrame(rows, columns=["group", "teacher", "ratio", "low", "high"])

@@ -129,18 +129,17 @@ def headline(results: Path, roster: Roster) -> list[Row]:
 def _on_fresh_seeds(rows: list[Row], fresh: pd.DataFrame) -> list[Row]:
     """``rows`` with the goal-reward zero-shot cell of each curriculum the FRESH rerun ``fresh`` holds, and its
     comparison with the natural curriculum, taken on the rerun's seeds (`FRESH`)."""
-    zero = representation.taken_rows(fresh[(fresh["reading"] == "goal-reward").to_numpy()], "zero-shot")
-    natural = zero[(zero["teacher"] == "natural").to_numpy()]
+    fresh = fresh[(fresh["reading"] == "goal-reward").to_numpy()]
     out = []
     for row in rows:
-        mine = zero[(zero["teacher"] == row.name).to_numpy()]
-        if mine.empty or "goal-reward" not in row.cells:
+        if row.name not in set(fresh["teacher"]) or "goal-reward" not in row.cells:
             out.append(row)
             continue
-        cells = {**row.cells, "goal-reward": {**row.cells["goal-reward"], "zero-shot": held(mine, "zero-shot")}}
-        against = None if row.kind == "natural" else versus(mine, natural, "zero-shot")
+        ratio = representation.ratio(fresh, row.name, "zero-shot")
+        cells = {**row.cells, "goal-reward": {**row.cells["goal-reward"], "zero-shot": (ratio, verdict(ratio))}}
+        against = None if row.kind == "natural" else representation.versus(fresh, row.name, "natural", "zero-shot")
         natural_cells = {**row.natural, "goal-reward": {**row.natural["goal-reward"], "zero-shot": against}}
-        seeds = tuple(sorted(int(s) for s in set(mine["seed"])))
+        seeds = tuple(sorted(int(s) for s in set(fresh.loc[fresh["teacher"] == row.name, "seed"])))
         out.append(row._replace(cells=cells, natural=natural_cells, fresh=seeds))
     return out
 

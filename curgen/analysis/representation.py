@@ -13,12 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 import pandas as pd
 
 from curgen import catalog
 from curgen.analysis import limits
-from curgen.analysis.selection import measured, paired_comparison, paired_ratio
+from curgen.analysis.selection import measured, paired_comparison, paired_ratio, summed_comparison, summed_ratio
 from curgen.analysis.stats import Comparison, Interval, verdict
 
 TESTS = ("zero-shot", "interpolation")
@@ -43,16 +42,12 @@ def name(learner: str, representation: str) -> str:
 
 
 def taken_rows(rows: pd.DataFrame, test: str) -> pd.DataFrame:
-    """The rows a test's ratio is taken on, one per seed and teacher: zero-shot's sum over every test task as
-    per-task means (cost and baseline_cost over ``episodes``, as float, so a seed's mean is the one its tasks'
-    rows would give, bit for bit), interpolation's last window."""
+    """The summed rows a test's ratio is taken on (`selection.summed_ratio`), one per seed and teacher: zero-shot's
+    sum over every test task, interpolation's last window."""
     part = rows[(rows["experiment"] == test).to_numpy()]
     if test == "interpolation":
         return part[(part["episode"] == part["episode"].max()).to_numpy()]
-    part = part[(part["phase"] == "zero-shot").to_numpy()]
-    episodes = part["episodes"].to_numpy(dtype=np.float64)
-    return part.assign(cost=part["cost"].to_numpy(dtype=np.float64) / episodes,
-                       baseline_cost=part["baseline_cost"].to_numpy(dtype=np.float64) / episodes)
+    return part[(part["phase"] == "zero-shot").to_numpy()]
 
 
 def sampled_rows(rows: pd.DataFrame) -> pd.DataFrame:
@@ -64,13 +59,13 @@ def sampled_rows(rows: pd.DataFrame) -> pd.DataFrame:
 def ratio(rows: pd.DataFrame, teacher: str, test: str) -> Interval:
     """``teacher``'s cost over its paired target-only cost in ``test``, 95% CI over its seeds."""
     part = taken_rows(rows, test)
-    return paired_ratio(part[(part["teacher"] == teacher).to_numpy()])
+    return summed_ratio(part[(part["teacher"] == teacher).to_numpy()])
 
 
 def versus(rows: pd.DataFrame, teacher: str, other: str, test: str) -> Comparison:
     """``teacher`` against ``other`` in ``test``, on the same seeds and targets."""
     part = taken_rows(rows, test)
-    return paired_comparison(part[(part["teacher"] == teacher).to_numpy()], part[(part["teacher"] == other).to_numpy()])
+    return summed_comparison(part[(part["teacher"] == teacher).to_numpy()], part[(part["teacher"] == other).to_numpy()])
 
 
 @dataclass(frozen=True)
