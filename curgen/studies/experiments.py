@@ -213,6 +213,18 @@ def episode_sums(episodes: pd.DataFrame, max_steps: int) -> dict[str, int]:
             "baseline_capped": int((episodes["baseline_cost"] >= max_steps).sum())}
 
 
+RUN_COLUMNS = ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")
+"""The columns every episode of one run shares, which a row summing its episodes keeps (`summed_row`)."""
+
+
+def summed_row(episodes: pd.DataFrame, max_steps: int, **fields) -> dict:
+    """A row of a summing schema for the curriculum rows ``episodes`` of one run: their RUN_COLUMNS, task -1, no
+    curriculum, ``fields`` (its episode and whatever its schema adds) and their `episode_sums`."""
+    first = episodes.iloc[0]
+    return {**{c: first[c] for c in RUN_COLUMNS}, "task": -1, "curriculum": "", **fields,
+            **episode_sums(episodes, max_steps)}
+
+
 def sensitivity_rows(fixed: list[pd.DataFrame], teacher: pd.DataFrame | None, relations: tuple[str, ...],
                      max_steps: int) -> pd.DataFrame:
     """One sweep unit's rows of the sensitivity schema (curgen.results) from its curriculum rows: each frame of
@@ -220,12 +232,10 @@ def sensitivity_rows(fixed: list[pd.DataFrame], teacher: pd.DataFrame | None, re
     order, then the ``teacher``'s rows, if any, one per episode (`episode_sums`: what counts as capped)."""
     rows = []
     for episodes in fixed:
-        first = episodes.iloc[0]
         for relation in relations:
             part = episodes[(episodes["relation"] == relation).to_numpy()]
-            rows.append({**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
-                         "relation": relation, "episode": -1, "task": -1, "curriculum": "",
-                         **episode_sums(part, max_steps), "epsilon": float(part["epsilon"].mean())})
+            rows.append(summed_row(part, max_steps, relation=relation, episode=-1,
+                                   epsilon=float(part["epsilon"].mean())))
     frames = [pd.DataFrame(rows)] if rows else []
     if teacher is not None:
         frames.append(per_episode(teacher, max_steps))
@@ -429,12 +439,8 @@ the headline does, and the coarse curve of the four windows."""
 def windowed(episodes: pd.DataFrame, max_steps: int) -> pd.DataFrame:
     """Rows of the representation schema summing the curriculum rows ``episodes`` (one run, in episode order) per
     WINDOW episodes (`episode_sums`): each row's ``episode`` is its window's first, ``task`` -1, no curriculum."""
-    first = episodes.iloc[0]
-    rows = [{**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
-             "episode": start, "task": -1, "curriculum": "",
-             **episode_sums(episodes.iloc[start:start + WINDOW], max_steps)}
-            for start in range(0, len(episodes), WINDOW)]
-    return pd.DataFrame(rows)
+    return pd.DataFrame([summed_row(episodes.iloc[start:start + WINDOW], max_steps, episode=start)
+                         for start in range(0, len(episodes), WINDOW)])
 
 
 def per_episode(episodes: pd.DataFrame, max_steps: int) -> pd.DataFrame:
@@ -457,9 +463,7 @@ def frozen_rows(episodes: pd.DataFrame, max_steps: int, sampled: np.ndarray) -> 
     """Rows of a summing schema for one frozen run's test episodes ``episodes``: one row summing them all (phase
     'zero-shot', `episode_sums`; its ``episode`` the first's, ``task`` -1, no curriculum), then one row per episode
     on the tasks ``sampled`` (phase 'sampled', `per_episode`, with its curriculum)."""
-    first = episodes.iloc[0]
-    total = {**{c: first[c] for c in ("experiment", "teacher", "reading", "goal_reward", "seed", "phase")},
-             "episode": first["episode"], "task": -1, "curriculum": "", **episode_sums(episodes, max_steps)}
+    total = summed_row(episodes, max_steps, episode=episodes["episode"].iloc[0])
     kept = per_episode(episodes[episodes["task"].isin(sampled).to_numpy()], max_steps).assign(phase="sampled")
     return pd.concat([pd.DataFrame([total]), kept], ignore_index=True)
 
