@@ -17,6 +17,18 @@ def repo() -> Path:
     return REPO
 
 
+@pytest.fixture(autouse=True)
+def _registry_as_built():
+    """Each test ends with curgen.teachers.REGISTRY holding its built-in teachers alone: resolving a user's
+    FILE.py:FACTORY adds that factory for the rest of the process (what a run's units need), and a later test on
+    the same worker, such as the one that every teacher of the registry has its colour, must not see it."""
+    yield
+    module = sys.modules.get("curgen.teachers")
+    if module is not None:
+        for name in set(module.REGISTRY) - module._BUILT_IN:
+            del module.REGISTRY[name]
+
+
 def replicate(repo: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run replicate.py as a user would, in a fresh interpreter, capturing its output."""
     return subprocess.run([sys.executable, str(repo / "replicate.py"), *args], capture_output=True, text=True,

@@ -262,10 +262,7 @@ def test_a_declaration_outside_the_priors_is_refused_when_loaded(tmp_path, line)
                                                 ('mine.handed = ("map", "symmetry")\n', ["symmetry", "map"])])
 def test_the_manifest_records_what_each_teacher_is_handed(tmp_path, line, recorded):
     spec = f"{teacher_file(tmp_path, line)}:mine"
-    try:
-        assert provenance.handed("interpolation", RunConfig(policy=spec)) == {"mine": recorded}
-    finally:
-        teachers.REGISTRY.pop("mine", None)
+    assert provenance.handed("interpolation", RunConfig(policy=spec)) == {"mine": recorded}
     assert provenance.handed("zero-shot", RunConfig()) == {"paper": [], "mask-forced": [], "random": [],
                                                             "natural": ["design"]}
 
