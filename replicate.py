@@ -1,6 +1,8 @@
 """Regenerate the paper's experiments and figures: `python replicate.py --help`.
 
-Runs the seeded experiments into <out>/results/*.csv, then draws <out>/figures/*.png from those CSVs alone.
+Runs the seeded experiments into <out>/results/*.csv, then draws <out>/figures/*.png from those CSVs alone; <out>
+is replication/ unless --out says otherwise (`--out .` regenerates the committed results/ and figures/). A run
+into any other folder ends with its claims beside the committed run's (curgen.report.compare).
 An interrupted run resumes: the same command skips the units already complete.
 """
 
@@ -15,6 +17,11 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent
+DEFAULT_OUT = REPO / "replication"
+"""Where a run without --out writes: a folder of its own, which git ignores, so that the committed canonical
+results/ and figures/ change only when asked to (`--out .` from the repo's root). On a CPU type other than the
+one that made them, the teacher's CSVs come out with other bits, and the tests of paper.md against results/ and
+of the golden costs would fail after a default run that replaced them."""
 
 # Upper bounds of the counts the flags take: far beyond any sensible run, small enough that a typo cannot plan
 # for hours or exhaust memory before doing anything.
@@ -88,7 +95,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                              f"(default: {', '.join(PAPER)})")
     parser.add_argument("--all", action="store_true",
                         help=f"run the studies beyond the paper too ({', '.join(studies)}); not "
-                             f"{', '.join(apart)}, each run with --only alone (README); with --figures-only, "
+                             f"{', '.join(apart)}, each run with --only alone (docs/running.md); with --figures-only, "
                              "also the figures of those whose CSVs are in --out")
     parser.add_argument("--readings", metavar="NAME[,NAME...]", default=",".join(defaults.readings),
                         help=f"readings of the student's reward, from: {', '.join(READINGS)} (default: "
@@ -112,8 +119,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                              f"{defaults.policy}); {', '.join(alone)} run it alone, on their own targets and paired "
                              f"seeds, in the place of their teachers. {', '.join(refusing)} run DQN variants of "
                              "their own and refuse it; the others run no learned teacher and run as they are")
-    parser.add_argument("--out", type=Path, default=REPO, metavar="DIR",
-                        help="write DIR/results/*.csv and DIR/figures/*.png (default: this repo)")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+                        help="write DIR/results/*.csv and DIR/figures/*.png (default: replication/ in this repo, "
+                             "which git ignores); `--out .` from the repo's root regenerates the committed "
+                             "results/ and figures/. With --figures-only, DIR/results are the CSVs drawn")
     parser.add_argument("--workers", type=_count(MAX_WORKERS), default=None, metavar="N",
                         help="local worker processes (default and most: the usable cores, and no more than the "
                              "units to compute); results do not depend on it")
@@ -222,6 +231,37 @@ def _import_figures(names: list[str]) -> None:
         pass
 
 
+def _beside_the_committed(args: argparse.Namespace, results_dir: Path) -> None:
+    """Where the run went and, for a rerun of the committed one, its claims beside the committed run's
+    (curgen.report.compare), table on stdout. Informative only: the exit code stays the run's own."""
+    from curgen.report.compare import CLAIMS, check
+    from curgen.results import ResultsError
+    from curgen.run.runner import print_line
+
+    if args.out.resolve() == REPO:
+        print_line("replicate.py: wrote the committed results/ and figures/ (`git diff --stat` shows what changed)")
+        return
+    print_line(f"replicate.py: this run is in {args.out} (results/, figures/); the committed results/ and figures/ "
+               "are as they were (`--out .` regenerates them)")
+    if not set(CLAIMS) <= set(args.only):
+        return
+    differs = ("--quick's budget is too small to compare" if args.quick else
+               "--teacher runs another teacher" if args.teacher else "--set changes the config" if args.settings
+               else None)
+    if differs:
+        print_line(f"replicate.py: its claims are not set beside the committed run's: {differs}")
+        return
+    try:
+        table, agree = check(REPO / "results", results_dir, ("committed results/", "this run"))
+    except (ResultsError, ValueError) as error:
+        print_line(f"replicate.py: its claims are not set beside the committed run's: {error}")
+        return
+    print(table, flush=True)
+    print_line(f"replicate.py: the claims of this run {'agree' if agree else 'do not all agree'} with the committed "
+               f"run's (`python -m curgen.report --compare {args.out}` prints the table again; across CPU types "
+               "the teacher's rows differ, its claims should not: docs/reproducibility.md)")
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
@@ -280,6 +320,8 @@ def main(argv: list[str] | None = None) -> int:
         for path in [] if args.no_figures else draw(names, results_dir, figures_dir,
                                                      on_missing=None if args.figures_only else skipped):
             print_line(f"drew {path}")
+        if not args.figures_only:
+            _beside_the_committed(args, results_dir)
     except ResultsError as error:
         print_line(f"replicate.py: error: {error}")
         return 2

@@ -192,3 +192,94 @@ def test_the_run_line_names_the_seeds_its_units_run():
 
     assert seeds_text([0, 1, 2, 10, 11, 13]) == "0..2, 10, 11, 13"
     assert seeds_text(range(10, 20)) == "10..19" and seeds_text([10]) == "10"
+
+
+def _tree_bytes(folder) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.e2e
+def test_a_run_without_out_leaves_the_committed_results_and_figures_as_they_are(repo, tmp_path, quick_run):
+    """README's first command, `python replicate.py` (here with --quick), in a copy of the repo: its CSVs and
+    figures go to replication/, and the committed results/ and figures/ keep every byte. A run that replaced
+    them would, on another CPU type, give the teacher's CSVs other bits, and the second command's tests of
+    paper.md against results/ would fail. The copy's units come from the suite's quick run, so only the CSVs are
+    assembled and the figures drawn."""
+    import shutil
+
+    copy = tmp_path / "clone"
+    ignore = shutil.ignore_patterns("__pycache__", "units")
+    for folder in ("curgen", "figures", "results"):
+        shutil.copytree(repo / folder, copy / folder, ignore=ignore)
+    shutil.copy(repo / "replicate.py", copy)
+    shutil.copytree(quick_run[0] / "results" / "units", copy / "replication" / "results" / "units")
+    committed = {folder: _tree_bytes(copy / folder) for folder in ("results", "figures")}
+    run = replicate(copy, "--quick")
+    assert run.returncode == 0, run.stderr
+    assert "units already complete" in run.stderr
+    assert {folder: _tree_bytes(copy / folder) for folder in ("results", "figures")} == committed
+    out = copy / "replication"
+    assert f"wrote {csv_path(out / 'results', 'interpolation')}" in run.stderr
+    assert csv_bytes(out) == csv_bytes(quick_run[0])
+    drawn = {p.name for p in (quick_run[0] / "figures").glob("*.png")}
+    assert drawn and {p.name for p in (out / "figures").glob("*.png")} == drawn
+    assert f"this run is in {out} (results/, figures/); the committed results/ and figures/ are as they were" in (
+        run.stderr)
+    assert "--quick's budget is too small to compare" in run.stderr and run.stdout == ""
+
+
+def test_the_default_out_is_a_folder_of_its_own_that_git_ignores(repo, tmp_path, monkeypatch):
+    """Without --out a run writes replication/ in the repo, which git ignores; the committed results/ and
+    figures/ are written by `--out .` from the repo's root alone."""
+    import replicate as script
+
+    assert script.DEFAULT_OUT == repo / "replication"
+    assert "replication/" in (repo / ".gitignore").read_text().splitlines()
+    monkeypatch.setattr(script, "DEFAULT_OUT", tmp_path / "replication")  # parsing makes its folders
+    assert script.parse_args(["--quick"]).out == tmp_path / "replication"
+    assert (tmp_path / "replication" / "results").is_dir()
+
+
+def _claims_run(out):
+    """What `_beside_the_committed` reads of a run's flags: a default run's, into ``out``."""
+    import argparse
+
+    return argparse.Namespace(out=out, only=["baseline", "natural", "interpolation", "extrapolation"], quick=False,
+                              teacher=None, settings=[])
+
+
+def test_a_run_of_the_claims_ends_with_them_beside_the_committed_ones(repo, tmp_path, capsys):
+    """A run into a folder of its own ends with its claims set beside the committed run's
+    (curgen.report.compare), here the AMD EPYC run kept in results/epyc: the table on stdout, one line saying
+    they agree on stderr."""
+    import replicate as script
+
+    script._beside_the_committed(_claims_run(tmp_path), repo / "results" / "epyc")
+    out, err = capsys.readouterr()
+    assert out.splitlines()[0].startswith("| claim | reading | measure | committed results/ [95% CI] | this run")
+    assert "8 of 8 measures agree" in out
+    assert "the claims of this run agree with the committed run's" in err
+
+
+def test_claims_that_cannot_be_compared_get_one_line_and_the_run_stands(repo, tmp_path, capsys):
+    """A run whose episodes differ from the committed run's, or that runs another teacher, says in one line why
+    its claims are not compared; `--out .` (the repo itself) says it wrote the committed files."""
+    import replicate as script
+    from tests import helpers
+
+    results = tmp_path / "results"
+    helpers.write(results, "interpolation", helpers.run("interpolation", "paper", "literal", 0, [5, 4]))
+    helpers.write(results, "extrapolation", helpers.extrapolation_run("extrapolation", "paper", "literal", 0, 4))
+    script._beside_the_committed(_claims_run(tmp_path), results)
+    out, err = capsys.readouterr()
+    assert out == "" and "its claims are not set beside the committed run's: " in err
+    assert "compare runs of the same length" in err
+    run = _claims_run(tmp_path)
+    run.teacher = "tscl"
+    script._beside_the_committed(run, results)
+    assert "--teacher runs another teacher" in capsys.readouterr().err
+    run = _claims_run(repo)
+    script._beside_the_committed(run, results)
+    out, err = capsys.readouterr()
+    assert out == "" and err.strip() == ("replicate.py: wrote the committed results/ and figures/ "
+                                         "(`git diff --stat` shows what changed)")

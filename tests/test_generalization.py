@@ -57,11 +57,12 @@ def test_a_row_sums_its_episodes_by_hand():
         "capped": 1, "baseline_capped": 1}
 
 
-def test_it_runs_with_only_and_not_with_all():
+def test_it_runs_with_only_and_not_with_all(tmp_path):
     import replicate
 
-    assert "generalization" not in replicate.parse_args(["--all"]).only
-    assert replicate.parse_args(["--only", "generalization"]).only == ["generalization"]
+    out = ["--out", str(tmp_path)]  # parsing makes the folders of --out
+    assert "generalization" not in replicate.parse_args(["--all", *out]).only
+    assert replicate.parse_args(["--only", "generalization", *out]).only == ["generalization"]
     assert ex.EXPERIMENTS["generalization"].readings(RunConfig()) == ("goal-reward",)
     assert list(ex.EXPERIMENTS["generalization"].seeds(RunConfig())) == list(range(SEED, SEED + 5))
 

@@ -1,6 +1,7 @@
 """Does a rerun agree with the committed results? Per claim, the statistics of two runs side by side.
 
     python -m curgen.report --compare DIR          # DIR from `python replicate.py --out DIR`, against results/
+    python -m curgen.report --compare replication  # a run without --out (replicate.py prints this itself)
     python -m curgen.report.compare DIR --reference REF   # against another run
 
 A rerun on the same CPU type and build gives byte-identical CSVs; on another CPU the teacher's runs leave
@@ -94,9 +95,9 @@ def _shape(part: pd.DataFrame) -> str:
     return f"{part['seed'].nunique()} seeds x {part['episode'].nunique()} episodes"
 
 
-def _compare(reference_results: Path, other_results: Path,
-             labels: tuple[str, str] = ("reference", "other")) -> tuple[str, bool]:
-    """`compare`'s table and whether every measure agrees."""
+def check(reference_results: Path, other_results: Path,
+          labels: tuple[str, str] = ("reference", "other")) -> tuple[str, bool]:
+    """`compare`'s table and whether every measure agrees (replicate.py prints both at the end of a run)."""
     lines = [f"| claim | reading | measure | {labels[0]} [95% CI] | {labels[1]} [95% CI] | agree |",
              "|---|---|---|---|---|---|"]
     agreed = total = 0
@@ -136,7 +137,7 @@ def compare(reference_results: Path, other_results: Path, labels: tuple[str, str
     different number of episodes in the two runs (a ratio over other episodes is another quantity); the
     numbers of seeds may differ, the intervals account for them.
     """
-    return _compare(reference_results, other_results, labels)[0]
+    return check(reference_results, other_results, labels)[0]
 
 
 def cross_cpu_table(results: Path) -> str:
@@ -157,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="the reference run's results folder (default: the committed results/)")
     args = parser.parse_args(argv)
     try:
-        table, all_agree = _compare(results_folder(args.reference), results_folder(args.other))
+        table, all_agree = check(results_folder(args.reference), results_folder(args.other))
     except (ResultsError, ValueError) as error:
         print(f"curgen.report.compare: error: {error}", file=sys.stderr)
         return 2
