@@ -7,8 +7,9 @@ import sys
 from pathlib import Path
 
 from curgen.checks import OneLineParser
-from curgen.report import REPO, compare
+from curgen.report import REPO, bind, compare
 from curgen.report.blocks import ADDS, BLOCKS, render, update
+from curgen.report.tables import ROSTER
 from curgen.results import ResultsError, write_atomic
 
 
@@ -44,7 +45,15 @@ def main(argv: list[str] | None = None) -> int:
             except (OSError, UnicodeDecodeError) as error:
                 raise ValueError(f"--write {str(args.write)!r}: cannot read it as markdown "
                                  f"({getattr(error, 'strerror', None) or error})") from None
-            write_atomic(args.write, update(text, args.results).encode())
+            text = update(text, args.results)
+            faults = bind.check(text, args.results, ROSTER, str(args.write))
+            if faults:
+                for fault in faults:
+                    print(f"curgen.report: error: {fault}", file=sys.stderr)
+                print(f"curgen.report: error: {args.write} not written: {len(faults)} sentence(s) no longer follow "
+                      "their findings; mend the sentences or their markers (curgen.report.bind)", file=sys.stderr)
+                return 1
+            write_atomic(args.write, text.encode())
             print(f"updated {args.write}", file=sys.stderr)
             return 0
         for name in args.names or (ADDS if args.add else BLOCKS):
