@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from curgen.report import REPO, claims, compare, coverage, representation, tables
+from curgen.report import REPO, claims, compare, coverage, labels, representation, tables
 
 BLOCK = re.compile(r"(<!-- report:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.DOTALL)
 
@@ -36,6 +36,7 @@ class Block:
 
 
 BLOCKS: dict[str, Block] = {
+    "labels": Block(labels.labels_table, labels.LABELLED),
     "headline": Block(tables.headline_table, ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
                                               "search", "representation")),
     "versus-natural": Block(tables.versus_natural_table, ("natural", "interpolation", "extrapolation", "zero-shot",
