@@ -438,7 +438,7 @@ def generalization_natural(data: Data) -> Finding:
     for t in data.roster.learned(last["teacher"]):
         c = summed_comparison(last[(last["teacher"] == t).to_numpy()], natural)
         found.append((t, c.ratio, cheaper(c.ratio)))
-    return Finding(names(t for t, _, w in found if w == "cheaper"), _listed(found))
+    return Finding(names(t for t, _, w in found if w.startswith("cheaper")), _listed(found))
 
 
 # --- the marks and the preregistered hypotheses ---

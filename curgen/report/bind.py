@@ -87,8 +87,10 @@ def plain(sentence: str) -> str:
 
 
 def _line_of(text: str, fragment: str) -> int:
-    at = text.find(fragment[:60])
-    return text.count("\n", 0, at) + 1 if at >= 0 else 0
+    """The line of ``text`` on which ``fragment`` (a sentence whose line breaks were read as spaces) begins."""
+    words = fragment.split()[:8]
+    found = re.search(r"\s+".join(re.escape(w) for w in words), text) if words else None
+    return text.count("\n", 0, found.start()) + 1 if found else 0
 
 
 def check(text: str, results: Path, roster, where: str = "paper.md",
