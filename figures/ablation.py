@@ -11,17 +11,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from curgen.analysis.curves import effective_window
 from curgen.analysis.limits import ROOMS_REFERENCE, scope_of, search_limits
 from curgen.analysis.selection import on_seeds
 from curgen.analysis.stats import Interval
 from curgen.results import load
-from figures.style import (
-    READING_TITLES,
-    SMOOTHING,
-    plot_ratio_curves,
-    save_per_reading,
-)
+from figures.style import SMOOTHING, plot_ratio_curves, save_per_reading
 
 READS: tuple[str, ...] = ("interpolation", "extrapolation", "ablation", "search")
 """Experiments whose CSVs `main` reads, in run order (search where present)."""
@@ -36,21 +30,14 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str,
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/ablation_<reading>.png from results_dir/ablation.csv and the main runs beside it."""
     ablation = load(results_dir, "ablation")
-    seeds = set(ablation["seed"])
     main_runs = [load(results_dir, e) for e in ("interpolation", "extrapolation")]
     df = pd.concat([*(on_seeds(m, ablation) for m in main_runs), ablation], ignore_index=True)
-    used = effective_window(df["episode"].nunique())
     found = search_limits(results_dir, ROOMS_REFERENCE)
 
     def draw(part: pd.DataFrame, reading: str):
         limits = {e: found[(reading, scope_of(e))] for e in ("interpolation", "extrapolation")
                   if (reading, scope_of(e)) in found}
-        fig = plot(part, limits=limits)[0].figure
-        fig.suptitle(f"Teacher ablation \u2014 {READING_TITLES.get(reading, reading)}; seeds "
-                     f"{', '.join(map(str, sorted(seeds)))} (below 1: cheaper than target-only)\ntrailing "
-                     f"{used}-episode averages, each y-axis clipped to full {used}-episode windows", fontsize=11,
-                     y=1.05)
-        return fig
+        return plot(part, limits=limits)[0].figure
 
     return save_per_reading(df, figures_dir, "ablation", draw)
 

@@ -10,7 +10,7 @@ import pandas as pd
 
 from curgen.results import load
 from curgen.world.gridworld import RELATIONS
-from figures.style import COLORS, READING_TITLES, TARGET_ONLY, plt, save
+from figures.style import COLORS, FONT, READING_TITLES, TARGET_ONLY, plt, save
 
 READS: tuple[str, ...] = ("baseline",)
 """Experiments whose CSVs `main` reads, in run order."""
@@ -48,7 +48,7 @@ def plot(df: pd.DataFrame, ax=None):
                       markeredgecolor="black", markeredgewidth=1.3, linestyle="none", zorder=4)
         axis.set_xlim(0.5, len(data) + 0.6)
         n_seeds, n_tasks = part["seed"].nunique(), part["task"].nunique()
-        axis.set_title(f"{READING_TITLES.get(reading, reading)}\n{n_tasks} tasks x {n_seeds} seeds", fontsize=10)
+        axis.set_title(f"{READING_TITLES.get(reading, reading)}\n{n_tasks} tasks x {n_seeds} seeds", fontsize=FONT)
         axis.set_xlabel("room relation of start and goal")
         axis.set_yscale("log")
     axes[0].set_ylabel("student steps to convergence (Eq. 2)")
@@ -59,10 +59,6 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/baseline.png from results_dir/baseline.csv."""
     df = load(results_dir, "baseline", "baseline")
     ax = plot(df)
-    ax.figure.suptitle("Target-only baseline: a fresh Sarsa(lambda) student on each target alone", fontsize=11,
-                       y=1.04)
-    ax.figure.text(0.5, -0.1, "box: quartiles; white line: median; whiskers: 1.5 IQR; diamond, right of its box: "
-                   "mean; log scale", ha="center", fontsize=9)
     return save(ax.figure, Path(figures_dir) / "baseline.png")
 
 

@@ -3,7 +3,8 @@ teachers, the natural curriculum) the share of episodes with each kind of task (
 each position of the curriculum, by the target's room relation, early and late in training, from the interpolation
 rows of interpolation.csv, ablation.csv, teachers.csv and natural.csv.
 
-Two PNGs per reading, so that a cell's number reads at a page's width (about 880 px): curriculum_map_<reading>.png,
+Two PNGs per reading, so that a cell's number reads at paper.md's width (`figures.style.EMBED_WIDTH`):
+curriculum_map_<reading>.png,
 the paper's teacher and its ablation variants (`GROUPS`), and curriculum_map_teachers_<reading>.png, the teachers
 study's teachers (where teachers.csv exists); the natural curriculum, the aimed curriculum by design, is the last
 row of each."""
@@ -23,7 +24,7 @@ from curgen import results
 from curgen.analysis import composition
 from curgen.analysis.labels import seeds_text
 from curgen.world.gridworld import RELATIONS
-from figures.style import READING_TITLES, plt, save_per_reading
+from figures.style import READING_TITLES, SMALL_FONT, plt, save_per_reading
 
 READS: tuple[str, ...] = ("natural", "interpolation", "ablation", "teachers")
 """Experiments whose CSVs `main` reads, in run order (natural and teachers where present: `composition.load`)."""
@@ -32,18 +33,21 @@ GROUPS = {"": "the paper's DQN teacher and its ablation variants", "teachers": "
 """Each PNG's file-name infix (curriculum_map_<infix>_<reading>.png; none for the first) -> what its rows are."""
 NATURAL = "natural"
 """The curriculum drawn last in every PNG: on-path sources, then the dynamic source, then the target, by design."""
-WIDTH = 11.0
-"""The figure's width in inches, the same for every number of rows: shown at a page's width (about 880 px), a
-cell's number is then about 9 px high."""
+WIDTH = 10.8
+"""The figure's width in inches, the same for every number of rows, so that a cell's number is the same size in
+every map: shown at paper.md's width (`figures.style.EMBED_WIDTH`), about 9.5 px high."""
 ROW_HEIGHT = 0.95
 """Inches per row of panels (one curriculum)."""
-NUMBER_SIZE = 8.5
-"""The font size of a cell's number; the other text is a point or two larger."""
+NUMBER_SIZE = SMALL_FONT
+"""The font size of a cell's number, the smallest text; the other text is a point or two larger."""
 
 CMAP = "YlGnBu"
 """One sequential colormap for every panel, on the fixed range [0, 1] of a share."""
 HIDDEN = 0.005
 """Cells whose share is below this (which would print as 0%) are left unannotated, to cut clutter."""
+EVERY = "all"
+"""A cell's text where every episode has that kind of task there: three digits (100) would not fit a cell at the
+others' size; a share short of every episode prints at most 99."""
 DARK = 0.55
 """Shares above this are drawn dark by CMAP, so their numbers are printed in white."""
 RELATION_TITLES = {"same": "targets within one room", "adjacent": "targets in adjacent rooms",
@@ -54,7 +58,7 @@ SPAN_TITLES = {"early": f"early (first {composition.EARLY})", "late": f"late (la
 
 def seeds_caption(df: pd.DataFrame) -> str:
     """The seeds behind each row of panels, teachers with the same seeds grouped, e.g. 'paper, natural: seeds
-    0–9; mask-forced, time-aware: seeds 0–4'."""
+    0–9; mask-forced, time-aware: seeds 0–4': what a map's caption in paper.md says of its seeds."""
     groups: dict[str, list[str]] = {}
     for teacher in composition.teacher_order(df):
         groups.setdefault(seeds_text(df.loc[df["teacher"] == teacher, "seed"], through="\u2013"), []).append(teacher)
@@ -67,6 +71,11 @@ def _wrap(name: str, width: int = 12) -> str:
     return "\n".join(textwrap.fill(part, width) for part in name.replace("+", "+\n").splitlines())
 
 
+def cell_text(share: float) -> str:
+    """A cell's text: its share in percent, rounded but at most 99 short of every episode, or `EVERY`."""
+    return EVERY if share >= 1.0 else f"{min(round(100 * share), 99):.0f}"
+
+
 def _heatmap(ax, shares: np.ndarray):
     """Draw one (len(KINDS), N_POSITIONS) share array with its percentages; returns the image."""
     image = ax.imshow(np.ma.masked_invalid(shares), cmap=CMAP, vmin=0.0, vmax=1.0, aspect="auto")
@@ -74,9 +83,7 @@ def _heatmap(ax, shares: np.ndarray):
         ax.text(0.5, 0.5, "no episodes", transform=ax.transAxes, ha="center", va="center", fontsize=NUMBER_SIZE)
     for (k, p), share in np.ndenumerate(shares):
         if share >= HIDDEN:
-            text = f"{100 * share:.0f}"
-            # Three digits fill a cell at the others' size, and would touch a neighbouring 100.
-            ax.text(p, k, text, ha="center", va="center", fontsize=NUMBER_SIZE - (1.5 if len(text) > 2 else 0),
+            ax.text(p, k, cell_text(share), ha="center", va="center", fontsize=NUMBER_SIZE,
                     color="white" if share > DARK else "black")
     # No ticks on inner panels: the outer panels label them all, and tick objects are most of the drawing time.
     ax.set_xticks([])
@@ -87,7 +94,7 @@ def _heatmap(ax, shares: np.ndarray):
 def plot(df: pd.DataFrame):
     """Panels of one reading's rows: one row per teacher (`composition.teacher_order`), one column per (room
     relation, training window); returns the Axes, an (n_teachers, len(RELATIONS) * len(WINDOWS)) array. The
-    figure also holds a colorbar and the relation headers."""
+    figure also holds a colorbar, the relation headers and, above the row labels, the reading."""
     if df["reading"].nunique() != 1:
         raise ValueError(f"plot wants the rows of one reading, got {sorted(df['reading'].unique())}")
     teachers = composition.teacher_order(df)
@@ -132,6 +139,10 @@ def plot(df: pd.DataFrame):
         fig.text((left.x0 + right.x1) / 2, left.y1 + 0.27 / fig.get_figheight(),
                  f"{RELATION_TITLES[rel]}\n(chance on path: {chance})", ha="center", va="bottom",
                  fontsize=NUMBER_SIZE + 1.5)
+    reading = str(df["reading"].iloc[0])
+    fig.text(0.1 / WIDTH, left.y1 + 0.27 / fig.get_figheight(),
+             READING_TITLES.get(reading, reading).replace(" (", "\n("), ha="left", va="bottom",
+             fontsize=NUMBER_SIZE + 1.5, fontweight="bold")
     span = slice(1, -1) if len(teachers) > 2 else slice(None)  # the middle rows, when there are any
     bar = fig.colorbar(image, cax=fig.add_subplot(grid[span, -1]), format=PercentFormatter(xmax=1))
     bar.set_label("share of episodes", fontsize=NUMBER_SIZE + 0.5)
@@ -160,13 +171,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     for infix, teachers in groups(df, variants).items():
 
         def draw(part: pd.DataFrame, reading: str, infix: str = infix):
-            fig = plot(part)[0, 0].figure
-            lines = [f"What each curriculum teaches \u2014 {GROUPS[infix]}; interpolation, "
-                     f"{READING_TITLES.get(reading, reading)}",
-                     f"number: % of episodes with that kind of task at that position (blank: under {HIDDEN:.1%})",
-                     *textwrap.wrap(seeds_caption(part), 150)]
-            fig.suptitle("\n".join(lines), fontsize=NUMBER_SIZE + 2.5, y=1.0, va="bottom")
-            return fig
+            return plot(part)[0, 0].figure
 
         paths += save_per_reading(df[df["teacher"].isin(teachers)], figures_dir,
                                   "_".join(("curriculum_map", infix)) if infix else "curriculum_map", draw)

@@ -14,7 +14,7 @@ from pathlib import Path
 from matplotlib.lines import Line2D
 
 from curgen.world.gridworld import DOORS, ROOM, ROOM_NAMES, SIZE, cell, relation, room_of
-from figures.style import plt, save
+from figures.style import FONT, SMALL_FONT, plt, save
 
 READS: tuple[str, ...] = ()
 """Experiments whose CSVs `main` reads, in run order (none: the layout comes from curgen.world.gridworld)."""
@@ -44,7 +44,7 @@ def plot(ax=None, start: tuple[int, int] = START, goal: tuple[int, int] = GOAL):
     if start_cell == goal_cell:
         raise ValueError(f"start == goal == {start}: a task must start and end on different cells")
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 5.4))
+        _, ax = plt.subplots(figsize=(7.4, 4.9))
     for k in range(SIZE + 1):
         ax.plot([k, k], [0, SIZE], color="0.85", linewidth=0.8, zorder=1)
         ax.plot([0, SIZE], [k, k], color="0.85", linewidth=0.8, zorder=1)
@@ -67,7 +67,7 @@ def plot(ax=None, start: tuple[int, int] = START, goal: tuple[int, int] = GOAL):
     ax.set_aspect("equal")
     ax.set_xticks([k + 0.5 for k in range(SIZE)], [str(k) for k in range(SIZE)])
     ax.set_yticks([k + 0.5 for k in range(SIZE)], [str(k) for k in range(SIZE)])
-    ax.tick_params(length=0, labelsize=8, labeltop=True, labelbottom=False)
+    ax.tick_params(length=0, labelsize=SMALL_FONT, labeltop=True, labelbottom=False)
     ax.xaxis.set_label_position("top")
     ax.set_xlabel("x (column)")
     ax.set_ylabel("y (row)")
@@ -79,8 +79,9 @@ def plot(ax=None, start: tuple[int, int] = START, goal: tuple[int, int] = GOAL):
                Line2D([], [], marker="o", color="#2ca02c", linestyle="none", markersize=10,
                       label=f"goal {goal} ({ROOM_NAMES[room_of(goal_cell)]}), {rel} room"),
                Line2D([], [], color="black", linewidth=3, label="wall (gaps are the doors)")]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=1, fontsize=8,
-              frameon=False)
+    # Right of the grid, so that the figure is as wide as paper.md's column and its grid no taller than it needs.
+    ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.03, 0.5), ncol=1, fontsize=FONT, frameon=False,
+              labelspacing=1.2)
     return ax
 
 
@@ -89,7 +90,6 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     the signature every figure module shares."""
     del results_dir
     ax = plot()
-    ax.set_title("Figure 1(a): a target task in the four-room gridworld", fontsize=10, pad=8)
     return save(ax.figure, Path(figures_dir) / "fig1a.png")
 
 

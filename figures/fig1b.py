@@ -18,8 +18,6 @@ import pandas as pd
 from curgen.analysis.stats import Interval
 from figures.style import (
     FIG1_SIZE,
-    HALF_PAGE_FONT,
-    READING_TITLES,
     SMOOTHING,
     draw_per_reading,
     only_reading,
@@ -30,8 +28,6 @@ from figures.style import (
 READS: tuple[str, ...] = ("natural", "interpolation", "random", "search")
 """Experiments whose CSVs `main` reads, in run order (natural, random and search where present)."""
 
-TITLE = "Figure 1(b), interpolation"
-
 
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, others: dict[str, pd.DataFrame] | None = None,
          limit: Interval | None = None):
@@ -39,11 +35,10 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, others: dict[str,
     random curricula on the same targets, same reading), cost and ratio to target-only
     (`figures.style.plot_learning_curves`), with the search's ``limit`` over every task where given; returns the
     two axes."""
-    reading = only_reading(df)
+    only_reading(df)
     if axes is None:
-        _, axes = plt.subplots(2, 1, figsize=FIG1_SIZE, gridspec_kw={"hspace": 0.5})
+        _, axes = plt.subplots(1, 2, figsize=FIG1_SIZE, gridspec_kw={"wspace": 0.25})
     plot_learning_curves(axes, df, window, others=others, limit=limit)
-    axes[0].figure.suptitle(f"{TITLE}\n{READING_TITLES.get(reading, reading)}", fontsize=HALF_PAGE_FONT + 1.5, y=1.0)
     return axes
 
 

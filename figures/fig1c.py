@@ -19,8 +19,6 @@ import pandas as pd
 from curgen.analysis.stats import Interval
 from figures.style import (
     FIG1_SIZE,
-    HALF_PAGE_FONT,
-    READING_TITLES,
     SMOOTHING,
     draw_per_reading,
     only_reading,
@@ -30,8 +28,6 @@ from figures.style import (
 
 READS: tuple[str, ...] = ("natural", "extrapolation", "random", "search")
 """Experiments whose CSVs `main` reads, in run order (natural, random and search where present)."""
-
-TITLE = "Figure 1(c), extrapolation"
 
 
 def phase_boundary(df: pd.DataFrame) -> int | None:
@@ -45,11 +41,10 @@ def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, others: dict[str,
     """Learning curves of the rows of one reading of extrapolation.csv, train and test phases, cost and ratio to
     target-only (`figures.style.plot_learning_curves`), with the search's ``limit`` on the test pair over the
     test phase where given; returns the two axes."""
-    reading = only_reading(df)
+    only_reading(df)
     if axes is None:
-        _, axes = plt.subplots(2, 1, figsize=FIG1_SIZE, gridspec_kw={"hspace": 0.5})
+        _, axes = plt.subplots(1, 2, figsize=FIG1_SIZE, gridspec_kw={"wspace": 0.25})
     plot_learning_curves(axes, df, window, phase_boundary(df), others=others, limit=limit)
-    axes[0].figure.suptitle(f"{TITLE}\n{READING_TITLES.get(reading, reading)}", fontsize=HALF_PAGE_FONT + 1.5, y=1.03)
     return axes
 
 

@@ -28,14 +28,15 @@ from curgen.analysis.headline import best_frozen
 from curgen.analysis.labels import seeds_text
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, search_limits
 from curgen.analysis.selection import measured, on_seeds, paired_ratio, summed_ratio
-from curgen.analysis.stats import CURVE_RESAMPLES, LEVEL, SMOOTHING, Interval
+from curgen.analysis.stats import SMOOTHING, Interval
 from curgen.results import csv_path, load
 from figures.style import (
     COLORS,
     CURVE_LABELS,
+    FONT,
     READING_TITLES,
+    SMALL_FONT,
     clip_early,
-    clip_text,
     color,
     draw_limit,
     legend_below,
@@ -67,11 +68,12 @@ BEST_LABEL = "teachers study's best (zero-shot): {name}"
 
 
 def figsize(n_readings: int) -> tuple[float, float]:
-    """A page's width, and a row of panels per reading with room for the legend and caption under them."""
-    return (14.0, 2.9 * n_readings + 1.2)
+    """A page's width (`figures.style.PAGE_WIDTH` once its empty margins are trimmed), and a row of panels per
+    reading with room for the legend under them."""
+    return (12.8, 3.4 * n_readings + 0.9)
 
 
-GRID = {"width_ratios": (1.9, 1.4), "hspace": 0.75, "wspace": 0.16}
+GRID = {"width_ratios": (1.9, 1.4), "hspace": 0.95, "wspace": 0.2}
 
 
 def curves(interpolation: pd.DataFrame, natural: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
@@ -149,7 +151,7 @@ def name_curves(ax, drawn, limit: Interval | None = None, gap: float = 0.065):
     ax.set_xlim(right=last + 0.19 * max(last - first, 1.0))
     for (_, text, shade, weight), y in zip(ends, placed, strict=True):
         ax.annotate(text, xy=(last, y - shift), xytext=(6, 0), textcoords="offset points", ha="left",
-                    va="center", fontsize=9, fontweight=weight, color=shade)
+                    va="center", fontsize=SMALL_FONT, fontweight=weight, color=shade)
 
 
 def margin_name(name: str) -> str:
@@ -162,8 +164,8 @@ def margin_name(name: str) -> str:
 def plot_curves(ax, runs: list[tuple[str, pd.DataFrame]], limit: Interval | None = None, window: int = SMOOTHING):
     """The ratio panel of one reading: each run's (`curves`, then `best_curve`) smoothed ratio to target-only with
     its band over seeds, the line at 1, the search's ``limit`` and the paper's crossing; the y-axis clipped to the
-    averages over full windows. A curriculum CURVE_LABELS does not name is the study's best (`BEST_LABEL`), dashed
-    where it is handed a prior. Returns (window used, what the clipping leaves out)."""
+    averages over full windows, and the panel saying what that leaves out. A curriculum CURVE_LABELS does not name
+    is the study's best (`BEST_LABEL`), dashed where it is handed a prior."""
     drawn, used = [], window
     styles = line_style(name for name, _ in runs)
     for name, rows in runs:
@@ -183,14 +185,14 @@ def plot_curves(ax, runs: list[tuple[str, pd.DataFrame]], limit: Interval | None
         ax.axvline(PAPER_CROSSING, color=COLORS["paper"], linestyle=":", linewidth=1.5, zorder=1.7)
         # Above the panel, as Figure 1(c)'s boundary is labelled: inside, it would sit on the curves or the limit.
         ax.annotate(f"\u2193 {PAPER_CROSSING_LABEL}", xy=(PAPER_CROSSING, 1), xycoords=("data", "axes fraction"),
-                    xytext=(-4, 2), textcoords="offset points", ha="left", va="bottom", fontsize=8.5,
+                    xytext=(-4, 2), textcoords="offset points", ha="left", va="bottom", fontsize=SMALL_FONT,
                     color=COLORS["paper"])
     clipped = clip_early(ax, drawn, keep=(1.0, *limit_values(limit)))
     name_curves(ax, drawn, limit)
     mark_clipped(ax, clipped, used, "{:.2f}")
     ax.set_ylabel("cost / paired target-only cost")
+    ax.tick_params(labelsize=SMALL_FONT)
     ax.grid(alpha=0.3)
-    return used, clipped
 
 
 def plot_zero_shot(ax, reading: str, main_runs: pd.DataFrame, teacher: str, best: pd.DataFrame,
@@ -202,22 +204,23 @@ def plot_zero_shot(ax, reading: str, main_runs: pd.DataFrame, teacher: str, best
     table = zero_shot_table(main_runs, best, teacher, fresh)
     if len(table):
         plot_ratio_dots(ax, table, limit)
-        names = [margin_name(name).replace(" ", "\n") for name in table["teacher"]]  # narrow slots
+        names = [SHORT_NAMES.get(name, name) for name in table["teacher"]]  # slanted: the slots are narrow
         if tied:  # the pick among equals is the CSV's order: say so rather than let one name stand for them all
             at = [i for i, group in enumerate(table["group"]) if group.startswith(BEST_GROUP)][0]
             names[at] += f"\n(tied with {len(tied)} other{'s' if len(tied) > 1 else ''})"
-        ax.set_xticks(ax.get_xticks(), names, rotation=0, ha="center", fontsize=8)
-    ax.set_ylabel("zero-shot cost / target-only cost", fontsize=9)
+        ax.set_xticks(ax.get_xticks(), names, rotation=30, ha="right", rotation_mode="anchor", fontsize=SMALL_FONT)
+    ax.tick_params(axis="y", labelsize=SMALL_FONT)
+    ax.set_ylabel("zero-shot cost / target-only cost")
     tasks = sorted({measured(rows, "zero-shot")["task"].nunique() for rows in (main_runs, best) if len(rows)})
-    ax.set_title(f"{reading} reading: zero-shot, {' or '.join(map(str, tasks))} unseen test tasks", fontsize=10,
-                 pad=40)
+    ax.set_title(f"{reading} reading: zero-shot, {' or '.join(map(str, tasks))} unseen test tasks", fontsize=FONT,
+                 pad=44)
 
 
 def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_shot: pd.DataFrame | None = None,
          study: pd.DataFrame | None = None, found: dict[tuple[str, str], Interval] | None = None,
          fresh: pd.DataFrame | None = None):
     """The headline's panels, (curves, dots) for each reading of ``df`` (interpolation.csv's rows), on ``axes`` of
-    shape (n_readings, 2), with one legend and caption under them: ``natural``, ``zero_shot``, ``study`` and
+    shape (n_readings, 2), with one legend under them: ``natural``, ``zero_shot``, ``study`` and
     ``fresh`` are natural.csv's, zero-shot.csv's, teachers.csv's and representation.csv's rows (None: not drawn),
     ``found`` the search's limits (`search_limits`). Returns the axes."""
     readings = list(dict.fromkeys(df["reading"]))
@@ -226,7 +229,6 @@ def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_
     empty = df.iloc[:0]
     natural, zero_shot = (empty if rows is None else rows for rows in (natural, zero_shot))
     found = found or {}
-    notes, window = [], SMOOTHING
     for (curve_ax, dot_ax), reading in zip(axes, readings, strict=True):
         part = df[df["reading"] == reading]
         teacher = str(part["teacher"].iloc[0])
@@ -236,34 +238,12 @@ def plot(df: pd.DataFrame, axes=None, natural: pd.DataFrame | None = None, zero_
         runs = curves(part, natural[natural["reading"] == reading])
         if in_study is not None:
             runs += best_curve(in_study, best)
-        window, clipped = plot_curves(curve_ax, runs, found.get((reading, "all")))
-        title = READING_TITLES.get(reading, reading)
-        curve_ax.set_title(f"{title}: interpolation, a new target task every CMDP episode", fontsize=10, pad=16)
+        plot_curves(curve_ax, runs, found.get((reading, "all")))
+        curve_ax.set_title(f"{READING_TITLES.get(reading, reading)}: interpolation", fontsize=FONT, pad=16)
         plot_zero_shot(dot_ax, reading, zero_shot[zero_shot["reading"] == reading], teacher, best, tied,
                        found.get((reading, "test")), None if fresh is None else fresh[fresh["reading"] == reading])
-        text = clip_text(clipped, window, "{:.2f}")
-        if text:
-            notes.append(f"{reading}: {text}")
     axes[-1][0].set_xlabel("CMDP episode (target tasks seen)")
-    fig = axes[0][0].figure
-    fig.suptitle("The paper's DQN teacher, the natural curriculum and the teachers study's best against target-only "
-                 "(1)\non every task (left), and zero-shot on the unseen test tasks (right)", fontsize=11.5, y=1.05)
-    lines = [f"left: mean over seeds of each seed's trailing {window}-episode moving average of cost, over that of "
-             f"the paired target-only cost; band: {LEVEL:.0%} percentile bootstrap over seeds ({CURVE_RESAMPLES} "
-             "resamples)",
-             "right: mean cost over mean paired target-only cost of the frozen episodes, bar: 95% bootstrap "
-             "interval over seeds; y-axis centred on 1; groups ran on different seeds",
-             "the study's best: its frozen teacher of lowest zero-shot ratio (right), and its own interpolation run "
-             "(left, on the study's seeds); open dot, dashed bar or line: a form handed a prior",
-             *(["dash-dot: the search's limit (every task, left; the test pair, right), on its own seeds and "
-                "sampled tasks, with its 95% interval"] if found else []),
-             *(["rerun on fresh seeds: the same three frozen on seeds no design decision saw (preregistered), the "
-                "seeds of the headline table's zero-shot column"] if fresh is not None and len(fresh) else []),
-             *notes]
-    if df["episode"].max() < PAPER_CROSSING:
-        lines.append(f"the paper's crossing at {PAPER_CROSSING} tasks lies beyond this run's "
-                     f"{df['episode'].nunique()} episodes")
-    legend_below(fig, list(np.ravel(axes)), "\n".join(lines), ncol=2)
+    legend_below(axes[0][0].figure, list(np.ravel(axes)), ncol=2)
     return axes
 
 

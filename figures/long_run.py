@@ -1,7 +1,8 @@
 """The ablation's longer run: the best teacher variant's smoothed cost over the paired target-only cost on
 interpolation for its long run beside its 2000-episode run, one panel per reading, from long-run.csv and the
 ablation.csv beside it, with the search's rooms-level limit at the cap over every task from search.csv. The two
-runs are one curriculum, so they share its colour (`figures.style.COLORS`); the shorter is drawn lighter."""
+runs are one curriculum, so they share its colour (`figures.style.COLORS`); the shorter is drawn lighter and
+dashed, so that the two read apart in the legend too."""
 
 from __future__ import annotations
 
@@ -15,7 +16,9 @@ from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, search_limits
 from curgen.analysis.selection import shorter_run
 from curgen.results import csv_path, load
 from figures.style import (
+    FONT,
     READING_TITLES,
+    SMALL_FONT,
     clip_early,
     color,
     draw_limit,
@@ -36,21 +39,21 @@ def plot(long: pd.DataFrame, short: pd.DataFrame | None, axes=None, limits: dict
     (`figures.style.clip_early`). Returns the axes."""
     readings = list(dict.fromkeys(long["reading"]))
     if axes is None:
-        _, axes = plt.subplots(1, len(readings), figsize=(6.5 * len(readings), 4.2), squeeze=False)
+        _, axes = plt.subplots(1, len(readings), figsize=(5.25 * len(readings), 4.2), squeeze=False)
         axes = axes[0]
     for ax, reading in zip(axes, readings, strict=True):
-        runs = [(long[long["reading"] == reading], 1.0)]
+        runs = [(long[long["reading"] == reading], 1.0, "-")]
         if short is not None:
-            runs.append((short[short["reading"] == reading], 0.55))
+            runs.append((short[short["reading"] == reading], 0.6, "--"))
         curves, window = [], 1
-        for part, alpha in runs:
+        for part, alpha, linestyle in runs:
             if part.empty:
                 continue
             n = part["episode"].nunique()
             window = max(window, effective_window(n))
             episodes, ratio = ratio_curve(part, effective_window(n))
             teacher = str(part["teacher"].iloc[0])
-            ax.plot(episodes, ratio, color=color(teacher), alpha=alpha, linewidth=1.2 if alpha == 1.0 else 1.0,
+            ax.plot(episodes, ratio, color=color(teacher), alpha=alpha, linestyle=linestyle, linewidth=1.2,
                     label=f"{teacher}, {n:,}-episode run, seeds {', '.join(map(str, sorted(part['seed'].unique())))}")
             curves.append((f"{n:,}-episode run", episodes, ratio, ratio, ratio,
                            full_windows(len(episodes), effective_window(n))))
@@ -59,11 +62,12 @@ def plot(long: pd.DataFrame, short: pd.DataFrame | None, axes=None, limits: dict
         if limit is not None:
             draw_limit(ax, limit)
         mark_clipped(ax, clip_early(ax, curves, keep=(1.0, *limit_values(limit))), window, "{:.2f}")
-        ax.set_title(READING_TITLES.get(reading, reading), fontsize=10)
+        ax.set_title(READING_TITLES.get(reading, reading), fontsize=FONT)
         ax.set_xlabel("CMDP episode")
+        ax.tick_params(labelsize=SMALL_FONT)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("teacher cost / target-only cost\n(trailing moving averages, mean over seeds)")
-    legend_below(axes[0].figure, list(axes), ncol=2)
+    legend_below(axes[0].figure, list(axes), ncol=2, fontsize=FONT)
     return axes
 
 
@@ -77,10 +81,6 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     limits = {reading: interval for (reading, scope), interval in search_limits(results_dir, ROOMS_REFERENCE).items()
               if scope == "all"}
     axes = plot(long, short, limits=limits)
-    window = effective_window(long["episode"].nunique())
-    axes[0].figure.suptitle(f"Longer run of the best ablation variant ({', '.join(dict.fromkeys(long['teacher']))}) "
-                            f"on interpolation (below 1: cheaper than target-only)\ntrailing {window}-episode "
-                            f"averages, each y-axis clipped to full {window}-episode windows", fontsize=11, y=1.05)
     return save(axes[0].figure, Path(figures_dir) / "long_run.png")
 
 

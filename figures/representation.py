@@ -2,7 +2,9 @@
 (left) and in interpolation's last 500 episodes (right), as its cost over the paired target-only cost with its 95%
 bootstrap interval over seeds; the natural curriculum on the same seeds as a band, and zero-shot the search's
 per-task limit on the test pair. One PNG, representation.png, from representation.csv and search.csv. Each teacher
-keeps its colour of every figure (`figures.style.color`); a learner has one marker."""
+keeps its colour of every figure (`figures.style.color`), its learner's hue in a shade per representation; a
+learner has one marker, and its legend entry shows that marker in each of its teachers' colours
+(`legend_entries`)."""
 
 from __future__ import annotations
 
@@ -10,13 +12,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from matplotlib.legend_handler import HandlerTuple
+from matplotlib.lines import Line2D
 
 from curgen import catalog
 from curgen.analysis import representation as study
-from curgen.analysis.labels import seeds_text
 from curgen.analysis.limits import search_limits
 from curgen.results import load
-from figures.style import color, draw_limit, legend_below, plt, save, target_only_line
+from figures.style import FONT, SMALL_FONT, color, draw_limit, legend_below, plt, save, target_only_line
 
 READS: tuple[str, ...] = ("search", "representation")
 """Experiments whose CSVs `main` reads."""
@@ -26,9 +29,17 @@ DODGE = 0.22
 """How far apart, in groups, the learners' points of one representation sit."""
 
 
+def legend_entries() -> dict[str, tuple[Line2D, ...]]:
+    """Learner -> its legend entry: its marker in the colour of each of its teachers, in the order of the x-axis."""
+    return {learner: tuple(Line2D([], [], marker=MARKERS[learner], markersize=6, linestyle="none",
+                                  color=color(study.name(learner, representation)))
+                           for representation in catalog.REPRESENTED)
+            for learner in catalog.LEARNERS}
+
+
 def plot(rows, axes, limit=None):
-    """The study's rows on two axes (zero-shot, interpolation); ``limit``: the per-task limit's Interval on the
-    test pair, drawn zero-shot, or None."""
+    """The study's rows on two axes (zero-shot, interpolation), each point labelled with its teacher; ``limit``: the
+    per-task limit's Interval on the test pair, drawn zero-shot, or None. Returns the axes."""
     learners = tuple(catalog.LEARNERS)
     shown = tuple(catalog.REPRESENTED)
     for ax, test in zip(axes, study.TESTS, strict=True):
@@ -39,7 +50,7 @@ def plot(rows, axes, limit=None):
                 x = j + DODGE * (i - (len(learners) - 1) / 2)
                 ax.errorbar([x], [r.estimate], yerr=[[r.estimate - r.low], [r.high - r.estimate]], capsize=3,
                             marker=MARKERS[learner], markersize=6, color=color(teacher), linestyle="none",
-                            label=learner if j == 0 else None)
+                            label=teacher)
         natural = study.ratio(rows, "natural", test)
         ax.axhspan(natural.low, natural.high, color=color("natural"), alpha=0.15)
         ax.axhline(natural.estimate, color=color("natural"), linewidth=1.5, label="natural curriculum")
@@ -56,7 +67,8 @@ def plot(rows, axes, limit=None):
             run = rows[(rows["experiment"] == test) & (rows["teacher"] == one["teacher"].iloc[0])
                        & (rows["seed"] == one["seed"].iloc[0])]
             title = f"interpolation, last {int(one['episodes'].sum())} of {int(run['episodes'].sum())} episodes"
-        ax.set_title(title, fontsize=10)
+        ax.set_title(title, fontsize=FONT)
+        ax.tick_params(labelsize=SMALL_FONT)
         ax.grid(alpha=0.3, axis="y")
     axes[0].set_ylabel("cost / paired target-only cost")
     return axes
@@ -66,10 +78,14 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/representation.png from results_dir/representation.csv and search.csv."""
     rows = load(results_dir, "representation")
     by = search_limits(results_dir, "per-task-cap", ("test",))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.8), sharey=True)
     plot(rows, axes, by.get(("goal-reward", "test")))
-    legend_below(fig, axes, caption=f"Goal-reward reading; seeds {seeds_text(rows['seed'])}; 95% percentile "
-                 "bootstrap over seeds. Markers: learners; labels: what each representation is handed.")
+    teachers = {study.name(learner, shape) for learner in catalog.LEARNERS for shape in catalog.REPRESENTED}
+    # The lines by their own handles, the points by their learner's (`legend_entries`).
+    lines = {label: handle for ax in axes for handle, label in zip(*ax.get_legend_handles_labels(), strict=True)
+             if label not in teachers}
+    legend_below(fig, axes, ncol=3, fontsize=FONT, entries={**legend_entries(), **lines},
+                 handler_map={tuple: HandlerTuple(ndivide=None, pad=0.1)}, handlelength=5)
     return save(fig, Path(figures_dir) / "representation.png")
 
 

@@ -3,8 +3,8 @@ seeds, one column of panels per reading, from search.csv. The top row holds the 
 sampled task (the natural curriculum, the rooms-level best of at most 3 sources and of at most 5, the CMDP's cap,
 and the per-task best); the bottom row those the beam ran on a subsample of the tasks (its 4- and 5-source
 curricula and the per-task best at the cap) beside the stage-1 best curriculum on the same subsample, so that
-every bar is set only beside bars of the same tasks. Each scope's tick names its number of tasks, and a column's
-two panels share their y-axis."""
+every bar is set only beside bars of the same tasks. Each scope's tick names its number of tasks, a column's two
+panels share their y-axis, and each row one legend under it."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis.limits import LONG, SCOPES, load, ratios
-from figures.style import READING_TITLES, color, plt, save, target_only_line
+from figures.style import FONT, READING_TITLES, SMALL_FONT, color, legend_below, plt, save, target_only_line
 
 READS: tuple[str, ...] = ("search",)
 """Experiments whose CSVs `main` reads, in run order."""
@@ -41,7 +41,7 @@ def _rows(part: pd.DataFrame) -> dict[str, dict[str, str]]:
 
 def _bars(ax, part: pd.DataFrame, series: dict[str, str]) -> list[str]:
     """Grouped bars of ``series`` (kind -> label) by scope on ``ax``; returns each scope's tick label with its
-    number of tasks."""
+    number of tasks (`_tick`)."""
     x = np.arange(len(SCOPES))
     width = 0.8 / max(len(series), 1)
     tasks = {}
@@ -51,14 +51,21 @@ def _bars(ax, part: pd.DataFrame, series: dict[str, str]) -> list[str]:
         err = np.vstack([rows["ratio"] - rows["low"], rows["high"] - rows["ratio"]])
         ax.bar(x + (i - (len(series) - 1) / 2) * width, rows["ratio"], width, color=color(kind), label=label,
                yerr=np.nan_to_num(err), capsize=2, edgecolor="white", linewidth=0.5)
-    return [f"{label.replace(' (', chr(10) + '(')}\n{tasks[s]} tasks" if s in tasks else label
-            for s, label in SCOPES.items()]
+    return [_tick(label, tasks.get(s)) for s, label in SCOPES.items()]
+
+
+def _tick(label: str, sampled: int | None) -> str:
+    """A scope's tick, narrow enough that five fit side by side under a panel: its name over its sampled tasks of
+    all it holds ('adjacent rooms (5000)', 48 -> 'adjacent', '48 tasks', 'of 5000', a line each)."""
+    name, _, population = label.rpartition(" ")
+    name, population = name.removesuffix(" rooms").replace(",", ""), population.strip("()")
+    return f"{name}\n{population} tasks" if sampled is None else f"{name}\n{sampled} tasks\nof {population}"
 
 
 def plot(df: pd.DataFrame, axes) -> list:
     """Panels of ``df`` (search.csv rows) on ``axes``, an (2, n_readings) array: one column per reading, the top
-    row the kinds measured on every sampled task, the bottom row those on the beam's tasks; grouped bars of ratio
-    to target-only by scope. Returns the Axes drawn on, row by row."""
+    row the kinds measured on every sampled task, the bottom row those on the beam's tasks, each row with one
+    legend under it; grouped bars of ratio to target-only by scope. Returns the Axes drawn on, row by row."""
     table = ratios(df)
     readings = list(dict.fromkeys(df["reading"]))
     axes = np.asarray(axes, dtype=object).reshape(2, -1)
@@ -73,33 +80,29 @@ def plot(df: pd.DataFrame, axes) -> list:
                 continue
             ticks = _bars(ax, part, series)
             target_only_line(ax, "target-only (ratio 1)")
-            ax.set_xticks(np.arange(len(SCOPES)), ticks, fontsize=7.5)
+            ax.set_xticks(np.arange(len(SCOPES)), ticks, fontsize=SMALL_FONT)
+            ax.tick_params(axis="y", labelsize=SMALL_FONT)
             ax.set_ylabel("stage-2 cost / target-only cost")
             n = part.loc[(part["scope"] == "all") & part["kind"].isin(series), "tasks"].max()
             where = "every sampled task" if sample == "sampled" else "the beam's tasks only"
-            ax.set_title(f"{READING_TITLES.get(reading, reading)} \u2014 on {where} ({n} in all)", fontsize=10)
+            ax.set_title(f"{READING_TITLES.get(reading, reading)}\non {where} ({n} in all)", fontsize=FONT)
             ax.grid(axis="y", alpha=0.3)
-            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=2, frameon=False)
-    return [ax for ax in axes.ravel() if ax.get_visible()]
+    drawn = [[ax for ax in row if ax.get_visible()] for row in axes]
+    fig = axes[0, 0].figure
+    for row in drawn:
+        if row:  # the columns' kinds and labels are the same: one legend under the row
+            legend_below(fig, row, ncol=3)
+    return [ax for row in drawn for ax in row]
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/search.png from results_dir/search.csv: one column of panels per reading."""
     df = load(results_dir)
     readings = list(dict.fromkeys(df["reading"]))
-    fig, axes = plt.subplots(2, len(readings), figsize=(7.5 * len(readings), 9.5), squeeze=False, sharey="col")
+    fig, axes = plt.subplots(2, len(readings), figsize=(5.6 * len(readings), 8.8), squeeze=False, sharey="col")
+    # Room between the rows for the top row's legend, which `plot` sets under it.
+    fig.subplots_adjust(hspace=0.75, wspace=0.22)
     plot(df, axes)
-    fig.subplots_adjust(hspace=0.75)
-    stage2 = df[df["stage"] == "stage2"]
-    fig.suptitle(f"Curriculum search: the best short curricula on {stage2['task'].nunique()} sampled tasks, "
-                 f"measured on {stage2['seed'].nunique()} fresh seeds\ntop: every sampled task; bottom: the "
-                 "beam's subsample, with the stage-1 best on the same tasks; a bar is beside bars of the same tasks "
-                 "only", fontsize=11, y=0.97)
-    fig.text(0.5, -0.03, "bars: mean cost over mean paired target-only cost on seeds that did not select the "
-             "curricula, tasks weighted by their room pair's share of the 9900;\nper-task best: the best of each "
-             "task's stage-1 top 3 (at the cap: and of the beam's), chosen on the other half of the seeds; "
-             "whiskers: 95% percentile bootstrap over seeds; below 1: cheaper than the target alone", ha="center",
-             va="top", fontsize=8)
     return save(fig, Path(figures_dir) / "search.png")
 
 

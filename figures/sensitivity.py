@@ -16,7 +16,7 @@ from curgen.analysis.selection import summed_ratio, sweep_parts
 from curgen.analysis.stats import LAST
 from curgen.results import load
 from curgen.world import gridworld as gw
-from figures.style import color, plt, save, target_only_line
+from figures.style import FONT, SMALL_FONT, color, plt, save, target_only_line
 
 READS: tuple[str, ...] = ("sensitivity",)
 """Experiments whose CSVs `main` reads, in run order."""
@@ -55,16 +55,17 @@ def _mark_readings(ax):
     """The R of the two readings, a dashed line each, named at the panel's foot."""
     for reward, name in READING_MARKS.items():
         ax.axvline(reward, color="0.6", linewidth=0.8, linestyle="--")
-        ax.text(reward, 0.02, f" {name}", transform=ax.get_xaxis_transform(), fontsize=8, color="0.4",
+        ax.text(reward, 0.02, f" {name}", transform=ax.get_xaxis_transform(), fontsize=SMALL_FONT, color="0.4",
                 va="bottom", rotation=90)
 
 
 def plot(df: pd.DataFrame, axes=None):
-    """Two rows of four panels (all tasks, then each room relation) of the sweep's ratios against R: above, every
-    curriculum; below, the natural curriculum alone (`ZOOMED`) on its own y-axis. Returns the (2, 4) axes."""
+    """Two rows of four panels (all tasks, then each room relation, named above the columns) of the sweep's ratios
+    against R: above, every curriculum; below, the natural curriculum alone (`ZOOMED`) on its own y-axis, as the
+    row's y-label says. Returns the (2, 4) axes."""
     if axes is None:
-        _, axes = plt.subplots(2, len(RELATIONS), figsize=(15, 7.2), sharex=True, sharey="row",
-                               gridspec_kw={"hspace": 0.32})
+        _, axes = plt.subplots(2, len(RELATIONS), figsize=(11, 6.6), sharex=True, sharey="row",
+                               gridspec_kw={"hspace": 0.22})
     table = ratios(df)
     for column, relation in enumerate(RELATIONS):
         ax, zoom = axes[0][column], axes[1][column]
@@ -82,19 +83,17 @@ def plot(df: pd.DataFrame, axes=None):
         natural = rows[rows["teacher"] == ZOOMED]
         if len(natural):
             _fixed_line(zoom, natural, ZOOMED)
-        title = "all tasks" if relation == "all" else f"{relation} rooms"
-        ax.set_title(title, fontsize=11)
-        zoom.set_title(f"{title}: {ZOOMED} curriculum alone", fontsize=10)
+        ax.set_title("all tasks" if relation == "all" else f"{relation} rooms", fontsize=FONT)
         for panel in (ax, zoom):
             _mark_readings(panel)
             target_only_line(panel)
             panel.grid(alpha=0.3)
-            panel.tick_params(labelbottom=True)
+            panel.tick_params(labelbottom=True, labelsize=SMALL_FONT)
         zoom.set_xlabel("goal reward R")
     axes[0][0].set_ylabel("curriculum cost / target-only cost")
-    axes[1][0].set_ylabel(f"{ZOOMED} curriculum's cost /\ntarget-only cost (own y-axis)")
+    axes[1][0].set_ylabel(f"{ZOOMED} curriculum alone:\ncost / target-only cost")
     handles, labels = axes[0][0].get_legend_handles_labels()
-    axes[0][0].figure.legend(handles, labels, fontsize=10, loc="upper center", ncol=len(labels),
+    axes[0][0].figure.legend(handles, labels, fontsize=FONT, loc="upper center", ncol=len(labels),
                              bbox_to_anchor=(0.5, 0.02), frameon=False)
     return axes
 
@@ -103,15 +102,7 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/sensitivity.png from results_dir/sensitivity.csv."""
     df = load(results_dir, "sensitivity")
     axes = plot(df)
-    seeds = sorted(df["seed"].unique())
-    # A fixed curriculum runs every task of the sweep once per seed and R: the episodes its rows sum.
-    sweep = df[df["phase"] == "sweep"]
-    tasks = int(sweep.groupby(["teacher", "reading", "seed"])["episodes"].sum().max()) if len(sweep) else 0
-    fig = axes[0][0].figure
-    fig.suptitle(f"Reward sensitivity \u2014 natural and random curricula on {tasks:,} tasks, seeds "
-                 f"{', '.join(map(str, seeds))}; 95% percentile bootstrap over seeds (below 1: cheaper than "
-                 "target-only)\nbelow: the natural curriculum alone, on its own y-axis", fontsize=12, y=0.99)
-    return save(fig, Path(figures_dir) / "sensitivity.png")
+    return save(axes[0][0].figure, Path(figures_dir) / "sensitivity.png")
 
 
 if __name__ == "__main__":

@@ -7,7 +7,11 @@ What is drawn comes from `curgen.analysis`: the smoothed curves and their bootst
 teacher (`curgen.analysis.selection.companions`), the priors a label names (`curgen.analysis.labels`). A trailing
 average over a run's first episodes averages fewer of them, and one seed's first task can swing it far; so a
 panel's y-axis is set by the averages over full windows (`clip_early`), and the panel says what that leaves out
-(`mark_clipped`, `clip_text`).
+(`mark_clipped`).
+
+paper.md shows every figure on a line of its own, at most `EMBED_WIDTH` pixels wide: a figure is drawn at most
+`PAGE_WIDTH` wide with no text under `SMALL_FONT`, so that its text stays `MIN_TEXT_PX` high there, and what a
+caption says (seeds, smoothing, what a band or bar is) is paper.md's, not the PNG's.
 
 Every figure module has ``plot(df, ax or axes)``, which draws on given or new axes and returns them, and
 ``main(results_dir, figures_dir) -> list[Path]``, which reads the CSVs it needs from results_dir and writes its
@@ -41,17 +45,41 @@ from curgen.analysis.curves import (  # noqa: E402
 from curgen.analysis.labels import base_name, has_prior  # noqa: E402
 from curgen.analysis.limits import limit_values, search_limits  # noqa: E402
 from curgen.analysis.selection import companions, measured  # noqa: E402
-from curgen.analysis.stats import LEVEL, SMOOTHING, Interval  # noqa: E402
+from curgen.analysis.stats import SMOOTHING, Interval  # noqa: E402
 from curgen.results import load, write_atomic  # noqa: E402
 
 READING_TITLES = {"literal": "literal reading (goal reward 0)", "goal-reward": "goal-reward reading (+10 at goal)"}
+
+# --- where the figures are read: paper.md, on GitHub ---
+
+EMBED_WIDTH = 830
+"""Pixels: GitHub shows a markdown image on a line of its own at most as wide as its content column, about 830 px;
+paper.md embeds every figure so, one per row, and a narrower PNG at its own width."""
+MIN_TEXT_PX = 9.0
+"""The smallest text a figure may hold, in pixels high as paper.md shows it (`embedded_px`)."""
+DPI = 120
+"""Pixels per inch of every PNG (`save`)."""
+PAGE_WIDTH = 11.0
+"""Inches: the widest a figure may be, the tight box of what it draws (`save`), and at least EMBED_WIDTH / DPI
+(about 7 inches), so that GitHub shows it at the column's full width; shown so, its text is shrunk by EMBED_WIDTH
+/ (PAGE_WIDTH * DPI) at most, SMALL_FONT to about 9.4 px."""
+SMALL_FONT = 9.0
+"""Points: the smallest text of a figure (ticks, notes, a limit's value, a legend of many entries)."""
+FONT = 10.0
+"""Points: axis labels, legends and panel titles (matplotlib's default size)."""
+
+
+def embedded_px(fontsize: float, png_width: int, dpi: float = DPI) -> float:
+    """The height in pixels of text of ``fontsize`` points in a PNG ``png_width`` pixels wide drawn at ``dpi``,
+    as paper.md shows it: shrunk to EMBED_WIDTH when wider, at its own size when not."""
+    return fontsize * dpi / 72 * min(1.0, EMBED_WIDTH / png_width)
 
 
 def save(fig: plt.Figure, path) -> list[Path]:
     """Write a figure as PNG with fixed metadata, so redrawing the same CSV gives the same bytes; returns
     [path], what a figure module's main returns."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=120, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight", metadata={"Software": None})
     plt.close(fig)
     write_atomic(path, buffer.getvalue())
     return [Path(path)]
@@ -116,7 +144,9 @@ def target_only_line(ax, label: str = "target-only baseline (ratio 1)"):
 
 # --- the search's limit, drawn wherever a teacher's ratio is ---
 
-LIMIT_LABEL = "search's rooms-level limit at the cap: best curriculum per room pair, \u2264 5 sources"
+LIMIT_LABEL = "search's limit: best curriculum per room pair, \u2264 5 sources"
+"""The legend's name of the search's rooms-level limit at the cap (paper.md's name for it, which its captions
+give)."""
 
 
 def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None, value_label: bool = True,
@@ -136,11 +166,11 @@ def draw_limit(ax, interval: Interval, span: tuple[float, float] | None = None, 
         ax.plot(span, [interval.estimate] * 2, color=c, linestyle="-.", linewidth=width, zorder=z, label=label)
     if value_label and on_top:  # right of the panel, where no curve, line or tick can sit on it
         ax.annotate(f"limit\n{interval.estimate:.2f}", xy=(1, interval.estimate), xycoords=("axes fraction", "data"),
-                    xytext=(4, 0), textcoords="offset points", ha="left", va="center", fontsize=HALF_PAGE_FONT - 1,
+                    xytext=(4, 0), textcoords="offset points", ha="left", va="center", fontsize=SMALL_FONT,
                     color=c, fontweight="bold", linespacing=0.95, annotation_clip=False)
     elif value_label:
         ax.annotate(f"limit {interval.estimate:.2f}", xy=(1, interval.estimate), xycoords=("axes fraction", "data"),
-                    xytext=(-3, -3), textcoords="offset points", ha="right", va="top", fontsize=7.5, color=c,
+                    xytext=(-3, -3), textcoords="offset points", ha="right", va="top", fontsize=SMALL_FONT, color=c,
                     zorder=5)
 
 
@@ -152,7 +182,7 @@ def clip_early(ax, curves, bottom: float | None = None, keep=(), pad: float = 0.
     fixes the lower end. ``curves``: (label, episodes, mean, low, high, full) with full from `full_windows`
     (low and high may be the mean itself). Returns (label, episode, value) of each curve whose line or band
     leaves that range before its windows fill, at its most extreme point, farthest out first, for the text that
-    says so (`mark_clipped`, `clip_text`); when there is one, the range leaves room at its top for that text."""
+    says so (`mark_clipped`); when there is one, the range leaves room at its top for that text."""
     settled = [np.concatenate([low[full], high[full]]) for _, _, _, low, high, full in curves if full.any()]
     values = np.concatenate([*settled, np.asarray(keep, dtype=np.float64)])
     values = values[np.isfinite(values)]
@@ -175,20 +205,10 @@ def clip_early(ax, curves, bottom: float | None = None, keep=(), pad: float = 0.
     return [(label, episode, value) for _, label, episode, value in sorted(clipped, key=lambda c: -c[0])]
 
 
-def clip_text(clipped, window: int, fmt: str = "{:,.0f}", most: int = 2) -> str | None:
-    """One line saying the y-axis is clipped and which early values it leaves out (the ``most`` farthest out),
-    or None if nothing is."""
-    if not clipped:
-        return None
-    shown = ", ".join(f"{label} {fmt.format(value)} at episode {episode}" for label, episode, value in clipped[:most])
-    more = f" (and {len(clipped) - most} more)" if len(clipped) > most else ""
-    return (f"y-axis clipped to the averages over full {window}-episode windows; of those over fewer (a run's "
-            f"first {window - 1} episodes) it leaves out {shown}{more}")
-
-
 def mark_clipped(ax, clipped, window: int, fmt: str = "{:,.0f}", compact: bool = False):
-    """Say on the panel itself, at its top, that its y-axis leaves out early values (`clip_early`'s); ``compact``:
-    in one short line, in a larger font, for a panel shown small (its caption then says the rule)."""
+    """Say on the panel itself, at its top, that its y-axis leaves out early values (`clip_early`'s), the farthest
+    out; ``compact``: in one short line, for a panel with little room above its curves (the caption then says the
+    rule)."""
     if not clipped:
         return
     label, episode, value = clipped[0]
@@ -196,15 +216,15 @@ def mark_clipped(ax, clipped, window: int, fmt: str = "{:,.0f}", compact: bool =
             if compact else f"\u2191 y-axis clipped: averages over fewer than {window} episodes\n   reach "
             f"{fmt.format(value)} ({label}, episode {episode})")
     ax.text(0.01, 0.985, text, transform=ax.transAxes, ha="left", va="top",
-            fontsize=HALF_PAGE_FONT - 1 if compact else 7.5, color="0.2", zorder=5,
+            fontsize=SMALL_FONT, color="0.2", zorder=5,
             bbox={"facecolor": "white", "edgecolor": "0.7", "alpha": 0.85, "boxstyle": "round,pad=0.2"})
 
 
-def legend_below(fig, axes, caption: str | None = None, ncol: int = 3, fontsize: float = 8.5,
-                 caption_fontsize: float = 8, entries: dict[str, object] | None = None):
-    """One legend for ``axes`` (each label once, in order of drawing) under the lowest of them, and ``caption``
-    under it: the panels keep their area for the curves. ``entries``: label -> handle, the legend's entries
-    instead of the axes' labels (where a line's style, not each curve, is what the legend says)."""
+def legend_below(fig, axes, ncol: int = 3, fontsize: float = SMALL_FONT, entries: dict[str, object] | None = None,
+                 **options):
+    """One legend for ``axes`` (each label once, in order of drawing) under the lowest of them: the panels keep
+    their area for the curves. ``entries``: label -> handle, the legend's entries instead of the axes' labels
+    (where a line's style, not each curve, is what the legend says); ``options``: more of `Figure.legend`'s."""
     handles: dict[str, object] = {} if entries is None else dict(entries)
     for ax in axes if entries is None else ():
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -213,33 +233,25 @@ def legend_below(fig, axes, caption: str | None = None, ncol: int = 3, fontsize:
     renderer = fig.canvas.get_renderer()
     to_figure = fig.transFigure.inverted()
     y = to_figure.transform((0, min(ax.get_tightbbox(renderer).y0 for ax in axes)))[1]
-    legend = fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, y - 0.005),
-                        ncol=ncol, fontsize=fontsize, frameon=False)
-    if caption:
-        y = to_figure.transform((0, legend.get_window_extent(renderer).y0))[1]
-        fig.text(0.5, y - 0.01, caption, ha="center", va="top", fontsize=caption_fontsize, color="0.25",
-                 multialignment="left")
-    return legend
+    return fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, y - 0.005),
+                      ncol=ncol, fontsize=fontsize, frameon=False, **options)
 
 
 # --- Figure 1(b) and 1(c): cost and ratio against the paired target-only baseline ---
 
 CURVE_LABELS = {"paper": "paper's DQN teacher", "natural": "natural curriculum", "random": "random curriculum",
                 TARGET_ONLY: "target-only"}
-"""Legend text of the curves of Figure 1(b) and 1(c) (and the headline's): short, since those figures are shown at
-half a page's width; the captions say that every curve runs on the teacher's targets and student seeds."""
+"""Legend text of the curves of Figure 1(b) and 1(c) (and the headline's), short: the captions say that every curve
+runs on the teacher's targets and student seeds."""
 CURVE_NAMES = {"paper": "paper's DQN", TARGET_ONLY: "target-only"}
 """A curve's name in a note on a panel of Figure 1(b) or 1(c) (`mark_clipped`), where it is not the curriculum's."""
-FIG1_SIZE = (5.8, 7.2)
-"""Figure 1(b) and 1(c): the cost panel above the ratio panel, narrow enough that their text reads at half a
-page's width (paper.md sets them two to a row, about 430 px each)."""
-HALF_PAGE_FONT = 9.5
-"""The font size of the titles, axis labels and legends of a figure about 6 inches wide that paper.md shows at half
-a page's width (about 430 px: Figure 1(b) and 1(c), the teachers study), there about 9 px high; ticks and notes a
-point or two smaller."""
+FIG1_SIZE = (10.5, 4.3)
+"""Figure 1(b) and 1(c): the cost panel beside the ratio panel, one row at a page's width (`PAGE_WIDTH`)."""
 LIMIT_SHORT = "search's limit"
-"""The legend's name of the search's limit where the panel is shown small (Figure 1(b), 1(c)); the caption says
-which limit: `LIMIT_LABEL`."""
+"""The legend's name of the search's limit where a legend has little room (Figure 1(b), 1(c), the teachers
+study); the caption says which limit: `LIMIT_LABEL`."""
+
+
 def _segments(episodes: np.ndarray, phase_boundary: int | None, label: str):
     """(slice, line width, label) of each drawn part of a curve: the train part thinner and unlabelled."""
     if phase_boundary is None:
@@ -257,9 +269,9 @@ def _mark_boundary(ax, phase_boundary: int | None):
     ax.axvspan(ax.get_xlim()[0], phase_boundary, color="0.93", zorder=0, linewidth=0)
     ax.axvline(phase_boundary, color="black", linestyle="--", linewidth=1)
     ax.annotate("test tasks \u2192", xy=(phase_boundary, 1), xycoords=("data", "axes fraction"),
-                xytext=(3, 3), textcoords="offset points", ha="left", va="bottom", fontsize=HALF_PAGE_FONT)
+                xytext=(3, 3), textcoords="offset points", ha="left", va="bottom", fontsize=SMALL_FONT)
     ax.annotate("\u2190 train tasks", xy=(phase_boundary, 1), xycoords=("data", "axes fraction"),
-                xytext=(-3, 3), textcoords="offset points", ha="right", va="bottom", fontsize=HALF_PAGE_FONT,
+                xytext=(-3, 3), textcoords="offset points", ha="right", va="bottom", fontsize=SMALL_FONT,
                 color="0.4")
 
 
@@ -271,8 +283,9 @@ def _curricula(df: pd.DataFrame, others: dict[str, pd.DataFrame] | None) -> list
 
 def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_boundary: int | None = None,
                          others: dict[str, pd.DataFrame] | None = None, limit: Interval | None = None):
-    """Two panels of the rows of one reading on ``axes`` (cost, ratio): the paper's view, the teacher's
-    curriculum cost (column ``cost``) and the paired target-only baseline's (``baseline_cost``); then each
+    """Two panels of the rows of one reading on ``axes`` (cost, ratio), each titled with the reading: the paper's
+    view, the teacher's curriculum cost (column ``cost``) and the paired target-only baseline's (``baseline_cost``);
+    then each
     curriculum's smoothed cost over its paired target-only cost (`smoothed_ratio_band`; 1 is target-only), with
     the search's ``limit`` where given (over the test phase where there is one: the limit is the test pair's),
     drawn above the line at 1, which it can sit on. Lines are per-seed trailing moving averages over ``window``
@@ -281,11 +294,11 @@ def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_
     and a dashed line marks the boundary. ``others``: rows of curricula that are not learned
     (`curgen.analysis.selection.companions`) on the same episodes (same targets and student seeds). Each y-axis is
     clipped to the averages over full windows (`clip_early`), and the panel says so where that leaves values out.
-    The text is sized (`HALF_PAGE_FONT`) for a figure of `FIG1_SIZE` shown at half a page's width; what it leaves
-    to the caption is the smoothing, the bands and the clipping rule. Returns the axes."""
+    What it leaves to the caption: the seeds and episodes, the smoothing, the bands and the clipping rule. Returns
+    the axes."""
     cost_ax, ratio_ax = axes
-    n_seeds, n_episodes = df["seed"].nunique(), df["episode"].nunique()
-    used = effective_window(n_episodes, window)
+    reading = str(df["reading"].iloc[0])
+    used = effective_window(df["episode"].nunique(), window)
     curricula = _curricula(df, others)
     cost_curves, ratio_curves = [], []
     for name, rows, column in [(curricula[0][0], df, "cost"), (TARGET_ONLY, df, "baseline_cost"),
@@ -303,29 +316,23 @@ def plot_learning_curves(axes, df: pd.DataFrame, window: int = SMOOTHING, phase_
                 ax.fill_between(episodes[part], low[part], high[part], color=color(name), alpha=0.2, linewidth=0)
                 ax.plot(episodes[part], mean[part], color=color(name), linewidth=width, label=label)
         _mark_boundary(ax, phase_boundary)
-        ax.set_xlabel("CMDP episode", fontsize=HALF_PAGE_FONT)
-        ax.tick_params(labelsize=HALF_PAGE_FONT - 1)
+        ax.set_xlabel("CMDP episode", fontsize=FONT)
+        ax.tick_params(labelsize=SMALL_FONT)
         ax.grid(alpha=0.3)
     target_only_line(ratio_ax, CURVE_LABELS[TARGET_ONLY])  # one legend entry with the cost panel's curve
     if limit is not None:
         last = int(ratio_curves[0][1][-1])
         draw_limit(ratio_ax, limit, None if phase_boundary is None else (phase_boundary, last), label=LIMIT_SHORT,
                    on_top=True)
-    cost_ax.set_ylabel("cost (student steps)", fontsize=HALF_PAGE_FONT)
-    ratio_ax.set_ylabel("cost / paired target-only cost", fontsize=HALF_PAGE_FONT)
+    cost_ax.set_ylabel("cost (student steps)", fontsize=FONT)
+    ratio_ax.set_ylabel("cost / paired target-only cost", fontsize=FONT)
     pad = 6 if phase_boundary is None else 17  # clear of the boundary's labels above the panel
-    cost_ax.set_title("cost, as the paper draws it", fontsize=HALF_PAGE_FONT + 0.5, pad=pad)
-    ratio_ax.set_title("ratio to target-only (below 1: cheaper)", fontsize=HALF_PAGE_FONT + 0.5, pad=pad)
+    cost_ax.set_title(f"{reading} reading: cost, as the paper draws it", fontsize=FONT, pad=pad)
+    ratio_ax.set_title(f"{reading} reading: ratio to target-only (below 1: cheaper)", fontsize=FONT, pad=pad)
     mark_clipped(cost_ax, clip_early(cost_ax, cost_curves, bottom=0.0), used, compact=True)
     mark_clipped(ratio_ax, clip_early(ratio_ax, ratio_curves, keep=(1.0, *limit_values(limit))), used, "{:.2f}",
                  compact=True)
-    counts = f"{n_seeds} seed{'s' if n_seeds != 1 else ''}, {n_episodes} CMDP episodes"
-    if phase_boundary is not None:
-        n_train = df.loc[df["episode"] < phase_boundary, "episode"].nunique()
-        counts += f" ({n_train} train, {n_episodes - n_train} test)"
-    caption = f"{counts}\ntrailing {used}-episode averages; bands: {LEVEL:.0%} bootstrap over seeds"
-    legend_below(cost_ax.figure, axes, caption, ncol=3, fontsize=HALF_PAGE_FONT - 0.5,
-                 caption_fontsize=HALF_PAGE_FONT - 1)
+    legend_below(cost_ax.figure, axes, ncol=5, fontsize=FONT)
     return axes
 
 
@@ -350,14 +357,15 @@ def draw_per_reading(results_dir: Path, figures_dir: Path, prefix: str, plot, ex
 
 def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING, style=None,
                       limits_by_experiment: dict[str, Interval] | None = None, legend: bool = True):
-    """Two panels (interpolation, extrapolation test phase) of one reading's rows: each teacher's smoothed cost over
-    the paired target-only cost (`ratio_curve`), the paper's teacher drawn thicker, the line at 1 and, from
-    ``limits_by_experiment`` (experiment -> Interval), the search's limit for that run's targets; returns the axes.
-    Each y-axis is clipped to the averages over full windows (`clip_early`), the panel saying so where that
-    leaves values out. ``style``: teacher name -> keyword arguments of its line; default `line_style`.
-    ``legend``: one legend under the panels (`legend_below`)."""
+    """Two panels (interpolation, extrapolation test phase) of one reading's rows, each titled with it: each teacher's
+    smoothed cost over the paired target-only cost (`ratio_curve`), the paper's teacher drawn thicker, the line
+    at 1 and, from ``limits_by_experiment`` (experiment -> Interval), the search's limit for that run's targets;
+    returns the axes. Each y-axis is clipped to the averages over full windows (`clip_early`), the panel saying
+    so where that leaves values out. ``style``: teacher name -> keyword arguments of its line; default
+    `line_style`. ``legend``: one legend under the panels (`legend_below`)."""
     if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+        _, axes = plt.subplots(1, 2, figsize=(10.5, 4.2))
+    reading = str(df["reading"].iloc[0])
     styles = line_style(dict.fromkeys(df["teacher"]))
     style = style or styles.__getitem__
     for ax, experiment in zip(axes, ("interpolation", "extrapolation"), strict=True):
@@ -374,12 +382,14 @@ def plot_ratio_curves(df: pd.DataFrame, axes=None, window: int = SMOOTHING, styl
         if limit is not None:
             draw_limit(ax, limit)
         mark_clipped(ax, clip_early(ax, curves, keep=(1.0, *limit_values(limit))), used, "{:.2f}")
-        ax.set_title(f"{experiment}{' (test phase)' if experiment == 'extrapolation' else ''}", fontsize=10)
+        phase = ", test phase" if experiment == "extrapolation" else ""
+        ax.set_title(f"{experiment}{phase} \u2014 {READING_TITLES.get(reading, reading)}", fontsize=FONT)
         ax.set_xlabel("CMDP episode")
+        ax.tick_params(labelsize=SMALL_FONT)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("teacher cost / target-only cost\n(trailing moving averages, mean over seeds)")
     if legend:
-        legend_below(axes[0].figure, axes, ncol=5)
+        legend_below(axes[0].figure, axes, ncol=4)
     return axes
 
 
@@ -410,7 +420,7 @@ def plot_ratio_dots(ax, table: pd.DataFrame, limit: Interval | None = None):
                 bars.lines[2][0].set_linestyle("--")
         if group is not None:
             ax.annotate(group, xy=((positions[0] + positions[-1]) / 2, 1), xycoords=("data", "axes fraction"),
-                        xytext=(0, 4), textcoords="offset points", ha="center", va="bottom", fontsize=8.5)
+                        xytext=(0, 4), textcoords="offset points", ha="center", va="bottom", fontsize=SMALL_FONT)
     target_only_line(ax)
     if limit is not None:
         draw_limit(ax, limit)
@@ -420,6 +430,6 @@ def plot_ratio_dots(ax, table: pd.DataFrame, limit: Interval | None = None):
     reach = max(float(np.abs(values - 1.0).max()) if len(values) else 0.0, 0.01)
     ax.set_ylim(1.0 - 1.15 * reach, 1.0 + 1.15 * reach)
     ax.set_xlim(-0.7, shift - 1.3)
-    ax.set_xticks(ticks, names, rotation=30, ha="right", fontsize=8)
+    ax.set_xticks(ticks, names, rotation=30, ha="right", fontsize=SMALL_FONT)
     ax.grid(axis="y", alpha=0.3)
     return ax

@@ -19,7 +19,6 @@ study's first (`curgen.analysis.added.joined`), in a colour of `figures.style.SP
 from __future__ import annotations
 
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -28,16 +27,16 @@ from matplotlib.lines import Line2D
 
 from curgen.analysis.added import joined
 from curgen.analysis.curves import effective_window, full_windows, smoothed_ratio_band
-from curgen.analysis.labels import base_name, has_prior, seeds_text
+from curgen.analysis.labels import base_name, has_prior
 from curgen.analysis.limits import ROOMS_REFERENCE, limit_values, scope_of, search_limits
 from curgen.analysis.selection import measured, ratios_by
-from curgen.analysis.stats import LEVEL, Interval
+from curgen.analysis.stats import Interval
 from curgen.checks import OneLineParser
 from figures.style import (
     COLORS,
-    HALF_PAGE_FONT,
+    FONT,
     LIMIT_SHORT,
-    READING_TITLES,
+    SMALL_FONT,
     SMOOTHING,
     TARGET_ONLY,
     clip_early,
@@ -58,13 +57,11 @@ NATURAL = "natural"
 """The curriculum drawn in every row, beside each teacher: what a designed curriculum reaches on the same seeds."""
 RUNS = {"interpolation": "interpolation", "extrapolation": "extrapolation: test phase"}
 """The learning runs, one column each, and their column titles."""
-WIDTH = 6.0
-"""The figure's width in inches: its text reads at half a page's width (paper.md sets the two readings side by
-side, about 430 px each)."""
+WIDTH = 8.0
+"""The figure's width in inches: a little wider than paper.md's column (`figures.style.EMBED_WIDTH`), which shows
+it at the column's width."""
 ROW_HEIGHT = 1.35
 """Inches per row of curve panels."""
-FONT = HALF_PAGE_FONT
-"""Titles, axis labels and legend; ticks, tick labels and the caption a point or two smaller."""
 
 
 def zero_shot_ratios(df: pd.DataFrame) -> pd.DataFrame:
@@ -138,7 +135,7 @@ def plot_run(axes, df: pd.DataFrame, experiment: str, groups: dict[str, list[str
         if limit is not None:
             draw_limit(ax, limit, value_label=False, label=f"_{LIMIT_SHORT}", on_top=True)
         ax.grid(alpha=0.3)
-        ax.tick_params(labelsize=FONT - 1.5)
+        ax.tick_params(labelsize=SMALL_FONT)
     clip_early(axes[0], list(curves.values()), keep=(1.0, *limit_values(limit)))
     axes[-1].set_xlabel("CMDP episode", fontsize=FONT)
     for ax in axes[:-1]:
@@ -159,35 +156,34 @@ def legend_entries() -> dict[str, Line2D]:
 def plot(df: pd.DataFrame, axes=None, window: int = SMOOTHING, limits: dict[str, Interval] | None = None):
     """The panels of one reading's rows: a row per teacher (`families`), its ratio curves on interpolation and on
     extrapolation's test phase (`plot_run`), and below, each curriculum's zero-shot ratio with its 95% interval
-    (`plot_ratio_dots`), with one legend of the line styles (`legend_entries`) and a caption under them;
-    ``limits``: experiment -> the search's limit for its targets, drawn in its panels. ``axes``: (curve axes
+    (`plot_ratio_dots`), with one legend of the line styles (`legend_entries`) under them; each column's header
+    names its run, the reading and the search's limit; ``limits``: experiment -> the search's limit for its
+    targets, drawn in its panels. ``axes``: (curve axes
     (n_families, 2), dots axis), as `layout` makes them. Returns (curve axes, dots axis)."""
+    reading = str(df["reading"].iloc[0])
     groups = families(df.loc[df["experiment"] != "zero-shot", "teacher"])
     curve_axes, dot_ax = layout(len(groups)) if axes is None else axes
     limits = limits or {}
     for column, (experiment, title) in enumerate(RUNS.items()):
         limit = limits.get(experiment)
         plot_run(curve_axes[:, column], df, experiment, groups, window, limit)
-        if limit is not None:
-            title += f"\n{LIMIT_SHORT} {limit.estimate:.2f}"
-        curve_axes[0, column].annotate(title, xy=(0.5, 1), xycoords="axes fraction", xytext=(0, 17),
+        below = f"{reading} reading" + ("" if limit is None else f", {LIMIT_SHORT} {limit.estimate:.2f}")
+        header = curve_axes[0, column].annotate(below, xy=(0.5, 1), xycoords="axes fraction", xytext=(0, 17),
+                                                textcoords="offset points", ha="center", va="bottom",
+                                                fontsize=SMALL_FONT)
+        curve_axes[0, column].annotate(title, xy=(0.5, 1), xycoords=header, xytext=(0, 2),
                                        textcoords="offset points", ha="center", va="bottom", fontsize=FONT + 0.5,
                                        fontweight="bold")
     for ax, forms in zip(curve_axes[:, 0], groups.values(), strict=True):
         ax.set_title(family_title(forms), loc="left", fontsize=FONT, color=color(forms[0]), pad=3)
     curve_axes[len(groups) // 2, 0].set_ylabel("cost / paired target-only cost", fontsize=FONT)
     plot_ratio_dots(dot_ax, zero_shot_ratios(df), limits.get("zero-shot"))
-    dot_ax.set_xticks(dot_ax.get_xticks(), dot_ax.get_xticklabels(), rotation=35, ha="right", fontsize=FONT - 1)
-    dot_ax.tick_params(axis="y", labelsize=FONT - 1.5)
+    dot_ax.set_xticks(dot_ax.get_xticks(), dot_ax.get_xticklabels(), rotation=35, ha="right", fontsize=SMALL_FONT)
+    dot_ax.tick_params(axis="y", labelsize=SMALL_FONT)
     dot_ax.set_ylabel("zero-shot cost /\ntarget-only cost", fontsize=FONT)
     dot_ax.set_title("zero-shot: frozen, on every unseen test task (open dot: a form handed a prior)",
                      fontsize=FONT, pad=4)
-    used = effective_window(df.loc[df["experiment"] == "interpolation", "episode"].nunique(), window)
-    caption = (f"seeds {seeds_text(df['seed'])}; curves: trailing {used}-episode averages, each column's y-axis "
-               f"set by those over full windows; bands: {LEVEL:.0%} bootstrap over seeds; dots: mean cost over "
-               "mean target-only cost, bars: 95% bootstrap interval")
-    legend_below(dot_ax.figure, [*curve_axes.ravel(), dot_ax], "\n".join(textwrap.wrap(caption, 75)), ncol=3,
-                 fontsize=FONT - 0.5, caption_fontsize=FONT - 1.5, entries=legend_entries())
+    legend_below(dot_ax.figure, [*curve_axes.ravel(), dot_ax], ncol=3, fontsize=FONT, entries=legend_entries())
     return curve_axes, dot_ax
 
 
@@ -198,14 +194,10 @@ def main(results_dir: Path, figures_dir: Path, *, added: Path | None = None) -> 
     rows do not pair with the study's)."""
     study = joined(results_dir, added)
     found = search_limits(results_dir, ROOMS_REFERENCE)
-    beside = f", with {', '.join(study.added)} (run alone, same seeds)" if study.added else ""
 
     def draw(part: pd.DataFrame, reading: str):
         limits = {e: found[(reading, scope_of(e))] for e in (*RUNS, "zero-shot") if (reading, scope_of(e)) in found}
-        fig = plot(part, limits=limits)[1].figure
-        fig.suptitle(f"Teachers study{beside} \u2014 {READING_TITLES.get(reading, reading)}\nbelow 1: cheaper than "
-                     "target-only", fontsize=FONT + 1.5, y=1.0)
-        return fig
+        return plot(part, limits=limits)[1].figure
 
     return save_per_reading(study.rows, figures_dir, "teachers", draw)
 

@@ -17,6 +17,7 @@ from curgen.analysis.limits import ROOMS_REFERENCE, search_limits
 from curgen.analysis.selection import measured, ratios_by, study_only
 from curgen.results import csv_path, load
 from figures.style import (
+    FONT,
     READING_TITLES,
     legend_below,
     plot_ratio_dots,
@@ -47,27 +48,24 @@ def plot(df: pd.DataFrame, ax=None, limit=None):
     return ax
 
 
-def frozen_rows(results_dir: Path) -> tuple[pd.DataFrame, list[int]]:
-    """The frozen episodes of every zero-shot run, and the train phase lengths (episodes) the teachers were frozen
-    after: zero-shot.csv's, and teachers.csv's teachers that the paper's experiments do not run (`study_only`, so
-    no curriculum's rows mix two groups' seeds) where teachers.csv exists; column 'group' names each group and
-    its seeds."""
+def frozen_rows(results_dir: Path) -> pd.DataFrame:
+    """The frozen episodes of every zero-shot run: zero-shot.csv's, and teachers.csv's teachers that the paper's
+    experiments do not run (`study_only`, so no curriculum's rows mix two groups' seeds) where teachers.csv exists;
+    column 'group' names each group and its seeds."""
     runs = [("zero-shot", load(results_dir, "zero-shot"))]
     if csv_path(results_dir, "teachers").exists():
         study = load(results_dir, "teachers")
         runs.append(("teachers", study_only(study[study["experiment"] == "zero-shot"])))
     df = pd.concat([measured(rows, "zero-shot").assign(source=source) for source, rows in runs], ignore_index=True)
-    trained = pd.concat([rows[rows["phase"] == "train"] for _, rows in runs])
-    lengths = sorted(set(trained.groupby(["teacher", "reading", "seed"])["episode"].nunique()))
     names = {source: f"{GROUPS[source]}, seeds {seeds_text(part['seed'])}"
              for source, part in df.groupby("source", sort=False)}
-    return df.assign(group=df["source"].map(names)).drop(columns="source"), lengths
+    return df.assign(group=df["source"].map(names)).drop(columns="source")
 
 
 def main(results_dir: Path, figures_dir: Path) -> list[Path]:
     """Draw figures_dir/zero_shot.png from results_dir/zero-shot.csv and, where they exist, teachers.csv and
     search.csv: one panel per reading."""
-    df, lengths = frozen_rows(results_dir)
+    df = frozen_rows(results_dir)
     found = search_limits(results_dir, ROOMS_REFERENCE)
     readings = list(dict.fromkeys(df["reading"]))
     n_names = df.groupby("group")["teacher"].nunique().sum()
@@ -78,14 +76,9 @@ def main(results_dir: Path, figures_dir: Path) -> list[Path]:
         part = df[df["reading"] == reading]
         plot(part, ax, found.get((reading, "test")))
         counts = ", ".join(f"{n} test tasks" for n in sorted(set(part.groupby("group")["task"].nunique())))
-        ax.set_title(f"{READING_TITLES.get(reading, reading)} \u2014 {counts}", fontsize=10, pad=18)
+        ax.set_title(f"{READING_TITLES.get(reading, reading)} \u2014 {counts}", fontsize=FONT, pad=18)
     fig.subplots_adjust(hspace=0.75)
-    frozen = f" (teachers frozen after {' or '.join(map(str, lengths))} train episodes)" if lengths else ""
-    fig.suptitle(f"Zero-shot: every curriculum for the unseen test tasks{frozen}", fontsize=11, y=1.0)
-    legend_below(fig, list(axes), "dot: mean cost over mean paired target-only cost; bar: 95% percentile bootstrap "
-                 "over seeds; open dot, dashed bar: a form handed a prior; y-axis centred on 1 (target-only)\n"
-                 "groups ran on different seeds: compare within a group; the limit is measured on the search's own "
-                 "seeds and sampled test tasks", ncol=2)
+    legend_below(fig, list(axes), ncol=2, fontsize=FONT)
     return save(fig, Path(figures_dir) / "zero_shot.png")
 
 

@@ -369,13 +369,13 @@ def test_clip_early_leaves_out_the_first_episodes_and_says_so():
     assert clipped == [("spiky", 0, 50.0)]
     low, high = ax.get_ylim()
     assert low < 1.0 and 2.0 < high < 3.0  # 1 is kept in view, the spike is not
-    assert "spiky 50 at episode 0" in style.clip_text(clipped, 10)
+    style.mark_clipped(ax, clipped, 10)
+    assert "reach 50 (spiky, episode 0)" in ax.texts[-1].get_text()
     # A spike after the windows fill sets the range like any other point: nothing is clipped.
     late = np.full(100, 2.0)
     late[50] = 50.0
     assert style.clip_early(ax, [("late", episodes, late, late, late, full)], bottom=0.0) == []
     assert ax.get_ylim()[0] == 0.0 and ax.get_ylim()[1] > 50.0
-    assert style.clip_text([], 10) is None
     style.plt.close("all")
 
 
@@ -406,7 +406,7 @@ def test_zero_shot_draws_every_teacher_grouped_by_its_seeds(tmp_path):
     write_csv(main_runs, csv_path(tmp_path, "zero-shot"), SCHEMAS["curriculum"])
     _assert_pngs(zero_shot.main(tmp_path, tmp_path / "figures"), ["zero_shot.png"])  # without teachers.csv
     write_csv(study, csv_path(tmp_path, "teachers"), SCHEMAS["curriculum"])
-    df, _ = zero_shot.frozen_rows(tmp_path)
+    df = zero_shot.frozen_rows(tmp_path)
     table = zero_shot.ratios(df[df["reading"] == "literal"])
     assert list(zip(table["group"], table["teacher"], strict=True)) == [
         ("the paper's experiments, seeds 0, 1", "paper"), ("the paper's experiments, seeds 0, 1", "natural"),
