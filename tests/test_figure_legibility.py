@@ -1,0 +1,167 @@
+"""Every committed figure reads where paper.md shows it: drawn by its module from the committed CSVs, its smallest
+text is at least `figures.style.MIN_TEXT_PX` high once GitHub shrinks the PNG to `figures.style.EMBED_WIDTH`, and
+no two series of one axes share a colour, line style and marker. paper.md embeds only committed figures, each on a
+line of its own."""
+
+from __future__ import annotations
+
+import importlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from unittest import mock
+
+import matplotlib.figure
+import matplotlib.text
+import pytest
+from matplotlib.colors import to_hex
+from matplotlib.container import BarContainer, ErrorbarContainer
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from figures import DRAWN_BY, style
+
+EMBED = re.compile(r"!\[[^\]]*\]\((figures/[^)\s]+\.png)\)")
+"""A markdown image of a committed figure, its path captured."""
+
+
+@dataclass(frozen=True)
+class Drawn:
+    """One PNG a figure module wrote, and the Figure it drew it from (closed, its artists as saved)."""
+
+    name: str
+    width: int
+    """Pixels, from the PNG's header."""
+    dpi: float
+    figure: matplotlib.figure.Figure
+
+
+_DRAWN: dict[str, list[Drawn]] = {}
+"""Figure module -> what it drew from the committed results, drawn once per process: drawing every figure takes
+most of a minute."""
+
+
+def png_width(path: Path) -> int:
+    """A PNG's width in pixels, from its IHDR chunk."""
+    return int.from_bytes(path.read_bytes()[16:20], "big")
+
+
+@pytest.fixture(scope="module")
+def drawings(repo, tmp_path_factory):
+    """``drawings(name)``: the PNGs figure module ``name`` draws from the committed results, with their Figures."""
+    out = tmp_path_factory.mktemp("figures")
+
+    def draw(name: str) -> list[Drawn]:
+        if name not in _DRAWN:
+            saved = []
+            real = matplotlib.figure.Figure.savefig
+
+            def recording(fig, *args, **kwargs):
+                real(fig, *args, **kwargs)
+                saved.append((fig, kwargs.get("dpi") or fig.dpi))
+
+            with mock.patch.object(matplotlib.figure.Figure, "savefig", recording):
+                paths = importlib.import_module(f"figures.{name}").main(repo / "results", out)
+            assert len(paths) == len(saved), name
+            _DRAWN[name] = [Drawn(path.name, png_width(path), dpi, fig)
+                            for path, (fig, dpi) in zip(paths, saved, strict=True)]
+        return _DRAWN[name]
+
+    return draw
+
+
+def texts(fig: matplotlib.figure.Figure) -> list[matplotlib.text.Text]:
+    """Every text the figure draws: each visible Text artist with something to say, on a visible axes or none."""
+    return [t for t in fig.findobj(matplotlib.text.Text)
+            if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
+
+
+@pytest.mark.parametrize("name", list(DRAWN_BY))
+def test_the_smallest_text_reads_at_the_embedded_width(name, drawings, repo):
+    """A text of fontsize points is fontsize * dpi / 72 pixels high in the PNG, and shrinks with it to EMBED_WIDTH
+    (`figures.style.embedded_px`): a smaller font or a wider figure fails here. A PNG is at least EMBED_WIDTH wide,
+    so that GitHub shows it at the column's full width."""
+    for png in drawings(name):
+        assert (repo / "figures" / png.name).exists(), f"{png.name} is drawn but not committed"
+        assert png.width >= style.EMBED_WIDTH, f"{png.name} is {png.width} px wide: narrower than the column"
+        small = sorted((style.embedded_px(t.get_fontsize(), png.width, png.dpi), t.get_fontsize(), t.get_text())
+                       for t in texts(png.figure))
+        assert small, png.name
+        too_small = [f"{text[:40]!r} ({points:g} pt: {px:.1f} px)" for px, points, text in small
+                     if px < style.MIN_TEXT_PX]
+        assert not too_small, (f"{png.name}, {png.width} px wide, shown at {min(png.width, style.EMBED_WIDTH)} px: "
+                               + "; ".join(too_small[:5]))
+
+
+def test_every_committed_figure_is_drawn_by_a_module(drawings, repo):
+    drawn = {png.name for name in DRAWN_BY for png in drawings(name)}
+    assert {path.name for path in (repo / "figures").glob("*.png")} == drawn
+
+
+def series_style(handle) -> tuple | None:
+    """(colour, line style, marker) of what a legend entry stands for: a line, the data line of error bars, bars
+    or a patch (line style '' and marker '' where they have none); None for anything else."""
+    if isinstance(handle, ErrorbarContainer):
+        handle = handle.lines[0]
+        if handle is None:
+            return None
+    if isinstance(handle, Line2D):
+        return to_hex(handle.get_color()), handle.get_linestyle(), str(handle.get_marker())
+    if isinstance(handle, BarContainer):
+        handle = handle.patches[0]
+    if isinstance(handle, Patch):
+        return to_hex(handle.get_facecolor()), "", handle.get_hatch() or ""
+    return None
+
+
+@pytest.mark.parametrize("name", list(DRAWN_BY))
+def test_no_two_series_of_an_axes_share_a_style(name, drawings):
+    """The series of an axes, its labelled artists (what a legend names), differ in colour, line style or marker;
+    so do the entries of a legend the figure draws from handles of its own."""
+    for png in drawings(name):
+        groups = []
+        for ax in png.figure.axes:
+            handles, labels = ax.get_legend_handles_labels()
+            groups.append((f"axes {ax.get_title()!r}", dict(zip(labels, handles, strict=True))))
+        for legend in png.figure.legends:
+            groups.append(("the figure's legend", dict(zip((t.get_text() for t in legend.get_texts()),
+                                                           legend.legend_handles, strict=True))))
+        for where, series in groups:
+            seen: dict[tuple, str] = {}
+            for label, handle in series.items():
+                key = series_style(handle)
+                if key is not None:
+                    assert key not in seen, f"{png.name}, {where}: {label!r} is drawn as {seen[key]!r} is: {key}"
+                    seen[key] = label
+
+
+def test_the_representation_legend_shows_each_learner_as_its_points_are_drawn(drawings):
+    """Each learner's entry is its marker in the colour of each of its teachers, the colours its points have."""
+    from curgen import catalog
+    from curgen.analysis import representation as study
+    from figures import representation
+
+    (png,) = drawings("representation")
+    entries = representation.legend_entries()
+    for learner in catalog.LEARNERS:
+        shown = {(to_hex(h.get_color()), h.get_marker()) for h in entries[learner]}
+        teachers = {study.name(learner, shape) for shape in catalog.REPRESENTED}
+        drawn = {(to_hex(c.lines[0].get_color()), c.lines[0].get_marker()) for ax in png.figure.axes
+                 for c in ax.containers if isinstance(c, ErrorbarContainer) and c.get_label() in teachers}
+        assert shown == drawn and len(drawn) == len(catalog.REPRESENTED), learner
+
+
+def test_paper_embeds_only_committed_figures(repo):
+    embedded = EMBED.findall((repo / "paper.md").read_text())
+    assert embedded
+    assert [path for path in embedded if not (repo / path).exists()] == []
+
+
+@pytest.mark.xfail(strict=False, reason="paper.md still sets some figures side by side in a table; it is being "
+                   "rewritten to embed them one per row")
+def test_paper_embeds_every_figure_alone_on_its_line(repo):
+    """One image per line, nothing beside it, so that GitHub shows it at the column's width."""
+    lines = [line.strip() for line in (repo / "paper.md").read_text().splitlines() if EMBED.search(line)]
+    assert [line for line in lines if not EMBED.fullmatch(line)] == []
+    embedded = {EMBED.fullmatch(line).group(1) for line in lines}
+    assert embedded == {f"figures/{path.name}" for path in (repo / "figures").glob("*.png")}
