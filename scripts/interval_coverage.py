@@ -1,17 +1,18 @@
 """How often does each bootstrap interval of a ratio cover, with 3, 5 or 10 seeds?
 
-Every ratio of the report is a curriculum's mean cost over the mean paired target-only cost, with a 95%
-percentile bootstrap over whole seeds; with 5 or 10 seeds a percentile bootstrap runs narrow. This script measures
-by how much, on the committed results. Each cell (source CSV, run, curriculum, reading) of the main runs
-(interpolation, extrapolation, zero-shot, natural) and of the teachers study gives its per-seed (mean cost, mean
-target-only cost) pairs, over the episodes the report takes its ratio on (interpolation's last 500, extrapolation's
-last 500 test episodes, every zero-shot task). Those seeds are taken as a population whose true ratio is the
-ratio of its means; samples of n seeds are drawn from it with replacement, and each method of
-`curgen.analysis.stats.INTERVAL_METHODS` (percentile, BCa, expanded percentile) is computed on each draw from the
-report's 10,000 resamples. A cell whose seeds all have one ratio (a frozen teacher that hands every target alone
-costs exactly target-only on every seed) has no spread to cover and is left out. A population of 10 seeds is a
-smoothed stand-in for the unknown distribution of seeds: a draw can repeat a seed, which a real run of n seeds
-never does, and it cannot produce a seed unlike the 10.
+Every ratio of the report is a curriculum's mean cost over the mean paired target-only cost, with a 95% bootstrap
+over whole seeds; with 5 or 10 seeds a plain percentile bootstrap runs narrow. This script measures by how much, on
+the committed results, and so which interval the report takes (the expanded percentile,
+`curgen.analysis.stats.interval_levels`) and from how many seeds a verdict stands (`stats.MIN_VERDICT_SEEDS`). Each
+cell (source CSV, run, curriculum, reading) of the main runs (interpolation, extrapolation, zero-shot, natural) and
+of the teachers study gives its per-seed (mean cost, mean target-only cost) pairs, over the episodes the report
+takes its ratio on (interpolation's last 500, extrapolation's last 500 test episodes, every zero-shot task). Those
+seeds are taken as a population whose true ratio is the ratio of its means; samples of n seeds are drawn from it
+with replacement, and each method of `curgen.analysis.stats.INTERVAL_METHODS` (percentile, BCa, expanded percentile)
+is computed on each draw from the report's 10,000 resamples. A cell whose seeds all have one ratio (a frozen teacher
+that hands every target alone costs exactly target-only on every seed) has no spread to cover and is left out. A
+population of 10 seeds is a smoothed stand-in for the unknown distribution of seeds: a draw can repeat a seed, which
+a real run of n seeds never does, and it cannot produce a seed unlike the 10.
 
     python scripts/interval_coverage.py                  # results/interval-coverage.csv.gz (a few minutes)
     python scripts/interval_coverage.py --draws 200      # quicker and noisier

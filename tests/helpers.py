@@ -56,3 +56,9 @@ def rows(table: str) -> list[list[str]]:
     """The cells of each body row of a markdown table (the header and its rule dropped)."""
     return [[cell.strip() for cell in line.strip("|").split("|")] for line in table.splitlines()[2:]
             if line.startswith("|")]
+
+
+def few(word: str, seeds: int = 2) -> str:
+    """A decisive verdict's or mark's word as a table writes it from ``seeds`` seeds, fewer than a verdict needs
+    to stand (`curgen.analysis.stats.MIN_VERDICT_SEEDS`): the small folders here hold two."""
+    return f"{word} ({seeds} seeds: descriptive)"

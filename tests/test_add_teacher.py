@@ -20,7 +20,7 @@ from curgen.run import provenance
 from curgen.run.units import plan
 from figures import style
 from figures import teachers as figure
-from tests.helpers import rows, write
+from tests.helpers import few, rows, write
 from tests.test_teachers_report import teacher_rows
 
 MINE = "my-teacher"
@@ -185,8 +185,8 @@ def test_what_the_author_declares_reaches_the_table_and_undeclared_is_never_blin
     if handed is not None:
         (mine / "manifest.json").write_text(json.dumps({"experiments": {"teachers": {"handed": handed}}}))
     got = {(r[1], r[2]): r[3:9] for r in rows(tables.teachers_table(results, mine))}
-    assert got[("interpolation", MINE)] == [cell, "2", "0 [0, 0]", "0.600 [0.600, 0.600]", "holds",
-                                            "0.667 [0.667, 0.667], 2 of 2 seeds: cheaper"]
+    assert got[("interpolation", MINE)] == [cell, "2", "0 [0, 0]", "0.600 [0.600, 0.600]", few("holds"),
+                                            f"0.667 [0.667, 0.667], 2 of 2 seeds: {few('cheaper')}"]
     assert got[("interpolation", "tscl")][0] == "nothing" and got[("interpolation", "natural")][0] == "design"
     study = adding.joined(results, mine)
     assert study.added == (MINE,)

@@ -11,12 +11,13 @@ from curgen.analysis import composition
 from curgen.analysis.selection import CROSSING_LIMIT
 from curgen.report import claims, tables
 from curgen.world.gridworld import RELATIONS
-from tests.helpers import extrapolation_run, rows, run, write
+from tests.helpers import extrapolation_run, few, rows, run, write
 
 
 def test_selection_sets_learning_on_the_test_tasks_beside_frozen(tmp_path):
     # Learning on the test tasks: the paper's teacher 1.2 (does not hold), mask-forced 0.9 (holds), ranked 2nd
-    # of three variants; frozen: mask-forced 0.8 on one seed and 1.2 on the other, so its interval spans 1.
+    # of three variants; frozen: mask-forced 0.8 on one seed and 1.2 on the other, so its interval spans 1. Two
+    # seeds: every decisive verdict is descriptive.
     write(tmp_path, "extrapolation", *(extrapolation_run("extrapolation", "paper", "literal", s, 120) for s in (0, 1)))
     write(tmp_path, "ablation", *(extrapolation_run("extrapolation", t, "literal", s, c)
                                   for t, c in (("mask-forced", 90), ("a", 80), ("b", 110)) for s in (0, 1)))
@@ -30,10 +31,10 @@ def test_selection_sets_learning_on_the_test_tasks_beside_frozen(tmp_path):
     got = rows(claims.selection_table(tmp_path))
     assert [r[:2] for r in got] == [["literal", "paper"], ["literal", "mask-forced"]]  # not the natural curriculum
     paper, masked = got
-    assert paper[2:] == ["the paper's", "2", "1.200 [1.200, 1.200]", "does not hold", "2", "1.300 [1.300, 1.300]",
-                         "does not hold"]
+    assert paper[2:] == ["the paper's", "2", "1.200 [1.200, 1.200]", few("does not hold"), "2",
+                         "1.300 [1.300, 1.300]", few("does not hold")]
     assert "among 3 ablation variants" in masked[2] and "rank 2 of 3" in masked[2]
-    assert masked[3:] == ["2", "0.900 [0.900, 0.900]", "holds", "2", "1.000 [0.800, 1.200]", "inconclusive"]
+    assert masked[3:] == ["2", "0.900 [0.900, 0.900]", few("holds"), "2", "1.000 [0.800, 1.200]", "inconclusive"]
 
 
 def test_repeats_counts_one_source_repeated_in_the_late_window_only(tmp_path):
@@ -85,9 +86,10 @@ def test_time_feature_pairs_each_variant_with_its_counterpart(tmp_path):
     got = rows(claims.time_feature_table(tmp_path))
     assert [r[:4] for r in got] == [[e, "literal", a, b] for e in ("interpolation", "extrapolation")
                                     for a, b in (("paper", "time-aware"), ("mask-forced", "mask-forced+time-aware"))]
-    assert got[0][4:] == ["2", "1.000 [1.000, 1.000]", "0.900 [0.900, 0.900]", "0.900 [0.900, 0.900]", "holds"]
+    assert got[0][4:] == ["2", "1.000 [1.000, 1.000]", "0.900 [0.900, 0.900]", "0.900 [0.900, 0.900]",
+                          few("holds")]
     assert got[1][4:] == ["2", "0.800 [0.800, 0.800]", "1.000 [1.000, 1.000]", "1.250 [1.250, 1.250]",
-                          "does not hold"]
+                          few("does not hold")]
 
 
 def test_natural_crossing_applies_the_crossing_limit(tmp_path):
@@ -105,11 +107,11 @@ def test_natural_crossing_applies_the_crossing_limit(tmp_path):
     got = rows(claims.natural_crossing_table(tmp_path))
     assert CROSSING_LIMIT < 733
     # The natural curriculum does not learn: no crossing cell, but its verdict still applies the limit.
-    assert got[0] == ["interpolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", "holds"]
+    assert got[0] == ["interpolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", few("holds")]
     assert got[1] == ["interpolation", "goal-reward", "2", "-", f"{(n - 733) / n:.1%}",
-                      "0.500 [0.500, 0.500]", "does not hold"]
+                      "0.500 [0.500, 0.500]", few("does not hold")]
     # Extrapolation: the test phase alone, so the costly train phase does not count.
-    assert got[2] == ["extrapolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", "holds"]
+    assert got[2] == ["extrapolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", few("holds")]
 
 
 def test_drift_compares_the_first_and_last_500_episodes(tmp_path):
@@ -119,9 +121,9 @@ def test_drift_compares_the_first_and_last_500_episodes(tmp_path):
           *(run("interpolation", "paper", "goal-reward", s, worsening) for s in (0, 1)))
     got = rows(claims.drift_table(tmp_path))
     assert got[0] == ["literal", "2", "1.200 [1.200, 1.200]", "0.900 [0.900, 0.900]", "0.750 [0.750, 0.750]",
-                      "holds"]
+                      few("holds")]
     assert got[1] == ["goal-reward", "2", "1.000 [1.000, 1.000]", "1.300 [1.300, 1.300]", "1.300 [1.300, 1.300]",
-                      "does not hold"]
+                      few("does not hold")]
 
 
 def test_first_visit_is_per_run_and_in_episode_order():
@@ -156,8 +158,8 @@ def test_first_visits_restricts_the_ratio_to_first_visits(tmp_path):
     write(tmp_path, "ablation", *(extrapolation("mask-forced", s) for s in (0, 1)))
     got = rows(claims.first_visits_table(tmp_path))
     assert [r[:2] for r in got] == [["literal", "paper"], ["literal", "mask-forced"]]
-    assert got[0][2:] == ["2", "1.500 [1.500, 1.500]", "does not hold", "67%", "2.000 [2.000, 2.000]",
-                          "does not hold"]
+    assert got[0][2:] == ["2", "1.500 [1.500, 1.500]", few("does not hold"), "67%", "2.000 [2.000, 2.000]",
+                          few("does not hold")]
 
 
 def test_per_task_shares_tasks_cheaper_on_their_mean_over_seeds(tmp_path):
@@ -174,8 +176,8 @@ def test_per_task_shares_tasks_cheaper_on_their_mean_over_seeds(tmp_path):
     got = {r[1]: r for r in rows(claims.per_task_table(tmp_path))}
     # Ratio: per-seed means 17/3 and 6 over 6 and 6: 35/36; per seed 17/18 and 1, so the interval reaches 1.
     assert got["adjacent"] == ["literal", "adjacent", "4", "1.25", "50%", "0.972 [0.944, 1.000]", "inconclusive"]
-    assert got["same"][2:] == ["1", "2.00", "100%", "0.500 [0.500, 0.500]", "holds"]
-    assert got["diagonal"][4:] == ["0%", "1.500 [1.500, 1.500]", "does not hold"]
+    assert got["same"][2:] == ["1", "2.00", "100%", "0.500 [0.500, 0.500]", few("holds")]
+    assert got["diagonal"][4:] == ["0%", "1.500 [1.500, 1.500]", few("does not hold")]
     assert got["all"][2:5] == ["6", "1.50", "50%"]
 
 
@@ -188,7 +190,8 @@ def test_zero_shot_table_gives_each_curriculum_the_verdict(tmp_path):
           *(run("zero-shot", "random", "literal", s, [110] * 3, phase="zero-shot") for s in (0, 1)))
     got = {r[1]: r[-2:] for r in rows(tables.zero_shot_table(tmp_path))}
     # The verdict, then the share of the attainable saving: '-' without a search study in the folder.
-    assert got == {"paper": ["inconclusive", "-"], "natural": ["holds", "-"], "random": ["does not hold", "-"]}
+    assert got == {"paper": ["inconclusive", "-"], "natural": [few("holds"), "-"],
+                   "random": [few("does not hold"), "-"]}
 
 
 def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
@@ -199,5 +202,5 @@ def test_long_run_table_gives_the_interpolation_verdict(tmp_path):
           *(extrapolation_run("extrapolation", "m", "literal", s, 90) for s in (0, 1)))
     write(tmp_path, "long-run", *(run("interpolation", "m", "literal", s, [80] * 600) for s in (0, 1)))
     got = rows(tables.long_run_table(tmp_path))
-    assert [(r[2], r[4], r[-2], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", "does not hold", "-"),
-                                                             ("600", "0 [0, 0]", "holds", "-")]
+    assert [(r[2], r[4], r[-2], r[-1]) for r in got[:2]] == [("1,300", "733 [733, 733]", few("does not hold"), "-"),
+                                                             ("600", "0 [0, 0]", few("holds"), "-")]

@@ -1,6 +1,7 @@
-"""The intervals beside the percentile bootstrap and their coverage (curgen.analysis.stats), against scipy and
-against what is known of the percentile interval with few seeds; scripts/interval_coverage.py on a tiny results
-folder (same bytes twice, one-line errors); the table of its CSV (curgen.report.coverage). Seconds."""
+"""The intervals the report chose among and their coverage (curgen.analysis.stats), against scipy and against what
+is known of the percentile interval with few seeds; scripts/interval_coverage.py on a tiny results folder (same
+bytes twice, one-line errors); the table of its CSV (curgen.report.coverage), and the fewest seeds from which a
+verdict stands, held to the committed table. Seconds."""
 
 from __future__ import annotations
 
@@ -80,8 +81,8 @@ def test_bca_of_a_mean_is_scipys_and_near_scipys_own_resampling():
     theirs = scipy.stats.bootstrap((values,), np.mean, n_resamples=stats.N_RESAMPLES, method="BCa",
                                    rng=np.random.default_rng(1)).confidence_interval
     assert (found.low, found.high) == pytest.approx((theirs.low, theirs.high), rel=0.05)
-    percentile = ratio_interval(np.column_stack([values, np.ones_like(values)]))
-    assert found.low > percentile.low and found.high > percentile.high
+    expanded = ratio_interval(np.column_stack([values, np.ones_like(values)]))
+    assert found.low > expanded.low and found.high > expanded.high
 
 
 def test_bca_of_one_seed_or_a_flat_sample():
@@ -99,10 +100,22 @@ def test_ratio_intervals_are_the_scalar_intervals(n):
     found = ratio_intervals(samples)
     assert set(found) == set(INTERVAL_METHODS)
     for i, sample in enumerate(samples):
-        assert found["percentile"][i] == pytest.approx(ratio_interval(sample)[1:], rel=1e-12)
+        assert found["expanded"][i] == pytest.approx(ratio_interval(sample)[1:], rel=1e-12)  # the report's
         assert found["bca"][i] == pytest.approx(bca_interval(sample)[1:], rel=1e-12)
         assert found["expanded"][i][0] <= found["percentile"][i][0] < found["percentile"][i][1]
         assert found["percentile"][i][1] <= found["expanded"][i][1]
+
+
+def test_a_verdict_stands_from_the_fewest_seeds_the_committed_table_shows_covering():
+    """stats.MIN_VERDICT_SEEDS is where results/interval-coverage.csv.gz (Appendix F) has the report's interval,
+    the expanded percentile, reach stats.COVERAGE_REQUIRED in the median over cells, and every count measured
+    below it fall short: rerunning scripts/interval_coverage.py to other numbers fails here until it is moved."""
+    df = load(REPO / "results", "interval-coverage", kind="coverage")
+    median = df[df["method"] == "expanded"].groupby("n_seeds")["covered"].median()
+    covering = [int(n) for n, covered in median.items() if covered >= stats.COVERAGE_REQUIRED]
+    assert covering and min(covering) == stats.MIN_VERDICT_SEEDS
+    assert all(covered >= stats.COVERAGE_REQUIRED for n, covered in median.items() if n >= stats.MIN_VERDICT_SEEDS)
+    assert not stats.covering(int(median.index[median.index < stats.MIN_VERDICT_SEEDS].max()))
 
 
 def _normal_population(size: int = 2_000) -> np.ndarray:

@@ -17,7 +17,7 @@ from curgen.analysis.curves import (
     smoothed_band,
     smoothed_ratio_band,
 )
-from curgen.analysis.stats import SMOOTHING, moving_average
+from curgen.analysis.stats import SMOOTHING, bootstrap_ci, interval_levels, moving_average
 
 
 def test_moving_average_by_hand():
@@ -66,13 +66,19 @@ def test_band_mean_bounds_single_seed_and_reproducible():
 
 
 def test_band_matches_a_loop_over_resamples():
-    matrix = np.arange(12.0).reshape(3, 4) ** 1.5
+    """Each episode's band is the interval a table gives the same mean: the expanded percentile levels of its
+    number of seeds (`stats.interval_levels`), not the plain 2.5% and 97.5%."""
+    matrix = np.arange(40.0).reshape(10, 4) ** 1.5
     rng = np.random.default_rng(3)
-    picks = rng.integers(0, 3, size=(200, 3))
+    picks = rng.integers(0, 10, size=(2_000, 10))
     means = np.array([matrix[p].mean(axis=0) for p in picks])
-    _, low, high = band(matrix, n_resamples=200, seed=3)
-    np.testing.assert_allclose(low, np.quantile(means, 0.025, axis=0))
-    np.testing.assert_allclose(high, np.quantile(means, 0.975, axis=0))
+    _, low, high = band(matrix, n_resamples=2_000, seed=3)
+    levels = interval_levels(10)
+    np.testing.assert_allclose(low, np.quantile(means, levels[0], axis=0))
+    np.testing.assert_allclose(high, np.quantile(means, levels[1], axis=0))
+    assert (low < np.quantile(means, 0.025, axis=0)).all() and (high > np.quantile(means, 0.975, axis=0)).all()
+    # The same resamples and levels as a table's interval of one episode's mean.
+    np.testing.assert_allclose((low[2], high[2]), bootstrap_ci(matrix[:, 2], n_resamples=2_000, seed=3)[1:])
 
 
 def test_smoothing_restarts_at_the_boundary():

@@ -14,8 +14,10 @@ from curgen.report import blocks
 from curgen.report import tables as report
 from curgen.results import SCHEMAS, csv_path, write_csv
 from curgen.world import gridworld as gw
-from tests.helpers import extrapolation_run, rows, run, write
+from tests.helpers import extrapolation_run, few, rows, run, write
 
+HOLDS, FAILS, CHEAPER, COSTLIER = (few(w) for w in ("holds", "does not hold", "cheaper", "costlier"))
+"""The decisive words as this folder's two seeds give them: too few for a verdict to stand (`stats.covering`)."""
 LATE = np.where(np.arange(1300) < 700, 200, 50)
 """Twice the baseline of 100 until episode 700, half after: its 50-episode average stays below from episode 733,
 after the crossing limit of 600."""
@@ -84,26 +86,26 @@ def make_results(folder, factored: int | None) -> None:
     write_csv(pd.DataFrame(search), csv_path(folder, "search"), SCHEMAS["search"])
 
 
-PAPER = ["the paper's DQN, `paper` (handed nothing)", "0, 1 (main runs)", "1.300 [1.300, 1.300]: does not hold",
-         "1.100 [1.100, 1.100]: does not hold", "0.900 [0.900, 0.900]: holds",
-         "1.059 [1.059, 1.059], 0 of 2 seeds: costlier",  # 90 against the main runs' natural 85, zero-shot
-         "does not hold / does not hold / does not hold"]
+PAPER = ["the paper's DQN, `paper` (handed nothing)", "0, 1 (main runs)", f"1.300 [1.300, 1.300]: {FAILS}",
+         f"1.100 [1.100, 1.100]: {FAILS}", f"0.900 [0.900, 0.900]: {HOLDS}",
+         f"1.059 [1.059, 1.059], 0 of 2 seeds: {COSTLIER}",  # 90 against the main runs' natural 85, zero-shot
+         f"{FAILS} / {FAILS} / {FAILS}"]
 DQN_MC = ["best blind teacher: `dqn-mc` (handed nothing)", "10, 11 (teachers study)",
-          "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds", "0.860 [0.850, 0.870]: holds",
-          "2.150 [2.125, 2.175], 0 of 2 seeds: costlier", "- / - / -"]  # against the study's natural 40
+          f"0.860 [0.850, 0.870]: {HOLDS}", f"0.860 [0.850, 0.870]: {HOLDS}", f"0.860 [0.850, 0.870]: {HOLDS}",
+          f"2.150 [2.125, 2.175], 0 of 2 seeds: {COSTLIER}", "- / - / -"]  # against the study's natural 40
 TSCL = ["tscl+symmetry+model` (handed symmetry + model)", "10, 11 (teachers study)",
-        *["0.600 [0.600, 0.600]: holds"] * 3, "1.500 [1.500, 1.500], 0 of 2 seeds: costlier", "- / - / -"]
+        *[f"0.600 [0.600, 0.600]: {HOLDS}"] * 3, f"1.500 [1.500, 1.500], 0 of 2 seeds: {COSTLIER}", "- / - / -"]
 NATURAL = ["natural curriculum (handed design; not learned)", "0, 1 (main runs)",
-           "0.500 [0.500, 0.500]: does not hold",  # cheaper, but every resample crosses after the limit
-           "0.800 [0.800, 0.800]: holds", "0.850 [0.850, 0.850]: holds", "-", "does not hold / - / -"]
+           f"0.500 [0.500, 0.500]: {FAILS}",  # cheaper, but every resample crosses after the limit
+           f"0.800 [0.800, 0.800]: {HOLDS}", f"0.850 [0.850, 0.850]: {HOLDS}", "-", f"{FAILS} / - / -"]
 LIMITS = [["limit: one curriculum per room pair, at most 5 sources", "1000, 1001 (search, stage 2)",
-           "0.600 [0.600, 0.600]: holds", *["0.500 [0.500, 0.500]: holds"] * 2,
-           "0.625 [0.625, 0.625], 2 of 2 seeds: cheaper", "- / - / -"],  # 0.5 against the search's natural 0.8
+           f"0.600 [0.600, 0.600]: {HOLDS}", *[f"0.500 [0.500, 0.500]: {HOLDS}"] * 2,
+           f"0.625 [0.625, 0.625], 2 of 2 seeds: {CHEAPER}", "- / - / -"],  # 0.5 against the search's natural 0.8
           ["limit: one curriculum per task, at most 5 sources (the beam's tasks)", "1000, 1001 (search, stage 2)",
-           "0.475 [0.475, 0.475]: holds", *["0.400 [0.400, 0.400]: holds"] * 2,
-           "0.500 [0.500, 0.500], 2 of 2 seeds: cheaper", "- / - / -"]]
+           f"0.475 [0.475, 0.475]: {HOLDS}", *[f"0.400 [0.400, 0.400]: {HOLDS}"] * 2,
+           f"0.500 [0.500, 0.500], 2 of 2 seeds: {CHEAPER}", "- / - / -"]]
 FACTORED = ["best teacher with priors: `factored+symmetry+map` (handed symmetry + map)", "10, 11 (teachers study)",
-            *["0.500 [0.500, 0.500]: holds"] * 3, "1.250 [1.250, 1.250], 0 of 2 seeds: costlier", "- / - / -"]
+            *[f"0.500 [0.500, 0.500]: {HOLDS}"] * 3, f"1.250 [1.250, 1.250], 0 of 2 seeds: {COSTLIER}", "- / - / -"]
 
 
 @pytest.mark.parametrize(("factored", "expected"), [
@@ -127,7 +129,7 @@ def test_every_headline_row_is_set_against_the_natural_curriculum_on_its_own_see
     got = {(r[0], r[1]): r[2:] for r in rows(report.versus_natural_table(tmp_path))}
     paper = got[("the paper's DQN, `paper` (handed nothing)", "goal-reward")]
     # interpolation: 130 against the natural curriculum's LATE (50 over the last 500 episodes), same seeds
-    assert paper[0] == "2.600 [2.600, 2.600], 0 of 2 seeds: costlier"
+    assert paper[0] == f"2.600 [2.600, 2.600], 0 of 2 seeds: {COSTLIER}"
     assert ("natural curriculum (handed design; not learned)", "goal-reward") not in got
 
 
@@ -162,9 +164,10 @@ def test_the_rerun_on_fresh_seeds_gives_the_zero_shot_cells_of_the_curricula_it_
     paper = found[PAPER[0]]
     assert paper[1] == "zero-shot: 20, 21 (fresh); the rest: 0, 1 (main runs)"
     assert paper[2:4] == PAPER[2:4] and paper[6] == PAPER[6]  # learning runs and the literal reading as they were
-    assert paper[4:6] == ["0.950 [0.950, 0.950]: holds",
-                          "1.583 [1.583, 1.583], 0 of 2 seeds: costlier"]  # 95 against the rerun's natural 60
-    assert found[FACTORED[0]][4:6] == ["0.450 [0.450, 0.450]: holds", "0.750 [0.750, 0.750], 2 of 2 seeds: cheaper"]
+    assert paper[4:6] == [f"0.950 [0.950, 0.950]: {HOLDS}",
+                          f"1.583 [1.583, 1.583], 0 of 2 seeds: {COSTLIER}"]  # 95 against the rerun's natural 60
+    assert found[FACTORED[0]][4:6] == [f"0.450 [0.450, 0.450]: {HOLDS}",
+                                       f"0.750 [0.750, 0.750], 2 of 2 seeds: {CHEAPER}"]
     assert found[NATURAL[0]][1].startswith("zero-shot: 20, 21 (fresh)") and found[NATURAL[0]][4] == \
-        "0.600 [0.600, 0.600]: holds"
+        f"0.600 [0.600, 0.600]: {HOLDS}"
     assert found[DQN_MC[0]] == DQN_MC  # not rerun: its seeds and cells stay the teachers study's

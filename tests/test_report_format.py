@@ -12,7 +12,7 @@ import pytest
 from curgen.analysis.stats import Crossing
 from curgen.report import blocks, claims, compare, tables
 from curgen.report.format import crossing_cell, crossing_text, resample_share
-from tests.helpers import extrapolation_run, rows, run, write
+from tests.helpers import extrapolation_run, few, rows, run, write
 
 LATE = np.where(np.arange(1300) < 700, 200, 50)
 """Twice the baseline of 100 until episode 700, half after: its 50-episode average stays below from episode 733."""
@@ -69,10 +69,10 @@ def test_claims_count_extrapolation_from_its_test_phase_and_never_has_no_interva
     table = tables.claims_table(main_runs)
     assert "(extrapolation: episode of the test phase, 0 its first)" in table.splitlines()[0]
     got = {(r[0], r[1]): (r[4], r[6]) for r in rows(table)}
-    assert got == {("interpolation", "literal"): ("never (in 100% of resamples)", "does not hold"),
-                   ("interpolation", "goal-reward"): ("733 [733, 733]", "does not hold"),  # after 600
-                   ("extrapolation", "literal"): ("0 [0, 0]", "holds"),  # episode 2 of the run
-                   ("extrapolation", "goal-reward"): ("0 [0, 0]", "holds")}
+    assert got == {("interpolation", "literal"): ("never (in 100% of resamples)", few("does not hold")),
+                   ("interpolation", "goal-reward"): ("733 [733, 733]", few("does not hold")),  # after 600
+                   ("extrapolation", "literal"): ("0 [0, 0]", few("holds")),  # episode 2 of the run
+                   ("extrapolation", "goal-reward"): ("0 [0, 0]", few("holds"))}
 
 
 def test_curricula_that_do_not_learn_have_no_crossing(main_runs):
@@ -83,8 +83,8 @@ def test_curricula_that_do_not_learn_have_no_crossing(main_runs):
                    ("extrapolation", "paper"): "0 [0, 0]", ("extrapolation", "goal-blind"): "never (in 100% of "
                    "resamples)", ("extrapolation", "natural"): "-", ("extrapolation", "random"): "-"}
     natural = rows(claims.natural_crossing_table(main_runs))
-    assert [(r[0], r[3], r[-1]) for r in natural] == [("interpolation", "-", "holds"),
-                                                      ("extrapolation", "-", "holds")]
+    assert [(r[0], r[3], r[-1]) for r in natural] == [("interpolation", "-", few("holds")),
+                                                      ("extrapolation", "-", few("holds"))]
 
 
 def test_a_fixed_curriculums_verdict_applies_the_crossing_limit(tmp_path):
@@ -95,7 +95,7 @@ def test_a_fixed_curriculums_verdict_applies_the_crossing_limit(tmp_path):
     write(tmp_path, "teachers", *(run("interpolation", t, "goal-reward", s, LATE) for t in ("natural", "tscl")
                                   for s in (10, 11)))
     got = {r[2]: (r[5], r[7]) for r in rows(tables.teachers_table(tmp_path))}
-    assert got == {"tscl": ("733 [733, 733]", "does not hold"), "natural": ("-", "does not hold")}
+    assert got == {"tscl": ("733 [733, 733]", few("does not hold")), "natural": ("-", few("does not hold"))}
 
 
 def test_compare_names_extrapolations_crossing_as_of_the_test_phase(main_runs):

@@ -13,7 +13,9 @@ from curgen.results import SCHEMAS, conform, csv_path, write_csv
 from curgen.studies.experiments import REPRESENTATION_TEACHERS, frozen_rows, task_columns
 from curgen.world import gridworld as gw
 
-SEEDS = range(20, 26)
+SEEDS = range(20, 30)
+"""The study's ten fresh seeds: as many as a verdict needs to stand (`stats.MIN_VERDICT_SEEDS`), so the hypotheses
+read decisive words."""
 BASELINE = 1000
 
 

@@ -3,6 +3,8 @@ verdict rule; and curgen.analysis.selection, each rule on a tiny frame."""
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -18,11 +20,15 @@ from curgen.analysis.stats import (
     cheaper,
     comparison,
     crossing,
+    described,
+    expanded_levels,
     first_stays_below,
+    interval_levels,
     mark,
     moving_average,
     percentile_interval,
     ratio_interval,
+    ratio_intervals,
     ratio_of_means,
     ratio_of_ratios,
     resample_seeds,
@@ -41,7 +47,7 @@ def test_two_seeds_give_exactly_three_distinct_resamples():
     means = {float(np.mean(np.array([1.0, 3.0])[p])) for p in picks}
     assert means == {1.0, 2.0, 3.0}  # (1, 1), (1, 3) or (3, 1), (3, 3)
     estimate, low, high = bootstrap_ci([1.0, 3.0])
-    assert (estimate, low, high) == (2.0, 1.0, 3.0)  # the 2.5% and 97.5% quantiles fall on the extremes
+    assert (estimate, low, high) == (2.0, 1.0, 3.0)  # the expanded levels (0 and 1 to 72 digits) fall on the extremes
 
 
 def test_one_seed_has_no_interval():
@@ -133,16 +139,18 @@ def test_crossing_that_never_happens_and_one_seed_that_differs():
     assert mixed.episode == 10 and 0.1 < mixed.never < 0.4  # both picks are seed 1 in a quarter of resamples
 
 
-BY_TIME = Crossing(250, 200.0, 300.0, 0.0)
-"""A crossing whose interval lies wholly by episode 600."""
-LATE = Crossing(800, 700.0, 900.0, 0.0)
+BY_TIME = Crossing(250, 200.0, 300.0, 0.0, 10)
+"""A crossing whose interval lies wholly by episode 600 (10 seeds, as every crossing and interval here)."""
+LATE = Crossing(800, 700.0, 900.0, 0.0, 10)
 """A crossing whose interval lies wholly after episode 600."""
-NEVER = Crossing(None, float("nan"), float("nan"), 1.0)
+NEVER = Crossing(None, float("nan"), float("nan"), 1.0, 10)
 """No resample crosses."""
-WIDE = Crossing(250, 200.0, 1400.0, 0.0)
+WIDE = Crossing(250, 200.0, 1400.0, 0.0, 10)
 """A crossing whose interval reaches past episode 600."""
-SOMETIMES = Crossing(250, 200.0, 300.0, 0.3)
+SOMETIMES = Crossing(250, 200.0, 300.0, 0.3, 10)
 """A crossing that 30% of the resamples never make."""
+RARELY = Crossing(250, 200.0, 300.0, 0.01, 10)
+"""A crossing that 1% of the resamples never make: more than the expanded tail of 10 seeds (0.86%)."""
 
 
 @pytest.mark.parametrize(("ratio", "cross", "limit", "expected"), [
@@ -152,6 +160,7 @@ SOMETIMES = Crossing(250, 200.0, 300.0, 0.3)
     (Interval(0.8, 0.7, 0.9), NEVER, 600, "does not hold"),  # below 1 but never crossing
     (Interval(0.8, 0.7, 0.9), WIDE, 600, "inconclusive"),  # the crossing's interval straddles the limit
     (Interval(0.8, 0.7, 0.9), SOMETIMES, 600, "inconclusive"),  # too many resamples never cross
+    (Interval(0.8, 0.7, 0.9), RARELY, 600, "inconclusive"),  # 1% never cross: beyond the expanded tail
     (Interval(0.8, 0.7, 0.9), None, 600, "inconclusive"),  # a limit asked, no crossing known
     (Interval(0.99, 0.9, 1.1), None, None, "inconclusive"),  # straddles 1
     (Interval(0.99, 0.9, 1.1), BY_TIME, 600, "inconclusive"),
@@ -159,7 +168,7 @@ SOMETIMES = Crossing(250, 200.0, 300.0, 0.3)
     (Interval(1.2, 1.1, 1.3), BY_TIME, 600, "does not hold"),
 ])
 def test_every_branch_of_the_verdict_rule(ratio, cross, limit, expected):
-    assert verdict(ratio, cross, limit) == expected
+    assert verdict(ratio._replace(seeds=10), cross, limit) == expected
 
 
 @pytest.mark.parametrize(("interval", "cross", "latest", "expected"), [
@@ -167,23 +176,102 @@ def test_every_branch_of_the_verdict_rule(ratio, cross, limit, expected):
     (Interval(0.56, 0.54, 0.57), None, None, "inconclusive"),
     (Interval(0.6, 0.56, 0.65), None, None, "missed"),
     (Interval(0.5, 0.45, 0.52), BY_TIME, 300, "met"),
-    (Interval(0.5, 0.45, 0.52), Crossing(350, 310.0, 400.0, 0.0), 300, "missed"),
+    (Interval(0.5, 0.45, 0.52), Crossing(350, 310.0, 400.0, 0.0, 10), 300, "missed"),
     (Interval(0.5, 0.45, 0.52), WIDE, 300, "inconclusive"),
     (Interval(0.5, 0.45, 0.52), NEVER, 300, "missed"),
 ])
 def test_a_mark_follows_the_interval_rule(interval, cross, latest, expected):
-    assert mark(interval, 0.55, cross, latest) == expected
+    assert mark(interval._replace(seeds=10), 0.55, cross, latest) == expected
 
 
 def test_a_comparison_counts_the_seeds_on_which_the_first_is_cheaper():
     quads = np.array([[50, 100, 60, 100], [70, 100, 60, 100], [40, 100, 60, 100]], dtype=float)
     found = comparison(quads)
-    assert found.cheaper == 2 and found.seeds == 3
+    assert found.cheaper == 2 and found.seeds == 3 == found.ratio.seeds
     assert found.ratio.estimate == pytest.approx((160 / 300) / (180 / 300))
-    assert cheaper(Interval(0.9, 0.8, 0.95)) == "cheaper" and cheaper(Interval(1.1, 1.05, 1.2)) == "costlier"
-    assert cheaper(Interval(1.0, 0.9, 1.1)) == "inconclusive"
+    assert cheaper(Interval(0.9, 0.8, 0.95, 10)) == "cheaper" and cheaper(Interval(1.1, 1.05, 1.2, 10)) == "costlier"
+    assert cheaper(Interval(1.0, 0.9, 1.1, 10)) == "inconclusive"
     assert both("met", "inconclusive") == "inconclusive" and both("met", "missed") == "missed"
     assert both("met", as_mark("cheaper")) == "met"
+
+
+@pytest.mark.parametrize("n", [2, 3, 5, 10, 30])
+def test_every_interval_is_the_expanded_percentile_of_its_resamples(n):
+    """A ratio's interval (and so a mean's, a comparison's, a crossing's: one `percentile_interval`) is the
+    quantiles of its resampled statistics at Hesterberg's expanded levels for its number of seeds, the interval
+    Appendix F measures as "expanded", wider than the plain percentile's 2.5% and 97.5%."""
+    pairs = np.random.default_rng(n).random((n, 2)) * [90, 100] + [10, 50]
+    resampled = np.array([ratio_of_means(pairs[p]) for p in resample_seeds(n, 2_000)])
+    found = ratio_interval(pairs, n_resamples=2_000)
+    assert interval_levels(n) == expanded_levels(n) and found.seeds == n
+    assert (found.low, found.high) == tuple(np.quantile(resampled, expanded_levels(n)))
+    plain_low, plain_high = np.quantile(resampled, [0.025, 0.975])
+    assert found.low <= plain_low and plain_high <= found.high
+    measured = ratio_intervals(pairs[None], n_resamples=2_000)["expanded"][0]
+    np.testing.assert_allclose((found.low, found.high), measured, rtol=1e-12)
+
+
+def test_intervals_and_crossings_unpack_as_their_numbers_and_keep_their_seeds():
+    found = bootstrap_ci([1.0, 2.0, 4.0, 8.0, 9.0])
+    estimate, low, high = found
+    assert found == (estimate, low, high) and found.seeds == 5
+    assert pickle.loads(pickle.dumps(found)).seeds == 5 and found._replace(low=0.0).seeds == 5
+    assert repr(Interval(1.0, 0.5, 1.5, 3)) == "Interval(estimate=1.0, low=0.5, high=1.5, seeds=3)"
+    assert isinstance(found._replace(low=0.0), Interval) and found._replace(seeds=7).seeds == 7
+    episode, low, high, never = BY_TIME
+    assert BY_TIME.seeds == 10 and pickle.loads(pickle.dumps(BY_TIME)).seeds == 10
+    assert isinstance(BY_TIME._replace(never=0.5), Crossing) and BY_TIME._replace(never=0.5).seeds == 10
+    assert bootstrap_ci([5.0]).seeds == 1 and selection.paired_ratio(
+        pd.DataFrame({"seed": [0, 1, 2], "cost": [1, 2, 3], "baseline_cost": [2, 2, 2]})).seeds == 3
+
+
+@pytest.mark.parametrize(("seeds", "expected"), [
+    (3, "holds (3 seeds: descriptive)"), (5, "holds (5 seeds: descriptive)"), (9, "holds (9 seeds: descriptive)"),
+    (stats.MIN_VERDICT_SEEDS, "holds"), (30, "holds"),
+])
+def test_a_verdict_from_fewer_seeds_than_cover_says_it_is_descriptive(seeds, expected):
+    assert verdict(Interval(0.8, 0.7, 0.9, seeds)) == expected
+    assert verdict(Interval(0.8, 0.7, 0.9, seeds), BY_TIME._replace(seeds=seeds), 600) == expected
+
+
+def test_every_decisive_word_from_too_few_seeds_is_marked_and_inconclusive_never_is():
+    five = dict(seeds=5)
+    assert verdict(Interval(1.2, 1.1, 1.3, **five)) == "does not hold (5 seeds: descriptive)"
+    assert verdict(Interval(1.0, 0.9, 1.1, **five)) == "inconclusive"  # no wider interval would decide it
+    assert cheaper(Interval(0.9, 0.8, 0.95, **five)) == "cheaper (5 seeds: descriptive)"
+    assert cheaper(Interval(1.1, 1.05, 1.2, **five)) == "costlier (5 seeds: descriptive)"
+    assert mark(Interval(0.5, 0.45, 0.52, **five), 0.55) == "met (5 seeds: descriptive)"
+    assert mark(Interval(0.6, 0.58, 0.62, **five), 0.55) == "missed (5 seeds: descriptive)"
+    assert as_mark("holds (5 seeds: descriptive)") == "met (5 seeds: descriptive)" and as_mark("holds") == "met"
+    assert as_mark("inconclusive") == "inconclusive" and stats.plain("costlier (5 seeds: descriptive)") == "costlier"
+    assert both("met (5 seeds: descriptive)", "met") == "met (5 seeds: descriptive)"
+    assert both("missed (5 seeds: descriptive)", "missed") == "missed"  # a covering part decides it alone
+    assert both("met (5 seeds: descriptive)", "inconclusive") == "inconclusive"
+    assert described("holds", 10) == "holds" and described("inconclusive", 2) == "inconclusive"
+    # From seeds: five seeds wholly below 1 hold, descriptively.
+    pairs = np.column_stack([np.array([50.0, 60.0, 55.0, 58.0, 52.0]), np.full(5, 100.0)])
+    assert verdict(ratio_interval(pairs)) == "holds (5 seeds: descriptive)"
+    assert verdict(ratio_interval(np.tile(pairs, (2, 1)))) == "holds"
+
+
+def test_a_verdict_refuses_an_interval_whose_seeds_are_unknown():
+    with pytest.raises(ValueError, match="number of seeds is not known"):
+        verdict(Interval(0.8, 0.7, 0.9))
+    with pytest.raises(ValueError, match="number of seeds is not known"):
+        verdict(Interval(0.8, 0.7, 0.9, 10), BY_TIME._replace(seeds=None), 600)
+
+
+def test_a_crossing_is_judged_at_the_expanded_tail_of_its_seeds():
+    assert stats.tails(RARELY) == pytest.approx(expanded_levels(10)[0]) and 0.008 < stats.tails(RARELY) < 0.01
+    assert not stats.crossed_by(RARELY, 600) and stats.crossed_by(RARELY._replace(never=0.005), 600)
+    assert stats.crossed_late(NEVER._replace(never=0.995), 600)  # past 1 - 0.86% of resamples never cross
+    assert not stats.crossed_late(NEVER._replace(never=0.99), 600)
+    # A crossing computed from seeds carries their number, and with one seed has no interval.
+    episodes = np.arange(20)
+    cost = np.where(episodes >= 10, 0.0, 3.0)[None].repeat(3, axis=0)
+    assert crossing(cost, np.ones((3, 20)), episodes, window=1, n_resamples=40).seeds == 3
+    one = crossing(cost[:1], np.ones((1, 20)), episodes, window=1, n_resamples=40)
+    assert one.episode == 10 and np.isnan(one.low) and one.seeds == 1
 
 
 def test_last_episodes_of_a_run_and_of_a_test_phase():
@@ -197,7 +285,7 @@ def _loop(values, statistic, n_resamples: int = 2_000):
     """The bootstrap as the definition reads: the statistic of every resample, one at a time."""
     values = np.asarray(values, dtype=np.float64)
     resampled = np.array([statistic(values[p]) for p in resample_seeds(len(values), n_resamples)])
-    return Interval(float(statistic(values)), *percentile_interval(resampled))
+    return Interval(float(statistic(values)), *percentile_interval(resampled, len(values)))
 
 
 @pytest.mark.parametrize("n", [2, 3, 7, 8, 9, 10, 30, 129])
@@ -218,7 +306,7 @@ def _crossing_loop(cost, baseline, episodes, window, n_resamples):
 
     found = [at(cost[p].mean(0), baseline[p].mean(0)) for p in resample_seeds(len(cost), n_resamples)]
     crossed = np.array([f for f in found if f is not None], dtype=np.float64)
-    low, high = percentile_interval(crossed) if len(crossed) else (np.nan, np.nan)
+    low, high = percentile_interval(crossed, len(cost)) if len(crossed) else (np.nan, np.nan)
     return at(cost.mean(0), baseline.mean(0)), low, high, 1.0 - len(crossed) / len(found)
 
 
@@ -231,6 +319,7 @@ def test_the_vectorised_crossing_is_the_loop_over_resamples_bit_for_bit(seed):
     episodes = np.arange(n_episodes) + int(rng.integers(0, 300))
     window = int(rng.integers(1, 60))
     got = crossing(cost, baseline, episodes, window, n_resamples=250)
+    assert got.seeds == n_seeds
     np.testing.assert_array_equal(np.array(got, dtype=float),
                                   np.array(_crossing_loop(cost, baseline, episodes, window, 250), dtype=float))
 
@@ -286,6 +375,7 @@ def test_crossing_of_a_run_uses_the_csv_episode_numbers_and_the_limit_of_its_cla
     assert found.episode == 1073 and (found.low, found.high, found.never) == (1073.0, 1073.0, 0.0)
     assert selection.crossing_limit("interpolation") == selection.CROSSING_LIMIT == 600
     assert selection.crossing_limit("extrapolation") is None
+
 
 
 def test_natural_by_relation_takes_interpolation_per_relation_then_all():

@@ -11,11 +11,11 @@ from curgen.analysis import composition, limits, marks
 from curgen.analysis.stats import Crossing, Interval
 from curgen.report import tables as report
 from figures import teachers
-from tests.helpers import extrapolation_run, rows, run, write
+from tests.helpers import extrapolation_run, few, rows, run, write
 
-BY_300 = Crossing(250, 200.0, 290.0, 0.0)
-LATE = Crossing(450, 400.0, 500.0, 0.0)
-WIDE = Crossing(250, 200.0, 900.0, 0.0)
+BY_300 = Crossing(250, 200.0, 290.0, 0.0, 10)
+LATE = Crossing(450, 400.0, 500.0, 0.0, 10)
+WIDE = Crossing(250, 200.0, 900.0, 0.0, 10)
 
 
 @pytest.mark.parametrize(("reading", "test", "ratio", "cross", "expected"), [
@@ -32,7 +32,10 @@ WIDE = Crossing(250, 200.0, 900.0, 0.0)
     ("literal", "interpolation", Interval(1.05, 1.0, 1.1), BY_300, "missed"),
 ])
 def test_the_marks_set_for_the_teachers(reading, test, ratio, cross, expected):
-    assert marks.goal_met(reading, test, ratio, cross) == expected
+    """Ten seeds, as the study has: each mark's word as it is; from five, a decisive one is descriptive."""
+    assert marks.goal_met(reading, test, ratio._replace(seeds=10), cross) == expected
+    five = marks.goal_met(reading, test, ratio._replace(seeds=5), cross and cross._replace(seeds=5))
+    assert five == (few(expected, 5) if expected in ("met", "missed") else expected)
 
 
 def teacher_rows(name: str, seed: int, cost: int, frozen: bool = True) -> list[pd.DataFrame]:
@@ -70,17 +73,20 @@ def test_teachers_table_reads_the_study_alone_with_what_each_form_is_handed(resu
                                                                    "natural"]  # registry order
     # tscl: 80 and 70 over baselines of 100, cheaper from episode 0: ratio 0.75, its interval [0.7, 0.8]; against
     # the study's natural curriculum (90) on the same seeds, 0.8/0.9 and 0.7/0.9.
-    assert got[("interpolation", "tscl")] == ("nothing", "2", "0 [0, 0]", "0.750 [0.700, 0.800]", "holds",
-                                              "0.833 [0.778, 0.889], 2 of 2 seeds: cheaper", "-", "met")
+    # Two seeds: every decisive word is descriptive.
+    assert got[("interpolation", "tscl")] == ("nothing", "2", "0 [0, 0]", "0.750 [0.700, 0.800]", few("holds"),
+                                              f"0.833 [0.778, 0.889], 2 of 2 seeds: {few('cheaper')}", "-",
+                                              few("met"))
     assert got[("interpolation", "tscl+symmetry+model")][:1] + got[("interpolation", "tscl+symmetry+model")][3:5] \
-        == ("symmetry + model", "0.600 [0.600, 0.600]", "holds")
+        == ("symmetry + model", "0.600 [0.600, 0.600]", few("holds"))
     # The study's own runs of the paper's teacher and the natural curriculum (120, 90), not the main runs' (130, 95).
-    assert got[("interpolation", "paper")][3:5] == ("1.200 [1.200, 1.200]", "does not hold")
+    assert got[("interpolation", "paper")][3:5] == ("1.200 [1.200, 1.200]", few("does not hold"))
     assert got[("extrapolation", "natural")][0] == "design"
-    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", "holds", "-", "-", "met")
-    assert got[("zero-shot", "tscl")][2:] == ("-", "0.750 [0.700, 0.800]", "holds",
-                                             "0.833 [0.778, 0.889], 2 of 2 seeds: cheaper", "-", "met")
-    assert got[("zero-shot", "paper")][3:5] == ("1.200 [1.200, 1.200]", "does not hold")
+    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", few("holds"), "-", "-", few("met"))
+    assert got[("zero-shot", "tscl")][2:] == ("-", "0.750 [0.700, 0.800]", few("holds"),
+                                             f"0.833 [0.778, 0.889], 2 of 2 seeds: {few('cheaper')}", "-",
+                                             few("met"))
+    assert got[("zero-shot", "paper")][3:5] == ("1.200 [1.200, 1.200]", few("does not hold"))
     assert got[("zero-shot", "natural")][3] == "0.900 [0.900, 0.900]"
 
 
@@ -94,8 +100,8 @@ def test_the_study_stays_out_of_the_main_runs_tables_but_joins_the_composition(r
     assert "tscl" not in report.baselines_table(results)
     # each curriculum against the paper's teacher (130) on its own seeds: natural 95, random 150
     against = {(r[0], r[2]): r[-1] for r in rows(report.baselines_table(results))}
-    assert against[("interpolation", "natural")] == "0.731 [0.731, 0.731], 2 of 2 seeds: cheaper"
-    assert against[("extrapolation", "random")] == "1.154 [1.154, 1.154], 0 of 2 seeds: costlier"
+    assert against[("interpolation", "natural")] == f"0.731 [0.731, 0.731], 2 of 2 seeds: {few('cheaper')}"
+    assert against[("extrapolation", "random")] == f"1.154 [1.154, 1.154], 0 of 2 seeds: {few('costlier')}"
     assert against[("interpolation", "paper")] == "-"
     assert "tscl" not in report.zero_shot_table(results)
     assert "| literal | paper | 3 | 2 |" in report.zero_shot_table(results)

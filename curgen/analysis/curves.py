@@ -1,9 +1,10 @@
 """Learning curves on arrays: a column of a run's rows pivoted to one row per seed (`seed_matrix`), each seed's
 row smoothed by a trailing moving average (`smooth_rows`, the window shrunk for short runs: `effective_window`),
-and the mean over seeds with a percentile bootstrap band that resamples whole seeds (`band`; `smoothed_ratio_band`
-for a ratio to target-only). Episodes within a seed share one teacher and are not independent, so the seed is the
-unit of replication, as in `curgen.analysis.stats`. A trailing average over a run's first episodes averages fewer
-of them (`full_windows` says where it spans a full window). `share_below`: how often a run's smoothed seed-mean
+and the mean over seeds with a bootstrap band that resamples whole seeds (`band`; `smoothed_ratio_band` for a
+ratio to target-only), at the quantiles of every interval of the report (`stats.interval_levels`). Episodes within
+a seed share one teacher and are not independent, so the seed is the unit of replication, as in
+`curgen.analysis.stats`. A trailing average over a run's first episodes averages fewer of them (`full_windows`
+says where it spans a full window). `share_below`: how often a run's smoothed seed-mean
 cost lies below target-only's.
 
 Every function takes a run's rows (one reading, one curriculum) or arrays, and returns arrays or numbers: what a figure
@@ -15,7 +16,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from curgen.analysis.stats import CI_SEED, CURVE_RESAMPLES, LEVEL, SMOOTHING, moving_average, resample_seeds
+from curgen.analysis.stats import (
+    CI_SEED,
+    CURVE_RESAMPLES,
+    LEVEL,
+    SMOOTHING,
+    interval_levels,
+    moving_average,
+    resample_seeds,
+)
 
 
 def effective_window(n_episodes: int, window: int = SMOOTHING) -> int:
@@ -53,12 +62,11 @@ def _resample_weights(n_seeds: int, n_resamples: int, seed: int) -> np.ndarray:
 def band(matrix, level: float = LEVEL, n_resamples: int = CURVE_RESAMPLES,
          seed: int = CI_SEED) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(mean, low, high), each float64 (n_ep,), of a (n_seeds, n_ep) matrix: the mean over seeds and its
-    percentile bootstrap interval at ``level``. Each of ``n_resamples`` resamples draws n_seeds rows with
-    replacement (one draw of seeds shared by every episode, so a resampled curve is a mean of whole seed
-    curves); low and high are the (1 - level)/2 and (1 + level)/2 quantiles of the resampled means, episode by
-    episode. The resamples are `stats.resample_seeds` of ``seed``, so a band, and the PNG it is drawn
-    in, are reproducible.
-    With one seed there is nothing to resample: low == high == mean."""
+    bootstrap interval at ``level``. Each of ``n_resamples`` resamples draws n_seeds rows with replacement (one
+    draw of seeds shared by every episode, so a resampled curve is a mean of whole seed curves); low and high are
+    the quantiles of the resampled means at `stats.interval_levels` for n_seeds, episode by episode, so a band
+    is the interval a table gives the same mean. The resamples are `stats.resample_seeds` of ``seed``, so a band,
+    and the PNG it is drawn in, are reproducible. With one seed there is nothing to resample: low == high == mean."""
     matrix = np.asarray(matrix, dtype=np.float64)
     if matrix.ndim != 2 or matrix.shape[0] < 1:
         raise ValueError(f"band takes a (n_seeds >= 1, n_ep) matrix, got shape {matrix.shape}")
@@ -66,8 +74,7 @@ def band(matrix, level: float = LEVEL, n_resamples: int = CURVE_RESAMPLES,
     if matrix.shape[0] == 1:
         return mean, mean.copy(), mean.copy()
     means = _resample_weights(matrix.shape[0], n_resamples, seed) @ matrix
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile(means, [alpha, 1.0 - alpha], axis=0)
+    low, high = np.quantile(means, interval_levels(matrix.shape[0], level), axis=0)
     return mean, low, high
 
 
@@ -93,9 +100,9 @@ def smoothed_band(df: pd.DataFrame, column: str, window: int, boundary: int | No
 def smoothed_ratio_band(df: pd.DataFrame, window: int, boundary: int | None = None, level: float = LEVEL,
                         n_resamples: int = CURVE_RESAMPLES, seed: int = CI_SEED):
     """(episodes, ratio, low, high), each (n_ep,): the seed-mean smoothed ``cost`` over the seed-mean smoothed
-    paired ``baseline_cost`` (each seed's curves smoothed as `smoothed_band` smooths them), and its percentile
-    bootstrap band at ``level``: a resample draws whole seeds, a seed's two curves together, one draw for every
-    episode (`band`'s resamples). 1 is target-only's cost. With one seed, low == high == ratio."""
+    paired ``baseline_cost`` (each seed's curves smoothed as `smoothed_band` smooths them), and its bootstrap
+    band at ``level``: a resample draws whole seeds, a seed's two curves together, one draw for every episode
+    (`band`'s resamples and quantiles). 1 is target-only's cost. With one seed, low == high == ratio."""
     _, episodes, cost = seed_matrix(df, "cost")
     _, _, base = seed_matrix(df, "baseline_cost")
     split = split_index(episodes, boundary)
@@ -104,8 +111,7 @@ def smoothed_ratio_band(df: pd.DataFrame, window: int, boundary: int | None = No
     if cost.shape[0] == 1:
         return episodes, ratio, ratio.copy(), ratio.copy()
     weights = _resample_weights(cost.shape[0], n_resamples, seed)
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile((weights @ cost) / (weights @ base), [alpha, 1.0 - alpha], axis=0)
+    low, high = np.quantile((weights @ cost) / (weights @ base), interval_levels(cost.shape[0], level), axis=0)
     return episodes, ratio, low, high
 
 

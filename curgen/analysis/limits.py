@@ -4,7 +4,7 @@ a teacher attains (`judge`).
 
 Every number is a stage-2 number: measured on seeds that took no part in selecting the curricula. A ratio is the
 mean over stage-2 seeds of each seed's mean curriculum cost over the mean of its mean paired target-only cost,
-with a 95% percentile bootstrap over seeds (`curgen.analysis.stats`). Means over tasks are weighted: a task weighs its
+with a 95% bootstrap interval over seeds (`curgen.analysis.stats`). Means over tasks are weighted: a task weighs its
 (start room, goal room) pair's number of tasks (`curgen.world.gridworld.pair_population`: 600 same-room, 625
 otherwise) over the pair's sampled tasks, so each relation weighs its share of the 9900 tasks (same 2400, adjacent
 5000, diagonal 2500) although the sample holds equally many tasks of each, and the test pair (top-left to
@@ -439,23 +439,25 @@ def share_interval(curriculum: np.ndarray, limit: np.ndarray, level: float = LEV
                    n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> Interval:
     """The share of the attainable saving, (1 - r_c) / (1 - r_l) with r the `ratio_of_means` of per-seed (cost,
     target-only cost) pairs of the curriculum (``curriculum``: float (n, 2)) and of the limit (``limit``: float
-    (m, 2)), and its percentile bootstrap interval: each resample draws the curriculum's seeds and the limit's
-    seeds apart (they are different seeds, measured apart), with two streams, so that even when n == m the two
-    draws are not the same indices. Resamples in which the limit saves nothing have no share and are left out
-    (fewer than 2.5% of them wherever the limit's own interval lies below 1); NaN bounds when either has a
-    single seed or no resample keeps a saving."""
+    (m, 2)), and its bootstrap interval: each resample draws the curriculum's seeds and the limit's seeds apart
+    (they are different seeds, measured apart), with two streams, so that even when n == m the two draws are not
+    the same indices. Resamples in which the limit saves nothing have no share and are left out (few of them
+    wherever the limit's own interval lies below 1); NaN bounds when either has a single seed or no resample
+    keeps a saving. The quantiles are `stats.percentile_interval`'s for the fewer of the two samples' seeds, min(n,
+    m), the one that widens the interval most and so what its coverage rests on; its ``seeds`` is that number."""
     curriculum, limit = np.asarray(curriculum, dtype=np.float64), np.asarray(limit, dtype=np.float64)
     estimate = share_of_saving(ratio_of_means(curriculum), ratio_of_means(limit))
-    if len(curriculum) < 2 or len(limit) < 2:
-        return Interval(estimate, float("nan"), float("nan"))
+    seeds = min(len(curriculum), len(limit))
+    if seeds < 2:
+        return Interval(estimate, float("nan"), float("nan"), seeds)
     c = curriculum[resample_seeds(len(curriculum), n_resamples, seed)].mean(axis=1)
     m = limit[resample_seeds(len(limit), n_resamples, seed + 1)].mean(axis=1)
     saving = 1.0 - m[:, 0] / m[:, 1]
     kept = saving > 0
     if not kept.any():
-        return Interval(estimate, float("nan"), float("nan"))
+        return Interval(estimate, float("nan"), float("nan"), seeds)
     resampled = (1.0 - c[kept, 0] / c[kept, 1]) / saving[kept]
-    return Interval(estimate, *percentile_interval(resampled, level))
+    return Interval(estimate, *percentile_interval(resampled, seeds, level), seeds)
 
 
 def judge(rows: pd.DataFrame, search: pd.DataFrame, reading: str, scope: str, limit: str = YARDSTICK,

@@ -192,7 +192,7 @@ def goal_met(reading: str, run: str, ratio: Interval, cross: Crossing | None) ->
     """'met', 'missed' or 'inconclusive' for the mark of (reading, run) (`GOALS`), judged by the interval rule
     (`stats.mark`); '-' where there is none (extrapolation under the goal-reward reading)."""
     if reading == "literal":
-        return {"holds": "met", "does not hold": "missed"}.get(verdict(ratio), "inconclusive")
+        return as_mark(verdict(ratio))
     if (reading, run) not in GOALS:
         return "-"
     highest, latest = GOALS[(reading, run)]

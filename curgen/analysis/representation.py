@@ -18,7 +18,7 @@ import pandas as pd
 from curgen import catalog
 from curgen.analysis import limits
 from curgen.analysis.selection import measured, paired_comparison, paired_ratio, summed_comparison, summed_ratio
-from curgen.analysis.stats import Comparison, Interval, verdict
+from curgen.analysis.stats import Comparison, Interval, as_mark, described, verdict
 
 TESTS = ("zero-shot", "interpolation")
 """The study's two tests, as its rows' ``experiment``."""
@@ -91,10 +91,6 @@ def _all(verdicts: list[str], wanted: str, against: str) -> str:
     return "refuted" if against in verdicts else "inconclusive"
 
 
-def _mark(word: str) -> str:
-    return {"holds": "met", "does not hold": "missed"}.get(word, "inconclusive")
-
-
 def judged(rows: pd.DataFrame, original: dict[str, pd.DataFrame], search: pd.DataFrame | None) -> list[Judged]:
     """Every hypothesis (H1..H6) and mark of the preregistration, in its order. ``original``: experiment ->
     its rows (zero-shot.csv and teachers.csv: the headline curricula on their original seeds); ``search``:
@@ -155,11 +151,11 @@ def judged(rows: pd.DataFrame, original: dict[str, pd.DataFrame], search: pd.Dat
     out.append(Judged("H6", "the headline's curricula reach their original zero-shot verdicts on fresh seeds, and "
                       "`factored+symmetry+map` against natural",
                       "supported" if all(same) else "refuted", "; ".join(lines)))
-    out.append(Judged("mark 1", "a blind teacher cheaper than target-only zero-shot", _mark(verdict(zero[best_blind])),
-                      f"{best_blind} {_text(zero[best_blind])}"))
+    out.append(Judged("mark 1", "a blind teacher cheaper than target-only zero-shot",
+                      as_mark(verdict(zero[best_blind])), f"{best_blind} {_text(zero[best_blind])}"))
     best = min(against, key=lambda t: against[t].ratio.estimate)
     out.append(Judged("mark 2", "the paper's DQN with the best representation below the natural curriculum "
-                      "zero-shot", _mark(verdict(against[best].ratio)),
+                      "zero-shot", as_mark(verdict(against[best].ratio)),
                       f"{best} / natural {_text(against[best].ratio)}"))
     out.append(share_mark(rows, search))
     return out
@@ -178,7 +174,8 @@ def share_mark(rows: pd.DataFrame, search: pd.DataFrame | None) -> Judged:
                for t in candidates}
     best = max(judged_, key=lambda t: judged_[t].share.estimate)
     share = judged_[best].share
-    outcome = "met" if share.low >= SHARE_MARK else ("missed" if share.high < SHARE_MARK else "inconclusive")
+    outcome = described("met" if share.low >= SHARE_MARK else ("missed" if share.high < SHARE_MARK else "inconclusive"),
+                        share.seeds)
     return Judged("mark 3", claim, outcome, f"{best}: {share.estimate:.0%} [{share.low:.0%}, {share.high:.0%}] of "
                   f"the saving; ratio {_text(judged_[best].ratio)} on {judged_[best].tasks} tasks, limit "
                   f"{_text(judged_[best].limit)}")

@@ -114,13 +114,13 @@ def per_seed_means(df: pd.DataFrame) -> pd.DataFrame:
 
 def paired_ratio(df: pd.DataFrame) -> Interval:
     """Mean ``cost`` over mean paired ``baseline_cost`` of a frame with a ``seed`` column: the ratio of per-seed
-    means, and its percentile bootstrap interval resampling seeds (`stats.ratio_interval`)."""
+    means, and its bootstrap interval resampling seeds (`stats.ratio_interval`)."""
     return ratio_interval(per_seed_means(df).to_numpy())
 
 
 def paired_means(df: pd.DataFrame) -> tuple[Interval, Interval, Interval]:
     """Mean ``cost``, mean paired ``baseline_cost`` and their ratio (`paired_ratio`) of a frame with a ``seed``
-    column, each with its 95% percentile bootstrap interval over seeds (`stats.bootstrap_ci` of the per-seed
+    column, each with its 95% bootstrap interval over seeds (`stats.bootstrap_ci` of the per-seed
     means)."""
     per_seed = per_seed_means(df)
     return (bootstrap_ci(per_seed["cost"].to_numpy()), bootstrap_ci(per_seed["baseline_cost"].to_numpy()),
@@ -128,7 +128,7 @@ def paired_means(df: pd.DataFrame) -> tuple[Interval, Interval, Interval]:
 
 
 def mean_steps(df: pd.DataFrame) -> tuple[Interval, int]:
-    """The mean of each seed's mean ``steps`` (the target-only baseline's rows) with its 95% percentile bootstrap
+    """The mean of each seed's mean ``steps`` (the target-only baseline's rows) with its 95% bootstrap
     interval over seeds (`stats.bootstrap_ci`), and the number of seeds."""
     per_seed = df.groupby("seed")["steps"].mean().to_numpy()
     return bootstrap_ci(per_seed), len(per_seed)
@@ -153,7 +153,7 @@ def ratios_by(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
 
 
 def paired_ratio_of_ratios(num: pd.DataFrame, den: pd.DataFrame) -> Interval:
-    """``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% percentile bootstrap interval resampling seeds
+    """``paired_ratio(num)`` over ``paired_ratio(den)``, and its 95% bootstrap interval resampling seeds
     with a seed's four means (cost and paired target-only cost of each frame) kept together. Both frames need the
     same seeds: the comparison is within seeds."""
     return paired_comparison(num, den).ratio
@@ -223,7 +223,7 @@ def summed_baseline_steps(sums: pd.DataFrame) -> float:
 
 def summed_ratio(sums: pd.DataFrame) -> Interval:
     """`paired_ratio` of the episodes that the rows ``sums`` sum (`summed_means`): mean cost over mean paired
-    target-only cost, and its percentile bootstrap interval resampling seeds."""
+    target-only cost, and its bootstrap interval resampling seeds."""
     return ratio_interval(summed_means(sums).to_numpy())
 
 

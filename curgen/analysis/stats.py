@@ -1,10 +1,16 @@
 """Confidence intervals over seeds, and the one verdict rule of paper.md: statistics on arrays, per-seed values
 in and (estimate, interval) out. Which rows of the results the values come from is `curgen.analysis.selection`'s.
 
-One bootstrap serves every interval (a mean, a ratio of means, the crossing episode, the figures' bands): the
-percentile bootstrap resampling whole seeds, never pooled episodes. A seed is the unit of replication: episodes
-within a seed share one teacher and are not independent. `resample_seeds` draws the resamples, the same ones
-for a given number of seeds and resamples, so every interval of a report is reproducible to the last digit.
+One bootstrap serves every interval (a mean, a ratio of means, a ratio of ratios, the crossing episode, the
+figures' bands): resampling whole seeds, never pooled episodes, and taking the resampled statistics' quantiles at
+`interval_levels`, Hesterberg's expanded percentile levels for the number of seeds. A seed is the unit of
+replication: episodes within a seed share one teacher and are not independent. `resample_seeds` draws the
+resamples, the same ones for a given number of seeds and resamples, so every interval of a report is reproducible
+to the last digit.
+
+A verdict read from an interval claims the interval's coverage, so it stands only where that coverage is measured
+to be near nominal: from at least `MIN_VERDICT_SEEDS` seeds (`covering`). From fewer, a decisive word says that it
+only describes the seeds it was read from (`described`).
 """
 
 from __future__ import annotations
@@ -26,6 +32,14 @@ CI_SEED = 20200101
 """Seed of every resampling, so a report's intervals are reproducible to the last digit."""
 LEVEL = 0.95
 """Confidence level of every interval."""
+COVERAGE_REQUIRED = 0.93
+"""The least coverage an interval must have at its number of seeds for a verdict read from it to stand: the median
+over the committed cells of Appendix F's measurement (`python -m curgen.report coverage`, from
+scripts/interval_coverage.py), against a nominal LEVEL."""
+MIN_VERDICT_SEEDS = 10
+"""The fewest seeds whose interval reaches COVERAGE_REQUIRED in that measurement: the expanded percentile interval
+covers a median 94.3% with 10 seeds, 89.5% with 5 and 71.9% with 3, and no count between 5 and 10 was measured
+(tests/test_coverage.py holds this constant to results/interval-coverage.csv.gz)."""
 SMOOTHING = 50
 """Episodes of the trailing moving average behind the learning curves and every crossing episode."""
 LAST = 500
@@ -33,12 +47,36 @@ LAST = 500
 that learns."""
 
 
-class Interval(NamedTuple):
-    """An estimate and its percentile bootstrap interval (low, high); both NaN with a single seed."""
+class _Seeded:
+    """What `Interval` and `Crossing` add to their tuple: ``seeds``, the number of seeds resampled, which a verdict
+    needs to know whether the interval covers (`covering`). It rides beside the tuple, not in it, so the tuple
+    unpacks and compares as its numbers alone; None where it is not known (one written by hand), which a verdict
+    refuses."""
 
+    seeds: int | None = None
+
+    def _replace(self, **changes):
+        seeds = changes.pop("seeds", self.seeds)
+        return type(self)(*super()._replace(**changes), seeds=seeds)
+
+    def __repr__(self) -> str:
+        return f"{super().__repr__()[:-1]}, seeds={self.seeds!r})"
+
+
+class _Bounds(NamedTuple):
     estimate: float
     low: float
     high: float
+
+
+class Interval(_Seeded, _Bounds):
+    """An estimate and its bootstrap interval over seeds (low, high), both NaN with a single seed; and beside
+    them its ``seeds`` (`_Seeded`): it unpacks as (estimate, low, high)."""
+
+    def __new__(cls, estimate: float, low: float, high: float, seeds: int | None = None) -> Interval:
+        self = super().__new__(cls, estimate, low, high)
+        self.seeds = seeds
+        return self
 
 
 def resample_seeds(n_seeds: int, n_resamples: int, seed: int = CI_SEED) -> np.ndarray:
@@ -49,24 +87,32 @@ def resample_seeds(n_seeds: int, n_resamples: int, seed: int = CI_SEED) -> np.nd
     return np.random.default_rng(seed).integers(0, n_seeds, size=(n_resamples, n_seeds))
 
 
-def percentile_interval(resampled, level: float = LEVEL) -> tuple[float, float]:
-    """(low, high): the (1 - level)/2 and (1 + level)/2 quantiles of resampled statistics."""
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile(resampled, [alpha, 1.0 - alpha])
+def interval_levels(n_seeds: int, level: float = LEVEL) -> tuple[float, float]:
+    """The quantile levels (low, high) at which every interval over ``n_seeds`` >= 2 seeds is taken from its
+    resampled statistics: the expanded percentile interval's (`expanded_levels`). The plain percentile levels,
+    (1 -+ level)/2, cover a median 90.1% with 10 seeds and 81.2% with 5 (Appendix F); these 94.3% and 89.5%."""
+    return expanded_levels(n_seeds, level)
+
+
+def percentile_interval(resampled, n_seeds: int, level: float = LEVEL) -> tuple[float, float]:
+    """(low, high): the quantiles at `interval_levels` of statistics resampled from ``n_seeds`` seeds."""
+    low, high = np.quantile(resampled, interval_levels(n_seeds, level))
     return float(low), float(high)
 
 
 def bootstrap_ci(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED,
                  statistic=np.mean) -> Interval:
     """``statistic`` of per-seed ``values`` (shape (n_seeds,), or (n_seeds, k) for a statistic over axis 0
-    returning one number, e.g. a ratio of two means) and its percentile bootstrap interval over seeds. The
-    statistics of column means (`np.mean`, `ratio_of_means`, `ratio_of_ratios`) are computed for all resamples at
-    once (`resampled_column_means`), bit for bit what the loop over resamples gives; any other runs that loop."""
+    returning one number, e.g. a ratio of two means) and its bootstrap interval over seeds (`percentile_interval`,
+    at the expanded levels), which knows its number of seeds. The statistics of column means (`np.mean`,
+    `ratio_of_means`, `ratio_of_ratios`) are computed for all resamples at once (`resampled_column_means`), bit for
+    bit what the loop over resamples gives; any other runs that loop."""
     values = np.asarray(values, dtype=np.float64)
     estimate, resampled = _resampled(values, statistic, n_resamples, seed, "bootstrap_ci")
+    n_seeds = values.shape[0]
     if resampled is None:
-        return Interval(estimate, float("nan"), float("nan"))
-    return Interval(estimate, *percentile_interval(resampled, level))
+        return Interval(estimate, float("nan"), float("nan"), n_seeds)
+    return Interval(estimate, *percentile_interval(resampled, n_seeds, level), n_seeds)
 
 
 def _resampled(values: np.ndarray, statistic, n_resamples: int, seed: int, caller: str
@@ -109,7 +155,7 @@ def ratio_of_means(pairs: np.ndarray) -> float:
 
 def ratio_interval(pairs, level: float = LEVEL, n_resamples: int = N_RESAMPLES, seed: int = CI_SEED) -> Interval:
     """`bootstrap_ci` of `ratio_of_means` of per-seed (cost, baseline) pairs (n_seeds, 2): mean cost over mean
-    baseline and its percentile bootstrap interval resampling seeds, the pair of a seed kept together."""
+    baseline and its bootstrap interval resampling seeds, the pair of a seed kept together."""
     return bootstrap_ci(pairs, level, n_resamples, seed, statistic=ratio_of_means)
 
 
@@ -178,16 +224,26 @@ def stays_below_from(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(below[:, -1], index, -1)
 
 
-class Crossing(NamedTuple):
-    """When a curriculum's smoothed cost drops below target-only's for good."""
-
+class _CrossingFields(NamedTuple):
     episode: int | None
     """First episode from which the seed-mean curve stays below to the end of the run; None if it never does."""
     low: float
     high: float
-    """Percentile bootstrap interval of the episode over the resamples in which it crosses (NaN if none do)."""
+    """Bootstrap interval of the episode over the resamples in which it crosses, at `interval_levels` (NaN if none
+    do, or with a single seed)."""
     never: float
     """Share of resamples in which it never stays below."""
+
+
+class Crossing(_Seeded, _CrossingFields):
+    """When a curriculum's smoothed cost drops below target-only's for good: (episode, low, high, never), and
+    beside them its ``seeds`` (`_Seeded`)."""
+
+    def __new__(cls, episode: int | None, low: float, high: float, never: float, seeds: int | None = None
+                ) -> Crossing:
+        self = super().__new__(cls, episode, low, high, never)
+        self.seeds = seeds
+        return self
 
 
 _CROSSINGS: OrderedDict[bytes, Crossing] = OrderedDict()
@@ -238,28 +294,68 @@ def _crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, wind
                             for p in np.array_split(resample_seeds(len(cost), n_resamples),
                                                     max(1, n_resamples // _CHUNK))])
     crossed = found[found >= 0].astype(np.float64)
-    low, high = percentile_interval(crossed, level) if len(crossed) else (np.nan, np.nan)
-    return Crossing(None if point < 0 else point, low, high, 1.0 - len(crossed) / len(found))
+    n_seeds = len(cost)
+    low, high = percentile_interval(crossed, n_seeds, level) if len(crossed) and n_seeds > 1 else (np.nan, np.nan)
+    return Crossing(None if point < 0 else point, low, high, 1.0 - len(crossed) / len(found), n_seeds)
 
 
 _CHUNK = 100
 """Resamples of a crossing's bootstrap resampled at once (100 x 10 seeds x 1000 episodes: 8 MB)."""
 
 
-TAIL = (1 - LEVEL) / 2
-"""Share of resamples beyond each end of a 95% interval: a crossing is judged by the same level as a ratio."""
+def covering(seeds: int | None) -> bool:
+    """Whether an interval over ``seeds`` seeds covers well enough for a verdict to stand (`MIN_VERDICT_SEEDS`);
+    ValueError where the number is not known."""
+    if seeds is None:
+        raise ValueError("an interval whose number of seeds is not known cannot be judged: its coverage depends on it")
+    return seeds >= MIN_VERDICT_SEEDS
+
+
+DESCRIPTIVE = "descriptive"
+"""What a decisive word from too few seeds (`covering`) is marked: it describes the seeds it was read from, and
+claims no coverage."""
+DECISIVE = ("holds", "does not hold", "cheaper", "costlier", "met", "missed")
+"""The words that claim something of the intervals; 'inconclusive' claims nothing, and stays so however wide a
+covering interval would be."""
+
+
+def described(word: str, seeds: int | None) -> str:
+    """``word`` as a verdict over ``seeds`` seeds says it: as it is where the interval covers (`covering`) or the
+    word is not decisive, else with its seeds and 'descriptive', e.g. 'holds (5 seeds: descriptive)'."""
+    if word not in DECISIVE or covering(seeds):
+        return word
+    return f"{word} ({seeds} seeds: {DESCRIPTIVE})"
+
+
+def plain(word: str) -> str:
+    """A verdict's or a mark's word without what `described` adds: 'holds (5 seeds: descriptive)' -> 'holds'."""
+    return word.split(" (", 1)[0]
+
+
+def _carried(word: str, like: str) -> str:
+    """``word`` with the qualifier `described` gave ``like`` (none if it gave none)."""
+    return word + like[len(plain(like)):] if word in DECISIVE else word
+
+
+def tails(cross: Crossing) -> float:
+    """The share of resamples beyond each end of the crossing's interval: the lower of `interval_levels` for its
+    seeds, so a crossing is judged at the level of a ratio with the same seeds (`LEVEL`'s with a single seed,
+    whose interval is NaN); ValueError where the number of seeds is not known."""
+    if cross.seeds is None:
+        raise ValueError("a crossing whose number of seeds is not known cannot be judged: its interval depends on it")
+    return interval_levels(cross.seeds)[0] if cross.seeds > 1 else (1 - LEVEL) / 2
 
 
 def crossed_by(cross: Crossing, limit: int) -> bool:
     """Whether the crossing's interval says the curve stays below by episode ``limit``: it crosses, its upper end
-    is at most ``limit``, and fewer than `TAIL` of the resamples never cross."""
-    return cross.episode is not None and cross.high <= limit and cross.never < TAIL
+    is at most ``limit``, and fewer than `tails` of the resamples never cross."""
+    return cross.episode is not None and cross.high <= limit and cross.never < tails(cross)
 
 
 def crossed_late(cross: Crossing, limit: int) -> bool:
     """Whether the crossing's interval says the curve does not stay below by episode ``limit``: at least
-    1 - `TAIL` of the resamples never cross, or the lower end of those that do lies after ``limit``."""
-    return cross.never >= 1 - TAIL or cross.low > limit
+    1 - `tails` of the resamples never cross, or the lower end of those that do lies after ``limit``."""
+    return cross.never >= 1 - tails(cross) or cross.low > limit
 
 
 def verdict(ratio: Interval, cross: Crossing | None = None, limit: int | None = None) -> str:
@@ -267,7 +363,13 @@ def verdict(ratio: Interval, cross: Crossing | None = None, limit: int | None = 
     to another's on the same seeds): judged by the intervals, never by the point estimates. 'holds': the ratio's
     interval lies wholly below 1 and, where the claim has a crossing limit, the crossing's interval lies by it
     (`crossed_by`); 'does not hold': the ratio's interval lies at or above 1, or the crossing's lies after the
-    limit (`crossed_late`); 'inconclusive': anything else (an interval that straddles a threshold)."""
+    limit (`crossed_late`); 'inconclusive': anything else (an interval that straddles a threshold). From fewer
+    than `MIN_VERDICT_SEEDS` seeds a decisive word says so (`described`)."""
+    return described(_verdict(ratio, cross, limit), ratio.seeds)
+
+
+def _verdict(ratio: Interval, cross: Crossing | None, limit: int | None) -> str:
+    """`verdict`'s word before `described`."""
     timed = limit is not None
     if ratio.low >= 1 or (timed and cross is not None and crossed_late(cross, limit)):
         return "does not hold"
@@ -277,49 +379,62 @@ def verdict(ratio: Interval, cross: Crossing | None = None, limit: int | None = 
 
 
 def as_mark(word: str) -> str:
-    """`cheaper`'s word as a mark's: 'cheaper' met, 'costlier' missed, 'inconclusive' as it is."""
-    return {"cheaper": "met", "costlier": "missed"}.get(word, "inconclusive")
+    """A verdict's word (`verdict`, `cheaper`) as a mark's: 'holds' and 'cheaper' met, 'does not hold' and
+    'costlier' missed, anything else 'inconclusive'; a word `described` as descriptive stays so."""
+    found = {"cheaper": "met", "holds": "met", "costlier": "missed", "does not hold": "missed"}.get(plain(word))
+    return "inconclusive" if found is None else _carried(found, word)
 
 
 def cheaper(ratio: Interval) -> str:
     """One curriculum's ratio to another's on the same seeds, judged by the interval rule: 'cheaper' where the
-    interval lies wholly below 1, 'costlier' where it lies wholly above, 'inconclusive' where it reaches 1."""
+    interval lies wholly below 1, 'costlier' where it lies wholly above, 'inconclusive' where it reaches 1; from
+    fewer than `MIN_VERDICT_SEEDS` seeds a decisive word says so (`described`)."""
     if ratio.high < 1:
-        return "cheaper"
-    if ratio.low > 1:
-        return "costlier"
-    return "inconclusive"
+        word = "cheaper"
+    elif ratio.low > 1:
+        word = "costlier"
+    else:
+        word = "inconclusive"
+    return described(word, ratio.seeds)
 
 
 def both(*marks: str) -> str:
     """Marks of one claim's parts combined: 'missed' where any part is missed, 'met' where every part is met,
-    'inconclusive' otherwise."""
-    if "missed" in marks:
-        return "missed"
-    return "met" if all(m == "met" for m in marks) else "inconclusive"
+    'inconclusive' otherwise. A descriptive part (`described`) makes the combination descriptive, unless a part
+    that covers decides it alone (a missed part that covers)."""
+    missed = [m for m in marks if plain(m) == "missed"]
+    if missed:
+        return next((m for m in missed if m == "missed"), missed[0])
+    if all(plain(m) == "met" for m in marks):
+        return next((m for m in marks if m != "met"), "met")
+    return "inconclusive"
 
 
 def mark(interval: Interval, highest: float, cross: Crossing | None = None, latest: int | None = None) -> str:
     """A mark "a ratio of at most ``highest``" (and, with ``latest``, "below target-only for good by episode
     ``latest``") judged by the interval rule: 'met' where the interval lies wholly at or below ``highest`` (and the
     crossing's interval by ``latest``, `crossed_by`), 'missed' where it lies wholly above (or the crossing's after
-    ``latest``, `crossed_late`), 'inconclusive' otherwise."""
+    ``latest``, `crossed_late`), 'inconclusive' otherwise; from fewer than `MIN_VERDICT_SEEDS` seeds a decisive
+    word says so (`described`)."""
     timed = latest is not None
     if interval.low > highest or (timed and (cross is None or crossed_late(cross, latest))):
-        return "missed"
-    if interval.high <= highest and (not timed or crossed_by(cross, latest)):
-        return "met"
-    return "inconclusive"
+        word = "missed"
+    elif interval.high <= highest and (not timed or crossed_by(cross, latest)):
+        word = "met"
+    else:
+        word = "inconclusive"
+    return described(word, interval.seeds)
 
 
 # ----------------------------------------------------------------------------------------------------------------
-# Intervals beside the percentile bootstrap, and how often each covers. With 3, 5 or 10 seeds a percentile
-# interval runs narrow; scripts/interval_coverage.py measures by how much on the committed per-seed values.
+# The intervals the report chose among, and how often each covers. With 3, 5 or 10 seeds a plain percentile
+# interval runs narrow; scripts/interval_coverage.py measures by how much on the committed per-seed values, and the
+# expanded percentile interval it measures is the one every interval of the report takes (`interval_levels`).
 
 INTERVAL_METHODS = ("percentile", "bca", "expanded")
-"""The intervals of a ratio of means that `ratio_intervals` computes, all from the same resamples: the percentile
-bootstrap (`ratio_interval`'s), the bias-corrected and accelerated one (`bca_interval`, Efron & Tibshirani 1993,
-14.3) and Hesterberg's expanded percentile (`expanded_levels`)."""
+"""The intervals of a ratio of means that `ratio_intervals` computes, all from the same resamples: the plain
+percentile bootstrap, the bias-corrected and accelerated one (`bca_interval`, Efron & Tibshirani 1993, 14.3) and
+Hesterberg's expanded percentile (`expanded_levels`; `ratio_interval`'s)."""
 
 _FLAT = 1e-12
 """A bootstrap distribution whose spread is at most this share of its estimate is flat (every resample the same
@@ -381,24 +496,24 @@ def bca_interval(values, level: float = LEVEL, n_resamples: int = N_RESAMPLES, s
     """``statistic`` of per-seed ``values`` and its bias-corrected and accelerated bootstrap interval over seeds:
     the quantiles of the resampled statistics at `bca_levels`, the acceleration from leaving out one seed at a
     time. By default the statistic is `bootstrap_means`'s: the mean of (n_seeds,) values, `ratio_of_means` of
-    (n_seeds, 2). The resamples are `bootstrap_ci`'s (`resample_seeds`), so this and the percentile interval of the
-    same values differ only in which quantiles they take. A flat bootstrap distribution gives the percentile
+    (n_seeds, 2). The resamples are `bootstrap_ci`'s (`resample_seeds`), so this and `bootstrap_ci`'s interval of
+    the same values differ only in which quantiles they take. A flat bootstrap distribution gives the percentile
     interval; an interval BCa cannot place (z0 infinite: the estimate beyond every resample) is NaN."""
     values = np.asarray(values, dtype=np.float64)
     if statistic is None:
         statistic = ratio_of_means if values.ndim == 2 else np.mean
     estimate, resampled = _resampled(values, statistic, n_resamples, seed, "bca_interval")
     if resampled is None:
-        return Interval(estimate, float("nan"), float("nan"))
+        return Interval(estimate, float("nan"), float("nan"), values.shape[0])
     if _flat(np.sort(resampled), estimate):
         levels = ((1.0 - level) / 2.0, (1.0 + level) / 2.0)
     else:
         jackknifed = np.array([statistic(np.delete(values, i, axis=0)) for i in range(values.shape[0])])
         levels = tuple(float(q) for q in bca_levels(share_below(resampled, estimate), acceleration(jackknifed), level))
     if not all(0.0 <= q <= 1.0 for q in levels):
-        return Interval(estimate, float("nan"), float("nan"))
+        return Interval(estimate, float("nan"), float("nan"), values.shape[0])
     low, high = np.quantile(resampled, levels)
-    return Interval(estimate, float(low), float(high))
+    return Interval(estimate, float(low), float(high), values.shape[0])
 
 
 def sorted_quantile(ordered: np.ndarray, q, cumulative: np.ndarray | None = None) -> np.ndarray:
@@ -427,7 +542,7 @@ def ratio_intervals(samples, level: float = LEVEL, n_resamples: int = N_RESAMPLE
     float64 (n_samples, 2), each sample's (low, high), NaN where the method has none.
 
     Every sample is resampled with the picks `ratio_interval` draws for n_seeds seeds (`resample_seeds`), so a
-    sample's percentile interval is `ratio_interval`'s and its BCa interval `bca_interval`'s, to rounding (a
+    sample's expanded interval is `ratio_interval`'s and its BCa interval `bca_interval`'s, to rounding (a
     resample's sums are taken here as its seed counts times the values)."""
     samples = np.asarray(samples, dtype=np.float64)
     if samples.ndim != 3 or samples.shape[2] != 2 or samples.shape[1] < 2:
