@@ -92,12 +92,12 @@ def test_time_feature_pairs_each_variant_with_its_counterpart(tmp_path):
                           few("does not hold")]
 
 
-def test_natural_crossing_applies_the_crossing_limit(tmp_path):
+def test_natural_crossing_asks_no_crossing_of_a_curriculum_that_does_not_learn(tmp_path):
     n = 1300
     # literal: cheaper throughout, so it crosses at 0. goal-reward: twice the baseline until episode 700, half
     # after; a 50-episode average of 2s and 0.5s is below 1 with at most 16 of the 2s, so from episode 733 on,
-    # past CROSSING_LIMIT: half the baseline over the last 500 episodes, yet the crossing's interval (every
-    # resample at 733) lies after the limit, so the claim does not hold.
+    # past CROSSING_LIMIT. The natural curriculum does not learn, so its verdict is its ratio's alone: half the
+    # baseline over the last 500 episodes holds, however late its moving average stays below.
     late = np.where(np.arange(n) < 700, 200, 50)
     write(tmp_path, "natural",
           *(run("interpolation", "natural", "literal", s, [90] * n) for s in (0, 1)),
@@ -106,10 +106,10 @@ def test_natural_crossing_applies_the_crossing_limit(tmp_path):
             for s in (0, 1)))
     got = rows(claims.natural_crossing_table(tmp_path))
     assert CROSSING_LIMIT < 733
-    # The natural curriculum does not learn: no crossing cell, but its verdict still applies the limit.
+    # The natural curriculum does not learn: no crossing cell, and no crossing asked of its verdict.
     assert got[0] == ["interpolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", few("holds")]
     assert got[1] == ["interpolation", "goal-reward", "2", "-", f"{(n - 733) / n:.1%}",
-                      "0.500 [0.500, 0.500]", few("does not hold")]
+                      "0.500 [0.500, 0.500]", few("holds")]
     # Extrapolation: the test phase alone, so the costly train phase does not count.
     assert got[2] == ["extrapolation", "literal", "2", "-", "100.0%", "0.900 [0.900, 0.900]", few("holds")]
 

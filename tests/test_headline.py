@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curgen import catalog
 from curgen.analysis import labels, limits
 from curgen.report import blocks
 from curgen.report import tables as report
@@ -96,7 +97,7 @@ DQN_MC = ["best blind teacher: `dqn-mc` (handed nothing)", "10, 11 (teachers stu
 TSCL = ["tscl+symmetry+model` (handed symmetry + model)", "10, 11 (teachers study)",
         *[f"0.600 [0.600, 0.600]: {HOLDS}"] * 3, f"1.500 [1.500, 1.500], 0 of 2 seeds: {COSTLIER}", "- / - / -"]
 NATURAL = ["natural curriculum (handed design; not learned)", "0, 1 (main runs)",
-           f"0.500 [0.500, 0.500]: {FAILS}",  # cheaper, but every resample crosses after the limit
+           f"0.500 [0.500, 0.500]: {HOLDS}",  # not learned: no crossing asked of it, though it comes after the limit
            f"0.800 [0.800, 0.800]: {HOLDS}", f"0.850 [0.850, 0.850]: {HOLDS}", "-", f"{FAILS} / - / -"]
 LIMITS = [["limit: one curriculum per room pair, at most 5 sources", "1000, 1001 (search, stage 2)",
            f"0.600 [0.600, 0.600]: {HOLDS}", *[f"0.500 [0.500, 0.500]: {HOLDS}"] * 2,
@@ -171,3 +172,29 @@ def test_the_rerun_on_fresh_seeds_gives_the_zero_shot_cells_of_the_curricula_it_
     assert found[NATURAL[0]][1].startswith("zero-shot: 20, 21 (fresh)") and found[NATURAL[0]][4] == \
         f"0.600 [0.600, 0.600]: {HOLDS}"
     assert found[DQN_MC[0]] == DQN_MC  # not rerun: its seeds and cells stay the teachers study's
+
+
+def test_the_natural_curriculum_has_one_interpolation_verdict_in_the_headline_and_the_representation_table(
+        tmp_path):
+    """The natural curriculum does not learn, so both tables judge its interpolation by its ratio's interval alone:
+    at LATE on the main runs' seeds (half target-only's cost over the last 500 episodes, its moving average below
+    only after the crossing limit) the headline says what the representation table says of it at the same ratio
+    on the study's seeds, where a summed window has no curve to cross."""
+    from curgen.report import representation as representation_report
+    from curgen.studies.experiments import REPRESENTATION_TEACHERS
+
+    make_results(tmp_path, None)
+    costs = dict.fromkeys((*REPRESENTATION_TEACHERS, "natural"), 50)
+    windows = fresh_rows(costs).assign(experiment="interpolation", phase="online", episodes=500, episode=1499,
+                                       n_sources=500, target_steps=50 * 500, cost=50 * 500, baseline_cost=100 * 500)
+    write_csv(pd.concat([fresh_rows(costs), windows], ignore_index=True), csv_path(tmp_path, "representation"),
+              SCHEMAS["representation"])
+    write_csv(pd.DataFrame([{"reading": "goal-reward", "representation": name, "handed": "+".join(handed), "dim": 4,
+                             "train_tasks": 9275, "test_tasks": 625, "typical": 0.1, "equal": 0.0, "near": 0.5}
+                            for name, handed in catalog.REPRESENTED.items()]),
+              csv_path(tmp_path, "in-distribution"), SCHEMAS["in-distribution"])
+    natural = {row[0]: row for row in rows(report.headline_table(tmp_path))}[NATURAL[0]]
+    in_headline = natural[2].split(": ", 1)[1]
+    sentence = representation_report.representation_table(tmp_path).rsplit("targets: ", 1)[1]
+    in_study = sentence.split(" zero-shot, ", 1)[1].removesuffix(" in interpolation.").split(": ", 1)[1]
+    assert natural[2].startswith("0.500 [0.500, 0.500]") and in_headline == in_study == HOLDS

@@ -87,15 +87,15 @@ def test_curricula_that_do_not_learn_have_no_crossing(main_runs):
                                                       ("extrapolation", "-", few("holds"))]
 
 
-def test_a_fixed_curriculums_verdict_applies_the_crossing_limit(tmp_path):
-    """The natural curriculum at LATE in the teachers study: half the baseline over the last 500 episodes, but its
-    moving average stays below only from episode 733, after the crossing limit of 600. Its verdict still applies
-    that limit (every resample crosses at 733: "does not hold"), though its crossing cell is blank; a learned
-    teacher's at LATE reads the same verdict beside its crossing."""
+def test_a_fixed_curriculums_verdict_asks_no_crossing(tmp_path):
+    """The natural curriculum at LATE in the teachers study: half the baseline over the last 500 episodes, its
+    moving average below only from episode 733, after the crossing limit of 600. It does not learn, so its
+    verdict is its ratio's alone ("holds"), and its crossing cell is blank; a learned teacher at LATE is asked
+    the crossing, which every resample makes at 733 ("does not hold")."""
     write(tmp_path, "teachers", *(run("interpolation", t, "goal-reward", s, LATE) for t in ("natural", "tscl")
                                   for s in (10, 11)))
     got = {r[2]: (r[5], r[7]) for r in rows(tables.teachers_table(tmp_path))}
-    assert got == {"tscl": ("733 [733, 733]", few("does not hold")), "natural": ("-", few("does not hold"))}
+    assert got == {"tscl": ("733 [733, 733]", few("does not hold")), "natural": ("-", few("holds"))}
 
 
 def test_compare_names_extrapolations_crossing_as_of_the_test_phase(main_runs):

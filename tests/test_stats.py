@@ -377,6 +377,17 @@ def test_crossing_of_a_run_uses_the_csv_episode_numbers_and_the_limit_of_its_cla
     assert selection.crossing_limit("extrapolation") is None
 
 
+def test_a_verdict_asks_a_crossing_only_of_a_curriculum_that_learns():
+    def rows(teacher):
+        return run("interpolation", teacher, "literal", 0, [1, 2])
+
+    assert selection.verdict_limit(rows("paper"), "interpolation") == selection.CROSSING_LIMIT
+    assert selection.verdict_limit(rows("my-own-teacher"), "interpolation") == selection.CROSSING_LIMIT
+    assert selection.verdict_limit(rows("natural"), "interpolation") is None
+    assert selection.verdict_limit(rows("random"), "interpolation") is None
+    assert selection.verdict_limit(rows("paper"), "extrapolation") is None
+    assert selection.learns(rows("paper")) and not selection.learns(rows("natural"))
+
 
 def test_natural_by_relation_takes_interpolation_per_relation_then_all():
     natural = pd.concat([run("interpolation", "natural", "literal", 0, [1, 2], relation=rel) for rel in RELATIONS]

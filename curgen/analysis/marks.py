@@ -22,13 +22,13 @@ import pandas as pd
 from curgen.analysis import limits
 from curgen.analysis.selection import (
     crossing,
-    crossing_limit,
     last_episodes,
     measured,
     paired_comparison,
     paired_ratio,
     ratio_rows,
     summed_ratio,
+    verdict_limit,
 )
 from curgen.analysis.stats import Comparison, Crossing, Interval, as_mark, both, cheaper, mark, verdict
 from curgen.results import load
@@ -95,7 +95,8 @@ class StudyRow(NamedTuple):
     ratio: Interval
     """Its cost over its paired target-only cost on `study_run`'s rows, 95% CI over seeds."""
     verdict: str
-    """`stats.verdict` of the ratio and crossing, with the run's crossing limit."""
+    """`stats.verdict` of the ratio and crossing, with the crossing limit it asks of this curriculum
+    (`selection.verdict_limit`: of a learner in interpolation)."""
     against_natural: Comparison | None
     """`versus` the natural curriculum on the same seeds; None for the natural curriculum itself."""
     judgement: limits.Judgement | None
@@ -121,7 +122,7 @@ def study_rows(rows: pd.DataFrame, search: pd.DataFrame | None, roster: Roster) 
                 judgement = (limits.judge(taken, search, reading, limits.scope_of(run), roster.yardstick(teacher))
                              if searched else None)
                 found.append(StudyRow(reading, run, teacher, int(part["seed"].nunique()), c, measured(part, run), r,
-                                      verdict(r, c, crossing_limit(run)),
+                                      verdict(r, c, verdict_limit(part, run)),
                                       None if teacher == "natural" else versus(part, natural, run), judgement,
                                       goal_met(reading, run, r, c)))
     return found
@@ -173,11 +174,12 @@ Held = tuple[Interval, str] | None
 
 def held(part: pd.DataFrame, run: str) -> Held:
     """One curriculum's rows ``part`` of ``run`` (one reading): its ratio to target-only (`study_run`) and the
-    verdict the run's other tables give it (interpolation's with its crossing limit)."""
+    verdict the run's other tables give it (`selection.verdict_limit`: a learner's interpolation with its crossing
+    limit, a curriculum that does not learn by its ratio alone)."""
     if part.empty:
         return None
     c, _, r = study_run(part, run)
-    return r, verdict(r, c, crossing_limit(run))
+    return r, verdict(r, c, verdict_limit(part, run))
 
 
 # --- the marks set before the teachers were run ---

@@ -14,6 +14,7 @@ report, the figures and the scripts call these rather than restate a rule.
                       ratios_by, one per group of rows
     crossing          when a run's smoothed cost drops below target-only's for good
     crossing_limit    the episode a claim's crossing must come by, where it has one
+    learns, verdict_limit   whether a curriculum learns, and so whether its verdict asks that crossing of it
     natural_by_relation   the natural curriculum on interpolation's targets, by room relation
     per_task_cheaper  the share of targets on which a curriculum's mean cost is below target-only's
     sweep_parts       each curriculum at each goal reward of the sensitivity sweep, as per-seed sums
@@ -183,10 +184,27 @@ def crossing(df: pd.DataFrame) -> Crossing:
 
 
 def crossing_limit(experiment: str) -> int | None:
-    """The episode by which a run's crossing must come for its claim to hold (`stats.verdict`'s ``limit``):
+    """The episode by which a learning curriculum's crossing must come for the claim of ``experiment`` to hold:
     CROSSING_LIMIT for interpolation (the paper's "after having seen 300 tasks"), None for any other run, whose
-    claim asks for no crossing."""
+    claim asks for no crossing. A verdict takes its limit from `verdict_limit`, which asks it of learners alone."""
     return CROSSING_LIMIT if experiment == "interpolation" else None
+
+
+def learns(rows: pd.DataFrame) -> bool:
+    """Whether the curriculum of ``rows`` (a results frame of one curriculum) is learned: its teacher is not one of
+    the curricula that are not learned (`labels.FIXED`, the natural and random curricula). A teacher the catalog
+    does not know (one of a user's own) is taken to learn."""
+    return not set(rows["teacher"]) <= set(FIXED)
+
+
+def verdict_limit(rows: pd.DataFrame, experiment: str) -> int | None:
+    """`stats.verdict`'s ``limit`` for the curriculum of ``rows`` on ``experiment``, the one place a verdict's
+    crossing is asked or not: `crossing_limit` for a curriculum that learns (`learns`), whose cost falls below
+    target-only's as it learns, and the claim is when; None for one that does not, judged by its ratio's interval
+    alone in interpolation as in every other run. A fixed curriculum's cost has no learning curve, so its
+    "crossing" would only say from when two noisy moving averages stay apart (the natural curriculum is cheaper
+    than target-only almost throughout), and the search's limits are such curricula too."""
+    return crossing_limit(experiment) if learns(rows) else None
 
 
 def natural_by_relation(natural: pd.DataFrame) -> Iterator[tuple[str, str, pd.DataFrame]]:

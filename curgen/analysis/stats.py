@@ -361,10 +361,11 @@ def crossed_late(cross: Crossing, limit: int) -> bool:
 def verdict(ratio: Interval, cross: Crossing | None = None, limit: int | None = None) -> str:
     """The one verdict rule of paper.md, for a curriculum's cost against target-only (or one curriculum's ratio
     to another's on the same seeds): judged by the intervals, never by the point estimates. 'holds': the ratio's
-    interval lies wholly below 1 and, where the claim has a crossing limit, the crossing's interval lies by it
-    (`crossed_by`); 'does not hold': the ratio's interval lies at or above 1, or the crossing's lies after the
-    limit (`crossed_late`); 'inconclusive': anything else (an interval that straddles a threshold). From fewer
-    than `MIN_VERDICT_SEEDS` seeds a decisive word says so (`described`)."""
+    interval lies wholly below 1 and, where the claim asks a crossing by ``limit`` (of a curriculum that learns,
+    `curgen.analysis.selection.verdict_limit`), the crossing's interval lies by it (`crossed_by`); 'does not
+    hold': the ratio's interval lies at or above 1, or the crossing's lies after the limit (`crossed_late`);
+    'inconclusive': anything else (an interval that straddles a threshold). From fewer than `MIN_VERDICT_SEEDS`
+    seeds a decisive word says so (`described`)."""
     return described(_verdict(ratio, cross, limit), ratio.seeds)
 
 

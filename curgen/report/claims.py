@@ -3,10 +3,10 @@ verdict a sentence of the report rests on, so that the sentence stays checked wh
 
 Every block is ``name_table(results) -> str`` (markdown); `curgen.report.blocks` registers them beside the tables
 of `curgen.report.tables`. Verdicts are `curgen.analysis.stats.verdict`'s one rule throughout: "holds" when a
-ratio's 95% CI lies wholly below 1 (and, where the claim has one, the crossing's CI lies by
-`curgen.analysis.selection.crossing_limit`), "does not hold" when it lies at or above 1 (or the crossing's CI
-after the limit), "inconclusive" otherwise. A
-comparison of two curricula or of two spans of a run is judged on the ratio of their two cost ratios
+ratio's 95% CI lies wholly below 1 (and, where the claim asks one of a curriculum that learns, the crossing's CI
+lies by `curgen.analysis.selection.verdict_limit`), "does not hold" when it lies at or above 1 (or the crossing's
+CI after the limit), "inconclusive" otherwise; from fewer seeds than cover, a decisive word says it is
+descriptive. A comparison of two curricula or of two spans of a run is judged on the ratio of their two cost ratios
 (`curgen.analysis.selection.paired_ratio_of_ratios`), by the same rule.
 """
 
@@ -21,7 +21,6 @@ from curgen.analysis.curves import share_below
 from curgen.analysis.selection import (
     ablation_runs,
     crossing,
-    crossing_limit,
     first_episodes,
     last_episodes,
     measured,
@@ -29,6 +28,7 @@ from curgen.analysis.selection import (
     paired_ratio,
     paired_ratio_of_ratios,
     per_task_cheaper,
+    verdict_limit,
 )
 from curgen.analysis.stats import Interval, verdict
 from curgen.config import CMDPConfig
@@ -143,7 +143,8 @@ def time_feature_table(results: Path) -> str:
 def natural_crossing_table(results: Path) -> str:
     """When the natural curriculum's moving average drops below target-only's for good, with its interval, on
     both runs' targets (extrapolation: the test phase, averages restarting there, as Figure 1(c)); the share of
-    episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict."""
+    episodes at which the seed-mean moving average lies below; its ratio and the claim's verdict, which asks no
+    crossing of a curriculum that does not learn (`verdict_limit`)."""
     df = load(results, "natural")
     lines = [f"| experiment | reading | seeds | {CROSSING_HEADER} | episodes with its moving average below "
              "target-only's | natural / target-only, last 500 episodes [95% CI] | verdict |",
@@ -155,7 +156,7 @@ def natural_crossing_table(results: Path) -> str:
             below = share_below(part)
             r = paired_ratio(last_episodes(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {crossing_cell(c, part)} | "
-                         f"{below:.1%} | {_ratio(r)} | {verdict(r, c, crossing_limit(experiment))} |")
+                         f"{below:.1%} | {_ratio(r)} | {verdict(r, c, verdict_limit(part, experiment))} |")
     return "\n".join(lines)
 
 

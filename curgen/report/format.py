@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 
 from curgen.analysis.limits import MIN_SAVING, Judgement
+from curgen.analysis.selection import learns
 from curgen.analysis.stats import Comparison, Crossing, Interval, cheaper
-from curgen.teachers import FIXED
 
 
 def ci(interval: Interval, digits: int = 0) -> str:
@@ -61,9 +61,10 @@ def crossing_text(c: Crossing, origin: int = 0) -> str:
 def crossing_cell(c: Crossing | None, measured: pd.DataFrame) -> str:
     """A crossing column's cell for one curriculum, whose crossing ``c`` was taken on the rows ``measured``
     (`curgen.analysis.selection.measured` of its run): `crossing_text` counted from their first episode; '-' for a
-    frozen run (``c`` None) and for a curriculum that does not learn (`curgen.teachers.FIXED`), whose cost has no
-    learning curve: its crossing would only say from when two noisy moving averages stay apart."""
-    if c is None or set(measured["teacher"]) <= set(FIXED):
+    frozen run (``c`` None) and for a curriculum that does not learn (`selection.learns`), whose cost has no
+    learning curve: its crossing would only say from when two noisy moving averages stay apart, and its verdict
+    asks none (`selection.verdict_limit`)."""
+    if c is None or not learns(measured):
         return "-"
     return crossing_text(c, int(measured["episode"].min()))
 

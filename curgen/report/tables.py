@@ -32,7 +32,6 @@ from curgen.analysis.marks import (
 from curgen.analysis.selection import (
     ablation_runs,
     crossing,
-    crossing_limit,
     last_episodes,
     mean_steps,
     measured,
@@ -47,6 +46,7 @@ from curgen.analysis.selection import (
     summed_comparison,
     summed_ratio,
     sweep_parts,
+    verdict_limit,
 )
 from curgen.analysis.stats import verdict
 from curgen.report.format import (
@@ -107,7 +107,7 @@ def claims_table(results: Path) -> str:
             on = measured(part, experiment)
             c = crossing(on)
             r = paired_ratio(last_episodes(part, experiment))
-            held = verdict(r, c, crossing_limit(experiment))
+            held = verdict(r, c, verdict_limit(part, experiment))
             lines.append(f"| {experiment} | {reading} | {part['seed'].nunique()} | {part['episode'].nunique()} | "
                          f"{crossing_cell(c, on)} | {ci(r, digits=3)} | {held} | "
                          f"{_share(results, reading, experiment, last_episodes(part, experiment))} |")
@@ -223,7 +223,7 @@ def long_run_table(results: Path) -> str:
             c, r = crossing(part), paired_ratio(last)
             lines.append(f"| {reading} | {part['teacher'].iloc[0]} | {part['episode'].nunique():,} | "
                          f"{part['seed'].nunique()} | {crossing_cell(c, part)} | {ci(r, digits=3)} | "
-                         f"{last['n_sources'].mean():.2f} | {verdict(r, c, crossing_limit('interpolation'))} | "
+                         f"{last['n_sources'].mean():.2f} | {verdict(r, c, verdict_limit(part, 'interpolation'))} | "
                          f"{_share(results, reading, 'long-run', last)} |")
     ranking = ", ".join(f"{t} {m:.3f}" for t, m in sorted(means.items(), key=lambda item: item[1]))
     lines.append(f"\nAblation variants by their ratio averaged over the four (run, reading) cells of the ablation "
@@ -511,8 +511,9 @@ def headline_table(results: Path) -> str:
                      f"{comparison_text(against)} | {verdicts} |")
     return "\n".join(lines) + (
         "\n\nVerdict: of \"cheaper than target-only\", holding when the interval lies wholly below 1 and "
-        "inconclusive where it reaches 1; interpolation also asks for a crossing whose interval lies by episode 600, "
-        "except of a limit, which has no learning curve. Handed: what the teacher's inputs encode beyond the CMDP's "
+        "inconclusive where it reaches 1; interpolation also asks a curriculum that learns for a crossing whose "
+        "interval lies by episode 600, and judges one that does not (the natural curriculum, a limit: no learning "
+        "curve) by its ratio alone. Handed: what the teacher's inputs encode beyond the CMDP's "
         "observation, the room of each cell and the source tasks (the protocol: \"What each teacher is handed\"). "
         "Best: the lowest zero-shot ratio under the goal-reward reading among the teachers study's learned "
         "teachers other than its own runs of `paper`. A limit's interpolation is on all "
