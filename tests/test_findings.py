@@ -38,13 +38,14 @@ def test_every_question_section_and_bound_region_is_where_the_check_looks():
 @pytest.fixture(scope="module")
 def flipped(tmp_path_factory) -> Path:
     """A copy of the CSVs the paper's frozen teacher is read from, its goal-reward zero-shot costs on seeds 0..9
-    halved: there the teacher now holds, so '0 of 3' seed sets becomes '1 of 3'."""
+    its stages' steps halved: there the teacher now holds, so '0 of 3' seed sets becomes '1 of 3'."""
     folder = tmp_path_factory.mktemp("flipped")
     for name in ("zero-shot", "representation"):
         shutil.copy(csv_path(REPO / "results", name), csv_path(folder, name))
     df = load(folder, "zero-shot")
     mask = (df["teacher"] == "paper") & (df["reading"] == "goal-reward") & (df["phase"] == "zero-shot")
-    df.loc[mask, "cost"] = df.loc[mask, "cost"] // 2
+    for column in ("source_steps", "target_steps", "cost"):  # a stored cost is its stages' steps
+        df.loc[mask, column] = df.loc[mask, column] // 2
     write_csv(df, csv_path(folder, "zero-shot"), SCHEMAS["curriculum"])
     return folder
 

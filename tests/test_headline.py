@@ -137,7 +137,8 @@ def test_every_headline_row_is_set_against_the_natural_curriculum_on_its_own_see
 def test_the_headline_is_a_block_read_in_run_order():
     assert blocks.BLOCKS["headline"].reads == ("natural", "interpolation", "extrapolation", "zero-shot", "teachers",
                                                "search", "representation")
-    assert list(blocks.BLOCKS)[0] == "headline"  # the first block printed, for the first screen
+    # The labels table, what each teacher is handed, then the headline: the first screen, printed first.
+    assert list(blocks.BLOCKS)[:2] == ["labels", "headline"]
 
 
 @pytest.mark.parametrize(("seeds", "expected"), [(range(10), "0..9"), ([10, 11], "10, 11"), ([0, 2, 3], "0, 2, 3"),

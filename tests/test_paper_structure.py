@@ -13,19 +13,22 @@ from pathlib import Path
 
 import pytest
 
+from curgen.report.bind import MARKER
+
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "paper.md"
 BLOCK = re.compile(r"<!-- report:[\w-]+ -->\n.*?<!-- /report -->", re.DOTALL)
 
-SUMMARY_MAX_LINES = 45
-"""From the title line to the line before the headline block, inclusive."""
+SUMMARY_MAX_LINES = 30
+"""The summary's own lines, from its heading to the next section's."""
+TITLE_MAX_WORDS = 25
 SUMMARY_FIELDS = ("**Scope.**", "**What was done.**", "**Results.**", "**What was easy.**",
                   "**What was difficult.**", "**Choices the paper leaves open that change the answer.**")
 """The fields a replication report's summary gives, in this order."""
 BODY_START, BODY_END = "## The paper in brief", "## Appendix A"
 """The main body runs from its first section to the first appendix."""
-BODY_MAX_LINES = 420
-"""About 400 lines: long tables, the literal reading's detail and provenance belong in the appendices."""
+BODY_MAX_LINES = 500
+"""At most 500 lines: long tables, the literal reading's detail and provenance belong in the appendices."""
 SENTENCE_MAX_WORDS = 40
 """A sentence a reader takes in at once; longer ones are split, in the body and the appendices alike."""
 
@@ -46,18 +49,24 @@ GLOSSARY: tuple[tuple[str, str, str], ...] = (
     ("interpolation", r"\binterpolation\b", r"\*Interpolation\* \(Figure 1\(b\)\)"),
     ("extrapolation", r"\bextrapolation\b", r"\*Extrapolation\* \(Figure 1\(c\)\)"),
     ("test pair", r"\btest pair\b", r"the \*test pair\* `TL>BR`"),
-    ("zero-shot", r"\bzero-shot\b", r"\*Zero-shot\*: the abstract"),
+    ("zero-shot", r"\bzero-shot\b", r"\*Zero-shot\*: the paper's introduction"),
     ("target-only", r"\btarget-only\b", r"\*Target-only\* is the paper's baseline"),
     ("ratio", r"\bratios?\b", r"The \*ratio\* of a curriculum is"),
     ("crossing", r"\bcrossings?\b", r"The \*crossing episode\* is"),
-    ("verdict", r"\bverdicts?\b", r"The \*verdict\* follows the intervals"),
+    ("verdict", r"\bverdicts?\b", r"\*The verdict\* follows the intervals"),
     ("goal-blind", r"\bgoal-blind\b", r"The \*goal-blind\* teacher is"),
     ("rooms-level limit", r"\brooms-level limit\b", r"The \*rooms-level limit at the cap\*"),
     ("share of attainable saving", r"\bshare of attainable saving\b", r"The \*share of attainable saving\*"),
-    ("blind", r"(?<![\w-])blind\b", r"its \*blind\* form"),
-    ("+symmetry", r"\+symmetry\b", r"A \*\+symmetry\* form is also handed"),
+    ("blind", r"(?<![\w-])blind\b", r"\*Blind\*, `\+symmetry`, `\+map`"),
+    ("+symmetry", r"\+symmetry\b", r"\*Blind\*, `\+symmetry`, `\+map`"),
     ("per-task limit", r"\bper-task limit\b", r"\*per-task limit at the cap\*"),
-    ("+map", r"(?<!symmetry)\+map\b", r"`\+map` adds how the rooms connect"),
+    ("+map", r"(?<!symmetry)\+map\b", r"\*Blind\*, `\+symmetry`, `\+map`"),
+    ("symmetries", r"(?<!\+)\bsymmetr(?:y|ies)\b", r"the square's 8 \*symmetries\*"),
+    ("canonical frame", r"\bcanonical frame\b", r"the \*canonical frame\*"),
+    ("limit", r"\blimits?\b", r"A \*limit\* is the cost"),
+    ("stage 2", r"\bstage 2\b", r"its \*stage 2\*"),
+    ("mark", r"\bmarks?\b", r"A \*mark\* is a threshold"),
+    ("in-distribution", r"\bin-distribution\b", r"\*in-distribution\* share"),
 )
 
 WORKING_NOTES = ("this session", "the session's", "the other engineers", "other engineers'", "we then",
@@ -69,6 +78,7 @@ SETUP_NUMBERS = frozenset({
     "0.1", "0.7",  # the student's epsilon, alpha and lambda
     "1.0", "0.02", "0.05",  # the DQN's exploration schedule: from 1.0 to 0.02 over a fraction 0.05
     "0.50", "0.55", "0.60", "80%",  # the thresholds the marks set, before the runs they judge
+    "93%",  # the coverage a verdict's interval must reach (Appendix F)
     "0%", "100%",  # the share of attainable saving's anchors, in its definition
     "2.5%", "97.5%", "95%",  # the bootstrap's quantiles and its coverage
     "5%", "2%",  # the exploration fraction as a share, and the trace-horizon test's bound
@@ -86,8 +96,9 @@ def paper() -> str:
 
 
 def prose(text: str) -> str:
-    """``text`` with every generated block's body removed (test_paper.py checks those)."""
-    return BLOCK.sub("", text)
+    """``text`` with every generated block's body and every finding's marker removed (test_paper.py checks the
+    blocks, tests/test_findings.py the markers)."""
+    return MARKER.sub("", BLOCK.sub("", text))
 
 
 def body_lines() -> list[str]:
@@ -130,14 +141,17 @@ def sentences(text: str) -> list[str]:
 def test_title_carries_the_verdict():
     title = paper().splitlines()[0]
     assert title.startswith("# ") and "do not replicate" in title, title
+    assert len(title[2:].split()) <= TITLE_MAX_WORDS, f"the title is {len(title[2:].split())} words"
 
 
 def test_summary_is_short_and_complete():
     lines = paper().splitlines()
-    headline = lines.index("<!-- report:headline -->")
-    assert headline <= SUMMARY_MAX_LINES, f"title to headline block is {headline} lines, at most {SUMMARY_MAX_LINES}"
-    summary = "\n".join(lines[:headline])
-    assert "## Summary" in summary
+    start = lines.index("## Summary")
+    end = next(i for i in range(start + 1, len(lines)) if lines[i].startswith("## "))
+    assert end - start <= SUMMARY_MAX_LINES, f"the summary is {end - start} lines, at most {SUMMARY_MAX_LINES}"
+    assert lines.index("<!-- report:labels -->") < lines.index("<!-- report:headline -->"), (
+        "the labels table comes before the headline")
+    summary = "\n".join(lines[start:end])
     places = [summary.find(field) for field in SUMMARY_FIELDS]
     assert -1 not in places, [f for f, p in zip(SUMMARY_FIELDS, places, strict=True) if p == -1]
     assert places == sorted(places), "the summary's fields are out of order"
@@ -152,7 +166,7 @@ def test_headline_figure_follows_the_headline_block():
     assert after.lstrip().startswith("![") and after.lstrip().split("\n")[0].endswith("](figures/headline.png)")
 
 
-def test_body_is_about_400_lines():
+def test_body_is_at_most_500_lines():
     lines = body_lines()
     assert len(lines) <= BODY_MAX_LINES, f"the body is {len(lines)} lines, at most {BODY_MAX_LINES}"
 

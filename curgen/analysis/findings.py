@@ -22,13 +22,13 @@ from curgen.analysis import limits, representation
 from curgen.analysis.marks import Roster, best_variant, held, judged_marks, variant_means, versus
 from curgen.analysis.selection import (
     crossing,
-    crossing_limit,
     last_episodes,
     measured,
     paired_comparison,
     paired_ratio,
     summed_comparison,
     summed_ratio,
+    verdict_limit,
 )
 from curgen.analysis.stats import Comparison, Crossing, Interval, cheaper, verdict
 from curgen.results import csv_path, load
@@ -154,7 +154,7 @@ def paper_claim(part: pd.DataFrame, experiment: str) -> tuple[Crossing, Interval
     its crossing, its ratio over the last 500 episodes and the verdict by the crossing limit of the claim."""
     c = crossing(measured(part, experiment))
     r = paired_ratio(last_episodes(part, experiment))
-    return c, r, verdict(r, c, crossing_limit(experiment))
+    return c, r, verdict(r, c, verdict_limit(part, experiment))
 
 
 # --- do the claims replicate? ---

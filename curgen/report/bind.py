@@ -125,7 +125,7 @@ def _opening(section: str) -> str:
     """A section's first paragraph of prose (before its first table, figure, list or sub-heading)."""
     paragraph = []
     for line in section.strip("\n").splitlines():
-        if not line.strip() or line.startswith(("|", "![", "#", "<!--", "- ")):
+        if not line.strip() or line.startswith(("|", "![", "#", "<!-- report", "- ")):
             if paragraph:
                 break
             continue
@@ -144,7 +144,8 @@ def regions(paper: str, readme: str) -> dict[str, str]:
            "summary's results": results[:results.index("\n\n")]}
     for heading in QUESTIONS:
         out[f"opening of {heading[3:]!r}"] = _opening(_section(paper, heading))
-    body = paper[paper.index("## The paper in brief"):paper.index("## Appendix A")]
+    # The threats are caveats, each under a bold name, not conclusions.
+    body = paper[paper.index("## The paper in brief"):paper.index("## Threats to validity")]
     bold = []
     for sentence in sentences(BLOCK.sub("", body)):
         for m in BOLD.finditer(sentence):
@@ -158,12 +159,16 @@ def regions(paper: str, readme: str) -> dict[str, str]:
     return out
 
 
+LABEL = re.compile(r"\*\*[^*]+\*\*")
+"""A bold label alone, such as a summary field's name: a name, not a conclusion."""
+
+
 def unbound(paper: str, readme: str) -> list[Fault]:
-    """The sentences of a bound region (`regions`) that carry no finding's marker."""
+    """The sentences of a bound region (`regions`) that carry no finding's marker; a bold label alone is none."""
     faults = []
     for region, text in regions(paper, readme).items():
         for sentence in sentences(BLOCK.sub("", text)):
-            if not MARKER.search(sentence):
+            if not MARKER.search(sentence) and not LABEL.fullmatch(sentence):
                 faults.append(Fault(region, plain(sentence), "a conclusion bound to no finding"))
     return faults
 
