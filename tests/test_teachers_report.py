@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from curgen.analysis import composition, limits, marks
+from curgen.analysis import composition, limits, marks, stats
 from curgen.analysis.stats import Crossing, Interval
 from curgen.report import tables as report
 from figures import teachers
@@ -18,23 +18,20 @@ LATE = Crossing(450, 400.0, 500.0, 0.0, 10)
 WIDE = Crossing(250, 200.0, 900.0, 0.0, 10)
 
 
-@pytest.mark.parametrize(("reading", "test", "ratio", "cross", "expected"), [
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), BY_300, "met"),  # the interval's top at the mark
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), LATE, "missed"),  # crosses too late
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), WIDE, "inconclusive"),  # the crossing may be late
-    ("goal-reward", "interpolation", Interval(0.55, 0.5, 0.6), None, "missed"),  # never crosses
-    ("goal-reward", "interpolation", Interval(0.65, 0.61, 0.7), BY_300, "missed"),  # above 0.60
-    ("goal-reward", "interpolation", Interval(0.6, 0.55, 0.65), BY_300, "inconclusive"),  # straddles 0.60
-    ("goal-reward", "zero-shot", Interval(0.55, 0.5, 0.6), None, "met"),  # at most 0.60; no crossing asked
-    ("goal-reward", "extrapolation", Interval(0.5, 0.4, 0.6), BY_300, "-"),  # no mark
-    ("literal", "extrapolation", Interval(0.95, 0.9, 0.99), None, "met"),
-    ("literal", "interpolation", Interval(0.95, 0.9, 1.0), BY_300, "inconclusive"),  # the interval reaches 1
-    ("literal", "interpolation", Interval(1.05, 1.0, 1.1), BY_300, "missed"),
+@pytest.mark.parametrize(("ratio", "cross", "expected"), [
+    (Interval(0.5, 0.45, 0.55), BY_300, "met"),  # the interval's top at the mark
+    (Interval(0.5, 0.45, 0.55), LATE, "missed"),  # crosses too late
+    (Interval(0.5, 0.45, 0.55), WIDE, "inconclusive"),  # the crossing may be late
+    (Interval(0.5, 0.45, 0.55), None, "missed"),  # never crosses
+    (Interval(0.6, 0.56, 0.65), BY_300, "missed"),  # above 0.55
+    (Interval(0.55, 0.5, 0.6), BY_300, "inconclusive"),  # straddles 0.55
 ])
-def test_the_marks_set_for_the_teachers(reading, test, ratio, cross, expected):
-    """Ten seeds, as the study has: each mark's word as it is; from five, a decisive one is descriptive."""
-    assert marks.goal_met(reading, test, ratio._replace(seeds=10), cross) == expected
-    five = marks.goal_met(reading, test, ratio._replace(seeds=5), cross and cross._replace(seeds=5))
+def test_the_interpolation_mark(ratio, cross, expected):
+    """The interpolation mark (at most 0.55, below target-only by episode 300), ten seeds as the study has: each
+    word as it is; from five, a decisive one is descriptive."""
+    highest, latest = marks.MARKS["interpolation"]
+    assert stats.mark(ratio._replace(seeds=10), highest, cross, latest) == expected
+    five = stats.mark(ratio._replace(seeds=5), highest, cross and cross._replace(seeds=5), latest)
     assert five == (few(expected, 5) if expected in ("met", "missed") else expected)
 
 
@@ -68,24 +65,22 @@ def results(tmp_path):
 
 
 def test_teachers_table_reads_the_study_alone_with_what_each_form_is_handed(results):
-    got = {(r[1], r[2]): tuple(r[3:11]) for r in rows(report.teachers_table(results))}
+    got = {(r[1], r[2]): tuple(r[3:10]) for r in rows(report.teachers_table(results))}
     assert [key[1] for key in got if key[0] == "interpolation"] == ["paper", "tscl", "tscl+symmetry+model",
                                                                    "natural"]  # registry order
     # tscl: 80 and 70 over baselines of 100, cheaper from episode 0: ratio 0.75, its interval [0.7, 0.8]; against
     # the study's natural curriculum (90) on the same seeds, 0.8/0.9 and 0.7/0.9.
     # Two seeds: every decisive word is descriptive.
     assert got[("interpolation", "tscl")] == ("nothing", "2", "0 [0, 0]", "0.750 [0.700, 0.800]", few("holds"),
-                                              f"0.833 [0.778, 0.889], 2 of 2 seeds: {few('cheaper')}", "-",
-                                              few("met"))
+                                              f"0.833 [0.778, 0.889], 2 of 2 seeds: {few('cheaper')}", "-")
     assert got[("interpolation", "tscl+symmetry+model")][:1] + got[("interpolation", "tscl+symmetry+model")][3:5] \
         == ("symmetry + model", "0.600 [0.600, 0.600]", few("holds"))
     # The study's own runs of the paper's teacher and the natural curriculum (120, 90), not the main runs' (130, 95).
     assert got[("interpolation", "paper")][3:5] == ("1.200 [1.200, 1.200]", few("does not hold"))
     assert got[("extrapolation", "natural")][0] == "design"
-    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", few("holds"), "-", "-", few("met"))
+    assert got[("extrapolation", "natural")][3:] == ("0.900 [0.900, 0.900]", few("holds"), "-", "-")
     assert got[("zero-shot", "tscl")][2:] == ("-", "0.750 [0.700, 0.800]", few("holds"),
-                                             f"0.833 [0.778, 0.889], 2 of 2 seeds: {few('cheaper')}", "-",
-                                             few("met"))
+                                             f"0.833 [0.778, 0.889], 2 of 2 seeds: {few('cheaper')}", "-")
     assert got[("zero-shot", "paper")][3:5] == ("1.200 [1.200, 1.200]", few("does not hold"))
     assert got[("zero-shot", "natural")][3] == "0.900 [0.900, 0.900]"
 

@@ -1,5 +1,5 @@
-"""The rules that judge the teachers, each stated once: the marks set before the teachers were run (`GOALS`,
-`MARKS`) and how a measurement meets them (`goal_met`, `judged_marks`), which teachers a mark is judged for
+"""The rules that judge the teachers, each stated once: the marks set before the teacher built to generalize was run
+(`MARKS`) and how a measurement meets them (`judged_marks`), which teachers a mark is judged for
 (`MARK_GROUPS`, from a `Roster`), the closest of a set of teachers (`closest`, the lowest ratio to target-only;
 the headline's best and the headline figure's are this rule), one run of the teachers study (`study_run`), a
 curriculum against the natural one (`versus`), and the ablation's best variant (`variant_means`, `best_variant`).
@@ -102,8 +102,6 @@ class StudyRow(NamedTuple):
     judgement: limits.Judgement | None
     """Its share of the saving of its yardstick (`Roster.yardstick`, `limits.judge`); None without a search
     study of the reading."""
-    mark: str
-    """`goal_met`: its mark, or '-' where the run has none."""
 
 
 def study_rows(rows: pd.DataFrame, search: pd.DataFrame | None, roster: Roster) -> list[StudyRow]:
@@ -123,8 +121,7 @@ def study_rows(rows: pd.DataFrame, search: pd.DataFrame | None, roster: Roster) 
                              if searched else None)
                 found.append(StudyRow(reading, run, teacher, int(part["seed"].nunique()), c, measured(part, run), r,
                                       verdict(r, c, verdict_limit(part, run)),
-                                      None if teacher == "natural" else versus(part, natural, run), judgement,
-                                      goal_met(reading, run, r, c)))
+                                      None if teacher == "natural" else versus(part, natural, run), judgement))
     return found
 
 
@@ -183,23 +180,6 @@ def held(part: pd.DataFrame, run: str) -> Held:
 
 
 # --- the marks set before the teachers were run ---
-
-GOALS = {("goal-reward", "interpolation"): (0.60, 300), ("goal-reward", "zero-shot"): (0.60, None)}
-"""The marks set for the teachers from the literature under the goal-reward reading, before they were run: (highest
-ratio to target-only, latest crossing episode or None); under the literal reading the mark of every run is an
-interval wholly below 1."""
-
-
-def goal_met(reading: str, run: str, ratio: Interval, cross: Crossing | None) -> str:
-    """'met', 'missed' or 'inconclusive' for the mark of (reading, run) (`GOALS`), judged by the interval rule
-    (`stats.mark`); '-' where there is none (extrapolation under the goal-reward reading)."""
-    if reading == "literal":
-        return as_mark(verdict(ratio))
-    if (reading, run) not in GOALS:
-        return "-"
-    highest, latest = GOALS[(reading, run)]
-    return mark(ratio, highest, cross, latest)
-
 
 MARKS = {"zero-shot-200": 0.55, "zero-shot-longest": 0.50, "interpolation": (0.55, 300)}
 """The marks set for a teacher built to generalize under the goal-reward reading, before it was run: the highest
@@ -285,7 +265,7 @@ def judged_marks(results: Path, roster: Roster) -> list[Judged]:
     literal = study[(study["reading"] == "literal") & (study["experiment"] == "interpolation")]
     teacher, _, r, _ = closest(literal, "interpolation", roster.learned(literal["teacher"]))
     out.append(Judged("literal", "literal", "any learned teacher", teacher, seeds(literal, teacher), r,
-                      goal_met("literal", "interpolation", r, None)))
+                      as_mark(verdict(r))))
     return out
 
 

@@ -326,20 +326,20 @@ def teachers_table(results: Path, added: Path | None = None) -> str:
     its tuned variant, and the natural curriculum, on the study's own seeds), per reading and test: what each is
     handed (as its run's manifest records it, `curgen.analysis.added.priors`), crossing, ratio to target-only
     (last 500 episodes; extrapolation: of the test phase; zero-shot: every unseen test task, frozen), verdict,
-    share of the attainable saving at the CMDP's cap on the limit's targets (`_share`), and whether its mark
-    (`GOALS`) is met. ``added``: a results folder whose teachers.csv holds teachers of one's own run alone on the
-    study's seeds, each one more row after the study's, checked to pair with it first (`curgen.analysis.added.
-    joined`, ValueError where they do not)."""
+    share of the attainable saving at the CMDP's cap on the limit's targets (`_share`); the marks are the marks
+    table's (`marks_table`), one set for the whole report. ``added``: a results folder whose teachers.csv holds
+    teachers of one's own run alone on the study's seeds, each one more row after the study's, checked to pair with
+    it first (`curgen.analysis.added.joined`, ValueError where they do not)."""
     study = joined(results, added)
     lines = [f"| reading | test | curriculum | handed | seeds | {CROSSING_HEADER} | "
              "curriculum / target-only [95% CI] | verdict | against natural, same seeds [95% CI] | "
-             "share of the limit's saving [95% CI] | mark |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "share of the limit's saving [95% CI] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for row in study_rows(study.rows, limits.load_optional(results), ROSTER):
         lines.append(f"| {row.reading} | {row.run} | {row.teacher} | {handed_text(row.teacher, study.handed)} | "
                      f"{row.seeds} | {crossing_cell(row.crossing, row.measured)} | {ci(row.ratio, digits=3)} | "
                      f"{row.verdict} | {comparison_text(row.against_natural)} | "
-                     f"{'-' if row.judgement is None else share_text(row.judgement)} | {row.mark} |")
+                     f"{'-' if row.judgement is None else share_text(row.judgement)} |")
     return "\n".join(lines)
 
 
