@@ -102,7 +102,8 @@ NATURAL = ["natural curriculum (handed design; not learned)", "0, 1 (main runs)"
 LIMITS = [["limit: one curriculum per room pair, at most 5 sources", "1000, 1001 (search, stage 2)",
            f"0.600 [0.600, 0.600]: {HOLDS}", *[f"0.500 [0.500, 0.500]: {HOLDS}"] * 2,
            f"0.625 [0.625, 0.625], 2 of 2 seeds: {CHEAPER}", "- / - / -"],  # 0.5 against the search's natural 0.8
-          ["limit: one curriculum per task, at most 5 sources (the beam's tasks)", "1000, 1001 (search, stage 2)",
+          ["limit: one curriculum per task, at most 5 sources (the tasks its beam search sampled)",
+           "1000, 1001 (search, stage 2)",
            f"0.475 [0.475, 0.475]: {HOLDS}", *[f"0.400 [0.400, 0.400]: {HOLDS}"] * 2,
            f"0.500 [0.500, 0.500], 2 of 2 seeds: {CHEAPER}", "- / - / -"]]
 FACTORED = ["best teacher with priors: `factored+symmetry+map` (handed symmetry + map)", "10, 11 (teachers study)",
@@ -123,6 +124,32 @@ def test_the_headline_lists_each_curriculum_once_with_its_three_ratios(tmp_path,
     assert rows(table) == expected
     assert len(rows(table)) <= 8
     assert table.splitlines()[0].startswith("| goal-reward reading: curriculum | seeds | interpolation")
+
+
+def represented(folder, ratios: dict[str, tuple[float, float]]) -> None:
+    """representation.csv on seeds 20 and 21: each teacher's (zero-shot, interpolation) ratio to a target-only
+    cost of 100, one summed row a test and seed (625 frozen tasks; the last 500-episode window)."""
+    rows = [{"experiment": test, "teacher": teacher, "reading": "goal-reward", "goal_reward": 10.0, "seed": seed,
+             "phase": "zero-shot" if test == "zero-shot" else "online", "episodes": n, "episode": episode,
+             "task": -1, "curriculum": "", "n_sources": 0, "source_steps": 0, "target_steps": round(n * 100 * ratio),
+             "cost": round(n * 100 * ratio), "baseline_cost": n * 100, "capped": 0, "baseline_capped": 0}
+            for teacher, pair in ratios.items() for seed in (20, 21)
+            for test, ratio, n, episode in (("zero-shot", pair[0], 625, -1), ("interpolation", pair[1], 500, 1999))]
+    write_csv(pd.DataFrame(rows), csv_path(folder, "representation"), SCHEMAS["representation"])
+
+
+def test_one_rule_picks_the_best_of_a_kind_over_every_study_and_says_whose_seeds_chose_it(tmp_path):
+    """A blind learner of the representation study at 0.5 zero-shot beats the teachers study's dqn-mc (0.86): it is
+    the best blind teacher, chosen and tested on the representation study's seeds, with no extrapolation and an
+    interpolation that, keeping no learning curve, shows no crossing; its comparison is with the natural
+    curriculum on those seeds."""
+    make_results(tmp_path, None)
+    represented(tmp_path, {"pooled@coordinates": (0.5, 0.6), "natural": (0.4, 0.5)})
+    got = {r[0]: r[1:] for r in rows(report.headline_table(tmp_path))}
+    assert got["best blind teacher: `pooled@coordinates` (handed nothing)"] == [
+        "20, 21 (representation study, whose seeds chose and tested it)", "0.600 [0.600, 0.600]: inconclusive", "-",
+        f"0.500 [0.500, 0.500]: {HOLDS}", f"1.250 [1.250, 1.250], 0 of 2 seeds: {COSTLIER}", "-"]
+    assert not any(label.startswith("best blind teacher: `dqn-mc`") for label in got)
 
 
 def test_every_headline_row_is_set_against_the_natural_curriculum_on_its_own_seeds(tmp_path):

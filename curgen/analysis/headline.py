@@ -14,7 +14,7 @@ import pandas as pd
 
 from curgen.analysis import limits, representation
 from curgen.analysis.marks import Held, Roster, closest, held, versus
-from curgen.analysis.selection import study_only
+from curgen.analysis.selection import crossing_limit, study_only
 from curgen.analysis.stats import verdict
 from curgen.results import csv_path, load
 
@@ -106,24 +106,70 @@ def headline(results: Path, roster: Roster) -> list[Row]:
     in_study = dict.fromkeys(RUNS, study)
     rows = [_row("paper", "", "main runs", main, main_natural, "paper", readings)]
     frozen = study[(study["experiment"] == "zero-shot") & (study["reading"] == "goal-reward")]
-    blind, priors, literature = (roster.blind(frozen["teacher"]), roster.with_priors(frozen["teacher"]),
-                                 roster.from_literature(frozen["teacher"]))
-    picks: dict[str, str] = {}
-    if blind:
-        picks[PICKS[0]] = closest(frozen, "zero-shot", blind).teacher
-    if priors:
-        picks[PICKS[1]] = closest(frozen, "zero-shot", priors).teacher
-    if literature and closest(frozen, "zero-shot", literature).teacher not in picks.values():
-        picks[PICKS[2]] = closest(frozen, "zero-shot", literature).teacher
-    for title, teacher in picks.items():
-        rows.append(_row("pick", title, "teachers study", in_study, study_natural, teacher, readings))
+    fresh = load(results, FRESH) if csv_path(results, FRESH).exists() else None
+    for title, (teacher, where) in best_of_kinds(frozen, fresh, roster).items():
+        if where == "teachers study":
+            rows.append(_row("pick", title, where, in_study, study_natural, teacher, readings))
+        else:
+            rows.append(_represented_row(title, fresh, teacher))
     rows.append(_row("natural", "", "main runs", main_natural, None, "natural", readings))
-    if csv_path(results, FRESH).exists():
-        rows = _on_fresh_seeds(rows, load(results, FRESH))
+    if fresh is not None:
+        rows = _on_fresh_seeds(rows, fresh)
     if csv_path(results, "search").exists():
         search = limits.load(results)
         rows += [_limit_row(search, results, name, readings) for name in LIMITS]
     return rows
+
+
+KINDS = {PICKS[0]: Roster.blind, PICKS[1]: Roster.with_priors, PICKS[2]: Roster.from_literature}
+"""The headline's kinds of teacher -> how a roster picks them from a study's teachers."""
+
+
+def best_of_kinds(frozen: pd.DataFrame, fresh: pd.DataFrame | None, roster: Roster) -> dict[str, tuple[str, str]]:
+    """The one rule that picks the headline's best of each kind (`KINDS`): of every learned teacher of that kind in
+    every study that froze teachers on the unseen pair, the lowest goal-reward zero-shot ratio to target-only, each
+    on its own study's seeds (the teachers study's rows ``frozen``, the representation study's ``fresh`` where
+    there is one; its rerun of the headline's curricula aside, which the teachers study ran first). Title ->
+    (teacher, the study whose seeds chose it); the literature's best is listed only where it is another teacher."""
+    candidates: dict[str, tuple[float, str]] = {}
+    for teacher in roster.learned(frozen["teacher"]):
+        candidates[teacher] = (closest(frozen, "zero-shot", [teacher]).ratio.estimate, "teachers study")
+    if fresh is not None:
+        fresh = fresh[(fresh["reading"] == "goal-reward").to_numpy()]
+        for teacher in roster.learned(fresh["teacher"]):
+            if teacher not in candidates and teacher not in representation.HEADLINE:
+                candidates[teacher] = (representation.ratio(fresh, teacher, "zero-shot").estimate, FRESH_STUDY)
+    picks: dict[str, tuple[str, str]] = {}
+    for title, kind in KINDS.items():
+        among = kind(roster, candidates)
+        if not among:
+            continue
+        best = min(among, key=lambda t: candidates[t][0])  # the first in the roster's order among equals
+        if title != PICKS[2] or best not in {t for t, _ in picks.values()}:
+            picks[title] = (best, candidates[best][1])
+    return picks
+
+
+FRESH_STUDY = "representation study, whose seeds chose and tested it"
+"""Where a pick from the representation study ran: the study whose seeds both chose and tested it."""
+
+
+def _represented_row(title: str, fresh: pd.DataFrame, teacher: str) -> Row:
+    """A pick from the representation study: its goal-reward zero-shot and interpolation ratios on the study's seeds
+    (the last 500 of 2000 episodes), set against the natural curriculum on the same seeds. The study runs no
+    extrapolation and keeps no learning curve, so its interpolation, a learner's, asks a crossing it cannot show:
+    'inconclusive' at best."""
+    fresh = fresh[(fresh["reading"] == "goal-reward").to_numpy()]
+    cells, against = {}, {}
+    for run in RUNS:
+        if run == "extrapolation":
+            cells[run], against[run] = None, None
+            continue
+        r = representation.ratio(fresh, teacher, run)
+        cells[run] = (r, verdict(r, None, crossing_limit(run)))
+        against[run] = representation.versus(fresh, teacher, "natural", run)
+    seeds = tuple(sorted(int(x) for x in set(fresh.loc[fresh["teacher"] == teacher, "seed"])))
+    return Row("pick", teacher, title, FRESH_STUDY, seeds, {"goal-reward": cells}, {"goal-reward": against})
 
 
 def _on_fresh_seeds(rows: list[Row], fresh: pd.DataFrame) -> list[Row]:
@@ -132,7 +178,7 @@ def _on_fresh_seeds(rows: list[Row], fresh: pd.DataFrame) -> list[Row]:
     fresh = fresh[(fresh["reading"] == "goal-reward").to_numpy()]
     out = []
     for row in rows:
-        if row.name not in set(fresh["teacher"]) or "goal-reward" not in row.cells:
+        if row.name not in set(fresh["teacher"]) or "goal-reward" not in row.cells or row.where == FRESH_STUDY:
             out.append(row)
             continue
         ratio = representation.ratio(fresh, row.name, "zero-shot")

@@ -465,7 +465,8 @@ def marks_table(results: Path) -> str:
 
 
 HEADLINE_LIMITS = {"rooms-cap": "limit: one curriculum per room pair, at most 5 sources",
-                   "per-task-cap": "limit: one curriculum per task, at most 5 sources (the beam's tasks)"}
+                   "per-task-cap": "limit: one curriculum per task, at most 5 sources (the tasks its beam search "
+                                   "sampled)"}
 """The search's limits the headline lists (`curgen.analysis.headline.LIMITS`) -> their row labels."""
 
 
@@ -515,15 +516,17 @@ def headline_table(results: Path) -> str:
         "interval lies by episode 600, and judges one that does not (the natural curriculum, a limit: no learning "
         "curve) by its ratio alone. Handed: what the teacher's inputs encode beyond the CMDP's "
         "observation, the room of each cell and the source tasks (the protocol: \"What each teacher is handed\"). "
-        "Best: the lowest zero-shot ratio under the goal-reward reading among the teachers study's learned "
-        "teachers other than its own runs of `paper`. A limit's interpolation is on all "
-        f"{sum(limits.POPULATION.values())} tasks (the per-task limit on the beam's), its extrapolation and "
+        "Best: of every learned teacher of the kind in every study that froze teachers on the unseen pair, the "
+        "lowest goal-reward zero-shot ratio, each on its own study's seeds (`headline.best_of_kinds`); the "
+        "representation study runs no extrapolation and keeps no learning curve for a crossing. A limit's "
+        f"interpolation is on all {sum(limits.POPULATION.values())} tasks (the per-task limit on the tasks its "
+        "beam search sampled), its extrapolation and "
         f"zero-shot on the test pair {limits.TEST_PAIR} "
         f"({limits.POPULATION[limits.TEST_PAIR]} tasks; the limits on the search's sample of them), each against "
         "the natural curriculum on its own tasks and seeds. Fresh: seeds no design or tuning decision saw, on which "
-        "the representation study reran the headline's curricula zero-shot (preregistered, docs/preregistration.md); "
-        "the best teachers are picked on the teachers study's seeds and confirmed there. Their original zero-shot "
-        "numbers are in the teachers study's table and the rerun's hypothesis H6 (Appendix A.8).")
+        "the representation study reran the teachers study's picks zero-shot (preregistered, docs/preregistration.md; "
+        "taking the headline's cells from it was decided after its results). Their original zero-shot numbers are "
+        "in the teachers study's table and the rerun's hypothesis H6 (Appendix A.8).")
 
 
 def versus_natural_table(results: Path) -> str:
