@@ -88,6 +88,10 @@ class DQNNetworkConfig:
             check_number(name, getattr(self, name), 0.0, low_open=True)
 
 
+ARITHMETICS = ("torch", "fixed-order")
+"""The values of `TeacherConfig.arithmetic`."""
+
+
 @dataclass(frozen=True)
 class TeacherConfig(DQNNetworkConfig):
     """The two-stream DQN teacher (paper, section 4, "Architecture and Learning Parameters"). The paper's
@@ -124,10 +128,18 @@ class TeacherConfig(DQNNetworkConfig):
     """What the task stream is fed: the target's coordinates from the observation (paper), or another representation
     of the target (`curgen.teachers.representation`, the representation study's); one in the target's canonical
     frame puts the Q-table stream's input and the actions in that frame too (`curgen.teachers.shown`)."""
+    arithmetic: str = "torch"
+    """How the network's floating-point arithmetic is computed: "torch" (torch's kernels, MKL's matrix products;
+    the committed results') or "fixed-order" (`curgen.teachers.fixed_order`: numba kernels whose every operation's
+    order is the code's, the same network and update to a few float32 ulps). Why: torch and MKL pick their kernels
+    by the CPU they find, so a torch teacher run is byte-identical only on the CPU type that made it; a
+    fixed-order one is byte-identical on every x86-64 CPU type (docs/engineering-notes.md). Not the default yet:
+    the committed CSVs were made with torch, and switching would change every teacher result."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
         check_str("representation", self.representation)
+        check_choice("arithmetic", self.arithmetic, ARITHMETICS)
         for name in ("target_network_update_freq", "train_freq"):
             check_int(name, getattr(self, name), 1)
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps", "gamma"):

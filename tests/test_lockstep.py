@@ -30,9 +30,18 @@ def stacked_slot(stack: Stack, slot: int) -> list[torch.Tensor]:
     return [p[slot].clone() for p in stack.online]
 
 
+FIXED = replace(PAPER_SIZED, arithmetic="fixed-order")
+"""PAPER_SIZED with the network's arithmetic in `curgen.teachers.fixed_order`'s kernels."""
+
+
 @pytest.mark.parametrize("cfg", [PAPER_SIZED, replace(PAPER_SIZED, mask_forced=True, time_aware=True),
-                                 replace(PAPER_SIZED, goal_blind=True, double_q=False), SMALL],
-                         ids=["paper", "mask-forced+time-aware", "goal-blind-single-q", "small"])
+                                 replace(PAPER_SIZED, goal_blind=True, double_q=False), SMALL, FIXED,
+                                 replace(FIXED, mask_forced=True, time_aware=True),
+                                 replace(FIXED, goal_blind=True, double_q=False),
+                                 replace(SMALL, arithmetic="fixed-order")],
+                         ids=["paper", "mask-forced+time-aware", "goal-blind-single-q", "small", "fixed-order",
+                              "fixed-order-mask-forced+time-aware", "fixed-order-goal-blind-single-q",
+                              "fixed-order-small"])
 def test_a_stack_of_teachers_updates_each_exactly_as_it_would_alone(cfg):
     """Three teachers' gradient steps in one Stack.learn call, against three DQNTeachers' learn_step on the same
     batches: every slice's parameters and every loss agree bit for bit after every step."""
@@ -68,12 +77,13 @@ def drive(teacher: DQNTeacher, seed: int, n: int = 60) -> tuple[list, list, list
     return actions, losses, params(teacher.online) + params(teacher.target)
 
 
-def test_stacked_teachers_in_threads_act_and_learn_as_plain_ones():
+@pytest.mark.parametrize("cfg", [PAPER_SIZED, FIXED], ids=["torch", "fixed-order"])
+def test_stacked_teachers_in_threads_act_and_learn_as_plain_ones(cfg):
     """Five StackedDQNs, driven in lockstep threads (each on its own transitions; one stops learning half way,
     one sees fewer transitions), against plain DQNTeachers: same actions, losses and weights, both networks."""
 
     def run(seed: int):
-        teacher = dqn_teacher(PAPER_SIZED, planned_steps=60, seed=seed)
+        teacher = dqn_teacher(cfg, planned_steps=60, seed=seed)
         n = 40 if seed == 3 else 60
         if seed == 1:
             first = drive(teacher, seed, 30)

@@ -14,6 +14,10 @@ The module has three layers, so each can be tested alone:
 - the stateful `ReplayBuffer`, `FusedAdam` and `DQNTeacher`, a `curgen.cmdp.CurriculumPolicy` that
   `curgen.cmdp.run_episode` drives.
 
+The network's arithmetic is torch's, or with `TeacherConfig.arithmetic` "fixed-order" that of
+`curgen.teachers.fixed_order`'s numba kernels: the same network and update, to a few float32 ulps, whose bits
+are the same on every x86-64 CPU type.
+
 What the teacher reads of the curriculum MDP (`curgen.cmdp`): an observation float32 (404,), the student's
 scaled Q-table (400 values) then the target task's 4 scaled coordinates; ``info["action_mask"]`` (bool (10,),
 the actions allowed in the returned state) and ``info["n_sources"]`` (int, source tasks used so far this
@@ -45,7 +49,7 @@ from torch import nn
 from curgen.checks import check_int
 from curgen.cmdp import N_ACTIONS, OBS_DIM, Q_DIM, TASK_DIM
 from curgen.config import TeacherConfig
-from curgen.teachers import representation, torch_private
+from curgen.teachers import fixed_order, representation, torch_private
 
 # --------------------------------------------------------------------------------------------------------
 # Network and its inputs
@@ -63,7 +67,8 @@ class TwoStreamQNetwork(nn.Module):
     Initialisation: Glorot-uniform weights and zero biases, the defaults of the TF layers Baselines builds
     its networks from (`tf.contrib.layers.fully_connected`). Assumption: the paper does not say. Construct it
     inside `torch.random.fork_rng` (as `DQNTeacher` does) and pass ``generator`` to keep the global stream
-    untouched.
+    untouched. With ``arithmetic`` "fixed-order" (`TeacherConfig.arithmetic`) the same draws give the weights
+    torch's AVX2 and AVX-512 kernels give, on any CPU (`curgen.teachers.fixed_order.glorot_uniform_`).
     """
 
     def __init__(
@@ -73,6 +78,7 @@ class TwoStreamQNetwork(nn.Module):
         q_dim: int = Q_DIM,
         n_actions: int = N_ACTIONS,
         generator: torch.Generator | None = None,
+        arithmetic: str = "torch",
     ) -> None:
         super().__init__()
         self.task_dim, self.q_dim, self.n_actions = task_dim, q_dim, n_actions
@@ -84,7 +90,10 @@ class TwoStreamQNetwork(nn.Module):
         with torch.no_grad():
             for module in self.modules():
                 if isinstance(module, nn.Linear):
-                    nn.init.xavier_uniform_(module.weight, generator=generator)
+                    if arithmetic == "fixed-order":
+                        fixed_order.glorot_uniform_(module.weight, generator)
+                    else:
+                        nn.init.xavier_uniform_(module.weight, generator=generator)
                     nn.init.zeros_(module.bias)
 
     @staticmethod
@@ -366,7 +375,8 @@ class DQNTeacher:
         generator = torch.Generator().manual_seed(int(init_seq.generate_state(1, np.uint64)[0]))
         # fork_rng: nn.Linear's own reset draws from the global generator before our re-initialisation.
         with torch.random.fork_rng(devices=[]):
-            self.online = TwoStreamQNetwork(task_dim(config), config.hidden, generator=generator)
+            self.online = TwoStreamQNetwork(task_dim(config), config.hidden, generator=generator,
+                                            arithmetic=config.arithmetic)
         self.target = copy.deepcopy(self.online)
         self.target.requires_grad_(False)
         # The target network's weights are stored transposed, (in, out) contiguous, and seen as (out, in) views.
@@ -394,6 +404,8 @@ class DQNTeacher:
     def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
         """The online network's action-values, float32 (10,), of one observation float32 (404,)."""
         q_feat, task_feat = features(obs, info["n_sources"], self.config, self.max_sources)
+        if self.config.arithmetic == "fixed-order":
+            return fixed_order.values(_one(self.online.parameters()), q_feat[None, None], task_feat[None, None])[0, 0]
         q = self.online(torch.from_numpy(q_feat)[None], torch.from_numpy(task_feat)[None])
         return q[0].numpy()
 
@@ -457,6 +469,8 @@ class DQNTeacher:
     def learn_step(self, batch: Batch) -> float:
         """One Adam step on the mean Huber loss of batch's TD errors; returns the loss before the step."""
         cfg = self.config
+        if cfg.arithmetic == "fixed-order":
+            return self._fixed_order_step(batch)
         q_feat, task_feat = (torch.from_numpy(a) for a in features(batch.obs, batch.n_sources, cfg, self.max_sources))
         next_q_feat, next_task_feat = (
             torch.from_numpy(a) for a in features(batch.next_obs, batch.next_n_sources, cfg, self.max_sources)
@@ -479,3 +493,24 @@ class DQNTeacher:
         self.n_updates += 1
         return loss.item()
 
+    def _fixed_order_step(self, batch: Batch) -> float:
+        """`learn_step` by `curgen.teachers.fixed_order`: the same update, in place, on the same parameters, with
+        `FusedAdam`'s moments and step counts as Adam's state (the kernel leaves no ``.grad``)."""
+        cfg, adam = self.config, self.optimizer
+        torch_private.foreach_add_(adam.steps, 1.0)
+        q_feat, task_feat = features(batch.obs, batch.n_sources, cfg, self.max_sources)
+        next_q_feat, next_task_feat = features(batch.next_obs, batch.next_n_sources, cfg, self.max_sources)
+        target_t = [p.t() if p.dim() == 2 else p for p in self.target.parameters()]  # (in, out), contiguous
+        losses = fixed_order.learn(
+            _one(self.online.parameters()), _one(target_t), _one(adam.exp_avg), _one(adam.exp_avg_sq),
+            q_feat[None], task_feat[None], next_q_feat[None], next_task_feat[None], batch.reward[None],
+            batch.done[None], batch.action[None], batch.next_mask[None] if cfg.mask_forced else None,
+            int(adam.steps[0].item()), cfg,
+        )  # fmt: skip
+        self.n_updates += 1
+        return float(losses[0])
+
+
+def _one(tensors: Iterable[torch.Tensor]) -> list[torch.Tensor]:
+    """The tensors as a stack of one teacher, (1, *shape) views, as `curgen.teachers.fixed_order` takes them."""
+    return [t.detach()[None] for t in tensors]

@@ -15,6 +15,10 @@ so, and tests/test_lockstep.py checks it on every run:
   for a transposed weight, and the bias's as ``grad.sum(0)``), so no summation is reordered;
 - nothing reduces across teachers: norms, sums and the Adam step count are per slice.
 
+With `TeacherConfig.arithmetic` "fixed-order", `Stack.learn` and `Stack.values` run
+`curgen.teachers.fixed_order`'s kernels instead, which compute the slices one after another, each from its own
+alone, with the code `DQNTeacher` runs for one teacher: the contract holds the same way.
+
 Parameters are lists of 12 tensors in the order of ``TwoStreamQNetwork.parameters()``, each (T, *shape):
 task stream (weight, bias), the q stream's three layers, the head's hidden layer, the output layer.
 
@@ -34,7 +38,7 @@ from torch import nn
 
 from curgen.config import RunConfig, TeacherConfig
 from curgen.seeding import teacher_seed
-from curgen.teachers import lockstep
+from curgen.teachers import fixed_order, lockstep
 from curgen.teachers.base import CurriculumPolicy
 from curgen.teachers.dqn import Batch, DQNTeacher, double_q_target, features, fused_adam
 from curgen.teachers.lockstep import Hub
@@ -188,11 +192,20 @@ class Stack:
             self.online, self.target_t, self.exp_avg, self.exp_avg_sq))
         losses = self.learn(online, target_t, exp_avg, exp_avg_sq, [r.payload[0] for r in requests], step)
         # The updated networks' values of the states the teachers act in next (StackedDQN.q_values).
-        q_feat = torch.from_numpy(np.stack([r.payload[1][0] for r in requests]))[:, None]
-        task_feat = torch.from_numpy(np.stack([r.payload[1][1] for r in requests]))[:, None]
-        values, _ = forward(transposed(online), q_feat, task_feat)
-        for r, loss, v in zip(requests, losses.tolist(), values[:, 0], strict=True):
-            r.result = (loss, v.numpy())
+        q_feat = np.stack([r.payload[1][0] for r in requests])
+        task_feat = np.stack([r.payload[1][1] for r in requests])
+        values = self.values(online, q_feat, task_feat)
+        for r, loss, v in zip(requests, losses.tolist(), values, strict=True):
+            r.result = (loss, v)
+
+    @torch.no_grad()
+    def values(self, online: Params, q_feat: np.ndarray, task_feat: np.ndarray) -> np.ndarray:
+        """Action-values float32 (T, 10) of the online networks ``online`` (a slice of ``online``), each of one
+        state, q_feat (T, 400) and task_feat (T, task_dim): what `DQNTeacher.q_values` computes for each."""
+        if self.config.arithmetic == "fixed-order":
+            return fixed_order.values(online, q_feat[:, None], task_feat[:, None])[:, 0]
+        values, _ = forward(transposed(online), torch.from_numpy(q_feat)[:, None], torch.from_numpy(task_feat)[:, None])
+        return values[:, 0].numpy()
 
     def learn(self, online: Params, target_t: Params, exp_avg: Params, exp_avg_sq: Params, batches: list[Batch],
               step: int) -> torch.Tensor:
@@ -208,6 +221,11 @@ class Stack:
                                                                    self.max_sources))
         next_q_feat, next_task_feat = (torch.from_numpy(a) for a in features(
             stacked("next_obs"), stacked("next_n_sources"), cfg, self.max_sources))
+        if cfg.arithmetic == "fixed-order":
+            return torch.from_numpy(fixed_order.learn(
+                online, target_t, exp_avg, exp_avg_sq, q_feat.numpy(), task_feat.numpy(), next_q_feat.numpy(),
+                next_task_feat.numpy(), stacked("reward"), stacked("done"), stacked("action"),
+                stacked("next_mask") if cfg.mask_forced else None, step, cfg))
         online_t = transposed(online)
         q_next_target, _ = forward(target_t, next_q_feat, next_task_feat)
         q_next_online = forward(online_t, next_q_feat, next_task_feat)[0] if cfg.double_q else None
