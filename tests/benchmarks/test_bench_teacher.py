@@ -1,5 +1,6 @@
 """Benchmarks of the teacher: one DQN update at the paper's batch size, the same update for T teachers stacked
-(`curgen.teachers.stacked`, per teacher and as a ratio to the one-teacher update of the same session), one
+(`curgen.teachers.stacked`, per teacher and as a ratio to the one-teacher update of the same session), the stacked
+update in the fixed-order arithmetic (`curgen.teachers.fixed_order`, as a ratio to torch's stacked update), one
 action choice, and CMDP training with units alone and side by side (`curgen.teachers.lockstep`).
 
 Run with ``pytest tests/benchmarks/test_bench_teacher.py --benchmark-enable -s``; in the default run they are a
@@ -69,6 +70,25 @@ def test_bench_update(benchmark, one_thread, optimizer, mask_forced):
         MEANS[f"update-{optimizer}-{'masked' if mask_forced else 'unmasked'}"] = _mean(benchmark)
 
 
+def stacked_update(config: TeacherConfig, teachers: int):
+    """A function taking one gradient step for each of ``teachers`` stacked teachers of ``config``, each on its own
+    batch of 64 from its own filled buffer; returns the losses."""
+    members = [filled_teacher(config) for _ in range(teachers)]
+    for slot, teacher in enumerate(members):
+        teacher.buffer.rng = np.random.default_rng(slot)
+    stack = Stack(config, teachers, members[0].online, max_sources=5)
+    for slot, teacher in enumerate(members):
+        stack.adopt(slot, teacher)
+    step = [0]
+
+    def update():
+        step[0] += 1
+        batches = [t.buffer.sample(64) for t in members]
+        return stack.learn(stack.online, stack.target_t, stack.exp_avg, stack.exp_avg_sq, batches, step[0])
+
+    return update
+
+
 PAIRS, BLOCK = 15, 10
 """The interleaved ratio (`_interleaved_ratio`) alternates PAIRS pairs of blocks: BLOCK stacked rounds, then
 BLOCK times T single-teacher updates."""
@@ -102,25 +122,14 @@ def test_bench_stacked_update(benchmark, one_thread, teachers):
     and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (the speed
     work aimed at 0.9 ms per teacher); then the same ratio measured pair by pair, stacked round and single updates
     alternating (`_interleaved_ratio`)."""
-    members = [filled_teacher(TeacherConfig()) for _ in range(teachers)]
-    for slot, teacher in enumerate(members):
-        teacher.buffer.rng = np.random.default_rng(slot)
-    stack = Stack(TeacherConfig(), teachers, members[0].online, max_sources=5)
-    for slot, teacher in enumerate(members):
-        stack.adopt(slot, teacher)
-    step = [0]
-
-    def update():
-        step[0] += 1
-        batches = [t.buffer.sample(64) for t in members]
-        return stack.learn(stack.online, stack.target_t, stack.exp_avg, stack.exp_avg_sq, batches, step[0])
-
+    update = stacked_update(TeacherConfig(), teachers)
     for _ in range(20):
         update()
     losses = benchmark(update)
     assert losses.shape == (teachers,) and bool(np.isfinite(losses.numpy()).all())
     mean = _mean(benchmark)
     if mean is not None:
+        MEANS[f"stacked-{teachers}"] = mean
         per_teacher = mean / teachers
         benchmark.extra_info["ms_per_teacher"] = round(per_teacher * 1e3, 4)
         single = MEANS.get("update-fused-call-unmasked")
@@ -138,6 +147,37 @@ def test_bench_stacked_update(benchmark, one_thread, teachers):
                                     interleaved_ms_one_teacher=round(single_median * 1e3, 4))
         line += (f"\n  interleaved, {PAIRS} pairs of blocks: ratio {ratio:.3f} (medians "
                  f"{stacked_median * 1e3:.3f} ms per teacher stacked, {single_median * 1e3:.3f} ms alone)")
+        print(line)
+
+
+@pytest.mark.parametrize("teachers", [2, 5, 10])
+def test_bench_stacked_update_fixed_order(benchmark, one_thread, teachers):
+    """`test_bench_stacked_update` in the fixed-order arithmetic (`TeacherConfig.arithmetic`), and its ratio to
+    torch's stacked update of the same T in the same session (the target: at most 1.5); then the same ratio measured
+    pair by pair, fixed-order and torch rounds alternating (`_interleaved_ratio`), which this machine's drifting
+    speed leaves the more reliable of the two."""
+    update = stacked_update(TeacherConfig(arithmetic="fixed-order"), teachers)
+    for _ in range(20):  # warm-up, the kernels' compilation or cache load included
+        update()
+    losses = benchmark(update)
+    assert losses.shape == (teachers,) and bool(np.isfinite(losses.numpy()).all())
+    mean = _mean(benchmark)
+    if mean is not None:
+        line = (f"\n{teachers} teachers stacked, fixed-order: {mean * 1e3:.3f} ms, "
+                f"{mean / teachers * 1e3:.3f} ms per teacher")
+        torch_mean = MEANS.get(f"stacked-{teachers}")
+        if torch_mean is not None:
+            benchmark.extra_info["ratio_to_torch"] = round(mean / torch_mean, 4)
+            line += f" = {mean / torch_mean:.3f} of torch's ({torch_mean * 1e3:.3f} ms)"
+        reference = stacked_update(TeacherConfig(), teachers)
+        for _ in range(20):
+            reference()
+        ratio, fixed_median, torch_median = _interleaved_ratio(update, reference, 1)
+        benchmark.extra_info.update(interleaved_ratio_to_torch=round(ratio, 4),
+                                    interleaved_ms_fixed_order=round(fixed_median * 1e3, 4),
+                                    interleaved_ms_torch=round(torch_median * 1e3, 4))
+        line += (f"\n  interleaved, {PAIRS} pairs of blocks: ratio {ratio:.3f} (medians {fixed_median * 1e3:.3f} ms "
+                 f"fixed-order, {torch_median * 1e3:.3f} ms torch, per round of {teachers})")
         print(line)
 
 
