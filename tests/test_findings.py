@@ -85,3 +85,9 @@ def test_sentences_keep_their_markers_and_split_where_a_reader_stops():
     assert bind.sentences(text) == ["**Bold.** <!-- finding a: 1 -->", 'Then a "quote."', "(A bracket.)",
                                     "Et al. 2017 and Eq. 2 do not end one.",
                                     "Wrapped on. <!-- finding b: 2 --> <!-- finding c: 3 -->"]
+
+
+def test_the_report_prints_every_finding_with_its_numbers(capsys):
+    assert cli.main(["--findings"]) == 0
+    out = capsys.readouterr().out
+    assert "claims-hold: 0 of 4\n" in out and all(f"{name}: " in out for name in findings.FINDINGS)

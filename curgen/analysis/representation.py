@@ -136,18 +136,21 @@ def judged(rows: pd.DataFrame, original: dict[str, pd.DataFrame], search: pd.Dat
         experiment, label = ORIGINAL[teacher]
         then = measured(original[experiment], "zero-shot")
         then = then[((then["teacher"] == label) & (then["reading"] == "goal-reward")).to_numpy()]
-        before, now = verdict(paired_ratio(then)), verdict(zero[teacher])
+        original_ratio = paired_ratio(then)
+        before, now = verdict(original_ratio), verdict(zero[teacher])
         same.append(before == now)
-        lines.append(f"{teacher} {_text(zero[teacher])}: {now} (was {before})")
+        lines.append(f"{teacher} {_text(zero[teacher])}: {now} (was {_text(original_ratio)}: {before})")
     # And the built teacher against the natural curriculum, on the teachers study's seeds then and these now.
     then = measured(original["teachers"], "zero-shot")
     then = then[(then["reading"] == "goal-reward").to_numpy()]
     built = "factored+symmetry+map"
-    before = verdict(paired_comparison(then[(then["teacher"] == built).to_numpy()],
-                                       then[(then["teacher"] == "natural").to_numpy()]).ratio)
+    original_against = paired_comparison(then[(then["teacher"] == built).to_numpy()],
+                                         then[(then["teacher"] == "natural").to_numpy()]).ratio
+    before = verdict(original_against)
     now_against = versus(rows, built, "natural", "zero-shot")
     same.append(verdict(now_against.ratio) == before)
-    lines.append(f"{built} / natural {_text(now_against.ratio)}: {verdict(now_against.ratio)} (was {before})")
+    lines.append(f"{built} / natural {_text(now_against.ratio)}: {verdict(now_against.ratio)} "
+                 f"(was {_text(original_against)}: {before})")
     out.append(Judged("H6", "the headline's curricula reach their original zero-shot verdicts on fresh seeds, and "
                       "`factored+symmetry+map` against natural",
                       "supported" if all(same) else "refuted", "; ".join(lines)))

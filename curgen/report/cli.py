@@ -6,6 +6,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from curgen.analysis import findings
 from curgen.checks import OneLineParser
 from curgen.report import REPO, bind, compare
 from curgen.report.blocks import ADDS, BLOCKS, render, update
@@ -31,7 +32,20 @@ def main(argv: list[str] | None = None) -> int:
                              "other row; exit 2 if its rows do not pair with the study's. --results is only read. "
                              "The study's figure with it: python -m figures.teachers --add DIR "
                              "(into DIR/../figures)")
+    parser.add_argument("--findings", action="store_true",
+                        help="print every finding the prose is bound to (curgen.analysis.findings): its question, "
+                             "its value and the numbers it rests on")
     args = parser.parse_args(argv)
+    if args.findings:
+        if args.write or args.names or args.add or args.compare:
+            parser.error("--findings cannot be combined with --write, --add, --compare or block names")
+        try:
+            for name, found in findings.compute(args.results, ROSTER).items():
+                print(f"{name}: {found.value}\n    {findings.FINDINGS[name][0]}\n    {found.evidence}")
+        except (ResultsError, ValueError) as error:
+            print(f"curgen.report: error: {error}", file=sys.stderr)
+            return 2
+        return 0
     if args.compare:
         if args.write or args.names or args.add:
             parser.error("--compare cannot be combined with --write, --add or block names")
