@@ -222,12 +222,13 @@ SETTINGS = {
     "MKL_CBWR=AVX2": {"MKL_CBWR": "AVX2"},
     "ATEN_CPU_CAPABILITY=default": {"ATEN_CPU_CAPABILITY": "default"},
     "ATEN_CPU_CAPABILITY=avx2": {"ATEN_CPU_CAPABILITY": "avx2"},
-    "NUMBA_CPU_NAME=x86-64": {"NUMBA_CPU_NAME": "x86-64"},
-    "NUMBA_CPU_NAME=haswell": {"NUMBA_CPU_NAME": "haswell"},
+    "NUMBA_CPU_NAME=x86-64": {"NUMBA_CPU_NAME": "x86-64", "NUMBA_CPU_FEATURES": ""},
+    "NUMBA_CPU_NAME=haswell": {"NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""},
 }
 """Environments a run is repeated under: MKL's code paths and ATen's CPU capabilities (the dispatch that makes torch
 runs differ between CPU types), and numba compiling for the x86-64 baseline (SSE2, no FMA) and for Haswell (AVX2 and
-FMA) instead of this CPU."""
+FMA) instead of this CPU. NUMBA_CPU_FEATURES="" makes the CPU name's own features the target's: without it numba
+adds this CPU's, and would compile for it under any name."""
 
 WORKER = """
 import hashlib, json, sys
@@ -251,7 +252,8 @@ print(json.dumps({"rows": hashlib.sha256(rows.to_csv(index=False).encode()).hexd
 
 
 def _run(env: dict[str, str], episodes: int) -> dict:
-    clean = {k: v for k, v in os.environ.items() if k not in {"MKL_CBWR", "ATEN_CPU_CAPABILITY", "NUMBA_CPU_NAME"}}
+    ours = {"MKL_CBWR", "ATEN_CPU_CAPABILITY", "NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES"}
+    clean = {k: v for k, v in os.environ.items() if k not in ours}
     done = subprocess.run([sys.executable, "-c", WORKER, str(episodes)], capture_output=True, text=True, cwd=REPO,
                           env={**clean, **env}, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
