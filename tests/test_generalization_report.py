@@ -9,7 +9,7 @@ import pytest
 
 from curgen.report import tables as report
 from curgen.results import SCHEMAS, csv_path, write_csv
-from tests.helpers import rows, run, write
+from tests.helpers import few, rows, run, write
 
 TEST_TASKS = np.arange(1000, 1004)
 
@@ -64,10 +64,11 @@ def test_each_mark_judges_the_closest_blind_teacher_and_the_closest_with_priors(
                                                                                  longest, expected):
     make_results(tmp_path, natural_zero_shot, longest)
     got = rows(report.marks_table(tmp_path))
-    assert [r[7] for r in got] == expected
+    # Two seeds: every decisive word is descriptive.
+    assert [r[7] for r in got] == [few(word) if word != "inconclusive" else word for word in expected]
     assert [r[3] for r in got] == ["dqn-mc", FACTORED] * 3 + ["tscl"]
     assert [r[4] for r in got] == ["nothing", "symmetry + map"] * 3 + ["nothing"]
-    versus = "0.867 [0.833, 0.900], 2 of 2 seeds: cheaper" if natural_zero_shot == 60 else "0.981 [0.943, 1.019]"
+    versus = f"0.867 [0.833, 0.900], 2 of 2 seeds: {few('cheaper')}" if natural_zero_shot == 60 else "0.981 [0.943, 1.019]"
     assert got[1][6].startswith(f"0.520 [0.500, 0.540]; against natural {versus}")
     assert got[3][1].startswith("zero-shot after 2000 train episodes") and got[3][5] == "2"
     assert got[5][6] == "0.500 [0.500, 0.500], crossing 0 [0, 0]"
@@ -88,6 +89,6 @@ def test_the_generalization_table_has_each_length_and_the_natural_curriculum_bel
 def test_each_length_of_the_curve_is_set_against_the_natural_curriculum_on_the_same_seeds(tmp_path):
     make_results(tmp_path, 60, 49)
     got = {r[1]: r[3:] for r in rows(report.generalization_natural_table(tmp_path))}
-    assert got[FACTORED] == ["0.933 [0.933, 0.933], 2 of 2 seeds: cheaper",
-                             "0.817 [0.817, 0.817], 2 of 2 seeds: cheaper"]
-    assert got["dqn-mc"][0] == "1.500 [1.500, 1.500], 0 of 2 seeds: costlier"
+    assert got[FACTORED] == [f"0.933 [0.933, 0.933], 2 of 2 seeds: {few('cheaper')}",
+                             f"0.817 [0.817, 0.817], 2 of 2 seeds: {few('cheaper')}"]
+    assert got["dqn-mc"][0] == f"1.500 [1.500, 1.500], 0 of 2 seeds: {few('costlier')}"

@@ -10,7 +10,8 @@ import re
 import pandas as pd
 import pytest
 
-from curgen.analysis.selection import paired_ratio
+from curgen.analysis.selection import per_seed_means
+from curgen.analysis.stats import ratio_intervals, ratio_of_means
 
 COLUMNS = ["teacher", "setting", "reading", "run", "seed", "mean_cost", "mean_baseline_cost", "episodes"]
 EPISODES = {"interpolation": 500, "extrapolation": 500, "zero-shot": 625}
@@ -61,11 +62,15 @@ def tables_under(md: list[str], heading: str) -> list[tuple[list[str], list[list
 
 
 def stated(record: pd.DataFrame) -> dict[tuple[str, str, str], str]:
-    """(teacher, reading, run) -> the CSV's ratio and interval as the .md prints them."""
+    """(teacher, reading, run) -> the CSV's ratio and interval as the .md prints them. The record was written
+    with the plain percentile bootstrap, before the report's intervals became expanded ones, so its intervals
+    are checked by the method it used (`stats.ratio_intervals`' 'percentile', the same resamples)."""
     out = {}
     for (teacher, reading, run), part in record.groupby(["teacher", "reading", "run"]):
-        r = paired_ratio(part.rename(columns={"mean_cost": "cost", "mean_baseline_cost": "baseline_cost"}))
-        out[teacher, reading, run] = f"{r[0]:.3f} [{r[1]:.3f}, {r[2]:.3f}]"
+        means = per_seed_means(part.rename(columns={"mean_cost": "cost", "mean_baseline_cost": "baseline_cost"}))
+        low, high = ratio_intervals(means.to_numpy()[None])["percentile"][0]
+        estimate = ratio_of_means(means.to_numpy())
+        out[teacher, reading, run] = f"{estimate:.3f} [{low:.3f}, {high:.3f}]"
     return out
 
 

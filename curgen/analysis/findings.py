@@ -216,6 +216,13 @@ def ablation_best(data: Data) -> Finding:
     return Finding(best_variant(means), "; ".join(f"{t}: {m:.3f}" for t, m in means.items()))
 
 
+@finding("ablation-first-two", "Which two of the ablation's variants have the lowest mean ratios to target-only over "
+         "its runs and readings, in order?")
+def ablation_first_two(data: Data) -> Finding:
+    means = variant_means(data.load("ablation"))
+    return Finding(names(sorted(means, key=means.get)[:2]), "; ".join(f"{t}: {m:.3f}" for t, m in means.items()))
+
+
 # --- what is attainable ---
 
 def _limits(data: Data, reading: str, runs: tuple[str, ...]) -> list[tuple[str, Interval, str]]:
