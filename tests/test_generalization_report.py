@@ -68,7 +68,8 @@ def test_each_mark_judges_the_closest_blind_teacher_and_the_closest_with_priors(
     assert [r[7] for r in got] == [few(word) if word != "inconclusive" else word for word in expected]
     assert [r[3] for r in got] == ["dqn-mc", FACTORED] * 3 + ["tscl"]
     assert [r[4] for r in got] == ["nothing", "symmetry + map"] * 3 + ["nothing"]
-    versus = f"0.867 [0.833, 0.900], 2 of 2 seeds: {few('cheaper')}" if natural_zero_shot == 60 else "0.981 [0.943, 1.019]"
+    versus = (f"0.867 [0.833, 0.900], 2 of 2 seeds: {few('cheaper')}" if natural_zero_shot == 60
+              else "0.981 [0.943, 1.019]")
     assert got[1][6].startswith(f"0.520 [0.500, 0.540]; against natural {versus}")
     assert got[3][1].startswith("zero-shot after 2000 train episodes") and got[3][5] == "2"
     assert got[5][6] == "0.500 [0.500, 0.500], crossing 0 [0, 0]"
