@@ -37,8 +37,7 @@ class Drawn:
 
 
 _DRAWN: dict[str, list[Drawn]] = {}
-"""Figure module -> what it drew from the committed results, drawn once per process: drawing every figure takes
-most of a minute."""
+"""Figure module -> what it drew from the committed results, drawn once per process."""
 
 
 def png_width(path: Path) -> int:
@@ -76,26 +75,24 @@ def texts(fig: matplotlib.figure.Figure) -> list[matplotlib.text.Text]:
             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
 
 
-@pytest.mark.parametrize("name", list(DRAWN_BY))
-def test_the_smallest_text_reads_at_the_embedded_width(name, drawings, repo):
+def module_of(png: str) -> str | None:
+    """The figure module whose name is the longest prefix of a PNG's name: the one that draws it."""
+    found = [name for name in DRAWN_BY if png.removesuffix(".png") == name or png.startswith(f"{name}_")]
+    return max(found, key=len) if found else None
+
+
+def check_text_sizes(png: Drawn) -> None:
     """A text of fontsize points is fontsize * dpi / 72 pixels high in the PNG, and shrinks with it to EMBED_WIDTH
     (`figures.style.embedded_px`): a smaller font or a wider figure fails here. A PNG is at least EMBED_WIDTH wide,
     so that GitHub shows it at the column's full width."""
-    for png in drawings(name):
-        assert (repo / "figures" / png.name).exists(), f"{png.name} is drawn but not committed"
-        assert png.width >= style.EMBED_WIDTH, f"{png.name} is {png.width} px wide: narrower than the column"
-        small = sorted((style.embedded_px(t.get_fontsize(), png.width, png.dpi), t.get_fontsize(), t.get_text())
-                       for t in texts(png.figure))
-        assert small, png.name
-        too_small = [f"{text[:40]!r} ({points:g} pt: {px:.1f} px)" for px, points, text in small
-                     if px < style.MIN_TEXT_PX]
-        assert not too_small, (f"{png.name}, {png.width} px wide, shown at {min(png.width, style.EMBED_WIDTH)} px: "
-                               + "; ".join(too_small[:5]))
-
-
-def test_every_committed_figure_is_drawn_by_a_module(drawings, repo):
-    drawn = {png.name for name in DRAWN_BY for png in drawings(name)}
-    assert {path.name for path in (repo / "figures").glob("*.png")} == drawn
+    assert png.width >= style.EMBED_WIDTH, f"{png.name} is {png.width} px wide: narrower than the column"
+    small = sorted((style.embedded_px(t.get_fontsize(), png.width, png.dpi), t.get_fontsize(), t.get_text())
+                   for t in texts(png.figure))
+    assert small, png.name
+    too_small = [f"{text[:40]!r} ({points:g} pt: {px:.1f} px)" for px, points, text in small
+                 if px < style.MIN_TEXT_PX]
+    assert not too_small, (f"{png.name}, {png.width} px wide, shown at {min(png.width, style.EMBED_WIDTH)} px: "
+                           + "; ".join(too_small[:5]))
 
 
 def series_style(handle) -> tuple | None:
@@ -114,34 +111,31 @@ def series_style(handle) -> tuple | None:
     return None
 
 
-@pytest.mark.parametrize("name", list(DRAWN_BY))
-def test_no_two_series_of_an_axes_share_a_style(name, drawings):
+def check_series_styles(png: Drawn) -> None:
     """The series of an axes, its labelled artists (what a legend names), differ in colour, line style or marker;
     so do the entries of a legend the figure draws from handles of its own."""
-    for png in drawings(name):
-        groups = []
-        for ax in png.figure.axes:
-            handles, labels = ax.get_legend_handles_labels()
-            groups.append((f"axes {ax.get_title()!r}", dict(zip(labels, handles, strict=True))))
-        for legend in png.figure.legends:
-            groups.append(("the figure's legend", dict(zip((t.get_text() for t in legend.get_texts()),
-                                                           legend.legend_handles, strict=True))))
-        for where, series in groups:
-            seen: dict[tuple, str] = {}
-            for label, handle in series.items():
-                key = series_style(handle)
-                if key is not None:
-                    assert key not in seen, f"{png.name}, {where}: {label!r} is drawn as {seen[key]!r} is: {key}"
-                    seen[key] = label
+    groups = []
+    for ax in png.figure.axes:
+        handles, labels = ax.get_legend_handles_labels()
+        groups.append((f"axes {ax.get_title()!r}", dict(zip(labels, handles, strict=True))))
+    for legend in png.figure.legends:
+        groups.append(("the figure's legend", dict(zip((t.get_text() for t in legend.get_texts()),
+                                                       legend.legend_handles, strict=True))))
+    for where, series in groups:
+        seen: dict[tuple, str] = {}
+        for label, handle in series.items():
+            key = series_style(handle)
+            if key is not None:
+                assert key not in seen, f"{png.name}, {where}: {label!r} is drawn as {seen[key]!r} is: {key}"
+                seen[key] = label
 
 
-def test_the_representation_legend_shows_each_learner_as_its_points_are_drawn(drawings):
+def check_representation_legend(png: Drawn) -> None:
     """Each learner's entry is its marker in the colour of each of its teachers, the colours its points have."""
     from curgen import catalog
     from curgen.analysis import representation as study
     from figures import representation
 
-    (png,) = drawings("representation")
     entries = representation.legend_entries()
     for learner in catalog.LEARNERS:
         shown = {(to_hex(h.get_color()), h.get_marker()) for h in entries[learner]}
@@ -151,14 +145,31 @@ def test_the_representation_legend_shows_each_learner_as_its_points_are_drawn(dr
         assert shown == drawn and len(drawn) == len(catalog.REPRESENTED), learner
 
 
+@pytest.mark.parametrize("name", list(DRAWN_BY))
+def test_each_figure_reads_where_paper_md_shows_it(name, drawings, repo):
+    """Each module, drawn once from the committed CSVs (drawing every figure takes most of a minute, so one test a
+    module does every check): it draws exactly the committed PNGs named after it, each readable at the embedded
+    width, no two of its series alike, and the representation figure's legend as its points are drawn."""
+    drawn = drawings(name)
+    committed = {path.name for path in (repo / "figures").glob("*.png") if module_of(path.name) == name}
+    assert {png.name for png in drawn} == committed, name
+    for png in drawn:
+        check_text_sizes(png)
+        check_series_styles(png)
+        if name == "representation":
+            check_representation_legend(png)
+
+
+def test_every_committed_figure_is_named_after_the_module_that_draws_it(repo):
+    assert [path.name for path in (repo / "figures").glob("*.png") if module_of(path.name) is None] == []
+
+
 def test_paper_embeds_only_committed_figures(repo):
     embedded = EMBED.findall((repo / "paper.md").read_text())
     assert embedded
     assert [path for path in embedded if not (repo / path).exists()] == []
 
 
-@pytest.mark.xfail(strict=False, reason="paper.md still sets some figures side by side in a table; it is being "
-                   "rewritten to embed them one per row")
 def test_paper_embeds_every_figure_alone_on_its_line(repo):
     """One image per line, nothing beside it, so that GitHub shows it at the column's width."""
     lines = [line.strip() for line in (repo / "paper.md").read_text().splitlines() if EMBED.search(line)]

@@ -87,7 +87,10 @@ def test_sentences_keep_their_markers_and_split_where_a_reader_stops():
                                     "Wrapped on. <!-- finding b: 2 --> <!-- finding c: 3 -->"]
 
 
-def test_the_report_prints_every_finding_with_its_numbers(capsys):
+def test_the_report_prints_each_finding_with_its_question_and_numbers(capsys, monkeypatch):
+    """One finding stands for all (every one is computed by test_every_bound_sentence_follows_its_finding)."""
+    monkeypatch.setattr(findings, "FINDINGS", {"claims-hold": findings.FINDINGS["claims-hold"]})
     assert cli.main(["--findings"]) == 0
-    out = capsys.readouterr().out
-    assert "claims-hold: 0 of 4\n" in out and all(f"{name}: " in out for name in findings.FINDINGS)
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "claims-hold: 0 of 4" and out[1].strip() == findings.FINDINGS["claims-hold"][0]
+    assert "interpolation, literal" in out[2]

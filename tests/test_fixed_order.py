@@ -217,18 +217,20 @@ def test_other_arithmetics_are_refused_in_one_line():
 # One machine standing for many
 
 SETTINGS = {
-    "plain": {},
-    "MKL_CBWR=COMPATIBLE": {"MKL_CBWR": "COMPATIBLE"},
-    "MKL_CBWR=AVX2": {"MKL_CBWR": "AVX2"},
-    "ATEN_CPU_CAPABILITY=default": {"ATEN_CPU_CAPABILITY": "default"},
-    "ATEN_CPU_CAPABILITY=avx2": {"ATEN_CPU_CAPABILITY": "avx2"},
-    "NUMBA_CPU_NAME=x86-64": {"NUMBA_CPU_NAME": "x86-64", "NUMBA_CPU_FEATURES": ""},
-    "NUMBA_CPU_NAME=haswell": {"NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""},
+    "this CPU's own paths": {},
+    "MKL_CBWR=COMPATIBLE, ATEN_CPU_CAPABILITY=default, numba for x86-64":
+        {"MKL_CBWR": "COMPATIBLE", "ATEN_CPU_CAPABILITY": "default", "NUMBA_CPU_NAME": "x86-64",
+         "NUMBA_CPU_FEATURES": ""},
+    "MKL_CBWR=AVX2, ATEN_CPU_CAPABILITY=avx2, numba for haswell":
+        {"MKL_CBWR": "AVX2", "ATEN_CPU_CAPABILITY": "avx2", "NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""},
 }
-"""Environments a run is repeated under: MKL's code paths and ATen's CPU capabilities (the dispatch that makes torch
-runs differ between CPU types), and numba compiling for the x86-64 baseline (SSE2, no FMA) and for Haswell (AVX2 and
-FMA) instead of this CPU. NUMBA_CPU_FEATURES="" makes the CPU name's own features the target's: without it numba
-adds this CPU's, and would compile for it under any name."""
+"""Environments a run is repeated under: MKL's default path, its compatible branch and its AVX2 one; ATen's own CPU
+capability, its unvectorised default and AVX2 (the dispatch that makes torch runs differ between CPU types); numba
+compiling for this CPU, for the x86-64 baseline (SSE2, no FMA) and for Haswell (AVX2 and FMA). Each of the settings
+is in one environment, three to an environment beside the first, since a fresh interpreter costs seconds: any one
+dispatch that reached the teacher's bits would part that environment's rows from the first's. NUMBA_CPU_FEATURES=""
+makes the CPU name's own features the target's: without it numba adds this CPU's, and would compile for it under
+any name."""
 
 WORKER = """
 import hashlib, json, sys
@@ -266,8 +268,9 @@ def test_a_fixed_order_run_is_byte_identical_under_every_cpu_dispatch():
     setting: identical rows and identical final weights in every one. (The first run of each numba target compiles
     the kernels, about 20 s each; they are cached after.)"""
     results = {name: _run(env, 30) for name, env in SETTINGS.items()}
-    assert results["plain"]["updates"] > 50  # the teacher did learn
-    assert all(r == results["plain"] for r in results.values()), json.dumps(results, indent=1)
+    first = results["this CPU's own paths"]
+    assert first["updates"] > 50  # the teacher did learn
+    assert all(r == first for r in results.values()), json.dumps(results, indent=1)
 
 
 def test_the_initialisation_is_torchs_avx2_one_on_any_cpu():
