@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import importlib
 import re
+from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from unittest import mock
 
 import matplotlib.figure
+import matplotlib.pyplot
 import matplotlib.text
 import pytest
 from matplotlib.colors import to_hex
@@ -27,13 +29,14 @@ EMBED = re.compile(r"!\[[^\]]*\]\((figures/[^)\s]+\.png)\)")
 
 @dataclass(frozen=True)
 class Drawn:
-    """One PNG a figure module wrote, and the Figure it drew it from (closed, its artists as saved)."""
+    """One PNG a figure module draws, and the Figure it drew for it."""
 
     name: str
     width: int
-    """Pixels, from the PNG's header."""
+    """Pixels, from the committed PNG's header (0 where no PNG of that name is committed)."""
     dpi: float
     figure: matplotlib.figure.Figure
+    """As drawn, its artists in place (not saved again)."""
 
 
 _DRAWN: dict[str, list[Drawn]] = {}
@@ -47,23 +50,29 @@ def png_width(path: Path) -> int:
 
 @pytest.fixture(scope="module")
 def drawings(repo, tmp_path_factory):
-    """``drawings(name)``: the PNGs figure module ``name`` draws from the committed results, with their Figures."""
+    """``drawings(name)``: the figures module ``name`` draws from the committed results, each with the width of its
+    committed PNG. Saving is replaced by a record of the figure: rendering every PNG again would cost most of the
+    check's time, and the committed PNG's width is the one GitHub shows (tests/test_figures.py checks that the
+    figures redraw to the committed bytes' kind)."""
     out = tmp_path_factory.mktemp("figures")
 
     def draw(name: str) -> list[Drawn]:
         if name not in _DRAWN:
             saved = []
-            real = matplotlib.figure.Figure.savefig
 
-            def recording(fig, *args, **kwargs):
-                real(fig, *args, **kwargs)
-                saved.append((fig, kwargs.get("dpi") or fig.dpi))
+            def recording(fig, path):
+                saved.append((Path(path).name, fig))
+                return [Path(path)]
 
-            with mock.patch.object(matplotlib.figure.Figure, "savefig", recording):
-                paths = importlib.import_module(f"figures.{name}").main(repo / "results", out)
-            assert len(paths) == len(saved), name
-            _DRAWN[name] = [Drawn(path.name, png_width(path), dpi, fig)
-                            for path, (fig, dpi) in zip(paths, saved, strict=True)]
+            with mock.patch.object(style, "save", recording):
+                module = importlib.import_module(f"figures.{name}")
+                with mock.patch.object(module, "save", recording) if hasattr(module, "save") else nullcontext():
+                    paths = module.main(repo / "results", out)
+            assert [p.name for p in paths] == [n for n, _ in saved], name
+            _DRAWN[name] = [Drawn(png, png_width(repo / "figures" / png) if (repo / "figures" / png).exists() else 0,
+                                  style.DPI, fig) for png, fig in saved]
+            for _, fig in saved:
+                matplotlib.pyplot.close(fig)
         return _DRAWN[name]
 
     return draw
