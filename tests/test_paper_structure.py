@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from curgen.report import bind
 from curgen.report.bind import MARKER
 
 REPO = Path(__file__).resolve().parents[1]
@@ -115,27 +116,10 @@ def body() -> str:
     return re.sub(r"\s+", " ", re.sub(r"(?m)^#+ .*$", "", text[start:end]))
 
 
-SENTENCE_END = re.compile(r"(?<!\bal\.)(?<!\bEq\.)(?<!\be\.g\.)(?<!\bi\.e\.)"
-                          r"(?:(?<=[.!?])|(?<=[.!?]\*\*)|(?<=[.!?]\")|(?<=[.!?]\)))\s+(?=[^\s\d])")
-"""A full stop, question or exclamation mark, perhaps closing bold, a quote or a bracket, before a word; not
-the stop of an abbreviation the report uses ("et al.", "Eq.")."""
-
-
 def sentences(text: str) -> list[str]:
-    """The sentences of ``text``'s paragraphs and list items; tables, figures, headings and indented code are
-    not prose."""
-    paragraphs, current = [], []
-    for line in text.splitlines() + [""]:
-        stripped = line.strip()
-        if not stripped or stripped.startswith(("|", "![", "<sub>", "#")) or line.startswith("    "):
-            paragraphs.append(" ".join(current))
-            current = []
-            continue
-        if stripped.startswith("- "):
-            paragraphs.append(" ".join(current))
-            current, stripped = [], stripped[2:]
-        current.append(stripped)
-    return [s for paragraph in paragraphs if paragraph for s in SENTENCE_END.split(paragraph)]
+    """The sentences of ``text``'s paragraphs and list items (`curgen.report.bind.sentences`, the one splitter of
+    the report's prose); tables, figures, headings and indented code are not prose."""
+    return bind.sentences(text)
 
 
 def test_title_carries_the_verdict():

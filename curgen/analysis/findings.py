@@ -149,6 +149,11 @@ def _listed(pairs: Iterable[tuple[str, Interval, str]]) -> str:
     return "; ".join(f"{who} {text(r)}: {word}" for who, r, word in pairs)
 
 
+def counted(found: list[tuple[str, Interval, str]], wanted: str) -> Finding:
+    """How many of the judged (who, interval, word) ``found`` read ``wanted``, 'k of n', with every interval."""
+    return Finding(of([w for _, _, w in found], wanted), _listed(found))
+
+
 def paper_claim(part: pd.DataFrame, experiment: str) -> tuple[Crossing, Interval, str]:
     """The paper's teacher on one of its claims (one reading's rows of interpolation.csv or extrapolation.csv):
     its crossing, its ratio over the last 500 episodes and the verdict by the crossing limit of the claim."""
@@ -172,13 +177,13 @@ def _claims(data: Data) -> list[tuple[str, Interval, str]]:
 @finding("claims-hold", "Of the paper's two claims under each reading, how many hold for its teacher?")
 def claims_hold(data: Data) -> Finding:
     found = _claims(data)
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("claims-fail", "Of the paper's two claims under each reading, how many are shown not to hold?")
 def claims_fail(data: Data) -> Finding:
     found = _claims(data)
-    return Finding(of([w for _, _, w in found], "does not hold"), _listed(found))
+    return counted(found, "does not hold")
 
 
 def _frozen(data: Data, teacher: str) -> list[tuple[str, Interval, str]]:
@@ -199,14 +204,14 @@ def _frozen(data: Data, teacher: str) -> list[tuple[str, Interval, str]]:
          "teacher cheaper than target-only on the unseen pair?")
 def paper_zero_shot_holds(data: Data) -> Finding:
     found = _frozen(data, "paper")
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("mask-forced-zero-shot-holds", "Frozen, on how many readings is the `mask-forced` variant cheaper than "
          "target-only on the unseen pair?")
 def mask_forced_zero_shot(data: Data) -> Finding:
     found = _frozen(data, "mask-forced")
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("ablation-best-variant", "Which of the ablation's variants of the paper's teacher has the lowest mean ratio "
@@ -240,21 +245,21 @@ def _limits(data: Data, reading: str, runs: tuple[str, ...]) -> list[tuple[str, 
          "curriculum the search finds beat target-only?")
 def goal_reward_limits(data: Data) -> Finding:
     found = _limits(data, "goal-reward", ("interpolation", "extrapolation", "zero-shot"))
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("literal-limits-test-pair-hold", "Under the literal reading, does any limit beat target-only on the test "
          "pair?")
 def literal_limits(data: Data) -> Finding:
     found = _limits(data, "literal", ("zero-shot",))
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("natural-zero-shot-holds", "Under the goal-reward reading, on how many seed sets is the natural curriculum "
          "cheaper than target-only on the test pair?")
 def natural_zero_shot(data: Data) -> Finding:
     found = [f for f in _frozen(data, "natural") if f[0].startswith("goal-reward")]
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("natural-literal-holds", "Under the literal reading, in how many of the three tests is the natural "
@@ -267,7 +272,7 @@ def natural_literal(data: Data) -> Finding:
         r = paired_ratio(last_episodes(part, run))
         found.append((run, r, verdict(r)))
     found += [f for f in _frozen(data, "natural") if f[0].startswith("literal")]
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 # --- what carries a curriculum to unseen tasks ---
@@ -284,14 +289,14 @@ def _study_blind(data: Data) -> list[str]:
          "are cheaper than target-only?")
 def study_blind(data: Data) -> Finding:
     found = _study_frozen(data, _study_blind(data))
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("study-priors-zero-shot-holds", "Frozen on the unseen pair, how many of the teachers study's teachers "
          "handed a prior are cheaper than target-only?")
 def study_priors(data: Data) -> Finding:
     found = _study_frozen(data, data.roster.with_priors(data.study("zero-shot")["teacher"]))
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("study-at-target-alone", "Which of the teachers study's blind teachers, frozen, train the target alone on "
@@ -331,7 +336,7 @@ def _crossed(learners: Iterable[str], represented: Iterable[str]) -> list[str]:
          "teachers are cheaper than target-only?")
 def representation_blind(data: Data) -> Finding:
     found = _represented(data, _crossed(catalog.LEARNERS, representation.BLIND))
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("representation-blind-cheaper-than-natural", "Frozen on the unseen pair, how many of the representation "
@@ -341,7 +346,7 @@ def representation_blind_natural(data: Data) -> Finding:
     for t in _crossed(catalog.LEARNERS, representation.BLIND):
         c = representation.versus(data.represented, t, "natural", "zero-shot")
         found.append((f"{t} / natural", c.ratio, cheaper(c.ratio)))
-    return Finding(of([w for _, _, w in found], "cheaper"), _listed(found))
+    return counted(found, "cheaper")
 
 
 @finding("representation-cheaper-than-natural", "Frozen on the unseen pair, which teachers of the representation "
@@ -363,14 +368,14 @@ def _learner(data: Data, learner: str, represented: Iterable[str] = tuple(catalo
          "cheaper than target-only?")
 def dqn_holds(data: Data) -> Finding:
     found = _learner(data, "dqn")
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("dqn-representations-inconclusive", "Frozen on the unseen pair, under how many representations is the "
          "paper's DQN's ratio to target-only inconclusive?")
 def dqn_inconclusive(data: Data) -> Finding:
     found = _learner(data, "dqn")
-    return Finding(of([w for _, _, w in found], "inconclusive"), _listed(found))
+    return counted(found, "inconclusive")
 
 
 @finding("dqn-frame-against-coordinates", "Is the paper's DQN shown the canonical frame cheaper zero-shot than shown "
@@ -385,14 +390,14 @@ def dqn_frame(data: Data) -> Finding:
          "curriculum bandit's model pooled over targets, cheaper than target-only?")
 def pooled_blind(data: Data) -> Finding:
     found = _learner(data, "pooled", representation.BLIND)
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 @finding("stages-blind-holds", "Frozen on the unseen pair, under how many blind representations is `stages` cheaper "
          "than target-only?")
 def stages_blind(data: Data) -> Finding:
     found = _learner(data, "stages", representation.BLIND)
-    return Finding(of([w for _, _, w in found], "holds"), _listed(found))
+    return counted(found, "holds")
 
 
 def _fresh_versus(data: Data, teacher: str, other: str) -> tuple[str, str]:
