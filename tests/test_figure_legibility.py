@@ -64,10 +64,11 @@ def drawings(repo, tmp_path_factory):
                 saved.append((Path(path).name, fig))
                 return [Path(path)]
 
-            with mock.patch.object(style, "save", recording):
-                module = importlib.import_module(f"figures.{name}")
-                with mock.patch.object(module, "save", recording) if hasattr(module, "save") else nullcontext():
-                    paths = module.main(repo / "results", out)
+            # Imported before the patch: a module first imported under it would bind the patched save for good.
+            module = importlib.import_module(f"figures.{name}")
+            with mock.patch.object(style, "save", recording), (
+                    mock.patch.object(module, "save", recording) if hasattr(module, "save") else nullcontext()):
+                paths = module.main(repo / "results", out)
             assert [p.name for p in paths] == [n for n, _ in saved], name
             _DRAWN[name] = [Drawn(png, png_width(repo / "figures" / png) if (repo / "figures" / png).exists() else 0,
                                   style.DPI, fig) for png, fig in saved]
