@@ -19,12 +19,12 @@ import pandas as pd
 
 from curgen import catalog
 from curgen.analysis import limits, representation
+from curgen.analysis.labels import seeds_text
 from curgen.analysis.marks import Roster, best_variant, held, judged_marks, variant_means, versus
 from curgen.analysis.selection import (
     crossing,
     last_episodes,
     measured,
-    paired_comparison,
     paired_ratio,
     summed_comparison,
     summed_ratio,
@@ -92,9 +92,11 @@ class Data:
         part = self.study(run, reading)
         return held(part[(part["teacher"] == teacher).to_numpy()], run)
 
-    def study_versus_natural(self, teacher: str, run: str = "zero-shot", reading: str = "goal-reward") -> Comparison:
+    def study_versus(self, teacher: str, other: str = "natural", run: str = "zero-shot",
+                     reading: str = "goal-reward") -> Comparison:
+        """``teacher`` against ``other`` in one run of the teachers study, on the same seeds and tasks."""
         part = self.study(run, reading)
-        return versus(part[(part["teacher"] == teacher).to_numpy()], part[(part["teacher"] == "natural").to_numpy()],
+        return versus(part[(part["teacher"] == teacher).to_numpy()], part[(part["teacher"] == other).to_numpy()],
                       run)
 
 
@@ -192,11 +194,12 @@ def _frozen(data: Data, teacher: str) -> list[tuple[str, Interval, str]]:
     df = measured(data.zero_shot, "zero-shot")
     out = []
     for reading in df["reading"].unique():
-        r = paired_ratio(df[((df["reading"] == reading) & (df["teacher"] == teacher)).to_numpy()])
-        out.append((f"{reading}, seeds 0..9", r, verdict(r)))
+        part = df[((df["reading"] == reading) & (df["teacher"] == teacher)).to_numpy()]
+        r = paired_ratio(part)
+        out.append((f"{reading}, seeds {seeds_text(part['seed'])}", r, verdict(r)))
     if data.has("representation") and teacher in set(data.represented["teacher"]):
         r = representation.ratio(data.represented, teacher, "zero-shot")
-        out.append(("goal-reward, seeds 20..29", r, verdict(r)))
+        out.append((f"goal-reward, seeds {_fresh_seeds(data, teacher)}", r, verdict(r)))
     return out
 
 
@@ -312,7 +315,7 @@ def study_target_alone(data: Data) -> Finding:
 def _against_natural(data: Data, teachers: list[str]) -> list[tuple[str, Interval, str]]:
     out = []
     for t in teachers:
-        c = data.study_versus_natural(t)
+        c = data.study_versus(t)
         out.append((f"{t} / natural", c.ratio, cheaper(c.ratio)))
     return out
 
@@ -400,28 +403,33 @@ def stages_blind(data: Data) -> Finding:
     return counted(found, "holds")
 
 
-def _fresh_versus(data: Data, teacher: str, other: str) -> tuple[str, str]:
-    c = representation.versus(data.represented, teacher, other, "zero-shot")
-    return cheaper(c.ratio), f"{teacher} / {other}, seeds 20..29: {text(c.ratio)}, cheaper on {c.cheaper} of {c.seeds}"
+def _fresh_seeds(data: Data, teacher: str) -> str:
+    """The seeds on which the representation study ran ``teacher``, as text."""
+    return seeds_text(data.represented.loc[(data.represented["teacher"] == teacher).to_numpy(), "seed"])
+
+
+def _then_and_now(data: Data, teacher: str, other: str) -> Finding:
+    """``teacher`` against ``other`` zero-shot on the teachers study's seeds, then on the representation study's
+    fresh ones: 'word, then word'."""
+    then = data.study_versus(teacher, other)
+    now = representation.versus(data.represented, teacher, other, "zero-shot")
+    study = data.study("zero-shot")
+    return Finding(f"{cheaper(then.ratio)}, then {cheaper(now.ratio)}",
+                   f"{teacher} / {other}, seeds {seeds_text(study.loc[study['teacher'] == teacher, 'seed'])}: "
+                   f"{text(then.ratio)}; seeds {_fresh_seeds(data, teacher)}: {text(now.ratio)}, cheaper on "
+                   f"{now.cheaper} of {now.seeds}")
 
 
 @finding("factored-against-natural", "Frozen on the unseen pair, is `factored+symmetry+map` cheaper than the "
          "natural curriculum, on the teachers study's seeds and on the fresh ones?")
 def factored_natural(data: Data) -> Finding:
-    c = data.study_versus_natural("factored+symmetry+map")
-    then = cheaper(c.ratio)
-    now, evidence = _fresh_versus(data, "factored+symmetry+map", "natural")
-    return Finding(f"{then}, then {now}", f"seeds 10..19: {text(c.ratio)}; {evidence}")
+    return _then_and_now(data, "factored+symmetry+map", "natural")
 
 
 @finding("paper-tuned-against-paper", "Frozen on the unseen pair, is `paper-tuned` cheaper than the paper's DQN, on "
          "their original seeds and on the fresh ones?")
 def paper_tuned_paper(data: Data) -> Finding:
-    study = measured(data.study("zero-shot"), "zero-shot")
-    c = paired_comparison(study[(study["teacher"] == "paper-tuned").to_numpy()],
-                          study[(study["teacher"] == "paper").to_numpy()])
-    now, evidence = _fresh_versus(data, "paper-tuned", "paper")
-    return Finding(f"{cheaper(c.ratio)}, then {now}", f"seeds 10..19: {text(c.ratio)}; {evidence}")
+    return _then_and_now(data, "paper-tuned", "paper")
 
 
 # --- the generalization curve ---

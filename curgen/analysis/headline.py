@@ -14,7 +14,7 @@ import pandas as pd
 
 from curgen.analysis import limits, representation
 from curgen.analysis.marks import Held, Roster, closest, held, versus
-from curgen.analysis.selection import crossing_limit, study_only
+from curgen.analysis.selection import study_only, verdict_limit
 from curgen.analysis.stats import verdict
 from curgen.results import csv_path, load
 
@@ -166,7 +166,7 @@ def _represented_row(title: str, fresh: pd.DataFrame, teacher: str) -> Row:
             cells[run], against[run] = None, None
             continue
         r = representation.ratio(fresh, teacher, run)
-        cells[run] = (r, verdict(r, None, crossing_limit(run)))
+        cells[run] = (r, verdict(r, None, verdict_limit(fresh[(fresh["teacher"] == teacher).to_numpy()], run)))
         against[run] = representation.versus(fresh, teacher, "natural", run)
     seeds = tuple(sorted(int(x) for x in set(fresh.loc[fresh["teacher"] == teacher, "seed"])))
     return Row("pick", teacher, title, FRESH_STUDY, seeds, {"goal-reward": cells}, {"goal-reward": against})

@@ -15,7 +15,6 @@ report that `check` faults, and tests/test_paper.py runs both on the committed f
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
 
@@ -183,7 +182,3 @@ def check_all(results: Path, roster, paper: str | None = None, readme: str | Non
     return (check(paper, results, roster, "paper.md", computed) + check(readme, results, roster, "README.md", computed)
             + unbound(paper, readme))
 
-
-def stated(text: str) -> Iterable[tuple[str, str]]:
-    """(finding, stated value) of every marker of ``text``."""
-    return ((m.group("name"), m.group("value")) for m in MARKER.finditer(text))
