@@ -30,7 +30,7 @@ from curgen.analysis.selection import (
     summed_ratio,
     verdict_limit,
 )
-from curgen.analysis.stats import Comparison, Crossing, Interval, cheaper, verdict
+from curgen.analysis.stats import Comparison, Crossing, Interval, cheaper, plain, verdict
 from curgen.results import csv_path, load
 
 
@@ -458,7 +458,8 @@ def generalization_natural(data: Data) -> Finding:
     for t in data.roster.learned(last["teacher"]):
         c = summed_comparison(last[(last["teacher"] == t).to_numpy()], natural)
         found.append((t, c.ratio, cheaper(c.ratio)))
-    return Finding(names(t for t, _, w in found if w.startswith("cheaper")), _listed(found))
+    # Five seeds: the words are descriptive (`stats.described`), and the finding says where each lies.
+    return Finding(names(t for t, _, w in found if plain(w) == "cheaper"), _listed(found))
 
 
 # --- the marks and the preregistered hypotheses ---
