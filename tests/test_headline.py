@@ -127,13 +127,14 @@ def test_the_headline_lists_each_curriculum_once_with_its_three_ratios(tmp_path,
 
 
 def represented(folder, ratios: dict[str, tuple[float, float]]) -> None:
-    """representation.csv on seeds 20 and 21: each teacher's (zero-shot, interpolation) ratio to a target-only
-    cost of 100, one summed row a test and seed (625 frozen tasks; the last 500-episode window)."""
+    """representation.csv on seeds 250 and 251, which no reported run uses: each teacher's (zero-shot,
+    interpolation) ratio to a target-only cost of 100, one summed row a test and seed (625 frozen tasks; the last
+    500-episode window)."""
     rows = [{"experiment": test, "teacher": teacher, "reading": "goal-reward", "goal_reward": 10.0, "seed": seed,
              "phase": "zero-shot" if test == "zero-shot" else "online", "episodes": n, "episode": episode,
              "task": -1, "curriculum": "", "n_sources": 0, "source_steps": 0, "target_steps": round(n * 100 * ratio),
              "cost": round(n * 100 * ratio), "baseline_cost": n * 100, "capped": 0, "baseline_capped": 0}
-            for teacher, pair in ratios.items() for seed in (20, 21)
+            for teacher, pair in ratios.items() for seed in (250, 251)
             for test, ratio, n, episode in (("zero-shot", pair[0], 625, -1), ("interpolation", pair[1], 500, 1999))]
     write_csv(pd.DataFrame(rows), csv_path(folder, "representation"), SCHEMAS["representation"])
 
@@ -147,7 +148,7 @@ def test_one_rule_picks_the_best_of_a_kind_over_every_study_and_says_whose_seeds
     represented(tmp_path, {"pooled@coordinates": (0.5, 0.6), "natural": (0.4, 0.5)})
     got = {r[0]: r[1:] for r in rows(report.headline_table(tmp_path))}
     assert got["best blind teacher: `pooled@coordinates` (handed nothing)"] == [
-        "20, 21 (representation study, whose seeds chose and tested it)", "0.600 [0.600, 0.600]: inconclusive", "-",
+        "250, 251 (representation study, whose seeds chose and tested it)", "0.600 [0.600, 0.600]: inconclusive", "-",
         f"0.500 [0.500, 0.500]: {HOLDS}", f"1.250 [1.250, 1.250], 0 of 2 seeds: {COSTLIER}", "-"]
     assert not any(label.startswith("best blind teacher: `dqn-mc`") for label in got)
 
