@@ -324,6 +324,18 @@ def test_the_vectorised_crossing_is_the_loop_over_resamples_bit_for_bit(seed):
                                   np.array(_crossing_loop(cost, baseline, episodes, window, 250), dtype=float))
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_the_crossing_kernel_is_its_numpy_statement_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    n_seeds, n_episodes = int(rng.integers(1, 12)), int(rng.integers(1, 300))
+    cost = rng.random((n_seeds, n_episodes)) * 100 * np.linspace(1.3, 0.7, n_episodes)
+    baseline = rng.random((n_seeds, n_episodes)) * 100
+    picks = resample_seeds(n_seeds, 300)
+    for window in (1, int(rng.integers(2, 60)), n_episodes + 5):
+        assert np.array_equal(stats._resampled_crossings(cost, baseline, picks, window),
+                              stats.resampled_crossings_reference(cost, baseline, picks, window))
+
+
 def test_moving_average_of_rows_is_each_rows_own():
     rows = np.random.default_rng(0).random((3, 40))
     assert np.array_equal(moving_average(rows, 7), np.array([moving_average(row, 7) for row in rows]))

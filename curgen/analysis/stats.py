@@ -20,6 +20,7 @@ import math
 from collections import OrderedDict
 from typing import NamedTuple
 
+import numba
 import numpy as np
 import scipy.special
 import scipy.stats
@@ -283,24 +284,56 @@ def crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, windo
 
 def _crossing(cost: np.ndarray, baseline: np.ndarray, episodes: np.ndarray, window: int, n_resamples: int,
               level: float) -> Crossing:
-    """`crossing`, computed."""
-    def at(c: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Crossing episode of every row of seed-mean curves c, b (m, n_episodes); -1 where none."""
-        i = stays_below_from(moving_average(c, window), moving_average(b, window))
-        return np.where(i < 0, -1, episodes[np.maximum(i, 0)])
-
-    point = int(at(cost.mean(0)[None], baseline.mean(0)[None])[0])
-    found = np.concatenate([at(cost[p].mean(1), baseline[p].mean(1))  # (chunk, n_seeds, n) -> seed means
-                            for p in np.array_split(resample_seeds(len(cost), n_resamples),
-                                                    max(1, n_resamples // _CHUNK))])
+    """`crossing`, computed: the resamples' crossings by `_resampled_crossings`, the kernel of
+    `resampled_crossings_reference`."""
+    i = stays_below_from(moving_average(cost.mean(0)[None], window), moving_average(baseline.mean(0)[None], window))
+    point = int(np.where(i < 0, -1, episodes[np.maximum(i, 0)])[0])
+    picks = resample_seeds(len(cost), n_resamples)
+    found = _resampled_crossings(np.ascontiguousarray(cost, dtype=np.float64),
+                                 np.ascontiguousarray(baseline, dtype=np.float64), picks, window)
+    found = np.where(found < 0, -1, episodes[np.maximum(found, 0)])
     crossed = found[found >= 0].astype(np.float64)
     n_seeds = len(cost)
     low, high = percentile_interval(crossed, n_seeds, level) if len(crossed) and n_seeds > 1 else (np.nan, np.nan)
     return Crossing(None if point < 0 else point, low, high, 1.0 - len(crossed) / len(found), n_seeds)
 
 
-_CHUNK = 100
-"""Resamples of a crossing's bootstrap resampled at once (100 x 10 seeds x 1000 episodes: 8 MB)."""
+def resampled_crossings_reference(cost: np.ndarray, baseline: np.ndarray, picks: np.ndarray, window: int
+                                  ) -> np.ndarray:
+    """For every resample of seeds ``picks`` (int (R, n_seeds), `resample_seeds`), the column from which the
+    trailing moving average (``window``) of the resampled seed-mean ``cost`` stays below that of ``baseline`` (both
+    float64 (n_seeds, n_episodes)): int64 (R,), -1 where it never does. The NumPy statement of what
+    `_resampled_crossings` computes, and its test oracle: the kernel adds the same numbers in the same order."""
+    return stays_below_from(moving_average(cost[picks].mean(1), window),
+                            moving_average(baseline[picks].mean(1), window))
+
+
+@numba.njit(cache=True)
+def _resampled_crossings(cost, baseline, picks, window):  # pragma: no cover - compiled; its oracle is tested
+    """`resampled_crossings_reference`, one resample at a time: NumPy's seed mean adds the resampled rows in order
+    and divides by their number, and its moving average differences a running sum that starts at 0."""
+    n_resamples, n_seeds = picks.shape
+    n = cost.shape[1]
+    found = np.empty(n_resamples, np.int64)
+    c, b = np.empty(n), np.empty(n)
+    c_sum, b_sum = np.zeros(n + 1), np.zeros(n + 1)
+    for r in range(n_resamples):
+        c[:] = cost[picks[r, 0]]
+        b[:] = baseline[picks[r, 0]]
+        for k in range(1, n_seeds):
+            for j in range(n):
+                c[j] += cost[picks[r, k], j]
+                b[j] += baseline[picks[r, k], j]
+        for j in range(n):
+            c_sum[j + 1] = c_sum[j] + c[j] / n_seeds
+            b_sum[j + 1] = b_sum[j] + b[j] / n_seeds
+        last_not_below = -1
+        for j in range(n):
+            start = max(0, j + 1 - window)
+            if not (c_sum[j + 1] - c_sum[start]) / (j + 1 - start) < (b_sum[j + 1] - b_sum[start]) / (j + 1 - start):
+                last_not_below = j
+        found[r] = -1 if last_not_below == n - 1 else last_not_below + 1
+    return found
 
 
 def covering(seeds: int | None) -> bool:
