@@ -243,7 +243,7 @@ def attainable(results: Path, reading: str, scope: str) -> dict[str, float]:
     `judge`), 'rooms-only' (the same among at most 3 sources), 'per-task' and, where the beam ran,
     'per-task-cap' (a teacher that knows the task exactly), 'natural', and for 'test' also 'transfer'."""
     df = load(results)
-    if reading not in set(df["reading"]):
+    if reading not in set(df["reading"].unique()):
         raise ValueError(f"reading {reading!r} is not in search.csv: it has {list(dict.fromkeys(df['reading']))}")
     if scope not in SCOPES:
         raise ValueError(f"scope {scope!r} is unknown: choose from {list(SCOPES)}")

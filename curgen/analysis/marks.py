@@ -51,7 +51,9 @@ class Roster(NamedTuple):
     def in_order(self, names: Iterable[str]) -> list[str]:
         """The distinct names of ``names`` in the registry's order; a user's own teachers after them."""
         rank = {name: i for i, name in enumerate(self.order)}
-        return sorted(pd.Series(list(names), dtype=object).unique(), key=lambda name: rank.get(name, len(rank)))
+        # A column is deduplicated as it is, not walked name by name in Python (a study's column has 870,000).
+        values = names if isinstance(names, pd.Series) else pd.Series(list(names), dtype=object)
+        return sorted(values.unique(), key=lambda name: rank.get(name, len(rank)))
 
     def learned(self, names: Iterable[str]) -> list[str]:
         """The learned teachers among ``names``, in the registry's order."""

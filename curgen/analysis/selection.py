@@ -194,7 +194,7 @@ def learns(rows: pd.DataFrame) -> bool:
     """Whether the curriculum of ``rows`` (a results frame of one curriculum) is learned: its teacher is not one of
     the curricula that are not learned (`labels.FIXED`, the natural and random curricula). A teacher the catalog
     does not know (one of a user's own) is taken to learn."""
-    return not set(rows["teacher"]) <= set(FIXED)
+    return not set(rows["teacher"].unique()) <= set(FIXED)
 
 
 def verdict_limit(rows: pd.DataFrame, experiment: str) -> int | None:
