@@ -368,12 +368,16 @@ def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
 
 
 @pytest.mark.cluster
-def test_unreachable_cluster(repo, tmp_path):
+def test_unreachable_cluster(replicate_main, tmp_path, monkeypatch):
+    """In this process, with the scheduler's connect timeout cut from its 10 s: the same line and exit code."""
     pytest.importorskip("distributed", reason="the cluster extra is not installed: pip install -e '.[cluster]'")
-    run = replicate(repo, "--quick", "--only", "baseline", "--no-figures", "--cluster", f"tcp://127.0.0.1:{_free_port()}",
-                    "--out", str(tmp_path), timeout=120)
-    assert run.returncode == 2 and "cannot reach a Dask scheduler" in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 2  # the "running ..." line, then the error
+    from curgen.run import backends
+
+    monkeypatch.setattr(backends, "CONNECT_TIMEOUT", "1s")
+    code, _, stderr = replicate_main("--quick", "--only", "baseline", "--no-figures", "--cluster",
+                                     f"tcp://127.0.0.1:{_free_port()}", "--out", str(tmp_path))
+    assert code == 2 and "cannot reach a Dask scheduler" in stderr
+    assert len(stderr.strip().splitlines()) == 2, stderr  # the "running ..." line, then the error
 
 
 def test_plan_of_the_studies():

@@ -162,6 +162,10 @@ def run_on_pool(todo: list[Unit], config: RunConfig, workers: int, finish: Finis
     pool.shutdown(wait=True)
 
 
+CONNECT_TIMEOUT = "10s"
+"""How long `run_on_cluster` tries to reach the scheduler before it gives up with one line."""
+
+
 def run_on_cluster(todo: list[Unit], config: RunConfig, address: str, finish: Finish) -> None:
     """Run units on a Dask distributed cluster; results come back to this process, which writes them."""
     try:
@@ -169,7 +173,7 @@ def run_on_cluster(todo: list[Unit], config: RunConfig, address: str, finish: Fi
     except ImportError:
         raise ResultsError("--cluster needs the cluster extra: pip install -e '.[cluster]'") from None
     try:
-        client = Client(address, timeout="10s")
+        client = Client(address, timeout=CONNECT_TIMEOUT)
     except OSError as error:
         raise ResultsError(f"--cluster {address!r}: cannot reach a Dask scheduler there ({error})") from None
     with client:
