@@ -158,9 +158,10 @@ def test_figures_only_all_redraws_the_studies_run_apart_whose_csvs_are_there(tmp
 
 
 @pytest.mark.e2e
-def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run, quick_run_one_worker):
+def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run):
     """`--quick --all` runs every study too, reusing the paper's experiments' units of a `--quick` run in the same
-    --out, and its CSVs do not depend on the number of workers either."""
+    --out. That a unit's bytes do not depend on the process it ran in, the runner's and not a study's property, is
+    `test_quick_end_to_end_every_experiment_and_figure`'s, whose experiments include the DQN teacher's."""
     import shutil
 
     from curgen.config import QUICK
@@ -173,10 +174,7 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run, quick_run_one
     run = replicate(repo, "--quick", "--all", "--workers", "2", "--out", str(both))
     assert run.returncode == 0, run.stderr
     assert f"{len(plan(QUICK, PAPER))} of {len(plan(QUICK, every))} units already complete" in run.stderr
-    shutil.copytree(quick_run_one_worker, tmp_path / "1")
-    one = replicate(repo, "--quick", "--all", "--workers", "1", "--no-figures", "--out", str(tmp_path / "1"))
-    assert one.returncode == 0, one.stderr
-    assert csv_bytes(tmp_path / "1") == csv_bytes(both) and len(csv_bytes(both)) == len(every)
+    assert len(csv_bytes(both)) == len(every)
     assert not {"ablation", "teachers", "generalization"} & set(every)  # each its own --only study
     for experiment in every:
         read_csv(csv_path(both / "results", experiment), schema_of(experiment))

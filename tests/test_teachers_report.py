@@ -128,14 +128,18 @@ def test_a_fixed_curriculum_is_held_to_the_rooms_level_reference_and_a_learned_t
 
 def test_the_study_table_asks_the_analysis_once_and_only_writes(repo):
     """`marks.study_rows` gives every row of the teachers table with its numbers and judgements; the table writes
-    one line per row, in that order, and the natural curriculum is not compared with itself."""
+    one line per row, in that order, and the natural curriculum is not compared with itself. The table is read from
+    paper.md's block, which tests/test_paper.py holds equal to `teachers_table`'s render, so that the study's
+    rows are computed once here."""
     from curgen.analysis import limits
     from curgen.analysis.marks import study_rows
-    from curgen.report.tables import ROSTER, teachers_table
+    from curgen.report.blocks import blocks
+    from curgen.report.tables import ROSTER
     from curgen.results import load
 
     found = study_rows(load(repo / "results", "teachers"), limits.load_optional(repo / "results"), ROSTER)
-    lines = teachers_table(repo / "results").splitlines()[2:]
+    lines = [line for line in blocks((repo / "paper.md").read_text())["teachers"].splitlines()
+             if line.startswith("| ")][1:]
     assert [(r.reading, r.run, r.teacher) for r in found] == [tuple(line.split(" | ")[:3]) for line in
                                                               (line.removeprefix("| ") for line in lines)]
     assert all((r.against_natural is None) == (r.teacher == "natural") for r in found)
