@@ -63,7 +63,7 @@ is the correct one but in a few cases in 100,000 (none in tests/test_fixed_order
 _E2, _E3, _E4, _E5, _E6, _E7, _E8, _E9 = (1.0 / math.factorial(n) for n in range(2, 10))
 
 
-@numba.njit(inline="always", **_JIT)
+@numba.njit(**_JIT)
 def _tanh(x):
     """tanh of a float32, in float64 from + - * / alone, rounded to float32 once.
 
@@ -100,7 +100,7 @@ def tanh_(x):
 # Matrix products, each sum in index order
 
 
-@numba.njit(inline="always", **_JIT)
+@numba.njit(**_JIT)
 def _store(acc, c, row, rows):
     """c[row:row + rows] = acc[:rows], elementwise."""
     for r in range(rows):
@@ -108,7 +108,7 @@ def _store(acc, c, row, rows):
             c[row + r, n] = acc[r, n]
 
 
-@numba.njit(inline="always", **_JIT)
+@numba.njit(**_JIT)
 def _product(x, y):
     """x * y elementwise, two float32 (B, n) arrays."""
     out = np.empty_like(x)
