@@ -43,7 +43,7 @@ def test_set_reaches_the_run_and_its_manifest(repo, tmp_path):
     import json
 
     run = replicate(repo, "--only", "baseline", "--quick", "--readings", "literal", "--set", "baseline_stride=990",
-                    "--set", "seeds=1", "--set", "bandit.pessimism=1", "--out", str(tmp_path))
+                    "--set", "seeds=1", "--set", "bandit.pessimism=1", "--workers", "1", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
     df = read_csv(csv_path(tmp_path / "results", "baseline"), SCHEMAS["baseline"])
     assert len(df) == 10 and set(df["seed"]) == {0} and set(df["reading"]) == {"literal"}
@@ -116,14 +116,14 @@ def test_figures_only_on_missing_csv(replicate_main, tmp_path):
 
 
 @pytest.mark.e2e
-def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tmp_path, quick_run):
+def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tmp_path, quick_run, replicate_main):
     """`--only ablation --out DIR` writes the ablation's CSV; its figures also read the main runs' CSVs, which
     are not in DIR: each skipped module gets one line saying what to run, and the exit code is 0. Redrawing
     with --figures-only still fails on the missing file, in one line, and draws them once the main runs' CSVs
     are there."""
     import shutil
 
-    run = replicate(repo, "--quick", "--only", "ablation", "--out", str(tmp_path))
+    run = replicate(repo, "--quick", "--only", "ablation", "--workers", "1", "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
     from curgen.run.units import schema_of
 
@@ -131,12 +131,12 @@ def test_a_figure_needing_another_experiments_csv_is_skipped_not_failed(repo, tm
     skipped = [line for line in run.stderr.splitlines() if "did not draw" in line]
     assert len(skipped) == 2 and all("--only interpolation --out" in line for line in skipped)
     assert "Traceback" not in run.stderr
-    redraw = replicate(repo, "--figures-only", "--only", "ablation", "--out", str(tmp_path))
-    assert redraw.returncode == 2 and "file not found" in redraw.stderr and len(redraw.stderr.splitlines()) == 1
+    code, _, stderr = replicate_main("--figures-only", "--only", "ablation", "--out", str(tmp_path))
+    assert code == 2 and "file not found" in stderr and len(stderr.splitlines()) == 1, stderr
     for path in (quick_run[0] / "results").glob("*.csv.gz"):
         shutil.copy(path, tmp_path / "results")
-    redraw = replicate(repo, "--figures-only", "--only", "ablation", "--out", str(tmp_path))
-    assert redraw.returncode == 0, redraw.stderr
+    code, _, stderr = replicate_main("--figures-only", "--only", "ablation", "--out", str(tmp_path))
+    assert code == 0, stderr
     pngs = {p.name for p in (tmp_path / "figures").glob("*.png")}
     drawn = {f"{prefix}_{r}.png" for prefix in ("ablation", "curriculum_map") for r in ("literal", "goal-reward")}
     assert drawn <= pngs

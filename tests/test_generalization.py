@@ -91,7 +91,8 @@ def test_its_run_line_names_the_readings_its_units_run(repo, tmp_path):
     """--readings is the paper's experiments'; the study runs its own (goal-reward), and the first line says so."""
     from tests.conftest import replicate
 
-    run = replicate(repo, "--quick", "--only", "generalization", "--no-figures", "--out", str(tmp_path))
+    run = replicate(repo, "--quick", "--only", "generalization", "--no-figures", "--workers", "1", "--out",
+                    str(tmp_path))
     assert run.returncode == 0, run.stderr
     assert "(generalization; readings goal-reward; seeds 10)" in run.stderr.splitlines()[0]
     assert set(load(tmp_path / "results", "generalization")["reading"]) == {"goal-reward"}

@@ -41,13 +41,14 @@ def test_the_readme_example_runs_as_documented(repo, tmp_path):
     assert set(natural["teacher"]) == {"natural"}
     pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert {f"fig1{k}_{r}.png" for k in "bc" for r in ("literal", "goal-reward")} <= pngs
-    again = subprocess.run([sys.executable, str(repo / "replicate.py"), *argv[2:], "--quick", "--no-figures"],
+    again = subprocess.run([sys.executable, str(repo / "replicate.py"), *argv[2:], "--quick", "--no-figures",
+                            "--workers", "1"],
                            cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0 and "units already complete" in again.stderr  # resumable like any unit
     (tmp_path / "my_teacher.py").write_text(code + "\n# edited\n")
     teacher = argv[argv.index("--teacher") + 1]
     edited = subprocess.run([sys.executable, str(repo / "replicate.py"), "--teacher", teacher, "--only",
-                             "interpolation", "--quick", "--no-figures", "--out", str(out)],
+                             "interpolation", "--quick", "--no-figures", "--workers", "1", "--out", str(out)],
                             cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert edited.returncode == 0 and "units already complete" not in edited.stderr  # the key hashes the file
 

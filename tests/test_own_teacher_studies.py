@@ -218,7 +218,8 @@ def test_the_help_names_the_experiments_that_take_a_teacher(cli_error):
 @pytest.mark.e2e
 def test_a_teacher_file_reaches_the_teachers_study_end_to_end(repo, own_teacher, tmp_path):
     out = tmp_path / "my-run"
-    run = replicate(repo, "--teacher", own_teacher, "--only", "teachers", "--quick", "--out", str(out))
+    run = replicate(repo, "--teacher", own_teacher, "--only", "teachers", "--quick", "--workers", "1", "--out",
+                    str(out))
     assert run.returncode == 0, run.stderr
     rows = load(out / "results", "teachers")
     assert set(rows["teacher"]) == {"dynamic_or_not"}

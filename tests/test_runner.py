@@ -22,9 +22,10 @@ from curgen.run.units import Unit, check_unit, expected_rows, plan, unit_key, un
 from curgen.studies.experiments import EXPERIMENTS
 from tests.conftest import replicate
 
-QUICK_ARGS = ["--quick", "--only", "baseline,interpolation", "--no-figures"]
-"""A quick run of two experiments, CSVs only: these tests are about the units and their bytes (drawing is
-tests/test_cli.py's and tests/test_figures.py's)."""
+QUICK_ARGS = ["--quick", "--only", "baseline,interpolation", "--no-figures", "--workers", "1"]
+"""A quick run of two experiments, CSVs only, in the run's own process: these tests are about the units and their
+bytes (drawing is tests/test_cli.py's and tests/test_figures.py's, the worker count's tests/test_cli.py's; a pool
+of two spawned workers would cost 6 s of CPU a run beside the suite's own workers)."""
 
 
 def csv_bytes(out):
@@ -42,8 +43,8 @@ def uninterrupted(quick_run):
 @pytest.mark.signal
 def test_sigkill_then_rerun_gives_identical_bytes(repo, tmp_path, uninterrupted):
     out = tmp_path / "killed"
-    process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), *QUICK_ARGS, "--workers", "1",
-                                "--out", str(out)], cwd=repo, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    process = subprocess.Popen([sys.executable, str(repo / "replicate.py"), *QUICK_ARGS, "--out", str(out)],
+                               cwd=repo, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     units = out / "results" / "units"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and len(list(units.glob("*/*.csv"))) < 2:
@@ -301,9 +302,10 @@ def test_out_that_cannot_be_created(cli_error, out):
 def test_more_workers_than_help_are_capped_in_one_line(repo, tmp_path):
     from curgen.run.backends import usable_cores
 
-    run = replicate(repo, "--quick", "--only", "baseline", "--workers", "64", "--no-figures", "--out", str(tmp_path))
+    run = replicate(repo, "--quick", "--only", "baseline", "--readings", "literal", "--workers", "64", "--no-figures",
+                    "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
-    units = 4  # two readings x two seeds
+    units = 2  # one reading x two seeds
     capped = min(usable_cores(), units)
     assert f"--workers 64 capped at {capped}" in run.stderr and f"on {capped} worker(s)" in run.stderr
 
@@ -347,8 +349,9 @@ def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
                                   stderr=subprocess.DEVNULL)]
     try:
         for _ in range(2):
-            processes.append(subprocess.Popen([os.path.join(bindir, "dask"), "worker", address, "--nworkers", "1",
-                                               "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1"],
+            # --no-nanny: the worker itself, not a worker under a nanny process that would cost an interpreter more.
+            processes.append(subprocess.Popen([os.path.join(bindir, "dask"), "worker", address, "--nthreads", "1",
+                                               "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"],
                                               env=env, cwd=repo, stdout=subprocess.DEVNULL,
                                               stderr=subprocess.DEVNULL))
         from distributed import Client
@@ -356,7 +359,7 @@ def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
         with Client(address, timeout="60s") as client:
             client.wait_for_workers(2, timeout=120)
         out = tmp_path / "cluster"
-        run = replicate(repo, *QUICK_ARGS, "--cluster", address, "--out", str(out))
+        run = replicate(repo, *QUICK_ARGS[:-2], "--cluster", address, "--out", str(out))
         assert run.returncode == 0, run.stderr
         assert f"Dask scheduler {address}" in run.stderr
         assert csv_bytes(out) == csv_bytes(uninterrupted)

@@ -113,7 +113,7 @@ def test_a_new_module_is_hashed_unless_it_presents(package):
 
 
 @pytest.mark.e2e
-def test_editing_the_report_reuses_every_unit_and_editing_the_student_recomputes(repo, tmp_path):
+def test_editing_the_report_reuses_every_unit_and_editing_the_world_recomputes(repo, tmp_path):
     tree = tmp_path / "repo"
     for name in ("curgen", "figures"):  # with __pycache__: numba's cached kernels spare each run a compilation
         shutil.copytree(repo / name, tree / name)
@@ -130,8 +130,10 @@ def test_editing_the_report_reuses_every_unit_and_editing_the_student_recomputes
     with open(tree / "curgen" / "report" / "tables.py", "a") as f:
         f.write("\n# a comment appended to the report\n")
     assert "(0 units computed, 1 reused)" in run()
-    student = tree / "curgen" / "world" / "student.py"
-    student.write_text(student.read_text() + "\nAN_ADDED_NAME = 1\n")
+    # The grid, not the student's module: an edit to a module with a numba kernel would recompile it (its cache is
+    # keyed by its file), seconds that say nothing about the unit's key.
+    world = tree / "curgen" / "world" / "gridworld.py"
+    world.write_text(world.read_text() + "\nAN_ADDED_NAME = 1\n")
     assert "(1 units computed, 0 reused)" in run()
 
 
