@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -9,6 +10,11 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+if "PYTEST_XDIST_WORKER" in os.environ:
+    # Each of the suite's workers computes on one thread, as each worker of a run does: one worker a core, each
+    # with a thread pool of every core, would contend for the cores (12% of the torch-heavy tests' time on 2).
+    # Set before torch or NumPy is imported, and inherited by the runs the tests start.
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
 sys.path.insert(0, str(REPO))  # replicate.py and figures/ import from the checkout even when not installed
 
 
@@ -86,7 +92,6 @@ def shared_run(tmp_path_factory, name: str, *args: str) -> tuple[Path, float]:
     the same folder (a run's CSVs take tens of seconds to compute, twice over with two workers otherwise). A
     test that writes into it works on a copy."""
     import fcntl
-    import os
     import time
 
     root = tmp_path_factory.getbasetemp()

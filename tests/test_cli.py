@@ -169,16 +169,16 @@ def test_quick_all_runs_the_studies_too(repo, tmp_path, quick_run):
     from curgen.studies.experiments import EXPERIMENTS, PAPER
 
     every = [name for name, e in EXPERIMENTS.items() if e.in_all]
-    both = tmp_path / "2"
-    shutil.copytree(quick_run[0], both)
-    run = replicate(repo, "--quick", "--all", "--workers", "2", "--out", str(both))
+    out = tmp_path / "all"
+    shutil.copytree(quick_run[0], out)
+    run = replicate(repo, "--quick", "--all", "--workers", "1", "--out", str(out))
     assert run.returncode == 0, run.stderr
     assert f"{len(plan(QUICK, PAPER))} of {len(plan(QUICK, every))} units already complete" in run.stderr
-    assert len(csv_bytes(both)) == len(every)
+    assert len(csv_bytes(out)) == len(every)
     assert not {"ablation", "teachers", "generalization"} & set(every)  # each its own --only study
     for experiment in every:
-        read_csv(csv_path(both / "results", experiment), schema_of(experiment))
-    pngs = {p.name for p in (both / "figures").glob("*.png")}
+        read_csv(csv_path(out / "results", experiment), schema_of(experiment))
+    pngs = {p.name for p in (out / "figures").glob("*.png")}
     assert {"zero_shot.png", "long_run.png", "sensitivity.png"} <= pngs
     assert not any(name.startswith(("ablation", "curriculum_map")) for name in pngs)
 

@@ -216,18 +216,30 @@ def test_other_arithmetics_are_refused_in_one_line():
 # --------------------------------------------------------------------------------------------------------
 # One machine standing for many
 
+def _has_avx512() -> bool:
+    """Whether this CPU offers AVX-512, from /proc/cpuinfo (False where there is none to read)."""
+    try:
+        return " avx512f" in Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+
+
+_AVX2 = {"MKL_CBWR": "AVX2", "ATEN_CPU_CAPABILITY": "avx2"}
 SETTINGS = {
     "this CPU's own paths": {},
     "MKL_CBWR=COMPATIBLE, ATEN_CPU_CAPABILITY=default, numba for x86-64":
         {"MKL_CBWR": "COMPATIBLE", "ATEN_CPU_CAPABILITY": "default", "NUMBA_CPU_NAME": "x86-64",
          "NUMBA_CPU_FEATURES": ""},
-    "MKL_CBWR=AVX2, ATEN_CPU_CAPABILITY=avx2, numba for haswell":
-        {"MKL_CBWR": "AVX2", "ATEN_CPU_CAPABILITY": "avx2", "NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""},
+    **({"MKL_CBWR=AVX2, ATEN_CPU_CAPABILITY=avx2, numba for haswell":
+        {**_AVX2, "NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""}} if _has_avx512() else
+       {"MKL_CBWR=AVX2, ATEN_CPU_CAPABILITY=avx2": _AVX2}),
 }
 """Environments a run is repeated under: MKL's default path, its compatible branch and its AVX2 one; ATen's own CPU
 capability, its unvectorised default and AVX2 (the dispatch that makes torch runs differ between CPU types); numba
-compiling for this CPU, for the x86-64 baseline (SSE2, no FMA) and for Haswell (AVX2 and FMA). Each of the settings
-is in one environment, three to an environment beside the first, since a fresh interpreter costs seconds: any one
+compiling for this CPU and for the x86-64 baseline (SSE2, no FMA), and on a CPU with AVX-512 also for Haswell (AVX2
+and FMA). Without AVX-512, this CPU's own target is already one of AVX2 and FMA, and a Haswell target would only
+compile every kernel again (about 20 s in a fresh clone) for the same instruction set. Each of the settings is in
+one environment, three to an environment beside the first, since a fresh interpreter costs seconds: any one
 dispatch that reached the teacher's bits would part that environment's rows from the first's. NUMBA_CPU_FEATURES=""
 makes the CPU name's own features the target's: without it numba adds this CPU's, and would compile for it under
 any name."""
@@ -266,7 +278,7 @@ def _run(env: dict[str, str], episodes: int) -> dict:
 def test_a_fixed_order_run_is_byte_identical_under_every_cpu_dispatch():
     """Interpolation with a fixed-order teacher (30 CMDP episodes, goal-reward, seed 0), in a fresh interpreter per
     setting: identical rows and identical final weights in every one. (The first run of each numba target compiles
-    the kernels, about 20 s each; they are cached after.)"""
+    the kernels, about 20 s; they are cached after.)"""
     results = {name: _run(env, 30) for name, env in SETTINGS.items()}
     first = results["this CPU's own paths"]
     assert first["updates"] > 50  # the teacher did learn

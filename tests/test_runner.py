@@ -349,9 +349,8 @@ def test_dask_cluster_gives_the_same_bytes(repo, tmp_path, uninterrupted):
                                   stderr=subprocess.DEVNULL)]
     try:
         for _ in range(2):
-            # --no-nanny: the worker itself, not a worker under a nanny process that would cost an interpreter more.
-            processes.append(subprocess.Popen([os.path.join(bindir, "dask"), "worker", address, "--nthreads", "1",
-                                               "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"],
+            processes.append(subprocess.Popen([os.path.join(bindir, "dask"), "worker", address, "--nworkers", "1",
+                                               "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1"],
                                               env=env, cwd=repo, stdout=subprocess.DEVNULL,
                                               stderr=subprocess.DEVNULL))
         from distributed import Client
