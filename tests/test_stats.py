@@ -310,12 +310,18 @@ def _crossing_loop(cost, baseline, episodes, window, n_resamples):
     return at(cost.mean(0), baseline.mean(0)), low, high, 1.0 - len(crossed) / len(found)
 
 
+def _falling_curves(rng, least_seeds: int, least_episodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """(cost, baseline), float (n_seeds, n_episodes) of random sizes: a cost falling through a flat baseline."""
+    n_seeds, n_episodes = int(rng.integers(least_seeds, 12)), int(rng.integers(least_episodes, 400))
+    cost = rng.random((n_seeds, n_episodes)) * 100 * np.linspace(1.2, 0.8, n_episodes)
+    return cost, rng.random((n_seeds, n_episodes)) * 100
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_the_vectorised_crossing_is_the_loop_over_resamples_bit_for_bit(seed):
     rng = np.random.default_rng(seed)
-    n_seeds, n_episodes = int(rng.integers(2, 12)), int(rng.integers(5, 400))
-    cost = rng.random((n_seeds, n_episodes)) * 100 * np.linspace(1.2, 0.8, n_episodes)
-    baseline = rng.random((n_seeds, n_episodes)) * 100
+    cost, baseline = _falling_curves(rng, 2, 5)
+    n_seeds, n_episodes = cost.shape
     episodes = np.arange(n_episodes) + int(rng.integers(0, 300))
     window = int(rng.integers(1, 60))
     got = crossing(cost, baseline, episodes, window, n_resamples=250)
@@ -327,11 +333,9 @@ def test_the_vectorised_crossing_is_the_loop_over_resamples_bit_for_bit(seed):
 @pytest.mark.parametrize("seed", range(4))
 def test_the_crossing_kernel_is_its_numpy_statement_bit_for_bit(seed):
     rng = np.random.default_rng(seed)
-    n_seeds, n_episodes = int(rng.integers(1, 12)), int(rng.integers(1, 300))
-    cost = rng.random((n_seeds, n_episodes)) * 100 * np.linspace(1.3, 0.7, n_episodes)
-    baseline = rng.random((n_seeds, n_episodes)) * 100
-    picks = resample_seeds(n_seeds, 300)
-    for window in (1, int(rng.integers(2, 60)), n_episodes + 5):
+    cost, baseline = _falling_curves(rng, 1, 1)
+    picks = resample_seeds(len(cost), 300)
+    for window in (1, int(rng.integers(2, 60)), cost.shape[1] + 5):
         assert np.array_equal(stats._resampled_crossings(cost, baseline, picks, window),
                               stats.resampled_crossings_reference(cost, baseline, picks, window))
 
