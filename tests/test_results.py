@@ -27,6 +27,16 @@ def test_round_trip(tmp_path):
     assert not list(tmp_path.glob(".*tmp"))
 
 
+def test_text_comes_back_categorical_and_a_relation_may_be_set_to_any(tmp_path):
+    """The analysis compares text columns with names thousands of times: `read_csv` makes them categorical."""
+    write_csv(pd.DataFrame([ROW]), tmp_path / "b.csv", SCHEMA)
+    back = read_csv(tmp_path / "b.csv", SCHEMA)
+    assert [c for c in back if isinstance(back[c].dtype, pd.CategoricalDtype)] == ["reading", "relation"]
+    assert list(back["relation"].cat.categories) == sorted(gw.RELATIONS)
+    back.loc[0, "relation"] = "diagonal"
+    assert back.loc[0, "relation"] == "diagonal"
+
+
 def test_stored_columns_leave_out_what_others_determine(tmp_path):
     assert list(stored(SCHEMA)) == ["reading", "seed", "task", "steps", "episodes", "capped"]
     write_csv(pd.DataFrame([ROW]), tmp_path / "b.csv", SCHEMA)

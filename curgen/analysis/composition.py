@@ -159,8 +159,8 @@ def teacher_order(df: pd.DataFrame) -> list[str]:
 
 def shares(curricula: pd.Series, top: int) -> pd.Series:
     """The ``top`` most frequent curricula of ``curricula`` -> their share of it, most frequent first (ties in
-    pandas' `value_counts` order)."""
-    return curricula.value_counts(normalize=True).head(top)
+    order of first appearance, whether the column is text or categorical)."""
+    return curricula.astype(str).value_counts(normalize=True).head(top)
 
 
 def most_repeated(curricula: pd.Series) -> np.ndarray:
