@@ -128,13 +128,12 @@ class TeacherConfig(DQNNetworkConfig):
     """What the task stream is fed: the target's coordinates from the observation (paper), or another representation
     of the target (`curgen.teachers.representation`, the representation study's); one in the target's canonical
     frame puts the Q-table stream's input and the actions in that frame too (`curgen.teachers.shown`)."""
-    arithmetic: str = "torch"
-    """How the network's floating-point arithmetic is computed: "torch" (torch's kernels, MKL's matrix products;
-    the committed results') or "fixed-order" (`curgen.teachers.fixed_order`: numba kernels whose every operation's
-    order is the code's, the same network and update to a few float32 ulps). Why: torch and MKL pick their kernels
-    by the CPU they find, so a torch teacher run is byte-identical only on the CPU type that made it; a
-    fixed-order one is byte-identical on every x86-64 CPU type (docs/engineering-notes.md). Not the default yet:
-    the committed CSVs were made with torch, and switching would change every teacher result."""
+    arithmetic: str = "fixed-order"
+    """How the network's floating-point arithmetic is computed: "fixed-order" (`curgen.teachers.fixed_order`:
+    numba kernels whose every operation's order is the code's, the same network and update as torch's to a few
+    float32 ulps) or "torch" (torch's kernels, MKL's matrix products). Why fixed-order: torch and MKL pick their
+    kernels by the CPU they find, so a torch teacher run is byte-identical only on the CPU type that made it; a
+    fixed-order one is byte-identical on every x86-64 CPU type (docs/engineering-notes.md)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

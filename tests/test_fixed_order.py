@@ -210,7 +210,7 @@ def test_other_arithmetics_are_refused_in_one_line():
     with pytest.raises(ValueError, match=r"^arithmetic = 'numba' is not allowed: it must be one of \['torch', "
                                          r"'fixed-order'\]$"):
         TeacherConfig(arithmetic="numba")
-    assert TeacherConfig().arithmetic == "torch"  # the committed results' arithmetic stays the default
+    assert TeacherConfig().arithmetic == "fixed-order"  # the same bits on every x86-64 CPU type
 
 
 # --------------------------------------------------------------------------------------------------------

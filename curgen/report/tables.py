@@ -547,25 +547,28 @@ def versus_natural_table(results: Path) -> str:
 
 
 def runs_table(results: Path) -> str:
-    """The runs behind results/, from manifest.json: command, backend, code, machine, start, duration, and how
-    many of its units it computed and how many it reused from an earlier, interrupted invocation (whose time the
-    duration does not include)."""
+    """The runs behind results/, from manifest.json: command, backend, code, machine, the DQN teacher's arithmetic
+    (`TeacherConfig.arithmetic`; a manifest from before the field was torch's), start, duration, and how many of
+    its units it computed and how many it reused from an earlier, interrupted invocation (whose time the duration
+    does not include)."""
     entries = json.loads((Path(results) / "manifest.json").read_text())["experiments"]
     runs: dict[tuple, list[str]] = {}
     units: dict[tuple, list[dict]] = {}
     for experiment, entry in entries.items():
         cpu = entry.get("machine", {}).get("cpu_model") or "not recorded"
-        key = (entry["command"], entry["backend"], entry["code_version"], cpu, entry["started"], entry["finished"])
+        arithmetic = entry["config"]["teacher"].get("arithmetic", "torch")
+        key = (entry["command"], entry["backend"], entry["code_version"], cpu, arithmetic, entry["started"],
+               entry["finished"])
         runs.setdefault(key, []).append(experiment)
         units.setdefault(key, []).extend(entry.get("units", []))
-    lines = ["| experiments | command | backend | code | CPU | started (UTC) | took | units computed, reused |",
-             "|---|---|---|---|---|---|---|---|"]
-    for (command, backend, code, cpu, started, finished), experiments in runs.items():
+    lines = ["| experiments | command | backend | code | CPU | teacher arithmetic | started (UTC) | took | "
+             "units computed, reused |", "|---|---|---|---|---|---|---|---|---|"]
+    for key, experiments in runs.items():
+        command, backend, code, cpu, arithmetic, started, finished = key
         took = datetime.fromisoformat(finished) - datetime.fromisoformat(started)
-        reused = sum(bool(u.get("reused")) for u in units[(command, backend, code, cpu, started, finished)])
-        total = len(units[(command, backend, code, cpu, started, finished)])
-        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {cpu} | {started} | "
-                     f"{took.total_seconds() / 60:.1f} min | {total - reused}, {reused} |")
+        reused = sum(bool(u.get("reused")) for u in units[key])
+        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {cpu} | {arithmetic} | "
+                     f"{started} | {took.total_seconds() / 60:.1f} min | {len(units[key]) - reused}, {reused} |")
     return "\n".join(lines)
 
 
