@@ -65,6 +65,10 @@ class StudentConfig:
                     why=" (same, adjacent and diagonal rooms)")
 
 
+ARITHMETICS = ("torch", "fixed-order")
+"""The values of `DQNNetworkConfig.arithmetic`."""
+
+
 @dataclass(frozen=True)
 class DQNNetworkConfig:
     """What the paper's two-stream DQN teacher (`TeacherConfig`) and the DQN with Monte-Carlo returns
@@ -80,16 +84,19 @@ class DQNNetworkConfig:
     """Minibatch size (paper)."""
     grad_norm_clipping: float = 10.0
     """Each parameter tensor's gradient is clipped to this norm (Baselines' deepq default)."""
+    arithmetic: str = "fixed-order"
+    """How the network's floating-point arithmetic is computed: "fixed-order" (`curgen.teachers.fixed_order`:
+    numba kernels whose every operation's order is the code's, the same network and update as torch's to a few
+    float32 ulps) or "torch" (torch's kernels, MKL's matrix products). Why fixed-order: torch and MKL pick their
+    kernels by the CPU they find, so a torch teacher run is byte-identical only on the CPU type that made it; a
+    fixed-order one is byte-identical on every x86-64 CPU type (docs/engineering-notes.md)."""
 
     def __post_init__(self) -> None:
         for name in ("hidden", "buffer_size", "batch_size"):
             check_int(name, getattr(self, name), 1)
         for name in ("lr", "grad_norm_clipping"):
             check_number(name, getattr(self, name), 0.0, low_open=True)
-
-
-ARITHMETICS = ("torch", "fixed-order")
-"""The values of `TeacherConfig.arithmetic`."""
+        check_choice("arithmetic", self.arithmetic, ARITHMETICS)
 
 
 @dataclass(frozen=True)
@@ -128,17 +135,10 @@ class TeacherConfig(DQNNetworkConfig):
     """What the task stream is fed: the target's coordinates from the observation (paper), or another representation
     of the target (`curgen.teachers.representation`, the representation study's); one in the target's canonical
     frame puts the Q-table stream's input and the actions in that frame too (`curgen.teachers.shown`)."""
-    arithmetic: str = "fixed-order"
-    """How the network's floating-point arithmetic is computed: "fixed-order" (`curgen.teachers.fixed_order`:
-    numba kernels whose every operation's order is the code's, the same network and update as torch's to a few
-    float32 ulps) or "torch" (torch's kernels, MKL's matrix products). Why fixed-order: torch and MKL pick their
-    kernels by the CPU they find, so a torch teacher run is byte-identical only on the CPU type that made it; a
-    fixed-order one is byte-identical on every x86-64 CPU type (docs/engineering-notes.md)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
         check_str("representation", self.representation)
-        check_choice("arithmetic", self.arithmetic, ARITHMETICS)
         for name in ("target_network_update_freq", "train_freq"):
             check_int(name, getattr(self, name), 1)
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps", "gamma"):

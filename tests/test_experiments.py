@@ -24,9 +24,10 @@ from curgen.world.student import Student
 SMALL = replace(RunConfig(), interpolation_episodes=20, extrapolation_train_episodes=10,
                 extrapolation_test_episodes=10)
 
-# Produced by this code (torch 2.13.0 CPU, one thread) at the commit that added them; 20 episodes take the
-# teacher past learning_starts (64 steps), so they pin its updates too. The teacher's float32 arithmetic is
-# part of what they pin: a change of torch or of its CPU kernels may move them.
+# Produced by this code at the commit that added them; 20 episodes take the teacher past learning_starts (64
+# steps), so they pin its updates too. Made with torch's arithmetic, they held unchanged under the fixed-order one
+# (`curgen.teachers.fixed_order`, the default), whose bits do not depend on the CPU type: 20 updates moved no
+# greedy action.
 GOLDEN = {
     ("interpolation", "literal"): [4937, 6829, 8879, 4334, 5328, 11502, 13330, 12122, 3366, 5287, 9990, 4092,
                                    6605, 8418, 5258, 6657, 9095, 6921, 7132, 4988],

@@ -206,6 +206,33 @@ def test_updates_follow_torchs_closely(cfg):
         assert (a - b).abs().max() <= 2 * cfg.lr
 
 
+@pytest.mark.parametrize("symmetry", [False, True], ids=["dqn-mc", "dqn-mc+symmetry"])
+def test_monte_carlo_updates_follow_torchs_closely(symmetry):
+    """The literature's DQN (`curgen.teachers.dqn_mc`, Q regressed on Monte-Carlo returns): ten fixed-order steps
+    against torch's from the same network on the same minibatches, as the paper's DQN above, after acting's values
+    agree to a few ulps."""
+    from curgen.config import DQNMCConfig
+    from curgen.teachers.dqn_mc import DQNMCTeacher
+
+    teachers = [DQNMCTeacher(DQNMCConfig(batch_size=16, arithmetic=arithmetic), seed=0, symmetry=symmetry)
+                for arithmetic in ("fixed-order", "torch")]
+    fixed, reference = teachers
+    reference.network.load_state_dict(fixed.network.state_dict())
+    obs, info = fake_transitions(1, seed=3)[0][:2]
+    info = {**info, "target": 123}
+    assert scaled_error(fixed.q_values(obs, info), reference.q_values(obs, info)) <= 16
+    rng = np.random.default_rng(6)
+    dim = fixed.replay.task.shape[1]
+    for _ in range(10):
+        batch = (rng.random((16, 400), dtype=np.float32), rng.random((16, dim), dtype=np.float32),
+                 rng.integers(0, 10, 16), -rng.random(16, dtype=np.float32) * 3)
+        loss, expected = fixed.learn_step(*batch), reference.learn_step(*batch)
+        assert abs(loss - expected) <= 1e-5 * abs(expected)
+    assert fixed.n_updates == 10 and int(fixed.optimizer.steps[0]) == 10
+    for a, b in zip(params(fixed.network), params(reference.network), strict=True):
+        assert (a - b).abs().max() <= 2 * fixed.config.lr
+
+
 def test_other_arithmetics_are_refused_in_one_line():
     with pytest.raises(ValueError, match=r"^arithmetic = 'numba' is not allowed: it must be one of \['torch', "
                                          r"'fixed-order'\]$"):
@@ -260,8 +287,10 @@ config = RunConfig(interpolation_episodes=int(sys.argv[1]))
 config = replace(config, teacher=replace(config.teacher, arithmetic="fixed-order", learning_starts=16))
 rows = run_interpolation(config, "goal-reward", 0)
 weights = hashlib.sha256(b"".join(p.detach().numpy().tobytes() for p in made[0].online.parameters())).hexdigest()
+monte_carlo = run_interpolation(config, "goal-reward", 0, teacher="dqn-mc+symmetry")
 print(json.dumps({"rows": hashlib.sha256(rows.to_csv(index=False).encode()).hexdigest(), "weights": weights,
-                  "updates": made[0].n_updates}))
+                  "updates": made[0].n_updates,
+                  "dqn-mc rows": hashlib.sha256(monte_carlo.to_csv(index=False).encode()).hexdigest()}))
 """
 
 
@@ -277,7 +306,8 @@ def _run(env: dict[str, str], episodes: int) -> dict:
 @pytest.mark.e2e
 def test_a_fixed_order_run_is_byte_identical_under_every_cpu_dispatch():
     """Interpolation with a fixed-order teacher (30 CMDP episodes, goal-reward, seed 0), in a fresh interpreter per
-    setting: identical rows and identical final weights in every one. (The first run of each numba target compiles
+    setting: identical rows and identical final weights in every one; the same for the literature's DQN
+    (`dqn-mc+symmetry`, rows only). (The first run of each numba target compiles
     the kernels, about 20 s; they are cached after.)"""
     results = {name: _run(env, 30) for name, env in SETTINGS.items()}
     first = results["this CPU's own paths"]

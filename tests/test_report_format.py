@@ -108,20 +108,24 @@ def test_compare_names_extrapolations_crossing_as_of_the_test_phase(main_runs):
 
 def test_a_block_ends_with_its_command_and_the_runs_block_says_where_its_runs_come_from(tmp_path):
     """Two experiments of one invocation share a row of the runs block, their units summed (3 each, 1 each
-    reused: 4 computed, 2 reused); a manifest from before `TeacherConfig.arithmetic` was torch's; the footnote
-    names no commit or code."""
+    reused: 4 computed, 2 reused); the DQN's arithmetic is named where a run has a DQN teacher (interpolation, the
+    paper's), torch's in a manifest from before `TeacherConfig.arithmetic`; the footnote names no commit or
+    code."""
     one = {"command": "python replicate.py", "backend": "processes", "code_version": "c1",
            "machine": {"cpu_model": "CPU A"}, "config": {"teacher": {"arithmetic": "fixed-order"}},
            "started": "2026-01-02T03:00:00", "finished": "2026-01-02T04:30:00",
            "git_commit": "0123456789abcdef", "units": [{"reused": False}, {"reused": True}, {}]}
     other = {**one, "command": "python replicate.py --only search", "code_version": "c2", "machine": {},
              "config": {"teacher": {}}, "units": []}
+    before = {**other, "command": "python replicate.py --only zero-shot"}
     (tmp_path / "manifest.json").write_text(json.dumps(
-        {"experiments": {"natural": one, "interpolation": one, "search": other}}))
+        {"experiments": {"natural": one, "interpolation": one, "search": other, "zero-shot": before}}))
     table = tables.runs_table(tmp_path)
     assert rows(table) == [
         ["natural, interpolation", "`python replicate.py`", "processes", "c1", "CPU A", "fixed-order",
          "2026-01-02T03:00:00", "90.0 min", "4, 2"],
-        ["search", "`python replicate.py --only search`", "processes", "c2", "not recorded", "torch",
+        ["search", "`python replicate.py --only search`", "processes", "c2", "not recorded", "-",
+         "2026-01-02T03:00:00", "90.0 min", "0, 0"],
+        ["zero-shot", "`python replicate.py --only zero-shot`", "processes", "c2", "not recorded", "torch",
          "2026-01-02T03:00:00", "90.0 min", "0, 0"]]
     assert blocks.render("runs", tmp_path) == f"{table}\n\n<sub>`python -m curgen.report runs`</sub>\n"

@@ -49,6 +49,8 @@ from curgen.analysis.selection import (
     verdict_limit,
 )
 from curgen.analysis.stats import verdict
+from curgen.catalog import BY_NAME
+from curgen.config import RunConfig
 from curgen.report.format import (
     CROSSING_HEADER,
     ci,
@@ -60,7 +62,7 @@ from curgen.report.format import (
     share_text,
 )
 from curgen.results import load
-from curgen.studies.experiments import NEW_TEACHERS
+from curgen.studies.experiments import EXPERIMENTS, NEW_TEACHERS
 from curgen.teachers import FIXED, FORMS, HANDED, REGISTRY
 from curgen.world.gridworld import RELATIONS
 
@@ -546,29 +548,37 @@ def versus_natural_table(results: Path) -> str:
                                "headline's fresh seeds where it gives them.")
 
 
+DQN_SETTINGS = ("teacher", "dqn_mc")
+"""The RunConfig fields of the DQN teachers' settings (`curgen.config.DQNNetworkConfig` and its ``arithmetic``)."""
+
+
 def runs_table(results: Path) -> str:
-    """The runs behind results/, from manifest.json: command, backend, code, machine, the DQN teacher's arithmetic
-    (`TeacherConfig.arithmetic`; a manifest from before the field was torch's), start, duration, and how many of
-    its units it computed and how many it reused from an earlier, interrupted invocation (whose time the duration
-    does not include)."""
+    """The runs behind results/, from manifest.json: command, backend, code, machine, the arithmetic of the DQN
+    teachers it ran (`DQNNetworkConfig.arithmetic`, torch's in a manifest from before the field; "-" for a run of
+    no such teacher), start, duration, and how many of its units it computed and how many it reused from an earlier,
+    interrupted invocation (whose time the duration does not include)."""
     entries = json.loads((Path(results) / "manifest.json").read_text())["experiments"]
     runs: dict[tuple, list[str]] = {}
     units: dict[tuple, list[dict]] = {}
+    arithmetic: dict[tuple, set[str]] = {}
     for experiment, entry in entries.items():
         cpu = entry.get("machine", {}).get("cpu_model") or "not recorded"
-        arithmetic = entry["config"]["teacher"].get("arithmetic", "torch")
-        key = (entry["command"], entry["backend"], entry["code_version"], cpu, arithmetic, entry["started"],
-               entry["finished"])
+        key = (entry["command"], entry["backend"], entry["code_version"], cpu, entry["started"], entry["finished"])
         runs.setdefault(key, []).append(experiment)
         units.setdefault(key, []).extend(entry.get("units", []))
-    lines = ["| experiments | command | backend | code | CPU | teacher arithmetic | started (UTC) | took | "
+        built = EXPERIMENTS[experiment].teachers(RunConfig()) if experiment in EXPERIMENTS else ()
+        for field in {BY_NAME[name].settings for name in built if name in BY_NAME} & set(DQN_SETTINGS):
+            config = entry.get("config", {}).get(field, {})
+            arithmetic.setdefault(key, set()).add(config.get("arithmetic", "torch"))
+    lines = ["| experiments | command | backend | code | CPU | DQN arithmetic | started (UTC) | took | "
              "units computed, reused |", "|---|---|---|---|---|---|---|---|---|"]
     for key, experiments in runs.items():
-        command, backend, code, cpu, arithmetic, started, finished = key
+        command, backend, code, cpu, started, finished = key
         took = datetime.fromisoformat(finished) - datetime.fromisoformat(started)
         reused = sum(bool(u.get("reused")) for u in units[key])
-        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {cpu} | {arithmetic} | "
-                     f"{started} | {took.total_seconds() / 60:.1f} min | {len(units[key]) - reused}, {reused} |")
+        dqn = ", ".join(sorted(arithmetic.get(key, {"-"})))
+        lines.append(f"| {', '.join(experiments)} | `{command}` | {backend} | {code} | {cpu} | {dqn} | {started} | "
+                     f"{took.total_seconds() / 60:.1f} min | {len(units[key]) - reused}, {reused} |")
     return "\n".join(lines)
 
 

@@ -405,7 +405,8 @@ class DQNTeacher:
         """The online network's action-values, float32 (10,), of one observation float32 (404,)."""
         q_feat, task_feat = features(obs, info["n_sources"], self.config, self.max_sources)
         if self.config.arithmetic == "fixed-order":
-            return fixed_order.values(_one(self.online.parameters()), q_feat[None, None], task_feat[None, None])[0, 0]
+            online = stack_of_one(self.online.parameters())
+            return fixed_order.values(online, q_feat[None, None], task_feat[None, None])[0, 0]
         q = self.online(torch.from_numpy(q_feat)[None], torch.from_numpy(task_feat)[None])
         return q[0].numpy()
 
@@ -502,7 +503,8 @@ class DQNTeacher:
         next_q_feat, next_task_feat = features(batch.next_obs, batch.next_n_sources, cfg, self.max_sources)
         target_t = [p.t() if p.dim() == 2 else p for p in self.target.parameters()]  # (in, out), contiguous
         losses = fixed_order.learn(
-            _one(self.online.parameters()), _one(target_t), _one(adam.exp_avg), _one(adam.exp_avg_sq),
+            stack_of_one(self.online.parameters()), stack_of_one(target_t), stack_of_one(adam.exp_avg),
+            stack_of_one(adam.exp_avg_sq),
             q_feat[None], task_feat[None], next_q_feat[None], next_task_feat[None], batch.reward[None],
             batch.done[None], batch.action[None], batch.next_mask[None] if cfg.mask_forced else None,
             int(adam.steps[0].item()), cfg,
@@ -511,6 +513,6 @@ class DQNTeacher:
         return float(losses[0])
 
 
-def _one(tensors: Iterable[torch.Tensor]) -> list[torch.Tensor]:
+def stack_of_one(tensors: Iterable[torch.Tensor]) -> list[torch.Tensor]:
     """The tensors as a stack of one teacher, (1, *shape) views, as `curgen.teachers.fixed_order` takes them."""
     return [t.detach()[None] for t in tensors]

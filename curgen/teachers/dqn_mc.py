@@ -43,9 +43,9 @@ import torch
 
 from curgen.config import DQNMCConfig, RunConfig
 from curgen.seeding import TEACHER_KEYS
-from curgen.teachers import frame
+from curgen.teachers import fixed_order, frame, torch_private
 from curgen.teachers.base import InCanonicalFrame, check_planned
-from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tensor, huber_loss
+from curgen.teachers.dqn import FusedAdam, TwoStreamQNetwork, clip_grad_per_tensor, huber_loss, stack_of_one
 from curgen.world import gridworld as gw
 
 Q_DIM = gw.N_CELLS * gw.N_MOVES
@@ -126,7 +126,8 @@ class DQNMCTeacher(InCanonicalFrame):
         init_seq, explore_seq, replay_seq = np.random.SeedSequence(seed, spawn_key=SEED_KEY).spawn(3)
         generator = torch.Generator().manual_seed(int(init_seq.generate_state(1, np.uint64)[0]))
         with torch.random.fork_rng(devices=[]):
-            self.network = TwoStreamQNetwork(task_dim(symmetry), config.hidden, generator=generator)
+            self.network = TwoStreamQNetwork(task_dim(symmetry), config.hidden, generator=generator,
+                                             arithmetic=config.arithmetic)
         self.optimizer = FusedAdam(self.network.parameters(), config.lr)
         self.rng = np.random.default_rng(explore_seq)
         self.replay = MCReplay(config.buffer_size, task_dim(symmetry), np.random.default_rng(replay_seq))
@@ -152,6 +153,8 @@ class DQNMCTeacher(InCanonicalFrame):
     def q_values(self, obs: np.ndarray, info: dict) -> np.ndarray:
         """The network's values float32 (10,) of its own-frame actions in this state."""
         q, t = self.inputs(obs, int(info["target"]), int(info["n_sources"]))
+        if self.config.arithmetic == "fixed-order":
+            return fixed_order.values(stack_of_one(self.network.parameters()), q[None, None], t[None, None])[0, 0]
         return self.network(torch.from_numpy(q)[None], torch.from_numpy(t)[None])[0].numpy()
 
     def act(self, obs: np.ndarray, info: dict, explore: bool = True) -> int:
@@ -186,7 +189,17 @@ class DQNMCTeacher(InCanonicalFrame):
         return float(np.mean(losses)) if losses else None
 
     def learn_step(self, q: np.ndarray, task: np.ndarray, action: np.ndarray, ret: np.ndarray) -> float:
-        """One Adam step on the mean Huber loss of Q(s, a) - G over a minibatch; the loss before the step."""
+        """One Adam step on the mean Huber loss of Q(s, a) - G over a minibatch; the loss before the step. With
+        ``config.arithmetic`` "fixed-order", the same step in `curgen.teachers.fixed_order`'s kernels, on the same
+        parameters and `FusedAdam`'s moments and step counts (the kernel leaves no ``.grad``)."""
+        if self.config.arithmetic == "fixed-order":
+            adam = self.optimizer
+            torch_private.foreach_add_(adam.steps, 1.0)
+            losses = fixed_order.learn_mc(
+                stack_of_one(self.network.parameters()), stack_of_one(adam.exp_avg), stack_of_one(adam.exp_avg_sq),
+                q[None], task[None], action[None], ret[None], int(adam.steps[0].item()), self.config)
+            self.n_updates += 1
+            return float(losses[0])
         values = self.network(torch.from_numpy(q), torch.from_numpy(task))
         taken = values.gather(1, torch.from_numpy(action)[:, None]).squeeze(1)
         loss = huber_loss(taken, torch.from_numpy(ret))

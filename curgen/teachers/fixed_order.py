@@ -406,10 +406,9 @@ def _learn(online_w, online_b, target_wt, target_b, m_w, m_b, v_w, v_b, q_in, ta
     """One gradient step, Adam's ``step``-th, of each of T teachers on its own batch, in place; losses (T,) get
     each mean Huber loss before the step. Teachers are computed one after another, each from its own slices
     alone, so teacher t's bits do not depend on T or on the others."""
-    beta1, beta2, eps = 0.9, 0.999, 1e-8
+    beta1, beta2 = 0.9, 0.999
     step_size = F32(lr / (1.0 - _power(beta1, step)))
     bias2_sqrt = F32(math.sqrt(1.0 - _power(beta2, step)))
-    n_actions = online_b[5].shape[1]
     for t in range(q_in.shape[0]):
         w = (online_w[0][t], online_w[1][t], online_w[2][t], online_w[3][t], online_w[4][t], online_w[5][t])
         b = (online_b[0][t], online_b[1][t], online_b[2][t], online_b[3][t], online_b[4][t], online_b[5][t])
@@ -423,24 +422,52 @@ def _learn(online_w, online_b, target_wt, target_b, m_w, m_b, v_w, v_b, q_in, ta
             q_next_online, _ = _forward(wt, b, next_q[t], next_task[t])
         td_target = _double_q_target(reward[t], done[t], q_next_online, q_next_target, next_mask[t], use_mask,
                                      double_q, F32(gamma))
-        values, acts = _forward(wt, b, q_in[t], task_in[t])
-        batch = values.shape[0]
-        q_taken = np.empty(batch, dtype=np.float32)
-        for i in range(batch):
-            q_taken[i] = values[i, action[t, i]]
-        loss, grad_taken = _huber(q_taken, td_target)
-        losses[t] = loss
-        grad_q = np.zeros((batch, n_actions), dtype=np.float32)
-        for i in range(batch):
-            grad_q[i, action[t, i]] += grad_taken[i]
-        dw, db = _backward(w, acts, q_in[t], task_in[t], grad_q)
-        for k in range(6):
-            _clip_(dw[k].reshape(-1), F32(max_norm))
-            _clip_(db[k], F32(max_norm))
-        for k in range(6):
-            _adam_(online_w[k][t].reshape(-1), dw[k].reshape(-1), m_w[k][t].reshape(-1), v_w[k][t].reshape(-1),
-                   step_size, bias2_sqrt, beta1, beta2, eps)
-            _adam_(online_b[k][t], db[k], m_b[k][t], v_b[k][t], step_size, bias2_sqrt, beta1, beta2, eps)
+        losses[t] = _regress_(online_w, online_b, m_w, m_b, v_w, v_b, t, wt, q_in[t], task_in[t], action[t],
+                              td_target, max_norm, step_size, bias2_sqrt)
+
+
+@numba.njit(**_JIT)
+def _regress_(online_w, online_b, m_w, m_b, v_w, v_b, t, wt, q_in, task_in, action, target, max_norm, step_size,
+              bias2_sqrt):
+    """Teacher t's Adam step, in place, on the mean Huber loss of Q(s, a) against ``target`` float32 (B,) over
+    its batch q_in (B, q_dim), task_in (B, task_dim), action int64 (B,): the forward pass (``wt``: its weights
+    transposed, `_transposed`), the loss, the backward pass, per-tensor clipping to ``max_norm``, Adam. Returns the
+    loss before the step."""
+    beta1, beta2, eps = 0.9, 0.999, 1e-8
+    n_actions = online_b[5].shape[1]
+    w = (online_w[0][t], online_w[1][t], online_w[2][t], online_w[3][t], online_w[4][t], online_w[5][t])
+    b = (online_b[0][t], online_b[1][t], online_b[2][t], online_b[3][t], online_b[4][t], online_b[5][t])
+    values, acts = _forward(wt, b, q_in, task_in)
+    batch = values.shape[0]
+    q_taken = np.empty(batch, dtype=np.float32)
+    for i in range(batch):
+        q_taken[i] = values[i, action[i]]
+    loss, grad_taken = _huber(q_taken, target)
+    grad_q = np.zeros((batch, n_actions), dtype=np.float32)
+    for i in range(batch):
+        grad_q[i, action[i]] += grad_taken[i]
+    dw, db = _backward(w, acts, q_in, task_in, grad_q)
+    for k in range(6):
+        _clip_(dw[k].reshape(-1), F32(max_norm))
+        _clip_(db[k], F32(max_norm))
+    for k in range(6):
+        _adam_(online_w[k][t].reshape(-1), dw[k].reshape(-1), m_w[k][t].reshape(-1), v_w[k][t].reshape(-1),
+               step_size, bias2_sqrt, beta1, beta2, eps)
+        _adam_(online_b[k][t], db[k], m_b[k][t], v_b[k][t], step_size, bias2_sqrt, beta1, beta2, eps)
+    return loss
+
+
+@numba.njit(**_JIT)
+def _learn_mc(online_w, online_b, m_w, m_b, v_w, v_b, q_in, task_in, action, ret, max_norm, lr, step, losses):
+    """`_learn` with Monte-Carlo returns ret float32 (T, B) as the regression targets (`curgen.teachers.dqn_mc`):
+    no target network and no bootstrap."""
+    beta1, beta2 = 0.9, 0.999
+    step_size = F32(lr / (1.0 - _power(beta1, step)))
+    bias2_sqrt = F32(math.sqrt(1.0 - _power(beta2, step)))
+    for t in range(q_in.shape[0]):
+        w = (online_w[0][t], online_w[1][t], online_w[2][t], online_w[3][t], online_w[4][t], online_w[5][t])
+        losses[t] = _regress_(online_w, online_b, m_w, m_b, v_w, v_b, t, _transposed(w), q_in[t], task_in[t],
+                              action[t], ret[t], max_norm, step_size, bias2_sqrt)
 
 
 @numba.njit(**_JIT)
@@ -515,6 +542,20 @@ def learn(online, target_t, exp_avg, exp_avg_sq, q_feat, task_feat, next_q_feat,
            _f32(next_q_feat), _f32(next_task_feat), _f32(reward), _f32(done),
            np.ascontiguousarray(action, dtype=np.int64), mask, use_mask, bool(config.double_q), float(config.gamma),
            float(config.grad_norm_clipping), float(config.lr), int(step), losses)
+    return losses
+
+
+def learn_mc(online, exp_avg, exp_avg_sq, q_feat, task_feat, action, ret, step: int, config) -> np.ndarray:
+    """`curgen.teachers.dqn_mc.DQNMCTeacher.learn_step`'s update for T teachers, in place, in the fixed order: Q(s,
+    a) regressed on the Monte-Carlo return ``ret`` float32 (T, B) (Huber loss), no target network; the other
+    arguments as `learn`'s (config: the `curgen.config.DQNMCConfig`). Returns the losses before the step (T,)."""
+    online_w, online_b = _split(online)
+    m_w, m_b = _split(exp_avg)
+    v_w, v_b = _split(exp_avg_sq)
+    losses = np.empty(len(q_feat), dtype=np.float32)
+    _learn_mc(online_w, online_b, m_w, m_b, v_w, v_b, _f32(q_feat), _f32(task_feat),
+              np.ascontiguousarray(action, dtype=np.int64), _f32(ret), float(config.grad_norm_clipping),
+              float(config.lr), int(step), losses)
     return losses
 
 

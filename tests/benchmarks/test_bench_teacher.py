@@ -19,6 +19,10 @@ from curgen.teachers.dqn import DQNTeacher
 from curgen.teachers.stacked import Stack
 from tests.benchmarks.conftest import size
 
+TORCH = TeacherConfig(arithmetic="torch")
+"""The paper's DQN in torch's arithmetic: the benchmarks of torch's update and optimisers, and the reference the
+fixed-order update is timed against."""
+
 MEANS: dict[str, float] = {}
 """Mean seconds of the benchmarks that ran in this pytest run, by name: the stacked update's ratio reads the
 one-teacher update's."""
@@ -53,7 +57,7 @@ def filled_teacher(config: TeacherConfig, n: int = 2000) -> DQNTeacher:
 def test_bench_update(benchmark, one_thread, optimizer, mask_forced):
     """Sample a batch of 64 and take one gradient step (the per-CMDP-step cost of learning); against
     torch.optim.Adam, to show what the direct fused call saves."""
-    teacher = filled_teacher(TeacherConfig(mask_forced=mask_forced))
+    teacher = filled_teacher(TeacherConfig(arithmetic="torch", mask_forced=mask_forced))
     if optimizer != "fused-call":
         teacher.optimizer = _TorchAdam(teacher.online.parameters(), teacher.config.lr,
                                        fused=optimizer == "torch-adam-fused")
@@ -118,11 +122,11 @@ def _interleaved_ratio(stacked_round, single_update, teachers: int) -> tuple[flo
 
 @pytest.mark.parametrize("teachers", [2, 5, 10])
 def test_bench_stacked_update(benchmark, one_thread, teachers):
-    """One gradient step for each of T teachers stacked (each on its own batch of 64), the per-teacher share,
-    and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (the speed
+    """One gradient step for each of T teachers stacked (each on its own batch of 64, torch's arithmetic), the
+    per-teacher share, and its ratio to `test_bench_update[unmasked-fused-call]` of the same session (the speed
     work aimed at 0.9 ms per teacher); then the same ratio measured pair by pair, stacked round and single updates
     alternating (`_interleaved_ratio`)."""
-    update = stacked_update(TeacherConfig(), teachers)
+    update = stacked_update(TORCH, teachers)
     for _ in range(20):
         update()
     losses = benchmark(update)
@@ -137,7 +141,7 @@ def test_bench_stacked_update(benchmark, one_thread, teachers):
         if single is not None:
             benchmark.extra_info["ratio_to_one_teacher"] = round(per_teacher / single, 4)
             line += f" = {per_teacher / single:.3f} of one teacher's update ({single * 1e3:.3f} ms)"
-        alone = filled_teacher(TeacherConfig())
+        alone = filled_teacher(TORCH)
         for _ in range(20):
             alone.learn_step(alone.buffer.sample(64))
         ratio, stacked_median, single_median = _interleaved_ratio(
@@ -169,7 +173,7 @@ def test_bench_stacked_update_fixed_order(benchmark, one_thread, teachers):
         if torch_mean is not None:
             benchmark.extra_info["ratio_to_torch"] = round(mean / torch_mean, 4)
             line += f" = {mean / torch_mean:.3f} of torch's ({torch_mean * 1e3:.3f} ms)"
-        reference = stacked_update(TeacherConfig(), teachers)
+        reference = stacked_update(TORCH, teachers)
         for _ in range(20):
             reference()
         ratio, fixed_median, torch_median = _interleaved_ratio(update, reference, 1)
@@ -181,10 +185,11 @@ def test_bench_stacked_update_fixed_order(benchmark, one_thread, teachers):
         print(line)
 
 
+@pytest.mark.parametrize("arithmetic", ["fixed-order", "torch"])
 @pytest.mark.parametrize("explore", [False, True], ids=["greedy", "epsilon-greedy"])
-def test_bench_act(benchmark, one_thread, explore):
+def test_bench_act(benchmark, one_thread, explore, arithmetic):
     """One action for one observation; greedy runs the network on a batch of one."""
-    teacher = DQNTeacher(TeacherConfig(), planned_steps=10_000, seed=0)
+    teacher = DQNTeacher(TeacherConfig(arithmetic=arithmetic), planned_steps=10_000, seed=0)
     teacher.t = 10_000  # epsilon at its floor, so epsilon-greedy mostly runs the network too
     obs = np.random.default_rng(0).random(OBS_DIM, dtype=np.float32)
     info = {"action_mask": np.ones(N_ACTIONS, dtype=bool), "n_sources": 2}
