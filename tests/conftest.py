@@ -18,6 +18,24 @@ if "PYTEST_XDIST_WORKER" in os.environ:
 sys.path.insert(0, str(REPO))  # replicate.py and figures/ import from the checkout even when not installed
 
 
+def pytest_sessionstart(session):
+    """Under pytest-xdist, before any worker starts, numba's cache is filled (`tests.compile_kernels`), its two
+    parts side by side: in a fresh clone each worker and each run a test starts would otherwise compile the same
+    kernels (about 20 s of CPU a process). Once the cache is full this takes the two interpreters' start, about
+    3 s. A part that fails is named here; the tests that use its kernels then show why."""
+    if "PYTEST_XDIST_WORKER" in os.environ or not getattr(session.config.option, "numprocesses", None):
+        return
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    parts = {part: subprocess.Popen([sys.executable, "-m", "tests.compile_kernels", part], cwd=REPO, env=env,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for part in ("fixed-order", "others")}
+    for part, process in parts.items():
+        _, stderr = process.communicate()
+        if process.returncode:
+            last = stderr.strip().splitlines()[-1] if stderr.strip() else f"exit {process.returncode}"
+            sys.stderr.write(f"tests/compile_kernels.py {part}: {last}\n")
+
+
 @pytest.fixture(scope="session")
 def repo() -> Path:
     return REPO
