@@ -17,9 +17,17 @@ from curgen.config import QUICK, QUICK_SEARCH, TeacherConfig
 
 
 def fixed_order() -> None:
-    """One gradient step and one act of a fixed-order DQN teacher (`curgen.teachers.fixed_order`)."""
+    """One gradient step and one act of a fixed-order DQN teacher (`curgen.teachers.fixed_order`), and one
+    Monte-Carlo step of the literature's DQN (`curgen.teachers.dqn_mc`)."""
+    from curgen.config import DQNMCConfig
     from curgen.teachers.dqn import DQNTeacher
+    from curgen.teachers.dqn_mc import DQNMCTeacher
     from tests.dqn_helpers import fake_transitions
+
+    rng = np.random.default_rng(0)
+    monte_carlo = DQNMCTeacher(DQNMCConfig(batch_size=4), seed=0)
+    monte_carlo.learn_step(rng.random((4, 400), dtype=np.float32), rng.random((4, 13), dtype=np.float32),
+                           rng.integers(0, 10, 4), rng.random(4, dtype=np.float32))
 
     config = TeacherConfig(arithmetic="fixed-order", learning_starts=8)
     teacher = DQNTeacher(config, planned_steps=100, seed=0)
